@@ -1,0 +1,111 @@
+cmake_minimum_required(VERSION 3.16)
+project(garment_prediction C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs geometry_msgs visualization_msgs diagnostic_msgs diagnostic_updater tf2_ros
+  message_generation)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(assimp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_message_files(FILES SmplPose.msg TriangleMesh.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES garment_prediction_core garment_prediction_ros
+  CATKIN_DEPENDS roscpp std_msgs geometry_msgs visualization_msgs message_runtime
+  DEPENDS EIGEN3)
+
+# ---- core: no ROS ---------------------------------------------------------------------------------------
+add_library(garment_prediction_core
+  src/core/body_model.cpp
+  src/core/body_primitive.cpp
+  src/core/bvh_clip.cpp
+  src/core/garment_binding.cpp
+  src/core/garment_generator.cpp
+  src/core/garment_skinner.cpp
+  src/core/h5_io.cpp
+  src/core/mannequin.cpp
+  src/core/mesh_io.cpp
+  src/core/mesh_processing.cpp
+  src/core/motion.cpp
+  src/core/motion_source.cpp
+  src/core/procedural_motion.cpp
+  src/core/progress.cpp
+  src/core/retarget.cpp
+  src/core/rotation.cpp
+  src/core/smpl_body.cpp
+  src/core/smpl_joints.cpp
+  src/core/smpl_pose.cpp
+  src/core/sparse_weights.cpp
+  src/core/triangle_mesh.cpp)
+target_include_directories(garment_prediction_core PUBLIC include)
+target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(garment_prediction_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp)
+target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
+
+# ---- the gp CLI ---------------------------------------------------------------------------------------
+add_executable(gp src/tools/gp.cpp)
+target_link_libraries(gp garment_prediction_core CLI11::CLI11)
+target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# ---- ROS adapters and nodes --------------------------------------------------------------------------
+add_library(garment_prediction_ros
+  src/ros/garment_node.cpp
+  src/ros/mesh_monitor.cpp
+  src/ros/msg_conversion.cpp
+  src/ros/pose_publisher.cpp
+  src/ros/rate_stats.cpp
+  src/ros/ros_params.cpp)
+target_include_directories(garment_prediction_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(garment_prediction_ros PUBLIC garment_prediction_core ${catkin_LIBRARIES})
+add_dependencies(garment_prediction_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+foreach(node garment_node smpl_pose_publisher mesh_monitor)
+  add_executable(${node} src/nodes/${node}.cpp)
+  target_link_libraries(${node} garment_prediction_ros)
+endforeach()
+
+install(TARGETS garment_prediction_core garment_prediction_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/convert_smpl_model.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# ---- tests --------------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  catkin_add_gtest(test_core
+    test/test_body.cpp
+    test/test_garment.cpp
+    test/test_io.cpp
+    test/test_motion.cpp
+    test/test_main.cpp)
+  target_link_libraries(test_core garment_prediction_core)
+  target_compile_definitions(test_core PRIVATE
+    GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+
+  add_rostest_gtest(test_garment_node test/garment_node.test test/test_garment_node.cpp)
+  target_link_libraries(test_garment_node garment_prediction_ros ${GTEST_LIBRARIES})
+  add_dependencies(test_garment_node garment_node smpl_pose_publisher)
+  target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
+endif()

@@ -1,0 +1,40 @@
+#pragma once
+// The real-time garment: T_g(theta, D) = T_b(theta) + D skinned with the body's weights (paper eq. 8-10).
+// Setup fixes the topology and the buffers; skin() allocates nothing.
+
+#include <memory>
+
+#include "garment_prediction/core/garment_binding.h"
+#include "garment_prediction/core/smpl_body.h"
+
+namespace gp {
+
+class GarmentSkinner {
+ public:
+  /// `body` must outlive the skinner; its shape is read at construction and by refreshShape().
+  GarmentSkinner(const SmplBody& body, TriangleMesh garment_rest);
+  GarmentSkinner(const GarmentSkinner&) = delete;
+  GarmentSkinner& operator=(const GarmentSkinner&) = delete;
+
+  /// Re-anchors the garment on the body after the body's shape changed (keeps the offsets D).
+  void refreshShape();
+
+  /// Garment vertices for `pose` (SMPL frame [m]) into V_out, which is resized only on the first call.
+  void skin(const SmplPose& pose, const Skeleton& skeleton, MatrixX3fR& V_out);
+
+  const TriangleMesh& restMesh() const { return garment_; }
+  const GarmentBinding& binding() const { return binding_; }
+  int numVertices() const { return static_cast<int>(garment_.V.rows()); }
+
+ private:
+  void anchor(const MatrixX3dR& body_V, MatrixX3dR& G_out) const;
+
+  const SmplBody& body_;
+  TriangleMesh garment_;
+  GarmentBinding binding_;
+  MatrixX3dR G_rest_;       ///< anchored rest garment for the current shape (zero pose)
+  MatrixX3dR body_posed_;   ///< scratch: body rest + pose blend shapes (only for models that have them)
+  MatrixX3dR G_blend_;      ///< scratch: anchored garment with pose blend shapes
+};
+
+}  // namespace gp

@@ -1,0 +1,48 @@
+#pragma once
+// mesh_monitor: a separate subscriber that measures what the pipeline delivers: the mesh rate, the latency
+// from the pose stamp to mesh arrival, and poses whose mesh never came (dropped). Prints a summary and
+// optionally writes it to a file when its measuring time is over, then shuts the node down.
+
+#include <set>
+#include <string>
+
+#include <ros/ros.h>
+
+#include "garment_prediction/SmplPose.h"
+#include "garment_prediction/TriangleMesh.h"
+
+namespace gp_ros {
+
+struct MeshMonitorConfig {
+  std::string mesh_topic = "garment/mesh";
+  std::string pose_topic = "smpl_pose";
+  double warmup_s = 1.0;     ///< ignored at the start [s]
+  double duration_s = 10.0;  ///< measuring window after warm-up [s]
+  std::string summary_file;  ///< also write the summary here (empty = only print)
+};
+
+class MeshMonitor {
+ public:
+  MeshMonitor(ros::NodeHandle& nh, const MeshMonitorConfig& config);
+  MeshMonitor(const MeshMonitor&) = delete;
+  MeshMonitor& operator=(const MeshMonitor&) = delete;
+
+ private:
+  void onPose(const garment_prediction::SmplPose::ConstPtr& msg);
+  void onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg);
+  void finish();
+  bool measuring(const ros::WallTime& now) const;
+
+  MeshMonitorConfig config_;
+  ros::Subscriber pose_sub_, mesh_sub_;
+  ros::WallTimer done_timer_;
+  ros::WallTime start_, window_begin_, window_end_;
+  std::set<ros::Time> pending_poses_;  ///< stamps of poses in the window not yet seen as a mesh
+  long poses_ = 0, meshes_ = 0, unexpected_ = 0;
+  size_t vertices_ = 0, triangles_ = 0;
+  double latency_sum_ms_ = 0, latency_max_ms_ = 0;
+  ros::WallTime first_mesh_, last_mesh_;
+  std::string frame_id_;
+};
+
+}  // namespace gp_ros

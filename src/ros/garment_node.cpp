@@ -1,0 +1,110 @@
+#include "garment_prediction/ros/garment_node.h"
+
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/ros/msg_conversion.h"
+
+namespace gp_ros {
+
+GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) : config_(config) {
+  body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path)));
+  skinner_ = std::make_unique<gp::GarmentSkinner>(*body_, gp::loadMesh(config_.garment_path));
+  garment_triangles_ = flattenTriangles(skinner_->restMesh().F);
+  garment_color_ = makeColor(config_.garment_rgba);
+  body_color_ = makeColor(config_.body_rgba);
+
+  mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>("garment/mesh", 4, true);
+  marker_pub_ = nh.advertise<visualization_msgs::Marker>("garment/marker", 2, true);
+  if (config_.publish_body) body_marker_pub_ = nh.advertise<visualization_msgs::Marker>("garment/body_marker", 2, true);
+  pose_sub_ = nh.subscribe("smpl_pose", 16, &GarmentNode::onPose, this, ros::TransportHints().tcpNoDelay());
+
+  diagnostics_.setHardwareID("garment_node");
+  diagnostics_.add("garment", this, &GarmentNode::diagnose);
+  diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.update(); });
+  ROS_INFO("garment_node: %s (%d vertices, %zu triangles) on %s", config_.garment_path.c_str(),
+           skinner_->numVertices(), garment_triangles_.size() / 3, config_.body_model_path.c_str());
+}
+
+void GarmentNode::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
+  ++stats_.received;
+  try {
+    process(*msg);
+  } catch (const std::exception& e) {
+    reject(std::string("processing failed: ") + e.what());
+  }
+}
+
+void GarmentNode::reject(const std::string& why) {
+  ++stats_.rejected;
+  stats_.last_rejection = why;
+  ROS_WARN_THROTTLE(1.0, "garment_node: rejected pose (%ld so far): %s", stats_.rejected, why.c_str());
+}
+
+void GarmentNode::process(const garment_prediction::SmplPose& msg) {
+  if (!config_.body_id.empty() && msg.body_id != config_.body_id) {
+    return reject("body_id '" + msg.body_id + "' is not '" + config_.body_id + "'");
+  }
+  if (msg.header.stamp < last_stamp_) {
+    return reject("stamp " + std::to_string(msg.header.stamp.toSec()) + " s is before the previous " +
+                  std::to_string(last_stamp_.toSec()) + " s");
+  }
+  const gp::SmplPose pose = fromMsg(msg);
+  const std::string why = gp::checkPose(pose, config_.limits);
+  if (!why.empty()) return reject(why);
+  last_stamp_ = msg.header.stamp;
+
+  const bool want_mesh = mesh_pub_.getNumSubscribers() > 0;
+  const ros::WallTime now = ros::WallTime::now();
+  const bool marker_due = config_.marker_max_rate_hz <= 0 ||
+                          (now - last_marker_time_).toSec() >= 1.0 / config_.marker_max_rate_hz;
+  const bool want_marker = marker_due && marker_pub_.getNumSubscribers() > 0;
+  const bool want_body = marker_due && config_.publish_body && body_marker_pub_.getNumSubscribers() > 0;
+  if (!want_mesh && !want_marker && !want_body) {
+    ++stats_.skipped_no_subscriber;
+    return;
+  }
+
+  if (pose.betas != body_->betas()) {
+    body_->setShape(pose.betas);
+    skinner_->refreshShape();
+  }
+  const gp::Skeleton skeleton = body_->skeleton(pose);
+  std_msgs::Header header = msg.header;
+  if (!config_.frame_id.empty()) header.frame_id = config_.frame_id;
+
+  if (want_mesh || want_marker) skinner_->skin(pose, skeleton, V_garment_);
+  if (want_mesh) {
+    fillMeshMsg(V_garment_, garment_triangles_, header, mesh_msg_);
+    mesh_pub_.publish(mesh_msg_);
+    stats_.onPublished(msg.header.stamp);
+  }
+  if (want_marker || want_body) last_marker_time_ = now;
+  if (want_marker) {
+    fillTriangleMarker(V_garment_, skinner_->restMesh().F, header, "garment", 0, garment_color_, marker_msg_);
+    marker_pub_.publish(marker_msg_);
+  }
+  if (want_body) {
+    body_->posedVertices(pose, skeleton, V_body_d_);
+    V_body_ = V_body_d_.cast<float>();
+    fillTriangleMarker(V_body_, body_->model().faces, header, "body", 0, body_color_, body_marker_msg_);
+    body_marker_pub_.publish(body_marker_msg_);
+  }
+}
+
+void GarmentNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  if (stats_.rejected > 0 && !stats_.last_rejection.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "rejected poses: " + stats_.last_rejection);
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+  }
+  status.add("poses received", stats_.received);
+  status.add("poses rejected", stats_.rejected);
+  status.add("meshes published", stats_.published);
+  status.add("poses skipped (no subscriber)", stats_.skipped_no_subscriber);
+  status.add("mesh rate [Hz]", stats_.rateHz());
+  status.add("mean latency [ms]", stats_.meanLatencyMs());
+  status.add("max latency [ms]", stats_.maxLatencyMs());
+  stats_.reset();
+}
+
+}  // namespace gp_ros

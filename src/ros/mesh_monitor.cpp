@@ -1,0 +1,70 @@
+#include "garment_prediction/ros/mesh_monitor.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace gp_ros {
+
+MeshMonitor::MeshMonitor(ros::NodeHandle& nh, const MeshMonitorConfig& config) : config_(config) {
+  start_ = ros::WallTime::now();
+  window_begin_ = start_ + ros::WallDuration(config_.warmup_s);
+  window_end_ = window_begin_ + ros::WallDuration(config_.duration_s);
+  pose_sub_ = nh.subscribe(config_.pose_topic, 1000, &MeshMonitor::onPose, this, ros::TransportHints().tcpNoDelay());
+  mesh_sub_ = nh.subscribe(config_.mesh_topic, 1000, &MeshMonitor::onMesh, this, ros::TransportHints().tcpNoDelay());
+  done_timer_ = nh.createWallTimer(ros::WallDuration(config_.warmup_s + config_.duration_s + 0.5),
+                                   [this](const ros::WallTimerEvent&) { finish(); }, true);
+}
+
+bool MeshMonitor::measuring(const ros::WallTime& now) const { return now >= window_begin_ && now < window_end_; }
+
+void MeshMonitor::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
+  if (!measuring(ros::WallTime::now())) return;
+  ++poses_;
+  pending_poses_.insert(msg->header.stamp);
+}
+
+void MeshMonitor::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) {
+  const ros::WallTime now = ros::WallTime::now();
+  if (!measuring(now)) {
+    pending_poses_.erase(msg->header.stamp);  // a mesh of a window pose arriving just after the window
+    return;
+  }
+  if (meshes_ == 0) first_mesh_ = now;
+  last_mesh_ = now;
+  ++meshes_;
+  vertices_ = msg->vertices.size();
+  triangles_ = msg->triangles.size() / 3;
+  frame_id_ = msg->header.frame_id;
+  if (pending_poses_.erase(msg->header.stamp) == 0) ++unexpected_;
+  const double latency_ms = (ros::Time::now() - msg->header.stamp).toSec() * 1000.0;
+  latency_sum_ms_ += latency_ms;
+  latency_max_ms_ = std::max(latency_max_ms_, latency_ms);
+}
+
+void MeshMonitor::finish() {
+  const double span = (last_mesh_ - first_mesh_).toSec();
+  const double rate = meshes_ > 1 && span > 0 ? (meshes_ - 1) / span : 0.0;
+  std::ostringstream s;
+  s << "topic: " << config_.mesh_topic << "\n"
+    << "window_s: " << config_.duration_s << "\n"
+    << "poses_received: " << poses_ << "\n"
+    << "meshes_received: " << meshes_ << "\n"
+    << "mesh_rate_hz: " << rate << "\n"
+    << "mean_latency_ms: " << (meshes_ ? latency_sum_ms_ / meshes_ : 0.0) << "\n"
+    << "max_latency_ms: " << latency_max_ms_ << "\n"
+    << "poses_without_mesh: " << pending_poses_.size() << "\n"
+    << "meshes_without_pose_in_window: " << unexpected_ << "\n"
+    << "vertices: " << vertices_ << "\n"
+    << "triangles: " << triangles_ << "\n"
+    << "frame_id: " << frame_id_ << "\n";
+  std::printf("%s", s.str().c_str());
+  std::fflush(stdout);
+  if (!config_.summary_file.empty()) {
+    std::ofstream out(config_.summary_file);
+    out << s.str();
+  }
+  ros::shutdown();
+}
+
+}  // namespace gp_ros

@@ -1,0 +1,99 @@
+#include "garment_prediction/ros/msg_conversion.h"
+
+#include "garment_prediction/core/frames.h"
+
+namespace gp_ros {
+
+gp::SmplPose fromMsg(const garment_prediction::SmplPose& msg) {
+  gp::SmplPose p;
+  for (int k = 0; k < gp::kNumBetas; ++k) p.betas[k] = msg.betas[k];
+  for (int k = 0; k < gp::kPoseDim; ++k) p.pose_rad[k] = msg.pose[k];
+  for (int k = 0; k < 3; ++k) p.trans_m[k] = msg.trans[k];
+  return p;
+}
+
+garment_prediction::SmplPose toMsg(const gp::SmplPose& pose, const std_msgs::Header& header, const std::string& body_id) {
+  garment_prediction::SmplPose msg;
+  msg.header = header;
+  msg.body_id = body_id;
+  for (int k = 0; k < gp::kNumBetas; ++k) msg.betas[k] = static_cast<float>(pose.betas[k]);
+  for (int k = 0; k < gp::kPoseDim; ++k) msg.pose[k] = static_cast<float>(pose.pose_rad[k]);
+  for (int k = 0; k < 3; ++k) msg.trans[k] = static_cast<float>(pose.trans_m[k]);
+  return msg;
+}
+
+std::vector<uint32_t> flattenTriangles(const gp::MatrixX3iR& F) {
+  std::vector<uint32_t> out(F.size());
+  for (int i = 0; i < F.size(); ++i) out[i] = static_cast<uint32_t>(F.data()[i]);
+  return out;
+}
+
+void fillMeshMsg(const gp::MatrixX3fR& V, const std::vector<uint32_t>& triangles, const std_msgs::Header& header,
+                 garment_prediction::TriangleMesh& msg) {
+  msg.header = header;
+  msg.vertices.resize(V.rows());
+  for (int i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector3f p = gp::smplToRos<float>(V.row(i).transpose());
+    msg.vertices[i].x = p.x();
+    msg.vertices[i].y = p.y();
+    msg.vertices[i].z = p.z();
+  }
+  if (msg.triangles.size() != triangles.size()) msg.triangles = triangles;
+}
+
+void fillTriangleMarker(const gp::MatrixX3fR& V, const gp::MatrixX3iR& F, const std_msgs::Header& header,
+                        const std::string& ns, int id, const std_msgs::ColorRGBA& color,
+                        visualization_msgs::Marker& marker) {
+  marker.header = header;
+  marker.ns = ns;
+  marker.id = id;
+  marker.type = visualization_msgs::Marker::TRIANGLE_LIST;
+  marker.action = visualization_msgs::Marker::ADD;
+  marker.pose.orientation.w = 1.0;
+  marker.scale.x = marker.scale.y = marker.scale.z = 1.0;
+  marker.color = color;
+  marker.frame_locked = false;
+  marker.points.resize(F.size());
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f p = gp::smplToRos<float>(V.row(F(f, k)).transpose());
+      geometry_msgs::Point& point = marker.points[3 * f + k];
+      point.x = p.x();
+      point.y = p.y();
+      point.z = p.z();
+    }
+  }
+}
+
+std::vector<geometry_msgs::TransformStamped> jointTransforms(const gp::Skeleton& skeleton, const std_msgs::Header& header,
+                                                             const std::string& prefix) {
+  std::vector<geometry_msgs::TransformStamped> out(gp::kNumJoints);
+  const Eigen::Matrix3d R = gp::rosFromSmpl();
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    geometry_msgs::TransformStamped& t = out[j];
+    t.header = header;
+    t.child_frame_id = prefix + "/" + gp::smplJointNames()[j];
+    const Eigen::Vector3d p = gp::smplToRos<double>(skeleton.jointPosition(j));
+    // Joint axes expressed in ROS's convention, so a joint frame at rest is aligned with the world frame.
+    const Eigen::Quaterniond q(R * skeleton.world_T_joint[j].linear() * R.transpose());
+    t.transform.translation.x = p.x();
+    t.transform.translation.y = p.y();
+    t.transform.translation.z = p.z();
+    t.transform.rotation.x = q.x();
+    t.transform.rotation.y = q.y();
+    t.transform.rotation.z = q.z();
+    t.transform.rotation.w = q.w();
+  }
+  return out;
+}
+
+std_msgs::ColorRGBA makeColor(const std::vector<double>& rgba) {
+  std_msgs::ColorRGBA c;
+  c.r = rgba.size() > 0 ? rgba[0] : 0.8;
+  c.g = rgba.size() > 1 ? rgba[1] : 0.8;
+  c.b = rgba.size() > 2 ? rgba[2] : 0.8;
+  c.a = rgba.size() > 3 ? rgba[3] : 1.0;
+  return c;
+}
+
+}  // namespace gp_ros

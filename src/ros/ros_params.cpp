@@ -1,0 +1,82 @@
+#include "garment_prediction/ros/ros_params.h"
+
+#include "garment_prediction/core/error.h"
+
+namespace gp_ros {
+
+namespace {
+template <typename T>
+void get(const ros::NodeHandle& pnh, const std::string& name, T& value) {
+  if (!pnh.hasParam(name)) return;
+  if (!pnh.getParam(name, value)) {
+    throw gp::InputError("parameter " + pnh.resolveName(name) + " has the wrong type");
+  }
+}
+
+void getPositive(const ros::NodeHandle& pnh, const std::string& name, double& value, bool allow_zero) {
+  get(pnh, name, value);
+  if (!(value > 0 || (allow_zero && value == 0))) {
+    throw gp::InputError("parameter " + pnh.resolveName(name) + " = " + std::to_string(value) + " must be " +
+                         (allow_zero ? "non-negative" : "positive"));
+  }
+}
+
+void requireNonEmpty(const ros::NodeHandle& pnh, const std::string& name, const std::string& value) {
+  if (value.empty()) throw gp::InputError("parameter " + pnh.resolveName(name) + " is required");
+}
+}  // namespace
+
+GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
+  GarmentNodeConfig c;
+  get(pnh, "body_model", c.body_model_path);
+  get(pnh, "garment", c.garment_path);
+  requireNonEmpty(pnh, "body_model", c.body_model_path);
+  requireNonEmpty(pnh, "garment", c.garment_path);
+  get(pnh, "body_id", c.body_id);
+  get(pnh, "frame_id", c.frame_id);
+  get(pnh, "publish_body", c.publish_body);
+  getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
+  get(pnh, "garment_rgba", c.garment_rgba);
+  get(pnh, "body_rgba", c.body_rgba);
+  getPositive(pnh, "limits/max_joint_angle_rad", c.limits.max_joint_angle_rad, false);
+  getPositive(pnh, "limits/max_abs_beta", c.limits.max_abs_beta, false);
+  getPositive(pnh, "limits/max_abs_trans_m", c.limits.max_abs_trans_m, false);
+  return c;
+}
+
+PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh) {
+  PosePublisherConfig c;
+  get(pnh, "motion", c.motion);
+  get(pnh, "body_model", c.body_model_path);
+  get(pnh, "joint_map", c.source.joint_map_path);
+  requireNonEmpty(pnh, "motion", c.motion);
+  requireNonEmpty(pnh, "body_model", c.body_model_path);
+  getPositive(pnh, "rate_hz", c.rate_hz, true);
+  getPositive(pnh, "speed", c.speed, false);
+  get(pnh, "loop", c.loop);
+  get(pnh, "frame_id", c.frame_id);
+  get(pnh, "body_id", c.body_id);
+  get(pnh, "publish_tf", c.publish_tf);
+  get(pnh, "tf_prefix", c.tf_prefix);
+  getPositive(pnh, "start_delay_s", c.start_delay_s, true);
+  getPositive(pnh, "procedural/fps", c.source.procedural.fps, false);
+  getPositive(pnh, "procedural/duration_s", c.source.procedural.duration_s, false);
+  getPositive(pnh, "procedural/cycle_s", c.source.procedural.cycle_s, false);
+  get(pnh, "procedural/intensity", c.source.procedural.intensity);
+  int seed = static_cast<int>(c.source.procedural.seed);
+  get(pnh, "procedural/seed", seed);
+  c.source.procedural.seed = static_cast<unsigned>(seed);
+  return c;
+}
+
+MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
+  MeshMonitorConfig c;
+  get(pnh, "mesh_topic", c.mesh_topic);
+  get(pnh, "pose_topic", c.pose_topic);
+  getPositive(pnh, "warmup_s", c.warmup_s, true);
+  getPositive(pnh, "duration_s", c.duration_s, false);
+  get(pnh, "summary_file", c.summary_file);
+  return c;
+}
+
+}  // namespace gp_ros

@@ -1,0 +1,215 @@
+// gp: the package's command-line tool. One subcommand per job; every one has --help, fails with a one-line
+// error and a non-zero exit on bad input, and writes files atomically.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/garment_generator.h"
+#include "garment_prediction/core/garment_skinner.h"
+#include "garment_prediction/core/mannequin.h"
+#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/mesh_processing.h"
+#include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/progress.h"
+
+#ifndef GP_DATA_DIR
+#define GP_DATA_DIR "."
+#endif
+
+namespace {
+
+const std::string kDataDir = GP_DATA_DIR;
+const std::string kDefaultBody = kDataDir + "/models/mannequin.h5";
+const std::string kDefaultJointMap = kDataDir + "/config/cmu_joint_map.yaml";
+const std::string kDefaultBvh = "/usr/share/assimp/models/BVH/01_01.bvh";
+
+std::unique_ptr<gp::SmplBody> openBody(const std::string& path) {
+  return std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(path)));
+}
+
+void makeBody(const std::string& out, int vertices) {
+  gp::MannequinConfig config;
+  config.target_vertices = vertices;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "building the mannequin (%d vertices)...\n", vertices);
+  const gp::BodyModel model = gp::buildMannequin(config);
+  gp::saveBodyModel(model, out);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s: %d vertices, %d faces, %zu primitives, built in %.1f s\n", out.c_str(), model.numVertices(),
+              static_cast<int>(model.faces.rows()), model.primitives.size(), s);
+}
+
+void makeGarment(const std::string& style, const std::string& body_path, int vertices, const std::string& out) {
+  gp::GarmentConfig config;
+  config.style = gp::parseGarmentStyle(style);
+  config.target_vertices = vertices > 0 ? vertices : gp::defaultGarmentVertices(config.style);
+  const gp::BodyModel body = gp::loadBodyModel(body_path);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "building %s (target %d vertices)...\n", style.c_str(), config.target_vertices);
+  const gp::TriangleMesh mesh = gp::makeGarment(body, config);
+  if (!gp::isManifoldOriented(mesh)) throw gp::InputError("generated garment is not manifold and oriented");
+  gp::saveObj(mesh, out);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s: %d vertices, %d faces, %d boundary edges, mean edge %.1f mm, built in %.1f s\n", out.c_str(),
+              static_cast<int>(mesh.V.rows()), static_cast<int>(mesh.F.rows()), gp::countBoundaryEdges(mesh),
+              1000.0 * gp::meanEdgeLength(mesh), s);
+}
+
+void bodyInfo(const std::string& path) {
+  const gp::BodyModel m = gp::loadBodyModel(path);
+  const gp::SmplBody body(std::make_shared<const gp::BodyModel>(m));
+  const auto& J = body.restJoints();
+  std::printf("%s: %d vertices, %d faces, pose blend shapes: %s, primitives: %zu\n", path.c_str(), m.numVertices(),
+              static_cast<int>(m.faces.rows()), m.hasPoseBlendShapes() ? "yes" : "no", m.primitives.size());
+  std::printf("height %.3f m, pelvis at (%.3f, %.3f, %.3f) m\n",
+              m.v_template.col(1).maxCoeff() - m.v_template.col(1).minCoeff(), J(0, 0), J(0, 1), J(0, 2));
+}
+
+void retarget(const std::string& bvh, const std::string& map, const std::string& body_path) {
+  const auto body = openBody(body_path);
+  gp::MotionSourceConfig config;
+  config.joint_map_path = map;
+  gp::RetargetReport r;
+  const gp::Motion m = gp::openMotion(bvh, *body, config, &r);
+  int bad = 0;
+  for (const gp::SmplPose& p : m.frames) bad += gp::checkPose(p).empty() ? 0 : 1;
+  std::printf("%s: %zu frames at %.3f Hz (%.1f s), %d invalid poses\n", bvh.c_str(), m.frames.size(), m.fps,
+              m.durationS(), bad);
+  std::printf("scale %.5f m/unit, BVH rest pose is %.1f deg from the T-pose at most\n", r.scale_m_per_unit,
+              r.max_rest_alignment_deg);
+  std::printf("bone direction error: mean %.2e deg, max %.2e deg\n", r.mean_bone_direction_error_deg,
+              r.max_bone_direction_error_deg);
+  std::printf("joint position error (bone lengths differ): mean %.1f mm, max %.1f mm\n",
+              1000.0 * r.mean_joint_position_error_m, 1000.0 * r.max_joint_position_error_m);
+  if (bad > 0) throw gp::InputError("retargeting produced invalid poses");
+}
+
+/// Reference skinning: all 24 weights, double precision, no caching; checks the fast path.
+void referenceSkin(const gp::SmplBody& body, const gp::GarmentSkinner& skinner, const gp::Skeleton& s,
+                   gp::MatrixX3dR& out) {
+  const auto& B = body.restVertices();
+  const auto& F = body.model().faces;
+  const auto& bind = skinner.binding();
+  out.resize(skinner.numVertices(), 3);
+  for (int i = 0; i < skinner.numVertices(); ++i) {
+    const int f = bind.body_face[i];
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(gp::kNumJoints);
+    Eigen::Vector3d rest = bind.offset_m.row(i).transpose();
+    for (int k = 0; k < 3; ++k) {
+      w += bind.barycentric(i, k) * body.model().weights.row(F(f, k)).transpose();
+      rest += bind.barycentric(i, k) * B.row(F(f, k)).transpose();
+    }
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int j = 0; j < gp::kNumJoints; ++j) p += w[j] * (s.skinning[j] * rest);
+    out.row(i) = p.transpose();
+  }
+}
+
+void benchSkin(const std::string& body_path, const std::string& bvh, const std::string& map, int frames,
+               const std::string& out_csv) {
+  const auto body = openBody(body_path);
+  gp::MotionSourceConfig config;
+  config.joint_map_path = map;
+  const gp::Motion motion = gp::openMotion(bvh, *body, config);
+  std::ostringstream csv;
+  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
+  std::printf("%-10s %-14s %9s %13s %14s %13s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
+              "max_error_mm");
+  for (const std::string name : {"long_sleeves", "short_sleeves", "trousers"}) {
+    gp::GarmentSkinner skinner(*body, gp::loadMesh(kDataDir + "/models/" + name + ".obj"));
+    gp::MatrixX3fR V;
+    gp::MatrixX3dR ref;
+    gp::Progress progress("bench skin " + name, frames);
+    double total_s = 0.0, err_sum = 0.0, err_max = 0.0;
+    long err_n = 0;
+    for (int f = 0; f < frames; ++f) {
+      const gp::SmplPose& pose = motion.frames[f % motion.frames.size()];
+      const auto t0 = std::chrono::steady_clock::now();
+      const gp::Skeleton s = body->skeleton(pose);
+      skinner.skin(pose, s, V);
+      total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (f % 10 == 0) {
+        referenceSkin(*body, skinner, s, ref);
+        for (int i = 0; i < V.rows(); ++i) {
+          const double e = (V.row(i).cast<double>() - ref.row(i)).norm();
+          err_sum += e;
+          err_max = std::max(err_max, e);
+          ++err_n;
+        }
+      }
+      progress.update(f + 1);
+    }
+    progress.finish();
+    const double ms = 1000.0 * total_s / frames;
+    char line[256];
+    std::snprintf(line, sizeof line, "lbs,%s,%d,%.4f,%.5f,%.5f\n", name.c_str(), skinner.numVertices(), ms,
+                  1000.0 * err_sum / err_n, 1000.0 * err_max);
+    csv << line;
+    std::printf("%-10s %-14s %9d %13.4f %14.5f %13.5f\n", "lbs", name.c_str(), skinner.numVertices(), ms,
+                1000.0 * err_sum / err_n, 1000.0 * err_max);
+  }
+  const std::string tmp = out_csv + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << csv.str();
+    if (!out) throw gp::FileError(out_csv + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), out_csv.c_str()) != 0) throw gp::FileError(out_csv + ": cannot rename into place");
+  std::printf("wrote %s\n", out_csv.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gp: garment_prediction's command-line tool"};
+  app.require_subcommand(1);
+
+  std::string out, body_path = kDefaultBody, style, bvh = kDefaultBvh, map = kDefaultJointMap;
+  int vertices = 0, frames = 2000;
+
+  auto* make_body = app.add_subcommand("make-body", "Build the procedural mannequin body model (HDF5)");
+  make_body->add_option("--out", out, "output .h5")->required();
+  make_body->add_option("--vertices", vertices, "target vertex count (default 4000)");
+
+  auto* make_garment = app.add_subcommand("make-garment", "Build a procedural garment fitted to the mannequin (OBJ)");
+  make_garment->add_option("--style", style, "long_sleeves | short_sleeves | trousers")->required();
+  make_garment->add_option("--body", body_path, "body model .h5")->capture_default_str();
+  make_garment->add_option("--vertices", vertices, "target vertex count (default: the paper's for the style)");
+  make_garment->add_option("--out", out, "output .obj")->required();
+
+  auto* body_info = app.add_subcommand("body-info", "Load a body model, check it, and print a summary");
+  body_info->add_option("--model", body_path, "body model .h5")->required();
+
+  auto* retarget_cmd = app.add_subcommand("retarget", "Retarget a BVH onto SMPL and report the tracking error");
+  retarget_cmd->add_option("--bvh", bvh, "BVH file")->capture_default_str();
+  retarget_cmd->add_option("--map", map, "YAML joint map")->capture_default_str();
+  retarget_cmd->add_option("--body", body_path, "body model .h5")->capture_default_str();
+
+  auto* bench = app.add_subcommand("bench", "Benchmarks (time against error), CSV output");
+  bench->require_subcommand(1);
+  auto* bench_skin = bench->add_subcommand("skin", "Garment skinning time per frame for every shipped garment");
+  bench_skin->add_option("--out", out, "output CSV")->required();
+  bench_skin->add_option("--frames", frames, "frames to time")->capture_default_str();
+  bench_skin->add_option("--bvh", bvh, "motion")->capture_default_str();
+  bench_skin->add_option("--body", body_path, "body model .h5")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*make_body) makeBody(out, vertices > 0 ? vertices : 4000);
+    if (*make_garment) makeGarment(style, body_path, vertices, out);
+    if (*body_info) bodyInfo(body_path);
+    if (*retarget_cmd) retarget(bvh, map, body_path);
+    if (*bench_skin) benchSkin(body_path, bvh, map, frames, out);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gp: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
