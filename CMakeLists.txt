@@ -101,7 +101,9 @@ if(CATKIN_ENABLE_TESTING)
     test/test_main.cpp)
   target_link_libraries(test_core garment_prediction_core)
   target_compile_definitions(test_core PRIVATE
-    GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+    GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+    GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  add_dependencies(test_core gp)
 
   add_rostest_gtest(test_garment_node test/garment_node.test test/test_garment_node.cpp)
   target_link_libraries(test_garment_node garment_prediction_ros ${GTEST_LIBRARIES})

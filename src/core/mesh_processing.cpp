@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <CGAL/Complex_2_in_triangulation_3.h>
+#include <CGAL/Random.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
 #include <CGAL/Implicit_surface_3.h>
@@ -72,6 +73,8 @@ TriangleMesh meshImplicitSurface(const ImplicitFunction& f, const Eigen::Vector3
   const Function shifted = [&](GT::Point_3 p) {
     return f(Eigen::Vector3d(p.x(), p.y(), p.z()) + inside_point);
   };
+  // The mesher seeds its initial points from CGAL's default random generator: fix it for reproducible meshes.
+  CGAL::get_default_random() = CGAL::Random(0);
   Tr tr;
   C2t3 c2t3(tr);
   const Surface surface(shifted, GT::Sphere_3(CGAL::ORIGIN, bounding_radius_m * bounding_radius_m), 1e-6);

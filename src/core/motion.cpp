@@ -29,6 +29,7 @@ SmplPose Motion::sample(double t_s, bool loop) const {
   const size_t i = std::min(static_cast<size_t>(std::floor(x)), frames.size() - 2);
   const double u = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
   if (u < 1e-9) return frames[i];
+  if (u > 1.0 - 1e-9) return frames[i + 1];
   return interpolatePoses(frames[i], frames[i + 1], u);
 }
 

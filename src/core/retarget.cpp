@@ -61,6 +61,13 @@ Motion retargetBvh(const BvhClip& clip, const JointMap& map, const SmplBody& bod
   }
   const Joints& J = body.restJoints();
   const std::vector<Eigen::Vector3d> rest = bvhForwardKinematics(clip, -1);
+  // The rotation that turns a bone is that of the BVH joint right above the child's joint; where the BVH has
+  // extra joints at the same place (CMU: Spine1 -> Neck, LeftHand -> LeftFingerBase) it is not map(j)'s own.
+  std::array<int, kNumJoints> rot_src = b;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int c = kBoneChild[j];
+    if (c >= 0 && clip.parents[b[c]] >= 0) rot_src[j] = clip.parents[b[c]];
+  }
 
   // Axes: BVH's y is up; the body's left is from the right hip to the left hip, made horizontal.
   const Eigen::Vector3d up(0, 1, 0);
@@ -107,7 +114,7 @@ Motion retargetBvh(const BvhClip& clip, const JointMap& map, const SmplBody& bod
     SmplPose& p = motion.frames[f];
     p.betas = body.betas();
     for (int j = 0; j < kNumJoints; ++j) {
-      R[j] = C * global[b[j]].toRotationMatrix() * C.transpose() * A[j];
+      R[j] = C * global[rot_src[j]].toRotationMatrix() * C.transpose() * A[j];
       const int parent = kSmplParents[j];
       const Eigen::Matrix3d local = parent < 0 ? R[j] : Eigen::Matrix3d(R[parent].transpose() * R[j]);
       p.pose_rad.segment<3>(3 * j) = matrixToAxisAngle(local);

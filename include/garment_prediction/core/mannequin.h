@@ -27,7 +27,8 @@ Eigen::Matrix<double, kNumJoints, 3, Eigen::RowMajor> mannequinRestJoints();
 /// The mannequin's primitives in the rest pose, with their shape derivatives.
 std::vector<BodyPrimitive> mannequinPrimitives();
 
-/// Builds the full body model (mesh, weights, regressor, blend shapes, primitives). Deterministic.
+/// Builds the full body model (mesh, weights, regressor, blend shapes, primitives). Reproducible in a fresh
+/// process (CGAL's surface mesher breaks ties by memory address, so a second build in one process may differ).
 BodyModel buildMannequin(const MannequinConfig& config = MannequinConfig());
 
 }  // namespace gp

@@ -16,6 +16,7 @@ using ImplicitFunction = std::function<double(const Eigen::Vector3d&)>;
 /// Meshes the zero set of `f` (CGAL surface mesher, manifold output). `inside_point` must satisfy f < 0 and
 /// the surface must lie within `bounding_radius_m` of it. facet_size_m bounds the triangles' circumradius,
 /// approximation_m their distance to the surface. Throws InputError if inside_point is not inside.
+/// Reproducible for the same input in a fresh process (the mesher orders ties by memory address).
 TriangleMesh meshImplicitSurface(const ImplicitFunction& f, const Eigen::Vector3d& inside_point,
                                  double bounding_radius_m, double facet_size_m, double approximation_m);
 

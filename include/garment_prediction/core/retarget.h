@@ -5,7 +5,8 @@
 // (up = the file's y, left = from the right to the left hip), giving a rotation C into SMPL's frame. The BVH's
 // rest pose need not be a T-pose (CMU's has the legs splayed 20 degrees): each SMPL joint with a mapped child
 // gets a rest alignment A_j, the smallest rotation taking its SMPL T-pose bone onto the BVH's rest bone. Then
-//   R_world_smpl(j, t) = C * R_world_bvh(map(j), t) * C^T * A_j,
+//   R_world_smpl(j, t) = C * R_world_bvh(src(j), t) * C^T * A_j,
+// with src(j) the BVH joint right above map(child(j)) (map(j) itself unless the BVH has extra joints between),
 // so every SMPL bone points where the BVH bone points at every frame, the BVH's rest pose maps onto its own
 // shape, and SMPL's zero pose stays the T-pose. Local SMPL rotations follow from the world ones through the
 // SMPL tree. The root translation is scaled from BVH units to metres (leg length ratio unless given) and

@@ -7,6 +7,8 @@
 #include <string>
 
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <std_msgs/ColorRGBA.h>
+#include <visualization_msgs/Marker.h>
 #include <ros/ros.h>
 
 #include "garment_prediction/SmplPose.h"

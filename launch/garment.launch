@@ -1,0 +1,34 @@
+<launch>
+  <!-- A body driven by motion capture (or a procedural motion) wearing a garment, optionally shown in rviz.
+       motion:  a BVH file or procedural:walk | procedural:arm_raise | procedural:random
+       garment: long_sleeves | short_sleeves | trousers, or a path to an OBJ fitted to the body's rest pose
+       model:   the garment predictor; skinning (linear blend skinning of the bound garment) is available now
+       rviz:    start rviz with config/garment.rviz -->
+  <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
+  <arg name="garment" default="long_sleeves"/>
+  <arg name="model" default="skinning"/>
+  <arg name="rviz" default="true"/>
+  <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>
+  <arg name="rate_hz" default="0"/>
+  <arg name="loop" default="true"/>
+  <arg name="garment_file" default="$(eval garment if garment.endswith('.obj') else find('garment_prediction') + '/models/' + garment + '.obj')"/>
+
+  <node pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher" output="screen" required="true">
+    <rosparam command="load" file="$(find garment_prediction)/config/pose_publisher.yaml"/>
+    <param name="motion" value="$(arg motion)"/>
+    <param name="body_model" value="$(arg body_model)"/>
+    <param name="joint_map" value="$(find garment_prediction)/config/cmu_joint_map.yaml"/>
+    <param name="rate_hz" value="$(arg rate_hz)"/>
+    <param name="loop" value="$(arg loop)"/>
+  </node>
+
+  <group if="$(eval model == 'skinning')">
+    <node pkg="garment_prediction" type="garment_node" name="garment_node" output="screen" required="true">
+      <rosparam command="load" file="$(find garment_prediction)/config/garment.yaml"/>
+      <param name="body_model" value="$(arg body_model)"/>
+      <param name="garment" value="$(arg garment_file)"/>
+    </node>
+  </group>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find garment_prediction)/config/garment.rviz"/>
+</launch>

@@ -1,0 +1,169 @@
+// Garments: the shipped meshes, binding to the body, and skinning.
+
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/garment_generator.h"
+#include "garment_prediction/core/garment_skinner.h"
+#include "garment_prediction/core/mannequin.h"
+#include "garment_prediction/core/mesh_processing.h"
+#include "garment_prediction/core/motion_source.h"
+#include "test_util.h"
+
+namespace {
+
+/// Number of closed boundary loops of a mesh.
+int boundaryLoops(const gp::TriangleMesh& m) {
+  std::map<std::pair<int, int>, int> count;
+  for (int f = 0; f < m.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
+      ++count[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  std::map<int, std::vector<int>> adj;
+  for (const auto& e : count) {
+    if (e.second == 1) {
+      adj[e.first.first].push_back(e.first.second);
+      adj[e.first.second].push_back(e.first.first);
+    }
+  }
+  std::set<int> seen;
+  int loops = 0;
+  for (const auto& v : adj) {
+    if (seen.count(v.first)) continue;
+    ++loops;
+    std::vector<int> stack = {v.first};
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      if (!seen.insert(x).second) continue;
+      for (int y : adj[x]) stack.push_back(y);
+    }
+  }
+  return loops;
+}
+
+struct GarmentCase {
+  std::string name;
+  int paper_vertices;
+  int openings;
+};
+
+class ShippedGarment : public testing::TestWithParam<GarmentCase> {};
+
+TEST_P(ShippedGarment, IsACleanOpenManifoldAtThePapersScale) {
+  const gp::TriangleMesh& g = gp_test::garment(GetParam().name);
+  EXPECT_NO_THROW(gp::validateMesh(g, GetParam().name, 1e-8));
+  EXPECT_TRUE(gp::isManifoldOriented(g));
+  EXPECT_NEAR(static_cast<double>(g.V.rows()), GetParam().paper_vertices, 0.1 * GetParam().paper_vertices);
+  EXPECT_EQ(boundaryLoops(g), GetParam().openings);  // hem, collar, cuffs / waist and leg hems
+  // Well-shaped triangles: no sliver below 15 degrees on 99.9 % of the faces.
+  int slivers = 0;
+  for (int f = 0; f < g.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = g.V.row(g.F(f, k)), b = g.V.row(g.F(f, (k + 1) % 3)), c = g.V.row(g.F(f, (k + 2) % 3));
+      const double angle = std::acos(std::clamp((b - a).normalized().dot((c - a).normalized()), -1.0, 1.0));
+      if (angle < 15.0 * M_PI / 180.0) {
+        ++slivers;
+        break;
+      }
+    }
+  }
+  EXPECT_LT(slivers, g.F.rows() / 1000 + 1);
+}
+
+TEST_P(ShippedGarment, BindsOutsideTheBodyWithSmallOffsets) {
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::TriangleMesh& g = gp_test::garment(GetParam().name);
+  const gp::GarmentBinding b = gp::bindGarment(body, g.V);
+  ASSERT_EQ(b.body_face.size(), g.V.rows());
+  EXPECT_LT(b.max_distance_m, 0.08);
+  // Offsets point away from the body: outside the analytic surface.
+  int inside = 0;
+  for (int i = 0; i < g.V.rows(); ++i) {
+    inside += gp::unionDistance(body.model().primitives, g.V.row(i).transpose(), gp::MannequinConfig().blend_m) < 0 ? 1 : 0;
+    ASSERT_NEAR(b.barycentric.row(i).sum(), 1.0, 1e-12);
+    ASSERT_GE(b.barycentric.row(i).minCoeff(), 0.0);
+    ASSERT_NEAR(b.weights.weight.row(i).sum(), 1.0, 1e-12);
+  }
+  EXPECT_EQ(inside, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Garments, ShippedGarment,
+                         testing::Values(GarmentCase{"long_sleeves", 9700, 4}, GarmentCase{"short_sleeves", 7700, 4},
+                                         GarmentCase{"trousers", 4700, 3}),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(GarmentSkinner, ZeroPoseGivesTheRestGarment) {
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GarmentSkinner skinner(body, gp_test::garment("long_sleeves"));
+  const gp::SmplPose zero;
+  gp::MatrixX3fR V;
+  skinner.skin(zero, body.skeleton(zero), V);
+  EXPECT_LT((V.cast<double>() - gp_test::garment("long_sleeves").V).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(GarmentSkinner, GarmentKeepsItsOffsetFromTheMovingBody) {
+  // On the CMU walk, every garment vertex stays near its anchor on the skinned body: skinning moves the anchor
+  // and the offset together, so |garment - anchor| grows only where the skinning blends joints.
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GarmentSkinner skinner(body, gp_test::garment("long_sleeves"));
+  gp::MotionSourceConfig config;
+  config.joint_map_path = gp_test::sourcePath("config/cmu_joint_map.yaml");
+  const gp::Motion m = gp::openMotion("/usr/share/assimp/models/BVH/01_01.bvh", body, config);
+  const auto& bind = skinner.binding();
+  const auto& F = body.model().faces;
+  gp::MatrixX3fR G;
+  gp::MatrixX3dR B;
+  double worst_stretch = 0.0;
+  for (size_t f = 0; f < m.frames.size(); f += 250) {
+    const gp::Skeleton s = body.skeleton(m.frames[f]);
+    skinner.skin(m.frames[f], s, G);
+    body.posedVertices(m.frames[f], s, B);
+    ASSERT_TRUE(G.allFinite());
+    for (int i = 0; i < G.rows(); ++i) {
+      const int t = bind.body_face[i];
+      const Eigen::Vector3d anchor = bind.barycentric(i, 0) * B.row(F(t, 0)) + bind.barycentric(i, 1) * B.row(F(t, 1)) +
+                                     bind.barycentric(i, 2) * B.row(F(t, 2));
+      const double d = (G.row(i).cast<double>().transpose() - anchor).norm();
+      worst_stretch = std::max(worst_stretch, d - bind.offset_m.row(i).norm());
+    }
+  }
+  EXPECT_LT(worst_stretch, 0.03);
+}
+
+TEST(GarmentSkinner, FollowsBodyShape) {
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GarmentSkinner skinner(body, gp_test::garment("trousers"));
+  gp::Betas betas = gp::Betas::Zero();
+  betas[0] = 2.0;  // taller by 12 %
+  body.setShape(betas);
+  skinner.refreshShape();
+  gp::SmplPose pose;
+  pose.betas = betas;
+  gp::MatrixX3fR V;
+  skinner.skin(pose, body.skeleton(pose), V);
+  const auto& V0 = gp_test::garment("trousers").V;
+  const double h0 = V0.col(1).maxCoeff() - V0.col(1).minCoeff();
+  const double h1 = V.col(1).maxCoeff() - V.col(1).minCoeff();
+  EXPECT_NEAR(h1 / h0, 1.12, 0.01);
+}
+
+TEST(GarmentGenerator, MakesEveryStyleAtARequestedResolution) {
+  for (const std::string style : {"long_sleeves", "short_sleeves", "trousers"}) {
+    gp::GarmentConfig config;
+    config.style = gp::parseGarmentStyle(style);
+    config.target_vertices = 1500;
+    config.remesh_iterations = 3;
+    const gp::TriangleMesh g = gp::makeGarment(*gp_test::mannequin(), config);
+    EXPECT_TRUE(gp::isManifoldOriented(g)) << style;
+    EXPECT_NEAR(static_cast<double>(g.V.rows()), 1500.0, 250.0) << style;
+  }
+  EXPECT_THROW(gp::parseGarmentStyle("poncho"), gp::InputError);
+}
+
+}  // namespace

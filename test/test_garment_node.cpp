@@ -1,0 +1,132 @@
+// rostests of garment_node: validation (GarmentNode.*, the test publishes the poses) and the whole pipeline
+// from the CMU file (Pipeline.*).
+
+#include <cmath>
+#include <deque>
+#include <mutex>
+#include <set>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include "garment_prediction/SmplPose.h"
+#include "garment_prediction/TriangleMesh.h"
+#include "garment_prediction/core/mesh_io.h"
+
+namespace {
+
+std::string source(const std::string& rel) { return std::string(GP_SOURCE_DIR) + "/" + rel; }
+
+struct MeshInbox {
+  std::mutex mutex;
+  std::deque<garment_prediction::TriangleMesh::ConstPtr> meshes;
+  void onMesh(const garment_prediction::TriangleMesh::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    meshes.push_back(m);
+  }
+  size_t size() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return meshes.size();
+  }
+  garment_prediction::TriangleMesh::ConstPtr last() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return meshes.empty() ? nullptr : meshes.back();
+  }
+};
+
+/// Spins until pred() or the timeout [s]; returns pred().
+template <typename Pred>
+bool waitFor(Pred pred, double timeout_s) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  while (!pred() && ros::WallTime::now() < end && ros::ok()) {
+    ros::spinOnce();
+    ros::WallDuration(0.005).sleep();
+  }
+  return pred();
+}
+
+garment_prediction::SmplPose pose(double stamp_s, double elbow_rad) {
+  garment_prediction::SmplPose p;
+  p.header.stamp = ros::Time(stamp_s);
+  p.header.frame_id = "world";
+  p.pose[3 * 18 + 1] = static_cast<float>(elbow_rad);
+  p.trans[1] = 1.1f;
+  return p;
+}
+
+TEST(GarmentNode, PublishesTheGarmentWithTheInputsStampAndRejectsBadPoses) {
+  ros::NodeHandle nh;
+  MeshInbox inbox;
+  ros::Subscriber sub = nh.subscribe("garment/mesh", 100, &MeshInbox::onMesh, &inbox);
+  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 10);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
+  const gp::TriangleMesh garment = gp::loadMesh(source("models/long_sleeves.obj"));
+
+  const double t0 = ros::Time::now().toSec();
+  pub.publish(pose(t0, -0.5));
+  ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0); }, 10.0));
+  auto good = inbox.last();
+  EXPECT_EQ(good->triangles.size(), static_cast<size_t>(3 * garment.F.rows()));
+  EXPECT_EQ(good->vertices.size(), static_cast<size_t>(garment.V.rows()));
+  EXPECT_EQ(good->header.frame_id, "world");
+  for (const auto& v : good->vertices) ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+
+  // NaN in a joint, then a stamp going backwards, then an absurd translation: no mesh for any of them.
+  const size_t before = inbox.size();
+  auto nan_pose = pose(t0 + 1.0, -0.5);
+  nan_pose.pose[3 * 5 + 2] = std::nanf("");
+  pub.publish(nan_pose);
+  pub.publish(pose(t0 - 5.0, -0.5));
+  auto far = pose(t0 + 2.0, 0.0);
+  far.trans[0] = 1e6f;
+  pub.publish(far);
+  // A valid pose after them is processed; every mesh up to it must be the earlier good one or this one.
+  pub.publish(pose(t0 + 3.0, -1.0));
+  ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0 + 3.0); }, 10.0));
+  EXPECT_EQ(inbox.size(), before + 1) << "a rejected pose produced a mesh";
+  EXPECT_NE(inbox.last()->vertices[0].x, 0.0f);
+
+  // The last good mesh stays published: a new subscriber gets it at once (latched), unchanged.
+  MeshInbox late;
+  ros::Subscriber late_sub = nh.subscribe("garment/mesh", 1, &MeshInbox::onMesh, &late);
+  ASSERT_TRUE(waitFor([&] { return late.size() > 0; }, 10.0));
+  EXPECT_EQ(late.last()->header.stamp, ros::Time(t0 + 3.0));
+}
+
+TEST(Pipeline, CmuMotionDrivesTheGarment) {
+  ros::NodeHandle nh;
+  MeshInbox inbox;
+  std::mutex m;
+  std::set<ros::Time> pose_stamps;
+  ros::Subscriber sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
+  ros::Subscriber poses = nh.subscribe<garment_prediction::SmplPose>(
+      "smpl_pose", 1000, [&](const garment_prediction::SmplPose::ConstPtr& p) {
+        std::lock_guard<std::mutex> lock(m);
+        pose_stamps.insert(p->header.stamp);
+      });
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= 60; }, 60.0)) << "fewer than 60 meshes arrived";
+  const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers.obj"));
+  auto last = inbox.last();
+  EXPECT_EQ(last->triangles.size(), static_cast<size_t>(3 * trousers.F.rows()));
+  EXPECT_EQ(last->header.frame_id, "world");
+  // Every mesh carries the stamp of a pose the publisher sent.
+  waitFor([] { return false; }, 0.2);
+  std::lock_guard<std::mutex> lock(m);
+  int matched = 0;
+  for (const auto& mesh : inbox.meshes) matched += pose_stamps.count(mesh->header.stamp) ? 1 : 0;
+  EXPECT_GE(matched, static_cast<int>(inbox.meshes.size()) - 2);  // the first ones may precede our pose subscription
+  // The garment moves: the first and last meshes differ.
+  double moved = 0;
+  for (size_t i = 0; i < last->vertices.size(); ++i) {
+    moved = std::max(moved, std::abs(double(last->vertices[i].x - inbox.meshes.front()->vertices[i].x)));
+  }
+  EXPECT_GT(moved, 0.005);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_garment_node");
+  return RUN_ALL_TESTS();
+}

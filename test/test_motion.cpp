@@ -1,0 +1,196 @@
+// Motion: BVH import and retargeting of the CMU files, procedural motions, playback interpolation.
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/bvh_clip.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/rotation.h"
+#include "test_util.h"
+
+namespace {
+
+const std::string kCmu01 = "/usr/share/assimp/models/BVH/01_01.bvh";
+const std::string kCmu03 = "/usr/share/assimp/models/BVH/01_03.bvh";
+
+/// Frame `f` of a BVH file's MOTION section, read as plain numbers (independent of assimp).
+std::vector<double> rawFrame(const std::string& path, int f) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line) && line.rfind("MOTION", 0) != 0) {
+  }
+  std::getline(in, line);  // Frames:
+  std::getline(in, line);  // Frame Time:
+  for (int i = 0; i <= f; ++i) std::getline(in, line);
+  std::istringstream s(line);
+  std::vector<double> v;
+  for (double x; s >> x;) v.push_back(x);
+  return v;
+}
+
+double deg(double d) { return d * M_PI / 180.0; }
+
+TEST(Bvh, AssimpRotationsFollowTheFileChannels) {
+  const gp::BvhClip clip = gp::loadBvh(kCmu01);
+  EXPECT_EQ(clip.numFrames(), 2752);
+  EXPECT_NEAR(clip.fps, 120.0, 0.01);
+  const int thigh = clip.jointIndex("LeftUpLeg");
+  ASSERT_GE(thigh, 0);
+  for (int f : {1, 500, 2000}) {
+    const std::vector<double> raw = rawFrame(kCmu01, f);
+    ASSERT_EQ(raw.size(), 6u + 3u * 30u);
+    // Channel layout: Hips (6: position, Z Y X rotation), LHipJoint (3), then LeftUpLeg (Z Y X rotation).
+    const Eigen::Quaterniond expected(Eigen::AngleAxisd(deg(raw[9]), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::AngleAxisd(deg(raw[10]), Eigen::Vector3d::UnitY()) *
+                                      Eigen::AngleAxisd(deg(raw[11]), Eigen::Vector3d::UnitX()));
+    EXPECT_LT(expected.angularDistance(clip.local_rotations[f][thigh]), 1e-5) << "frame " << f;
+    EXPECT_LT((clip.root_positions[f] - Eigen::Vector3d(raw[0], raw[1], raw[2])).norm(), 1e-4);
+  }
+}
+
+class CmuRetarget : public testing::TestWithParam<std::string> {};
+
+TEST_P(CmuRetarget, PosesAreFiniteAndBonesTrackTheBvh) {
+  gp::SmplBody body(gp_test::mannequin());
+  gp::MotionSourceConfig config;
+  config.joint_map_path = gp_test::sourcePath("config/cmu_joint_map.yaml");
+  gp::RetargetReport report;
+  const gp::Motion m = gp::openMotion(GetParam(), body, config, &report);
+  ASSERT_GT(m.frames.size(), 2000u);
+  EXPECT_NEAR(m.fps, 120.0, 0.01);
+  for (size_t f = 0; f < m.frames.size(); ++f) ASSERT_EQ(gp::checkPose(m.frames[f]), "") << "frame " << f;
+  // Every mapped SMPL bone points where the BVH bone points, at every frame (tolerance reached: ~2e-6 deg).
+  EXPECT_LT(report.max_bone_direction_error_deg, 1e-3);
+  // CMU's rest pose has legs splayed ~20 deg and raised collars: the rest alignment must be non-trivial.
+  EXPECT_GT(report.max_rest_alignment_deg, 10.0);
+  // Metric scale from the leg length: the CMU units are about 5.6 cm.
+  EXPECT_GT(report.scale_m_per_unit, 0.045);
+  EXPECT_LT(report.scale_m_per_unit, 0.065);
+  // The figure stands on the floor: lowest body point near y = 0 in the first frame.
+  gp::MatrixX3dR V;
+  body.posedVertices(m.frames[0], body.skeleton(m.frames[0]), V);
+  EXPECT_NEAR(V.col(1).minCoeff(), 0.0, 0.08);
+}
+
+INSTANTIATE_TEST_SUITE_P(CmuFiles, CmuRetarget, testing::Values(kCmu01, kCmu03));
+
+TEST(Bvh, MalformedFilesFailClearly) {
+  const std::string garbage = gp_test::tmpPath("garbage.bvh");
+  std::ofstream(garbage) << "this is not a bvh file\n";
+  try {
+    gp::loadBvh(garbage);
+    FAIL() << "garbage accepted";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("garbage.bvh"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(gp::loadBvh(gp_test::tmpPath("does_not_exist.bvh")), gp::FileError);
+  // Truncated: hierarchy only, motion cut after the header.
+  std::ifstream in(kCmu01);
+  std::ostringstream head;
+  for (std::string line; std::getline(in, line);) {
+    head << line << "\n";
+    if (line.rfind("Frame Time", 0) == 0) break;
+  }
+  const std::string truncated = gp_test::tmpPath("truncated.bvh");
+  std::ofstream(truncated) << head.str() << "1.0 2.0 3.0\n";
+  EXPECT_THROW(gp::loadBvh(truncated), gp::FileError);
+}
+
+TEST(JointMap, MissingOrUnknownJointsAreNamed) {
+  const std::string path = gp_test::tmpPath("bad_map.yaml");
+  std::ofstream(path) << "joints:\n  pelvis: Hips\n";
+  try {
+    gp::loadJointMap(path);
+    FAIL();
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("left_hip"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "joints:\n  tail: Hips\n";
+  EXPECT_THROW(gp::loadJointMap(path), gp::FileError);
+  EXPECT_NO_THROW(gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml")));
+}
+
+TEST(Procedural, MotionsAreValidPeriodicAndDeterministic) {
+  for (const auto kind : {gp::ProceduralKind::kWalk, gp::ProceduralKind::kArmRaise, gp::ProceduralKind::kRandom}) {
+    gp::ProceduralConfig c;
+    c.kind = kind;
+    c.fps = 30;
+    c.duration_s = 6;
+    c.cycle_s = 1.0;
+    const gp::Motion a = gp::makeProceduralMotion(c);
+    const gp::Motion b = gp::makeProceduralMotion(c);
+    ASSERT_EQ(a.frames.size(), 181u);
+    for (size_t f = 0; f < a.frames.size(); ++f) {
+      ASSERT_EQ(gp::checkPose(a.frames[f]), "");
+      ASSERT_EQ(a.frames[f].pose_rad, b.frames[f].pose_rad);
+    }
+    if (kind != gp::ProceduralKind::kRandom) {
+      // One cycle later (30 frames) the pose repeats.
+      EXPECT_LT((a.frames[10].pose_rad - a.frames[40].pose_rad).cwiseAbs().maxCoeff(), 1e-9);
+    }
+  }
+  gp::ProceduralConfig c;
+  c.kind = gp::ProceduralKind::kRandom;
+  const gp::Motion r0 = gp::makeProceduralMotion(c);
+  c.seed = 1;
+  const gp::Motion r1 = gp::makeProceduralMotion(c);
+  EXPECT_GT((r0.frames[50].pose_rad - r1.frames[50].pose_rad).norm(), 0.1);
+  c.fps = 0;
+  EXPECT_THROW(gp::makeProceduralMotion(c), gp::InputError);
+}
+
+TEST(Procedural, RandomMotionStaysInsideJointLimits) {
+  gp::ProceduralConfig c;
+  c.kind = gp::ProceduralKind::kRandom;
+  c.duration_s = 20;
+  const gp::Motion m = gp::makeProceduralMotion(c);
+  // The random Euler angles live in the limit box (arms offset by their hanging bias), so each rotation angle is
+  // at most the sum of the box's largest |angle| per axis (triangle inequality on SO(3)).
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    Eigen::Vector3d lo, hi;
+    gp::smplJointLimits(j, lo, hi);
+    const double bound = lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).sum() + ((j == 16 || j == 17) ? 0.5 : 0.0);
+    for (const gp::SmplPose& p : m.frames) ASSERT_LE(p.jointAxisAngle(j).norm(), bound + 1e-9) << gp::smplJointNames()[j];
+  }
+}
+
+TEST(Motion, SampleInterpolatesAndLoops) {
+  gp::Motion m;
+  m.fps = 10;
+  m.frames.resize(3);
+  m.frames[1].pose_rad.segment<3>(3 * 18) = Eigen::Vector3d(0, 1.0, 0);
+  m.frames[1].trans_m = Eigen::Vector3d(1, 0, 0);
+  m.frames[2] = m.frames[1];
+  EXPECT_EQ(m.sample(0.1, false).pose_rad, m.frames[1].pose_rad);
+  const gp::SmplPose half = m.sample(0.05, false);
+  EXPECT_NEAR(half.jointAxisAngle(18).y(), 0.5, 1e-9);
+  EXPECT_NEAR(half.trans_m.x(), 0.5, 1e-12);
+  EXPECT_NEAR(m.sample(0.2 + 0.05, true).jointAxisAngle(18).y(), 0.5, 1e-9);  // wraps to 0.05
+  EXPECT_EQ(m.sample(99.0, false).pose_rad, m.frames[2].pose_rad);            // clamps
+}
+
+TEST(Pose, ValidationNamesTheField) {
+  gp::SmplPose p;
+  EXPECT_EQ(gp::checkPose(p), "");
+  p.pose_rad[3 * 18 + 1] = std::nan("");
+  EXPECT_NE(gp::checkPose(p).find("left_elbow"), std::string::npos);
+  p = gp::SmplPose();
+  p.betas[2] = 50;
+  EXPECT_NE(gp::checkPose(p).find("betas[2]"), std::string::npos);
+  p = gp::SmplPose();
+  p.trans_m.z() = std::numeric_limits<double>::infinity();
+  EXPECT_NE(gp::checkPose(p).find("trans[2]"), std::string::npos);
+  try {
+    gp::makePose(std::vector<double>(10), std::vector<double>(71), std::vector<double>(3));
+    FAIL();
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pose has 71 values, expected 72"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(gp::makePose(std::vector<double>(9), std::vector<double>(72), std::vector<double>(3)), gp::InputError);
+  EXPECT_NO_THROW(gp::makePose(std::vector<double>(10), std::vector<double>(72), std::vector<double>(3)));
+}
+
+}  // namespace
