@@ -80,6 +80,20 @@ foreach(node garment_node smpl_pose_publisher mesh_monitor)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
 
+# Debian's rosrun ignores executables below <package>/build/, where this package builds (build/devel): when the
+# build tree is inside the source tree, link the executables from <package>/.rosrun/ so rosrun finds them.
+string(FIND "${CATKIN_DEVEL_PREFIX}/" "${PROJECT_SOURCE_DIR}/build/" devel_in_source)
+if(devel_in_source EQUAL 0)
+  set(rosrun_dir ${PROJECT_SOURCE_DIR}/.rosrun)
+  add_custom_target(rosrun_links ALL
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${rosrun_dir}
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:gp> ${rosrun_dir}/gp
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:garment_node> ${rosrun_dir}/garment_node
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:smpl_pose_publisher> ${rosrun_dir}/smpl_pose_publisher
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mesh_monitor> ${rosrun_dir}/mesh_monitor
+    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor)
+endif()
+
 install(TARGETS garment_prediction_core garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

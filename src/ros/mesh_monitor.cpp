@@ -12,6 +12,7 @@ MeshMonitor::MeshMonitor(ros::NodeHandle& nh, const MeshMonitorConfig& config) :
   window_end_ = window_begin_ + ros::WallDuration(config_.duration_s);
   pose_sub_ = nh.subscribe(config_.pose_topic, 1000, &MeshMonitor::onPose, this, ros::TransportHints().tcpNoDelay());
   mesh_sub_ = nh.subscribe(config_.mesh_topic, 1000, &MeshMonitor::onMesh, this, ros::TransportHints().tcpNoDelay());
+  diagnostics_sub_ = nh.subscribe("/diagnostics", 10, &MeshMonitor::onDiagnostics, this);
   done_timer_ = nh.createWallTimer(ros::WallDuration(config_.warmup_s + config_.duration_s + 0.5),
                                    [this](const ros::WallTimerEvent&) { finish(); }, true);
 }
@@ -21,7 +22,8 @@ bool MeshMonitor::measuring(const ros::WallTime& now) const { return now >= wind
 void MeshMonitor::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
   if (!measuring(ros::WallTime::now())) return;
   ++poses_;
-  pending_poses_.insert(msg->header.stamp);
+  // The garment node may answer before the same pose reaches this node: match a mesh that came first.
+  if (early_meshes_.erase(msg->header.stamp) == 0) pending_poses_.insert(msg->header.stamp);
 }
 
 void MeshMonitor::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) {
@@ -36,10 +38,16 @@ void MeshMonitor::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) 
   vertices_ = msg->vertices.size();
   triangles_ = msg->triangles.size() / 3;
   frame_id_ = msg->header.frame_id;
-  if (pending_poses_.erase(msg->header.stamp) == 0) ++unexpected_;
+  if (pending_poses_.erase(msg->header.stamp) == 0) early_meshes_.insert(msg->header.stamp);
   const double latency_ms = (ros::Time::now() - msg->header.stamp).toSec() * 1000.0;
   latency_sum_ms_ += latency_ms;
   latency_max_ms_ = std::max(latency_max_ms_, latency_ms);
+}
+
+void MeshMonitor::onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+  for (const auto& status : msg->status) {
+    if (status.name == config_.diagnostics_name) producer_diagnostics_ = status.values;
+  }
 }
 
 void MeshMonitor::finish() {
@@ -54,10 +62,11 @@ void MeshMonitor::finish() {
     << "mean_latency_ms: " << (meshes_ ? latency_sum_ms_ / meshes_ : 0.0) << "\n"
     << "max_latency_ms: " << latency_max_ms_ << "\n"
     << "poses_without_mesh: " << pending_poses_.size() << "\n"
-    << "meshes_without_pose_in_window: " << unexpected_ << "\n"
+    << "meshes_without_pose_in_window: " << early_meshes_.size() << "\n"
     << "vertices: " << vertices_ << "\n"
     << "triangles: " << triangles_ << "\n"
     << "frame_id: " << frame_id_ << "\n";
+  for (const auto& kv : producer_diagnostics_) s << "producer " << kv.key << ": " << kv.value << "\n";
   std::printf("%s", s.str().c_str());
   std::fflush(stdout);
   if (!config_.summary_file.empty()) {

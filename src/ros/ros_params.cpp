@@ -76,6 +76,7 @@ MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
   getPositive(pnh, "warmup_s", c.warmup_s, true);
   getPositive(pnh, "duration_s", c.duration_s, false);
   get(pnh, "summary_file", c.summary_file);
+  get(pnh, "diagnostics_name", c.diagnostics_name);
   return c;
 }
 

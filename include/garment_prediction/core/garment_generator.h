@@ -21,8 +21,8 @@ std::string garmentStyleName(GarmentStyle style);
 struct GarmentConfig {
   GarmentStyle style = GarmentStyle::kLongSleeves;
   int target_vertices = 9700;   ///< paper scale: long sleeves ~9.7k, short sleeves ~7.7k, trousers ~4.7k
-  double torso_ease_m = 0.025;  ///< offset from the torso surface [m]
-  double limb_ease_m = 0.03;    ///< offset from arms and legs [m] (sleeves and legs hang looser)
+  double torso_ease_m = 0.015;  ///< offset from the torso surface [m]
+  double limb_ease_m = 0.02;    ///< offset from arms and legs [m] (sleeves and legs hang looser)
   int remesh_iterations = 5;
 };
 

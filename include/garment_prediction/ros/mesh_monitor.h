@@ -1,11 +1,13 @@
 #pragma once
 // mesh_monitor: a separate subscriber that measures what the pipeline delivers: the mesh rate, the latency
-// from the pose stamp to mesh arrival, and poses whose mesh never came (dropped). Prints a summary and
-// optionally writes it to a file when its measuring time is over, then shuts the node down.
+// from the pose stamp to mesh arrival, and poses whose mesh never came (dropped). It also keeps the producing
+// node's last diagnostics. Prints a summary and optionally writes it to a file when its measuring time is over,
+// then shuts the node down.
 
 #include <set>
 #include <string>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 
 #include "garment_prediction/SmplPose.h"
@@ -19,6 +21,7 @@ struct MeshMonitorConfig {
   double warmup_s = 1.0;     ///< ignored at the start [s]
   double duration_s = 10.0;  ///< measuring window after warm-up [s]
   std::string summary_file;  ///< also write the summary here (empty = only print)
+  std::string diagnostics_name = "garment_node: garment";  ///< the producer's diagnostic status to report
 };
 
 class MeshMonitor {
@@ -30,15 +33,18 @@ class MeshMonitor {
  private:
   void onPose(const garment_prediction::SmplPose::ConstPtr& msg);
   void onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg);
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg);
   void finish();
   bool measuring(const ros::WallTime& now) const;
 
   MeshMonitorConfig config_;
-  ros::Subscriber pose_sub_, mesh_sub_;
+  ros::Subscriber pose_sub_, mesh_sub_, diagnostics_sub_;
+  std::vector<diagnostic_msgs::KeyValue> producer_diagnostics_;
   ros::WallTimer done_timer_;
   ros::WallTime start_, window_begin_, window_end_;
   std::set<ros::Time> pending_poses_;  ///< stamps of poses in the window not yet seen as a mesh
-  long poses_ = 0, meshes_ = 0, unexpected_ = 0;
+  std::set<ros::Time> early_meshes_;   ///< meshes that arrived before their pose reached this node
+  long poses_ = 0, meshes_ = 0;
   size_t vertices_ = 0, triangles_ = 0;
   double latency_sum_ms_ = 0, latency_max_ms_ = 0;
   ros::WallTime first_mesh_, last_mesh_;
