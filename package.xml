@@ -34,6 +34,7 @@
 
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>rosbash</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>assimp-testmodels</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

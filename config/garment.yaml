@@ -1,4 +1,6 @@
 # garment_node parameters (private namespace). Paths may use $(find garment_prediction) in launch files.
+# model: the garment predictor; "skinning" (linear blend skinning of the bound garment) is the one available.
+model: skinning
 # body_model: SMPL-format body model, HDF5 (see include/garment_prediction/core/body_model.h). Required.
 # garment: garment mesh in the body's rest pose (OBJ or any format assimp reads). Required.
 # body_id: accept only poses with this body_id; empty accepts every pose.

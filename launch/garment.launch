@@ -2,7 +2,8 @@
   <!-- A body driven by motion capture (or a procedural motion) wearing a garment, optionally shown in rviz.
        motion:  a BVH file or procedural:walk | procedural:arm_raise | procedural:random
        garment: long_sleeves | short_sleeves | trousers, or a path to an OBJ fitted to the body's rest pose
-       model:   the garment predictor; skinning (linear blend skinning of the bound garment) is available now
+       model:   the garment predictor; skinning (linear blend skinning of the bound garment) is available now,
+                garment_node refuses any other value with an error naming it
        rviz:    start rviz with config/garment.rviz -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
   <arg name="garment" default="long_sleeves"/>
@@ -22,13 +23,12 @@
     <param name="loop" value="$(arg loop)"/>
   </node>
 
-  <group if="$(eval model == 'skinning')">
-    <node pkg="garment_prediction" type="garment_node" name="garment_node" output="screen" required="true">
-      <rosparam command="load" file="$(find garment_prediction)/config/garment.yaml"/>
-      <param name="body_model" value="$(arg body_model)"/>
-      <param name="garment" value="$(arg garment_file)"/>
-    </node>
-  </group>
+  <node pkg="garment_prediction" type="garment_node" name="garment_node" output="screen" required="true">
+    <rosparam command="load" file="$(find garment_prediction)/config/garment.yaml"/>
+    <param name="model" value="$(arg model)"/>
+    <param name="body_model" value="$(arg body_model)"/>
+    <param name="garment" value="$(arg garment_file)"/>
+  </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find garment_prediction)/config/garment.rviz"/>
 </launch>

@@ -28,6 +28,11 @@ void requireNonEmpty(const ros::NodeHandle& pnh, const std::string& name, const 
 
 GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   GarmentNodeConfig c;
+  get(pnh, "model", c.model);
+  if (c.model != "skinning") {
+    throw gp::InputError("parameter " + pnh.resolveName("model") + " = '" + c.model +
+                         "' is not an available garment model (available: skinning)");
+  }
   get(pnh, "body_model", c.body_model_path);
   get(pnh, "garment", c.garment_path);
   requireNonEmpty(pnh, "body_model", c.body_model_path);

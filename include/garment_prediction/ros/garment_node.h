@@ -19,6 +19,7 @@
 namespace gp_ros {
 
 struct GarmentNodeConfig {
+  std::string model = "skinning";     ///< garment predictor; "skinning" (LBS of the bound garment) for now
   std::string body_model_path;        ///< body model .h5
   std::string garment_path;           ///< garment mesh (OBJ or any format assimp reads), rest pose on that body
   std::string body_id;                ///< accept only poses with this body_id; empty = any
