@@ -31,6 +31,11 @@ catkin_package(
 add_library(garment_prediction_core
   src/core/body_model.cpp
   src/core/body_primitive.cpp
+  src/core/cloth_material.cpp
+  src/core/cloth_scene.cpp
+  src/core/cloth_sequence.cpp
+  src/core/cloth_solver.cpp
+  src/core/colliders.cpp
   src/core/bvh_clip.cpp
   src/core/garment_binding.cpp
   src/core/garment_generator.cpp
@@ -112,6 +117,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_garment.cpp
     test/test_io.cpp
     test/test_motion.cpp
+    test/test_sim.cpp
     test/test_main.cpp)
   target_link_libraries(test_core garment_prediction_core)
   target_compile_definitions(test_core PRIVATE

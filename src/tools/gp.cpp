@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 
 #include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/cloth_sequence.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/garment_generator.h"
 #include "garment_prediction/core/garment_skinner.h"
@@ -165,6 +167,55 @@ void benchSkin(const std::string& body_path, const std::string& bvh, const std::
   std::printf("wrote %s\n", out_csv.c_str());
 }
 
+struct SimulateOptions {
+  std::string scene, out, motion;
+  int frames = 300, substeps = 0, resolution = 0;
+};
+
+gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
+  gp::SceneConfig c = gp::loadScene(o.scene, kDataDir);
+  if (o.substeps > 0) c.solver.substeps = o.substeps;
+  if (o.resolution > 0) c.grid_x = c.grid_y = o.resolution;
+  if (!o.motion.empty()) c.motion = o.motion;
+  return c;
+}
+
+void simulate(const SimulateOptions& o) {
+  if (o.frames < 1) throw gp::InputError("--frames must be at least 1");
+  const gp::SceneConfig config = sceneFromOptions(o);
+  gp::ClothScene scene(config);
+  gp::ClothSequence seq;
+  seq.scene = config.name;
+  seq.scene_yaml = config.source_yaml;
+  seq.material = config.material;
+  seq.fps = 1.0 / config.solver.frame_dt_s;
+  seq.substeps = config.solver.substeps;
+  seq.rest.V = scene.solver().positions();
+  seq.rest.F = scene.solver().faces();
+  gp::Progress progress("simulate " + config.name, o.frames);
+  double max_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
+  for (int f = 0; f < o.frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    scene.step();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!scene.solver().positions().allFinite()) {
+      throw gp::InputError("simulation blew up at frame " + std::to_string(f) + " (non-finite positions)");
+    }
+    seq.frames.push_back(scene.solver().positions().cast<float>());
+    if (scene.bodyPose()) seq.poses.push_back(*scene.bodyPose());
+    max_stretch = std::max(max_stretch, scene.solver().lastStats().max_stretch);
+    max_penetration = std::max(max_penetration, scene.solver().lastStats().max_penetration_m);
+    progress.update(f + 1);
+  }
+  progress.finish();
+  gp::saveSequence(seq, o.out);
+  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps), max edge strain %.1f %%, "
+              "max penetration %.1f mm (thickness %.1f mm)\n",
+              o.out.c_str(), o.frames, static_cast<int>(seq.rest.V.rows()), 1000.0 * seconds / o.frames,
+              config.solver.substeps, 100.0 * max_stretch, 1000.0 * max_penetration,
+              1000.0 * scene.solver().material().thickness_m);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,6 +251,15 @@ int main(int argc, char** argv) {
   bench_skin->add_option("--bvh", bvh, "motion")->capture_default_str();
   bench_skin->add_option("--body", body_path, "body model .h5")->capture_default_str();
 
+  SimulateOptions sim;
+  auto* simulate_cmd = app.add_subcommand("simulate", "Simulate a scene and write the sequence (HDF5)");
+  simulate_cmd->add_option("--scene", sim.scene, "scene file (config/scenes/*.yaml)")->required();
+  simulate_cmd->add_option("--frames", sim.frames, "frames to simulate")->capture_default_str();
+  simulate_cmd->add_option("--out", sim.out, "output .h5")->required();
+  simulate_cmd->add_option("--substeps", sim.substeps, "override the scene's substeps");
+  simulate_cmd->add_option("--resolution", sim.resolution, "grid scenes: N x N vertices");
+  simulate_cmd->add_option("--motion", sim.motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*make_body) makeBody(out, vertices > 0 ? vertices : 4000);
@@ -207,6 +267,7 @@ int main(int argc, char** argv) {
     if (*body_info) bodyInfo(body_path);
     if (*retarget_cmd) retarget(bvh, map, body_path);
     if (*bench_skin) benchSkin(body_path, bvh, map, frames, out);
+    if (*simulate_cmd) simulate(sim);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gp: error: %s\n", e.what());
     return 1;

@@ -1,0 +1,10 @@
+# The shipped trousers garment on the mannequin, driven by CMU motion capture. Frame: SMPL's (y up), metres.
+kind: garment
+material: denim
+fps: 30
+substeps: 20
+garment: models/trousers.obj
+body_model: models/mannequin.h5
+motion: /usr/share/assimp/models/BVH/01_01.bvh
+ramp_s: 1.0        # rest pose -> first motion frame, before the motion starts [s]
+pin_band_m: 0.025   # vertices within this of the garment's top follow the skinned body (waistbands) [m]

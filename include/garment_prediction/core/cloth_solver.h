@@ -1,0 +1,114 @@
+#pragma once
+// The cloth solver: XPBD with small steps (Macklin et al., "Small Steps in Physics Simulation", 2019).
+// Each frame is split into `substeps`; every substep integrates external forces, projects each constraint once
+// (lambda restarting at zero) and resolves collisions with friction. The quality knob is the substep count.
+//
+// Constraints: edge stretch (distance, compliance from the material; shear comes from the triangle edges) and
+// isometric bending (Bergou et al. 2006): for each interior edge, the curvature vector c = sum_i K_i x_i of its
+// four vertices, with K_i the cotangent weights of the rest shape; the constraint C = |c| - |c_rest| with
+// compliance 3 / (A k_bend) keeps the rest curvature's magnitude (exact for flat rest shapes, the standard
+// isometric model; for curved rest shapes, a rotation-invariant reading of it).
+// Forces: gravity, per-triangle aerodynamic drag and lift against the wind, velocity damping.
+// Collisions: planes, spheres and the body, keeping the material's thickness, with Coulomb friction relative
+// to the collider's own motion.
+// Pins: pinned vertices are kinematic; their targets are set per frame (a flag pole, a waistband on the body)
+// and interpolated over the substeps. Deterministic: one thread, fixed order. No allocation in step().
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "garment_prediction/core/cloth_material.h"
+#include "garment_prediction/core/colliders.h"
+#include "garment_prediction/core/triangle_mesh.h"
+
+namespace gp {
+
+struct SolverConfig {
+  double frame_dt_s = 1.0 / 30.0;                    ///< one step() [s], > 0
+  int substeps = 20;                                 ///< quality knob, >= 1
+  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
+  double air_density_kg_m3 = 1.2;                    ///< for wind forces
+};
+
+void validateSolverConfig(const SolverConfig& config);
+
+/// What the last step did (for tests and diagnostics).
+struct StepStats {
+  double max_stretch = 0.0;        ///< max over edges of |len / rest - 1| after the step
+  double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness) after the step
+};
+
+class ClothSolver {
+ public:
+  /// Rest mesh (positions = initial state, SMPL-like y-up frame [m]). Throws InputError on a bad mesh or config.
+  ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config);
+  ClothSolver(const ClothSolver&) = delete;
+  ClothSolver& operator=(const ClothSolver&) = delete;
+
+  /// Makes vertices kinematic; their targets start at their current positions.
+  void setPinned(const std::vector<int>& vertices);
+  /// Targets of the pinned vertices at the end of the next step (#pinned x 3, in setPinned's order).
+  void setPinTargets(const MatrixX3dR& targets);
+  const std::vector<int>& pinned() const { return pinned_; }
+
+  void setWind(const Eigen::Vector3d& wind_m_s) { wind_ = wind_m_s; }
+  void setPlanes(std::vector<PlaneCollider> planes) { planes_ = std::move(planes); }
+  void setSpheres(std::vector<SphereCollider> spheres) { spheres_ = std::move(spheres); }
+  /// The body's skinning transforms at fraction u in [0, 1] of the next step.
+  using BodyPoseAt = std::function<std::array<Eigen::Isometry3d, kNumJoints>(double u)>;
+  /// The body collider and its motion over each step.
+  void setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at) {
+    body_ = std::move(body);
+    pose_at_ = std::move(pose_at);
+  }
+
+  /// Advances one frame (config.frame_dt_s).
+  void step();
+
+  const MatrixX3dR& positions() const { return X_; }
+  const MatrixX3dR& velocities() const { return Vel_; }
+  const MatrixX3iR& faces() const { return F_; }
+  const StepStats& lastStats() const { return stats_; }
+  /// Kinetic + gravitational potential energy [J]. (XPBD's unconverged constraint residuals make an elastic
+  /// energy 0.5 C^2 / alpha meaningless, so it is left out.)
+  double mechanicalEnergy() const;
+  const SolverConfig& config() const { return config_; }
+  const ClothMaterial& material() const { return material_; }
+
+ private:
+  struct Edge {
+    int a, b;
+    double rest;
+  };
+  struct Bend {
+    std::array<int, 4> v;
+    std::array<double, 4> K;
+    double rest_curvature;
+    double compliance;
+  };
+  void buildConstraints(const TriangleMesh& rest);
+  void applyForces(double h);
+  void solveStretch(double h);
+  void solveBending(double h);
+  void solveCollisions(double u);
+  void updateStats();
+
+  ClothMaterial material_;
+  SolverConfig config_;
+  MatrixX3iR F_;
+  MatrixX3dR X_, X_prev_, Vel_, P_;
+  Eigen::VectorXd inv_mass_, mass_;
+  std::vector<Edge> edges_;
+  std::vector<Bend> bends_;
+  std::vector<int> pinned_;
+  MatrixX3dR pin_from_, pin_to_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
+  std::vector<PlaneCollider> planes_;
+  std::vector<SphereCollider> spheres_;
+  std::shared_ptr<BodyCollider> body_;
+  BodyPoseAt pose_at_;
+  StepStats stats_;
+};
+
+}  // namespace gp

@@ -1,0 +1,265 @@
+#include "garment_prediction/core/cloth_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "garment_prediction/core/error.h"
+
+namespace gp {
+
+namespace {
+double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+  const double s = u.cross(v).norm();
+  return s > 1e-20 ? u.dot(v) / s : 0.0;
+}
+constexpr double kCandidateRadius = 0.20;  // body primitives considered per vertex each frame [m]
+constexpr double kMaxSpeed = 10.0;         // [m/s]
+}  // namespace
+
+void validateSolverConfig(const SolverConfig& c) {
+  if (!(c.frame_dt_s > 0) || !std::isfinite(c.frame_dt_s)) throw InputError("solver: frame_dt_s must be positive");
+  if (c.substeps < 1) throw InputError("solver: substeps must be at least 1");
+  if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
+  if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
+}
+
+ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
+    : material_(material), config_(config) {
+  validateMesh(rest, "cloth rest mesh");
+  validateMaterial(material_);
+  validateSolverConfig(config_);
+  F_ = rest.F;
+  X_ = rest.V;
+  X_prev_ = X_;
+  P_ = X_;
+  Vel_.setZero(X_.rows(), 3);
+  // Lumped masses: a third of each incident triangle.
+  mass_.setZero(X_.rows());
+  for (int f = 0; f < F_.rows(); ++f) {
+    const Eigen::Vector3d a = X_.row(F_(f, 0)), b = X_.row(F_(f, 1)), c = X_.row(F_(f, 2));
+    const double m = material_.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
+    for (int k = 0; k < 3; ++k) mass_[F_(f, k)] += m;
+  }
+  inv_mass_ = mass_.cwiseInverse();
+  buildConstraints(rest);
+}
+
+void ClothSolver::buildConstraints(const TriangleMesh& rest) {
+  // Edges with their (up to two) opposite vertices.
+  std::map<std::pair<int, int>, std::array<int, 2>> opposite;
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = F_(f, k), b = F_(f, (k + 1) % 3), c = F_(f, (k + 2) % 3);
+      auto it = opposite.find({std::min(a, b), std::max(a, b)});
+      if (it == opposite.end()) {
+        opposite[{std::min(a, b), std::max(a, b)}] = {c, -1};
+      } else if (it->second[1] < 0) {
+        it->second[1] = c;
+      } else {
+        throw InputError("cloth rest mesh: edge " + std::to_string(a) + "-" + std::to_string(b) +
+                         " has more than two faces");
+      }
+    }
+  }
+  edges_.clear();
+  bends_.clear();
+  for (const auto& e : opposite) {
+    const int a = e.first.first, b = e.first.second;
+    edges_.push_back({a, b, (rest.V.row(a) - rest.V.row(b)).norm()});
+    if (e.second[1] < 0 || material_.bend_stiffness_nm <= 0) continue;
+    // Isometric bending (Bergou et al. 2006): x0, x1 the edge, x2, x3 the opposite vertices.
+    const Eigen::Vector3d x0 = rest.V.row(a), x1 = rest.V.row(b), x2 = rest.V.row(e.second[0]),
+                          x3 = rest.V.row(e.second[1]);
+    const Eigen::Vector3d e0 = x1 - x0, e1 = x2 - x0, e2 = x3 - x0, e3 = x2 - x1, e4 = x3 - x1;
+    const double c01 = cotangent(e0, e1), c02 = cotangent(e0, e2), c03 = cotangent(-e0, e3), c04 = cotangent(-e0, e4);
+    const double area = 0.5 * (e0.cross(e1).norm() + e0.cross(e2).norm());
+    if (area <= 0) continue;
+    Bend bend;
+    bend.v = {a, b, e.second[0], e.second[1]};
+    bend.K = {c03 + c04, c01 + c02, -c01 - c03, -c02 - c04};
+    bend.rest_curvature = (bend.K[0] * x0 + bend.K[1] * x1 + bend.K[2] * x2 + bend.K[3] * x3).norm();
+    bend.compliance = area / (3.0 * material_.bend_stiffness_nm);
+    bends_.push_back(bend);
+  }
+}
+
+void ClothSolver::setPinned(const std::vector<int>& vertices) {
+  for (int v : vertices) {
+    if (v < 0 || v >= X_.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
+  }
+  inv_mass_ = mass_.cwiseInverse();
+  pinned_ = vertices;
+  pin_from_.resize(pinned_.size(), 3);
+  for (size_t k = 0; k < pinned_.size(); ++k) {
+    pin_from_.row(k) = X_.row(pinned_[k]);
+    inv_mass_[pinned_[k]] = 0.0;
+  }
+  pin_to_ = pin_from_;
+}
+
+void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
+  if (targets.rows() != static_cast<int>(pinned_.size()) || !targets.allFinite()) {
+    throw InputError("pin targets: expected " + std::to_string(pinned_.size()) + " finite rows, got " +
+                     std::to_string(targets.rows()));
+  }
+  pin_to_ = targets;
+}
+
+void ClothSolver::applyForces(double h) {
+  const Eigen::Vector3d g = config_.gravity_m_s2;
+  const double damp = std::exp(-material_.damping_per_s * h);
+  for (int i = 0; i < X_.rows(); ++i) {
+    if (inv_mass_[i] == 0.0) continue;
+    Vel_.row(i) = damp * (Vel_.row(i) + h * g.transpose());
+  }
+  if (config_.air_density_kg_m3 <= 0 || (material_.drag <= 0 && material_.lift <= 0)) return;
+  for (int f = 0; f < F_.rows(); ++f) {
+    const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
+    const Eigen::Vector3d xa = X_.row(a), xb = X_.row(b), xc = X_.row(c);
+    Eigen::Vector3d n = (xb - xa).cross(xc - xa);
+    const double twice_area = n.norm();
+    if (twice_area < 1e-20) continue;
+    n /= twice_area;
+    const Eigen::Vector3d v_rel = wind_ - (Vel_.row(a) + Vel_.row(b) + Vel_.row(c)).transpose() / 3.0;
+    const double speed2 = v_rel.squaredNorm();
+    if (speed2 < 1e-12) continue;
+    const double vn = v_rel.dot(n);
+    const double q = 0.5 * config_.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
+    Eigen::Vector3d force = q * material_.drag * std::abs(vn) * vn * n;
+    // Lift: perpendicular to the relative wind, in the plane of wind and normal, ~ cos(theta) sin(theta).
+    const Eigen::Vector3d across = v_rel.cross(n).cross(v_rel);
+    const double across_norm = across.norm();
+    if (across_norm > 1e-12) {
+      const double speed = std::sqrt(speed2);
+      const double cos_t = std::abs(vn) / speed;
+      const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+      force += q * material_.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
+    }
+    for (int v : {a, b, c}) Vel_.row(v) += (h * inv_mass_[v] / 3.0) * force.transpose();
+  }
+}
+
+void ClothSolver::solveStretch(double h) {
+  const double alpha = material_.stretch_compliance / (h * h);
+  for (const Edge& e : edges_) {
+    const double wa = inv_mass_[e.a], wb = inv_mass_[e.b];
+    const double w = wa + wb;
+    if (w == 0.0) continue;
+    Eigen::Vector3d d = P_.row(e.a) - P_.row(e.b);
+    const double len = d.norm();
+    if (len < 1e-12) continue;
+    d /= len;
+    const double dlambda = -(len - e.rest) / (w + alpha);
+    P_.row(e.a) += (wa * dlambda) * d.transpose();
+    P_.row(e.b) -= (wb * dlambda) * d.transpose();
+  }
+}
+
+void ClothSolver::solveBending(double h) {
+  const double inv_h2 = 1.0 / (h * h);
+  for (const Bend& b : bends_) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double wsum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      c += b.K[k] * P_.row(b.v[k]).transpose();
+      wsum += inv_mass_[b.v[k]] * b.K[k] * b.K[k];
+    }
+    const double norm = c.norm();
+    if (wsum == 0.0 || norm < 1e-12) continue;
+    const Eigen::Vector3d n = c / norm;  // dC/dx_k = K_k n
+    const double dlambda = -(norm - b.rest_curvature) / (wsum + b.compliance * inv_h2);
+    for (int k = 0; k < 4; ++k) P_.row(b.v[k]) += (inv_mass_[b.v[k]] * b.K[k] * dlambda) * n.transpose();
+  }
+}
+
+void ClothSolver::solveCollisions(double u) {
+  const double thickness = material_.thickness_m;
+  const double mu = material_.friction;
+  const double h = config_.frame_dt_s / config_.substeps;
+  auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
+    const double depth = thickness - distance;
+    if (depth <= 0.0) return;
+    Eigen::Vector3d p = P_.row(i).transpose() + depth * normal;
+    // Friction: remove (part of) the tangential motion relative to the collider surface.
+    Eigen::Vector3d rel = (p - X_.row(i).transpose()) - surface_motion;
+    rel -= rel.dot(normal) * normal;
+    const double t = rel.norm();
+    if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
+    P_.row(i) = p.transpose();
+  };
+  for (int i = 0; i < P_.rows(); ++i) {
+    if (inv_mass_[i] == 0.0) continue;
+    const Eigen::Vector3d x = P_.row(i).transpose();
+    for (const PlaneCollider& pl : planes_) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
+    for (const SphereCollider& s : spheres_) {
+      const Eigen::Vector3d c = s.center_m + u * config_.frame_dt_s * s.velocity_m_s;
+      const Eigen::Vector3d r = P_.row(i).transpose() - c;
+      const double len = r.norm();
+      if (len < 1e-12) continue;
+      respond(i, len - s.radius_m, r / len, h * s.velocity_m_s);
+    }
+    if (body_) {
+      double d;
+      Eigen::Vector3d n, motion;
+      if (body_->query(i, P_.row(i).transpose(), d, n, motion)) respond(i, d, n, motion);
+    }
+  }
+}
+
+void ClothSolver::step() {
+  const int n = config_.substeps;
+  const double h = config_.frame_dt_s / n;
+  if (body_ && pose_at_) {
+    body_->setPose(pose_at_(0.0));
+    body_->setPose(pose_at_(0.0));  // no surface motion before the first substep
+    body_->selectCandidates(X_, kCandidateRadius);
+  }
+  for (int s = 1; s <= n; ++s) {
+    const double u = static_cast<double>(s) / n;
+    if (body_ && pose_at_) body_->setPose(pose_at_(u));
+    applyForces(h);
+    P_ = X_ + h * Vel_;
+    for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
+    solveStretch(h);
+    solveBending(h);
+    solveCollisions(u);
+    Vel_ = (P_ - X_) / h;
+    // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
+    // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
+    for (int i = 0; i < Vel_.rows(); ++i) {
+      const double speed = Vel_.row(i).norm();
+      if (speed > kMaxSpeed) Vel_.row(i) *= kMaxSpeed / speed;
+    }
+    X_.swap(P_);
+  }
+  for (size_t k = 0; k < pinned_.size(); ++k) Vel_.row(pinned_[k]).setZero();
+  pin_from_ = pin_to_;
+  for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
+  updateStats();
+}
+
+void ClothSolver::updateStats() {
+  stats_ = StepStats();
+  for (const Edge& e : edges_) {
+    if (e.rest > 0) stats_.max_stretch = std::max(stats_.max_stretch, std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0));
+  }
+  for (int i = 0; i < X_.rows(); ++i) {
+    const Eigen::Vector3d x = X_.row(i).transpose();
+    for (const PlaneCollider& pl : planes_) stats_.max_penetration_m = std::max(stats_.max_penetration_m, -(pl.normal.dot(x) - pl.offset_m));
+    for (const SphereCollider& s : spheres_) stats_.max_penetration_m = std::max(stats_.max_penetration_m, s.radius_m - (x - s.center_m).norm());
+    double d;
+    Eigen::Vector3d nrm, motion;
+    if (body_ && body_->query(i, x, d, nrm, motion)) stats_.max_penetration_m = std::max(stats_.max_penetration_m, -d);
+  }
+}
+
+double ClothSolver::mechanicalEnergy() const {
+  double e = 0.0;
+  for (int i = 0; i < X_.rows(); ++i) {
+    e += mass_[i] * (0.5 * Vel_.row(i).squaredNorm() - config_.gravity_m_s2.dot(X_.row(i).transpose()));
+  }
+  return e;
+}
+
+}  // namespace gp
