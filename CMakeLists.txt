@@ -70,6 +70,7 @@ set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREF
 
 # ---- ROS adapters and nodes --------------------------------------------------------------------------
 add_library(garment_prediction_ros
+  src/ros/cloth_sim_node.cpp
   src/ros/garment_node.cpp
   src/ros/mesh_monitor.cpp
   src/ros/msg_conversion.cpp
@@ -80,7 +81,7 @@ target_include_directories(garment_prediction_ros PUBLIC include ${catkin_INCLUD
 target_link_libraries(garment_prediction_ros PUBLIC garment_prediction_core ${catkin_LIBRARIES})
 add_dependencies(garment_prediction_ros ${PROJECT_NAME}_generate_messages_cpp)
 
-foreach(node garment_node smpl_pose_publisher mesh_monitor)
+foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node)
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
@@ -96,14 +97,15 @@ if(devel_in_source EQUAL 0)
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:garment_node> ${rosrun_dir}/garment_node
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:smpl_pose_publisher> ${rosrun_dir}/smpl_pose_publisher
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mesh_monitor> ${rosrun_dir}/mesh_monitor
-    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor)
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sim_node> ${rosrun_dir}/cloth_sim_node
+    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node)
 endif()
 
 install(TARGETS garment_prediction_core garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor
+install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -2,7 +2,8 @@
   <!-- A body driven by motion capture (or a procedural motion) wearing a garment, optionally shown in rviz.
        motion:  a BVH file or procedural:walk | procedural:arm_raise | procedural:random
        garment: long_sleeves | short_sleeves | trousers, or a path to an OBJ fitted to the body's rest pose
-       model:   the garment predictor; skinning (linear blend skinning of the bound garment) is available now,
+       model:   the garment predictor: skinning (linear blend skinning of the bound garment, garment_node) or
+                physics (the cloth simulator driven by /smpl_pose, cloth_sim_node with config/scenes/<garment>.yaml);
                 garment_node refuses any other value with an error naming it
        rviz:    start rviz with config/garment.rviz -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
@@ -23,11 +24,20 @@
     <param name="loop" value="$(arg loop)"/>
   </node>
 
-  <node pkg="garment_prediction" type="garment_node" name="garment_node" output="screen" required="true">
+  <node unless="$(eval model == 'physics')" pkg="garment_prediction" type="garment_node" name="garment_node"
+        output="screen" required="true">
     <rosparam command="load" file="$(find garment_prediction)/config/garment.yaml"/>
     <param name="model" value="$(arg model)"/>
     <param name="body_model" value="$(arg body_model)"/>
     <param name="garment" value="$(arg garment_file)"/>
+  </node>
+
+  <node if="$(eval model == 'physics')" pkg="garment_prediction" type="cloth_sim_node" name="cloth_sim_node"
+        output="screen" required="true">
+    <rosparam command="load" file="$(find garment_prediction)/config/cloth_sim.yaml"/>
+    <param name="scene" value="$(find garment_prediction)/config/scenes/$(arg garment).yaml"/>
+    <param name="package_dir" value="$(find garment_prediction)"/>
+    <param name="drive_from_topic" value="true"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find garment_prediction)/config/garment.rviz"/>

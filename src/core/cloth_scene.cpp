@@ -202,9 +202,8 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
       collider_ = std::make_shared<BodyCollider>(shapedPrimitives(model->primitives, body_->betas()),
                                                  MannequinConfig().blend_m);
-      // Start in the rest pose at the motion's first root position: the skinned rest garment.
-      pose_ = motionPose(0);
-      skinner_->skin(pose_, body_->skeleton(pose_), skinned_);
+      // Start in the rest pose at the motion's first root placement: the skinned rest garment.
+      placeGarmentAtRest(motion_.frames.front());
       TriangleMesh start{skinned_.cast<double>(), skinner_->restMesh().F};
       solver_ = std::make_unique<ClothSolver>(start, material, config_.solver);
       if (config_.pin_band_m > 0) {
@@ -226,20 +225,28 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
 
 ClothScene::~ClothScene() = default;
 
+SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
+  if (t_s >= config_.ramp_s) return target;
+  // The rest pose placed and turned like the target's root, so the body does not spin inside its garment.
+  SmplPose rest;
+  rest.betas = target.betas;
+  rest.trans_m = target.trans_m;
+  rest.pose_rad.head<3>() = target.pose_rad.head<3>();
+  const double x = std::max(0.0, t_s) / config_.ramp_s;
+  return interpolatePoses(rest, target, x * x * (3.0 - 2.0 * x));
+}
+
 SmplPose ClothScene::motionPose(int frame) const {
-  // The ramp blends from the rest pose (placed and turned like the first frame's root, so the body does not spin
-  // inside its garment) into the first frame, then the motion plays at the scene's frame rate.
+  // The ramp blends from the rest pose into the first frame, then the motion plays at the scene's frame rate,
+  // forward and backward (a loop would jump from the last pose to the first).
   const double t = frame * config_.solver.frame_dt_s;
-  const SmplPose& first = motion_.frames.front();
-  if (t < config_.ramp_s) {
-    SmplPose rest;
-    rest.betas = first.betas;
-    rest.trans_m = first.trans_m;
-    rest.pose_rad.head<3>() = first.pose_rad.head<3>();
-    const double x = t / config_.ramp_s;
-    return interpolatePoses(rest, first, x * x * (3.0 - 2.0 * x));
-  }
-  return motion_.sample(t - config_.ramp_s, true);
+  if (t < config_.ramp_s) return ramped(motion_.frames.front(), t);
+  return motion_.samplePingPong(t - config_.ramp_s);
+}
+
+void ClothScene::placeGarmentAtRest(const SmplPose& pose) {
+  pose_ = ramped(pose, 0.0);
+  skinner_->skin(pose_, body_->skeleton(pose_), skinned_);
 }
 
 Eigen::Vector3d ClothScene::windAt(double t_s) const {
@@ -249,12 +256,30 @@ Eigen::Vector3d ClothScene::windAt(double t_s) const {
   return config_.wind_mean_m_s + (config_.gust_amplitude_m_s * gust / 3.0) * dir;
 }
 
-void ClothScene::drivePose(const SmplPose& pose) { driven_ = pose; }
+void ClothScene::drivePose(const SmplPose& pose) {
+  if (config_.kind != SceneKind::kGarment) return;
+  if (!driven_) {
+    if (pose.betas != body_->betas()) {
+      body_->setShape(pose.betas);
+      skinner_->refreshShape();
+      collider_ = std::make_shared<BodyCollider>(shapedPrimitives(body_->model().primitives, body_->betas()),
+                                                 MannequinConfig().blend_m);
+      solver_->setBody(collider_, [this](double u) {
+        return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;
+      });
+    }
+    placeGarmentAtRest(pose);
+    solver_->reset(skinned_.cast<double>());
+    drive_start_frame_ = frame_;
+  }
+  driven_ = pose;
+}
 
 void ClothScene::step() {
   if (config_.kind == SceneKind::kFlag) solver_->setWind(windAt(timeS()));
   if (config_.kind == SceneKind::kGarment) {
-    next_pose_ = driven_ ? *driven_ : motionPose(frame_ + 1);
+    next_pose_ = driven_ ? ramped(*driven_, (frame_ + 1 - drive_start_frame_) * config_.solver.frame_dt_s)
+                         : motionPose(frame_ + 1);
   }
   if (config_.kind == SceneKind::kGarment && !solver_->pinned().empty()) {
     skinner_->skin(next_pose_, body_->skeleton(next_pose_), skinned_);

@@ -43,6 +43,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   }
   inv_mass_ = mass_.cwiseInverse();
   buildConstraints(rest);
+  orderConstraints();
 }
 
 void ClothSolver::buildConstraints(const TriangleMesh& rest) {
@@ -84,6 +85,41 @@ void ClothSolver::buildConstraints(const TriangleMesh& rest) {
   }
 }
 
+void ClothSolver::orderConstraints() {
+  // Gauss-Seidel propagates support along the order it visits constraints: visit them from where the cloth is
+  // held towards where it hangs, so one sweep carries the load the whole way. Held = pinned vertices (hop
+  // distance from them) or, with no pins, the top of the cloth (cloth on a body hangs from its highest parts).
+  const int n = static_cast<int>(X_.rows());
+  std::vector<double> key(n);
+  if (!pinned_.empty()) {
+    std::vector<std::vector<int>> adj(n);
+    for (const Edge& e : edges_) {
+      adj[e.a].push_back(e.b);
+      adj[e.b].push_back(e.a);
+    }
+    std::vector<int> hops(n, n), queue;
+    for (int v : pinned_) {
+      hops[v] = 0;
+      queue.push_back(v);
+    }
+    for (size_t q = 0; q < queue.size(); ++q) {
+      for (int w : adj[queue[q]]) {
+        if (hops[w] > hops[queue[q]] + 1) {
+          hops[w] = hops[queue[q]] + 1;
+          queue.push_back(w);
+        }
+      }
+    }
+    for (int v = 0; v < n; ++v) key[v] = hops[v];
+  } else {
+    for (int v = 0; v < n; ++v) key[v] = -X_(v, 1);
+  }
+  auto edge_key = [&](const Edge& e) { return std::min(key[e.a], key[e.b]); };
+  std::stable_sort(edges_.begin(), edges_.end(), [&](const Edge& x, const Edge& y) { return edge_key(x) < edge_key(y); });
+  auto bend_key = [&](const Bend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
+  std::stable_sort(bends_.begin(), bends_.end(), [&](const Bend& x, const Bend& y) { return bend_key(x) < bend_key(y); });
+}
+
 void ClothSolver::setPinned(const std::vector<int>& vertices) {
   for (int v : vertices) {
     if (v < 0 || v >= X_.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
@@ -96,6 +132,7 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
     inv_mass_[pinned_[k]] = 0.0;
   }
   pin_to_ = pin_from_;
+  orderConstraints();
 }
 
 void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
@@ -237,6 +274,14 @@ void ClothSolver::step() {
   pin_from_ = pin_to_;
   for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
   updateStats();
+}
+
+void ClothSolver::reset(const MatrixX3dR& X) {
+  if (X.rows() != X_.rows() || !X.allFinite()) throw InputError("reset: expected " + std::to_string(X_.rows()) + " finite rows");
+  X_ = X;
+  Vel_.setZero();
+  for (size_t k = 0; k < pinned_.size(); ++k) pin_from_.row(k) = X_.row(pinned_[k]);
+  pin_to_ = pin_from_;
 }
 
 void ClothSolver::updateStats() {

@@ -33,4 +33,32 @@ SmplPose Motion::sample(double t_s, bool loop) const {
   return interpolatePoses(frames[i], frames[i + 1], u);
 }
 
+SmplPose Motion::samplePingPong(double t_s) const {
+  const double d = durationS();
+  if (d <= 0) return sample(0.0, false);
+  double t = std::fmod(std::abs(t_s), 2.0 * d);
+  if (t > d) t = 2.0 * d - t;
+  return sample(t, false);
+}
+
+double jointSpeedRadS(const Motion& motion, size_t frame) {
+  if (frame + 1 >= motion.frames.size()) return 0.0;
+  const SmplPose& a = motion.frames[frame];
+  const SmplPose& b = motion.frames[frame + 1];
+  double worst = 0.0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    worst = std::max(worst, rotationAngleBetween(axisAngleToMatrix(a.jointAxisAngle(j)), axisAngleToMatrix(b.jointAxisAngle(j))));
+  }
+  return worst * motion.fps;
+}
+
+int dropDiscontinuousStart(Motion& motion, double max_joint_speed_rad_s) {
+  int dropped = 0;
+  while (motion.frames.size() > 2 && jointSpeedRadS(motion, 0) > max_joint_speed_rad_s) {
+    motion.frames.erase(motion.frames.begin());
+    ++dropped;
+  }
+  return dropped;
+}
+
 }  // namespace gp

@@ -18,6 +18,7 @@ Motion openMotion(const std::string& spec, const SmplBody& body, const MotionSou
   }
   const BvhClip clip = loadBvh(spec);
   Motion m = retargetBvh(clip, loadJointMap(config.joint_map_path), body, report);
+  dropDiscontinuousStart(m);
   m.name = spec;
   return m;
 }

@@ -49,6 +49,23 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   return c;
 }
 
+ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh) {
+  ClothSimNodeConfig c;
+  get(pnh, "scene", c.scene_path);
+  get(pnh, "package_dir", c.package_dir);
+  requireNonEmpty(pnh, "scene", c.scene_path);
+  requireNonEmpty(pnh, "package_dir", c.package_dir);
+  get(pnh, "substeps", c.substeps);
+  get(pnh, "resolution", c.resolution);
+  if (c.substeps < 0 || c.resolution < 0) throw gp::InputError("parameters substeps and resolution must be >= 0");
+  get(pnh, "drive_from_topic", c.drive_from_topic);
+  get(pnh, "frame_id", c.frame_id);
+  getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
+  get(pnh, "cloth_rgba", c.cloth_rgba);
+  get(pnh, "body_rgba", c.body_rgba);
+  return c;
+}
+
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh) {
   PosePublisherConfig c;
   get(pnh, "motion", c.motion);

@@ -65,7 +65,9 @@ class ClothScene {
 
   /// Advances one frame. Garment scenes follow their motion, or the pose given by drivePose() if one was set.
   void step();
-  /// Garment scenes: the body pose at the end of the next step (live driving, e.g. from /smpl_pose).
+  /// Garment scenes: the body pose at the end of the next step (live driving, e.g. from /smpl_pose). The first
+  /// driven pose restarts the garment at rest where that pose stands, and the scene's ramp blends into the live
+  /// poses, so the body never jumps inside its garment.
   void drivePose(const SmplPose& pose);
 
   const ClothSolver& solver() const { return *solver_; }
@@ -79,6 +81,9 @@ class ClothScene {
 
  private:
   SmplPose motionPose(int frame) const;
+  /// `target` blended from its rest pose (same root) by the ramp at `t_s` seconds after the start.
+  SmplPose ramped(const SmplPose& target, double t_s) const;
+  void placeGarmentAtRest(const SmplPose& pose);
   Eigen::Vector3d windAt(double t_s) const;
 
   SceneConfig config_;
@@ -89,6 +94,7 @@ class ClothScene {
   Motion motion_;
   SmplPose pose_, next_pose_;
   std::optional<SmplPose> driven_;
+  int drive_start_frame_ = 0;
   std::vector<double> gust_hz_, gust_phase_;
   MatrixX3fR skinned_;
   MatrixX3dR pin_targets_;

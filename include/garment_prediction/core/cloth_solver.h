@@ -65,6 +65,8 @@ class ClothSolver {
 
   /// Advances one frame (config.frame_dt_s).
   void step();
+  /// Puts the cloth at X (#V x 3) at rest (zero velocity); pinned vertices and their targets move there too.
+  void reset(const MatrixX3dR& X);
 
   const MatrixX3dR& positions() const { return X_; }
   const MatrixX3dR& velocities() const { return Vel_; }
@@ -88,6 +90,7 @@ class ClothSolver {
     double compliance;
   };
   void buildConstraints(const TriangleMesh& rest);
+  void orderConstraints();
   void applyForces(double h);
   void solveStretch(double h);
   void solveBending(double h);

@@ -14,7 +14,8 @@ struct MotionSourceConfig {
   ProceduralConfig procedural;       ///< used for "procedural:<kind>"; kind is taken from the name
 };
 
-/// "procedural:walk" | "procedural:arm_raise" | "procedural:random" | path/to/file.bvh.
+/// "procedural:walk" | "procedural:arm_raise" | "procedural:random" | path/to/file.bvh. BVH clips lose leading
+/// frames that jump discontinuously into the motion (dropDiscontinuousStart: the CMU files' calibration frame).
 /// Throws FileError / InputError naming what was wrong.
 Motion openMotion(const std::string& spec, const SmplBody& body, const MotionSourceConfig& config,
                   RetargetReport* report = nullptr);

@@ -4,6 +4,7 @@
 
 #include <ros/node_handle.h>
 
+#include "garment_prediction/ros/cloth_sim_node.h"
 #include "garment_prediction/ros/garment_node.h"
 #include "garment_prediction/ros/mesh_monitor.h"
 #include "garment_prediction/ros/pose_publisher.h"
@@ -11,6 +12,7 @@
 namespace gp_ros {
 
 GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh);
+ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh);
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh);
 MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh);
 

@@ -1,0 +1,16 @@
+# cloth_sim_node parameters (private namespace).
+# scene: scene file (config/scenes/*.yaml). Required (set by the launch files).
+# package_dir: directory that relative paths in the scene are resolved against. Required (set by launch).
+# substeps: XPBD substeps per frame; 0 keeps the scene's. Range >= 0.
+substeps: 0
+# resolution: grid scenes only, N x N vertices; 0 keeps the scene's. Range 0 or >= 2.
+resolution: 0
+# drive_from_topic: garment scenes follow /smpl_pose instead of the scene's own motion.
+drive_from_topic: false
+# frame_id: frame of the published meshes (REP-103, z up).
+frame_id: world
+# marker_max_rate_hz: markers at most this often [Hz]; 0 = every frame. Range >= 0.
+marker_max_rate_hz: 30.0
+# cloth_rgba / body_rgba: marker colours in [0, 1].
+cloth_rgba: [0.2, 0.45, 0.85, 1.0]
+body_rgba: [0.75, 0.75, 0.78, 1.0]
