@@ -123,6 +123,26 @@ TEST(Pipeline, CmuMotionDrivesTheGarment) {
   EXPECT_GT(moved, 0.005);
 }
 
+TEST(ClothSim, FlagStreamsOnTheLowResTopic) {
+  ros::NodeHandle nh;
+  MeshInbox inbox;
+  ros::Subscriber sub = nh.subscribe("cloth/lowres_mesh", 100, &MeshInbox::onMesh, &inbox);
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= 10; }, 60.0)) << "fewer than 10 cloth meshes arrived";
+  auto last = inbox.last();
+  EXPECT_EQ(last->vertices.size(), 16u * 16u);
+  EXPECT_EQ(last->triangles.size(), 3u * 2u * 15u * 15u);
+  EXPECT_EQ(last->header.frame_id, "world");
+  for (const auto& v : last->vertices) ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+  // The flag moves in the wind and hangs from its pole at 1 to 2 m (ROS z up).
+  double moved = 0.0, top = -1e9;
+  for (size_t i = 0; i < last->vertices.size(); ++i) {
+    moved = std::max(moved, std::abs(double(last->vertices[i].y - inbox.meshes.front()->vertices[i].y)));
+    top = std::max(top, double(last->vertices[i].z));
+  }
+  EXPECT_GT(moved, 0.001);
+  EXPECT_NEAR(top, 2.0, 0.05);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {

@@ -157,6 +157,23 @@ TEST(Procedural, RandomMotionStaysInsideJointLimits) {
   }
 }
 
+TEST(Motion, CalibrationStartFrameIsDroppedAndPlaybackIsContinuous) {
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::BvhClip clip = gp::loadBvh(kCmu01);
+  gp::Motion m = gp::retargetBvh(clip, gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml")), body);
+  // CMU 01_01 starts with a calibration frame: from it to the next the left elbow turns ~2.3 rad in 1/120 s.
+  EXPECT_GT(gp::jointSpeedRadS(m, 0), 100.0);
+  EXPECT_EQ(gp::dropDiscontinuousStart(m), 1);
+  double fastest = 0.0;
+  for (size_t f = 0; f + 1 < m.frames.size(); ++f) fastest = std::max(fastest, gp::jointSpeedRadS(m, f));
+  // The rest of the clip has no such jump (its fastest joints, toes at foot strikes, reach ~50 rad/s).
+  EXPECT_LT(fastest, 60.0);
+  // Ping-pong playback turns around without a jump.
+  const double d = m.durationS();
+  EXPECT_LT((m.samplePingPong(d - 1e-4).pose_rad - m.samplePingPong(d + 1e-4).pose_rad).cwiseAbs().maxCoeff(), 1e-2);
+  EXPECT_EQ(m.samplePingPong(2.0 * d).pose_rad, m.frames.front().pose_rad);
+}
+
 TEST(Motion, SampleInterpolatesAndLoops) {
   gp::Motion m;
   m.fps = 10;

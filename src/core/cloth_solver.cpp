@@ -15,6 +15,7 @@ double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
 }
 constexpr double kCandidateRadius = 0.20;  // body primitives considered per vertex each frame [m]
 constexpr double kMaxSpeed = 10.0;         // [m/s]
+constexpr double kMaxCorrection = 0.005;   // largest collision correction per substep [m]
 }  // namespace
 
 void validateSolverConfig(const SolverConfig& c) {
@@ -215,7 +216,9 @@ void ClothSolver::solveCollisions(double u) {
   const double mu = material_.friction;
   const double h = config_.frame_dt_s / config_.substeps;
   auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
-    const double depth = thickness - distance;
+    // A deep penetration (a limb closing on cloth) is resolved over several substeps: one large jump would tear
+    // the cloth's edges and can throw a vertex through to the wrong side.
+    const double depth = std::min(thickness - distance, kMaxCorrection);
     if (depth <= 0.0) return;
     Eigen::Vector3d p = P_.row(i).transpose() + depth * normal;
     // Friction: remove (part of) the tangential motion relative to the collider surface.

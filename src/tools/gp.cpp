@@ -2,6 +2,8 @@
 // error and a non-zero exit on bad input, and writes files atomically.
 
 #include <chrono>
+#include <sstream>
+#include <tuple>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -167,6 +169,87 @@ void benchSkin(const std::string& body_path, const std::string& bvh, const std::
   std::printf("wrote %s\n", out_csv.c_str());
 }
 
+struct SimRun {
+  std::vector<gp::MatrixX3dR> frames;
+  double ms_per_frame = 0.0;
+  bool finite = true;
+  double max_strain = 0.0;
+};
+
+SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
+  config.solver.substeps = substeps;
+  gp::ClothScene scene(config);
+  SimRun run;
+  double seconds = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    scene.step();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    run.frames.push_back(scene.solver().positions());
+    run.finite = run.finite && scene.solver().positions().allFinite();
+    run.max_strain = std::max(run.max_strain, scene.solver().lastStats().max_stretch);
+  }
+  run.ms_per_frame = 1000.0 * seconds / frames;
+  return run;
+}
+
+/// Mean and max vertex distance [mm] between two runs over all frames.
+std::pair<double, double> runDistanceMm(const SimRun& a, const SimRun& b) {
+  double sum = 0.0, worst = 0.0;
+  long n = 0;
+  for (size_t f = 0; f < a.frames.size(); ++f) {
+    const Eigen::VectorXd d = (a.frames[f] - b.frames[f]).rowwise().norm();
+    sum += d.sum();
+    worst = std::max(worst, d.maxCoeff());
+    n += d.size();
+  }
+  return {1000.0 * sum / n, 1000.0 * worst};
+}
+
+void benchSim(const std::vector<int>& resolutions, int frames, int truth_substeps, int fast_substeps,
+              const std::string& out_csv) {
+  std::ostringstream csv;
+  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
+  std::printf("%-14s %-12s %9s %13s %14s %13s %10s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
+              "max_error_mm", "max_strain");
+  gp::Progress progress("bench sim", 2 * static_cast<long>(resolutions.size()));
+  long done = 0;
+  for (const std::string scene : {"flag", "cloth_ball"}) {
+    for (int r : resolutions) {
+      gp::SceneConfig config = gp::loadScene(kDataDir + "/config/scenes/" + scene + ".yaml", kDataDir);
+      config.grid_x = config.grid_y = r;
+      // Truth quality, and its convergence: the same run with half the step.
+      const SimRun truth = runScene(config, truth_substeps, frames);
+      const SimRun finer = runScene(config, 2 * truth_substeps, frames);
+      const SimRun fast = runScene(config, fast_substeps, frames);
+      const auto conv = runDistanceMm(truth, finer);
+      const auto err = runDistanceMm(fast, truth);
+      for (const auto& row : {std::make_tuple("physics_truth", &truth, conv), std::make_tuple("physics_fast", &fast, err)}) {
+        const SimRun& run = *std::get<1>(row);
+        char line[256];
+        std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), r * r,
+                      run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);
+        csv << line;
+        std::printf("\r%-14s %-12s %9d %13.3f %14.3f %13.3f %9.1f%%%s\n", std::get<0>(row), scene.c_str(), r * r,
+                    run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second, 100.0 * run.max_strain,
+                    run.finite ? "" : "  NOT FINITE");
+      }
+      progress.update(++done);
+    }
+  }
+  progress.finish();
+  const std::string tmp = out_csv + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << csv.str();
+    if (!out) throw gp::FileError(out_csv + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), out_csv.c_str()) != 0) throw gp::FileError(out_csv + ": cannot rename into place");
+  std::printf("wrote %s (truth: %d substeps, its error column is the change when the step is halved; "
+              "fast: %d substeps against truth; %d frames at 30 Hz from rest)\n",
+              out_csv.c_str(), truth_substeps, fast_substeps, frames);
+}
+
 struct SimulateOptions {
   std::string scene, out, motion;
   int frames = 300, substeps = 0, resolution = 0;
@@ -260,6 +343,15 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--resolution", sim.resolution, "grid scenes: N x N vertices");
   simulate_cmd->add_option("--motion", sim.motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
 
+  std::vector<int> resolutions = {32, 64, 100, 128};
+  int truth_substeps = 80, fast_substeps = 10, bench_frames = 30;
+  auto* bench_sim = bench->add_subcommand("sim", "Solver time against error on the flag and cloth-ball scenes");
+  bench_sim->add_option("--out", out, "output CSV")->required();
+  bench_sim->add_option("--resolutions", resolutions, "grid sizes N (N x N vertices)")->capture_default_str();
+  bench_sim->add_option("--frames", bench_frames, "frames per run")->capture_default_str();
+  bench_sim->add_option("--truth-substeps", truth_substeps, "ground-truth quality")->capture_default_str();
+  bench_sim->add_option("--fast-substeps", fast_substeps, "fast quality")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*make_body) makeBody(out, vertices > 0 ? vertices : 4000);
@@ -268,6 +360,7 @@ int main(int argc, char** argv) {
     if (*retarget_cmd) retarget(bvh, map, body_path);
     if (*bench_skin) benchSkin(body_path, bvh, map, frames, out);
     if (*simulate_cmd) simulate(sim);
+    if (*bench_sim) benchSim(resolutions, bench_frames, truth_substeps, fast_substeps, out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gp: error: %s\n", e.what());
     return 1;
