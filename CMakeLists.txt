@@ -29,6 +29,7 @@ catkin_package(
 
 # ---- core: no ROS ---------------------------------------------------------------------------------------
 add_library(garment_prediction_core
+  src/core/atomic_file.cpp
   src/core/body_model.cpp
   src/core/body_primitive.cpp
   src/core/cloth_material.cpp
@@ -46,6 +47,7 @@ add_library(garment_prediction_core
   src/core/mesh_processing.cpp
   src/core/motion.cpp
   src/core/motion_source.cpp
+  src/core/pose_gate.cpp
   src/core/procedural_motion.cpp
   src/core/progress.cpp
   src/core/retarget.cpp

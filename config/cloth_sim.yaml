@@ -14,3 +14,10 @@ marker_max_rate_hz: 30.0
 # cloth_rgba / body_rgba: marker colours in [0, 1].
 cloth_rgba: [0.2, 0.45, 0.85, 1.0]
 body_rgba: [0.75, 0.75, 0.78, 1.0]
+# body_id: garment scenes driven by /smpl_pose accept only this body_id; empty accepts every pose.
+body_id: ""
+# limits: driven poses outside these are rejected (logged, counted; the simulation keeps the last good pose).
+limits:
+  max_joint_angle_rad: 6.2832   # largest axis-angle magnitude per joint [rad], > 0
+  max_abs_beta: 10.0            # largest |shape coefficient|, > 0
+  max_abs_trans_m: 1000.0       # largest |root translation| per axis [m], > 0

@@ -8,6 +8,7 @@
 #include "garment_prediction/core/bvh_clip.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/pose_gate.h"
 #include "garment_prediction/core/rotation.h"
 #include "test_util.h"
 
@@ -187,6 +188,24 @@ TEST(Motion, SampleInterpolatesAndLoops) {
   EXPECT_NEAR(half.trans_m.x(), 0.5, 1e-12);
   EXPECT_NEAR(m.sample(0.2 + 0.05, true).jointAxisAngle(18).y(), 0.5, 1e-9);  // wraps to 0.05
   EXPECT_EQ(m.sample(99.0, false).pose_rad, m.frames[2].pose_rad);            // clamps
+}
+
+TEST(PoseGate, RejectsWrongBodyOldStampsAndBadPosesWithoutForgettingTheLastGoodOne) {
+  gp::PoseGateConfig config;
+  config.body_id = "alice";
+  gp::PoseGate gate(config);
+  const gp::SmplPose good;
+  EXPECT_EQ(gate.admit(good, "alice", 10.0), "");
+  EXPECT_NE(gate.admit(good, "bob", 11.0).find("body_id 'bob'"), std::string::npos);
+  EXPECT_NE(gate.admit(good, "alice", 9.0).find("before the previous"), std::string::npos);
+  gp::SmplPose bad;
+  bad.trans_m.x() = std::nan("");
+  EXPECT_NE(gate.admit(bad, "alice", 12.0).find("trans[0]"), std::string::npos);
+  // A rejected pose does not move the stamp on: 10.5 s is still after the last accepted 10 s.
+  EXPECT_EQ(gate.admit(good, "alice", 10.5), "");
+  EXPECT_EQ(gate.admit(good, "alice", 10.5), "") << "equal stamps are not going backwards";
+  EXPECT_EQ(gate.accepted(), 3);
+  EXPECT_EQ(gate.rejected(), 3);
 }
 
 TEST(Pose, ValidationNamesTheField) {

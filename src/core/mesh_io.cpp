@@ -1,15 +1,12 @@
 #include "garment_prediction/core/mesh_io.h"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <fstream>
-#include <iomanip>
+#include <ostream>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include "garment_prediction/core/atomic_file.h"
 #include "garment_prediction/core/error.h"
 
 namespace gp {
@@ -42,30 +39,9 @@ TriangleMesh loadMesh(const std::string& path) {
   return out;
 }
 
-namespace {
-template <typename WriteBody>
-void writeAtomically(const std::string& path, WriteBody body) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) throw FileError(path + ": cannot create");
-    out << std::setprecision(9);
-    body(out);
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw FileError(path + ": write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw FileError(path + ": cannot rename the temporary file into place");
-  }
-}
-}  // namespace
 
 void saveObj(const TriangleMesh& mesh, const std::string& path) {
-  writeAtomically(path, [&](std::ostream& out) {
+  writeFileAtomically(path, [&](std::ostream& out) {
     out << "# garment_prediction mesh: " << mesh.V.rows() << " vertices, " << mesh.F.rows() << " faces, metres\n";
     for (int i = 0; i < mesh.V.rows(); ++i) out << "v " << mesh.V(i, 0) << ' ' << mesh.V(i, 1) << ' ' << mesh.V(i, 2) << '\n';
     for (int f = 0; f < mesh.F.rows(); ++f) {
@@ -78,7 +54,7 @@ void savePly(const TriangleMesh& mesh, const Eigen::Matrix<unsigned char, Eigen:
              const std::string& path) {
   const bool colored = colors.rows() == mesh.V.rows();
   if (colors.rows() != 0 && !colored) throw InputError(path + ": colours must have one row per vertex");
-  writeAtomically(path, [&](std::ostream& out) {
+  writeFileAtomically(path, [&](std::ostream& out) {
     out << "ply\nformat ascii 1.0\nelement vertex " << mesh.V.rows() << "\nproperty float x\nproperty float y\nproperty float z\n";
     if (colored) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     out << "element face " << mesh.F.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";

@@ -5,7 +5,8 @@
 
 namespace gp_ros {
 
-ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config) : config_(config) {
+ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config)
+    : config_(config), gate_(config.gate) {
   gp::SceneConfig scene = gp::loadScene(config_.scene_path, config_.package_dir);
   if (config_.substeps > 0) scene.solver.substeps = config_.substeps;
   if (config_.resolution > 0) scene.grid_x = scene.grid_y = config_.resolution;
@@ -33,15 +34,13 @@ ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config
 void ClothSimNode::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
   ++stats_.received;
   const gp::SmplPose pose = fromMsg(*msg);
-  std::string why = gp::checkPose(pose, config_.limits);
-  if (why.empty() && msg->header.stamp < last_stamp_) why = "stamp goes backwards";
+  const std::string why = gate_.admit(pose, msg->body_id, msg->header.stamp.toSec());
   if (!why.empty()) {
     ++stats_.rejected;
     stats_.last_rejection = why;
     ROS_WARN_THROTTLE(1.0, "cloth_sim_node: rejected pose (%ld so far): %s", stats_.rejected, why.c_str());
     return;
   }
-  last_stamp_ = msg->header.stamp;
   scene_->drivePose(pose);
   pose_stamp_ = msg->header.stamp;
   have_pose_ = true;

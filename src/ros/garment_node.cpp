@@ -6,7 +6,7 @@
 
 namespace gp_ros {
 
-GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) : config_(config) {
+GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) : config_(config), gate_(config.gate) {
   body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path)));
   skinner_ = std::make_unique<gp::GarmentSkinner>(*body_, gp::loadMesh(config_.garment_path));
   garment_triangles_ = flattenTriangles(skinner_->restMesh().F);
@@ -41,17 +41,9 @@ void GarmentNode::reject(const std::string& why) {
 }
 
 void GarmentNode::process(const garment_prediction::SmplPose& msg) {
-  if (!config_.body_id.empty() && msg.body_id != config_.body_id) {
-    return reject("body_id '" + msg.body_id + "' is not '" + config_.body_id + "'");
-  }
-  if (msg.header.stamp < last_stamp_) {
-    return reject("stamp " + std::to_string(msg.header.stamp.toSec()) + " s is before the previous " +
-                  std::to_string(last_stamp_.toSec()) + " s");
-  }
   const gp::SmplPose pose = fromMsg(msg);
-  const std::string why = gp::checkPose(pose, config_.limits);
+  const std::string why = gate_.admit(pose, msg.body_id, msg.header.stamp.toSec());
   if (!why.empty()) return reject(why);
-  last_stamp_ = msg.header.stamp;
 
   const bool want_mesh = mesh_pub_.getNumSubscribers() > 0;
   const ros::WallTime now = ros::WallTime::now();

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "garment_prediction/core/atomic_file.h"
 #include "garment_prediction/core/body_model.h"
 #include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/cloth_sequence.h"
@@ -159,13 +160,7 @@ void benchSkin(const std::string& body_path, const std::string& bvh, const std::
     std::printf("%-10s %-14s %9d %13.4f %14.5f %13.5f\n", "lbs", name.c_str(), skinner.numVertices(), ms,
                 1000.0 * err_sum / err_n, 1000.0 * err_max);
   }
-  const std::string tmp = out_csv + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << csv.str();
-    if (!out) throw gp::FileError(out_csv + ": cannot write");
-  }
-  if (std::rename(tmp.c_str(), out_csv.c_str()) != 0) throw gp::FileError(out_csv + ": cannot rename into place");
+  gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv.str(); });
   std::printf("wrote %s\n", out_csv.c_str());
 }
 
@@ -238,13 +233,7 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
     }
   }
   progress.finish();
-  const std::string tmp = out_csv + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << csv.str();
-    if (!out) throw gp::FileError(out_csv + ": cannot write");
-  }
-  if (std::rename(tmp.c_str(), out_csv.c_str()) != 0) throw gp::FileError(out_csv + ": cannot rename into place");
+  gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv.str(); });
   std::printf("wrote %s (truth: %d substeps, its error column is the change when the step is halved; "
               "fast: %d substeps against truth; %d frames at 30 Hz from rest)\n",
               out_csv.c_str(), truth_substeps, fast_substeps, frames);

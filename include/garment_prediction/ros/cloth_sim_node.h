@@ -15,6 +15,7 @@
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/pose_gate.h"
 #include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {
@@ -29,7 +30,7 @@ struct ClothSimNodeConfig {
   double marker_max_rate_hz = 30.0;   ///< 0 = every frame
   std::vector<double> cloth_rgba = {0.2, 0.45, 0.85, 1.0};
   std::vector<double> body_rgba = {0.75, 0.75, 0.78, 1.0};
-  gp::PoseLimits limits;
+  gp::PoseGateConfig gate;            ///< pose limits and the accepted body_id
 };
 
 class ClothSimNode {
@@ -56,7 +57,8 @@ class ClothSimNode {
   ros::Timer diagnostics_timer_;
 
   bool have_pose_ = false;
-  ros::Time pose_stamp_, last_stamp_;
+  ros::Time pose_stamp_;
+  gp::PoseGate gate_;
   gp::MatrixX3fR V_;
   gp::MatrixX3dR V_body_;
   gp::MatrixX3fR V_body_f_;

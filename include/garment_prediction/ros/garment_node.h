@@ -14,6 +14,7 @@
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/garment_skinner.h"
+#include "garment_prediction/core/pose_gate.h"
 #include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {
@@ -22,13 +23,12 @@ struct GarmentNodeConfig {
   std::string model = "skinning";     ///< garment predictor; "skinning" (LBS of the bound garment) for now
   std::string body_model_path;        ///< body model .h5
   std::string garment_path;           ///< garment mesh (OBJ or any format assimp reads), rest pose on that body
-  std::string body_id;                ///< accept only poses with this body_id; empty = any
   std::string frame_id;               ///< output frame; empty = the input pose's frame
   bool publish_body = true;           ///< also publish the body as /garment/body_marker
   double marker_max_rate_hz = 30.0;   ///< markers are for eyes: throttled (0 = every pose)
   std::vector<double> garment_rgba = {0.85, 0.3, 0.25, 1.0};
   std::vector<double> body_rgba = {0.75, 0.75, 0.78, 1.0};
-  gp::PoseLimits limits;
+  gp::PoseGateConfig gate;            ///< pose limits and the accepted body_id
 };
 
 class GarmentNode {
@@ -61,7 +61,7 @@ class GarmentNode {
   garment_prediction::TriangleMesh mesh_msg_;
   visualization_msgs::Marker marker_msg_, body_marker_msg_;
 
-  ros::Time last_stamp_;
+  gp::PoseGate gate_;
   ros::WallTime last_marker_time_;
   RateStats stats_;
 };
