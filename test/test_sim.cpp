@@ -68,6 +68,26 @@ TEST(ClothSolver, MoreSubstepsConverge) {
   EXPECT_LT(d2, d1);
 }
 
+TEST(ClothSolver, MoreStretchIterationsStretchLess) {
+  // Accumulating lambda over several sweeps per substep converges the stretch constraints further.
+  double strain[2];
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d down(0.0, -1.0, 0.0);
+    gp::TriangleMesh grid = gp::makeGrid(24, 24, 1.0, 1.0, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(), down);
+    gp::SolverConfig config;
+    config.substeps = 10;
+    config.stretch_iterations = k == 0 ? 1 : 4;
+    config.air_density_kg_m3 = 0.0;
+    gp::ClothSolver solver(grid, cotton(), config);
+    std::vector<int> top;
+    for (int i = 0; i < 24; ++i) top.push_back(i);
+    solver.setPinned(top);
+    for (int f = 0; f < 60; ++f) solver.step();
+    strain[k] = solver.lastStats().max_stretch;
+  }
+  EXPECT_LT(strain[1], 0.5 * strain[0]);
+}
+
 TEST(ClothScene, NothingEndsInsideTheBallOrTheFloor) {
   gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/cloth_ball.yaml"), GP_SOURCE_DIR);
   config.grid_x = config.grid_y = 20;
@@ -108,6 +128,7 @@ TEST(ClothScene, InvalidScenesAndMaterialsAreRejectedByName) {
   expect("kind: flag\nfps: 0\n", "fps must be positive");
   expect("kind: flag\nwind_mean_m_s: [.nan, 0, 0]\n", "wind_mean_m_s");
   expect("kind: flag\nsubsteps: 0\n", "substeps");
+  expect("kind: flag\nstretch_iterations: 0\n", "stretch_iterations");
   expect("kind: tent\n", "unknown kind");
   expect("kind: flag\ncolour: red\n", "unknown key 'colour'");
   expect("kind: garment\n", "needs 'garment'");

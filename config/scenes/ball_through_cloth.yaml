@@ -3,6 +3,7 @@ kind: ball_through_cloth
 material: silk
 fps: 30
 substeps: 20
+stretch_iterations: 1
 grid: [32, 32]
 size_m: [1.2, 1.2]
 ball_radius_m: 0.2

@@ -3,6 +3,7 @@ kind: cloth_ball
 material: cotton
 fps: 30
 substeps: 20
+stretch_iterations: 1
 grid: [32, 32]
 size_m: [1.2, 1.2]
 drop_height_m: 0.9               # sheet height at the start [m]

@@ -2,7 +2,8 @@
 kind: flag
 material: cotton
 fps: 30            # frames per second of the output [Hz]
-substeps: 20       # XPBD substeps per frame (the quality knob)
+substeps: 20            # XPBD substeps per frame (the quality knob)
+stretch_iterations: 1   # stretch sweeps per substep (lambda accumulated)
 grid: [32, 32]     # vertices along the width and the height (gp simulate --resolution overrides)
 size_m: [1.5, 1.0] # width (away from the pole) and height [m]
 wind_mean_m_s: [6.0, 0.0, 1.0]   # mean wind [m/s]

@@ -3,6 +3,7 @@ kind: garment
 material: denim
 fps: 30
 substeps: 20
+stretch_iterations: 4   # stretch sweeps per substep: fine garments need them (see README)
 garment: models/trousers.obj
 body_model: models/mannequin.h5
 motion: /usr/share/assimp/models/BVH/01_01.bvh

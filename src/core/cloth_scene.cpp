@@ -66,6 +66,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       } else if (key == "material") c.material = v.as<std::string>();
       else if (key == "fps") fps = v.as<double>();
       else if (key == "substeps") c.solver.substeps = v.as<int>();
+      else if (key == "stretch_iterations") c.solver.stretch_iterations = v.as<int>();
       else if (key == "gravity_m_s2") c.solver.gravity_m_s2 = readVector(v, path, key);
       else if (key == "air_density_kg_m3") c.solver.air_density_kg_m3 = v.as<double>();
       else if (key == "grid") {
@@ -101,6 +102,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(fps) && fps > 0, "fps must be positive");
   c.solver.frame_dt_s = 1.0 / fps;
   require(c.solver.substeps >= 1, "substeps must be at least 1");
+  require(c.solver.stretch_iterations >= 1, "stretch_iterations must be at least 1");
   require(c.grid_x >= 2 && c.grid_y >= 2, "grid must be at least [2, 2]");
   require(std::isfinite(c.width_m) && c.width_m > 0 && std::isfinite(c.height_m) && c.height_m > 0,
           "size_m must be positive");

@@ -21,6 +21,7 @@ constexpr double kMaxCorrection = 0.005;   // largest collision correction per s
 void validateSolverConfig(const SolverConfig& c) {
   if (!(c.frame_dt_s > 0) || !std::isfinite(c.frame_dt_s)) throw InputError("solver: frame_dt_s must be positive");
   if (c.substeps < 1) throw InputError("solver: substeps must be at least 1");
+  if (c.stretch_iterations < 1) throw InputError("solver: stretch_iterations must be at least 1");
   if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
   if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
 }
@@ -180,7 +181,8 @@ void ClothSolver::applyForces(double h) {
 
 void ClothSolver::solveStretch(double h) {
   const double alpha = material_.stretch_compliance / (h * h);
-  for (const Edge& e : edges_) {
+  for (size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
     const double wa = inv_mass_[e.a], wb = inv_mass_[e.b];
     const double w = wa + wb;
     if (w == 0.0) continue;
@@ -188,7 +190,8 @@ void ClothSolver::solveStretch(double h) {
     const double len = d.norm();
     if (len < 1e-12) continue;
     d /= len;
-    const double dlambda = -(len - e.rest) / (w + alpha);
+    const double dlambda = -(len - e.rest + alpha * edge_lambda_[k]) / (w + alpha);
+    edge_lambda_[k] += dlambda;
     P_.row(e.a) += (wa * dlambda) * d.transpose();
     P_.row(e.b) -= (wb * dlambda) * d.transpose();
   }
@@ -261,7 +264,8 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    solveStretch(h);
+    edge_lambda_.setZero(edges_.size());
+    for (int it = 0; it < config_.stretch_iterations; ++it) solveStretch(h);
     solveBending(h);
     solveCollisions(u);
     Vel_ = (P_ - X_) / h;

@@ -29,6 +29,7 @@ struct SolverConfig {
   int substeps = 20;                                 ///< quality knob, >= 1
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
+  int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
 };
 
 void validateSolverConfig(const SolverConfig& config);
@@ -103,6 +104,7 @@ class ClothSolver {
   MatrixX3dR X_, X_prev_, Vel_, P_;
   Eigen::VectorXd inv_mass_, mass_;
   std::vector<Edge> edges_;
+  Eigen::VectorXd edge_lambda_;
   std::vector<Bend> bends_;
   std::vector<int> pinned_;
   MatrixX3dR pin_from_, pin_to_;
