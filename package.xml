@@ -39,6 +39,7 @@
   <exec_depend>assimp-testmodels</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-h5py</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -2,6 +2,7 @@
 // error and a non-zero exit on bad input, and writes files atomically.
 
 #include <chrono>
+#include <cstdlib>
 #include <sstream>
 #include <tuple>
 #include <cstdio>
@@ -34,6 +35,18 @@ const std::string kDataDir = GP_DATA_DIR;
 const std::string kDefaultBody = kDataDir + "/models/mannequin.h5";
 const std::string kDefaultJointMap = kDataDir + "/config/cmu_joint_map.yaml";
 const std::string kDefaultBvh = "/usr/share/assimp/models/BVH/01_01.bvh";
+
+/// Writes a benchmark CSV and its PNG plot (time against error, scripts/plot_bench.py, Debian's matplotlib) next to
+/// it. The CSV is written first and kept if plotting fails; the failure is an error naming the plot.
+void writeBench(const std::string& out_csv, const std::string& csv) {
+  gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv; });
+  std::printf("wrote %s\n", out_csv.c_str());
+  const size_t dot = out_csv.find_last_of('.');
+  const std::string png = (dot == std::string::npos ? out_csv : out_csv.substr(0, dot)) + ".png";
+  const std::string cmd = "/usr/bin/python3 '" + kDataDir + "/scripts/plot_bench.py' '" + out_csv + "' '" + png + "'";
+  if (std::system(cmd.c_str()) != 0) throw gp::FileError(png + ": plotting failed (needs python3-matplotlib)");
+  std::printf("wrote %s\n", png.c_str());
+}
 
 std::unique_ptr<gp::SmplBody> openBody(const std::string& path) {
   return std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(path)));
@@ -160,8 +173,7 @@ void benchSkin(const std::string& body_path, const std::string& bvh, const std::
     std::printf("%-10s %-14s %9d %13.4f %14.5f %13.5f\n", "lbs", name.c_str(), skinner.numVertices(), ms,
                 1000.0 * err_sum / err_n, 1000.0 * err_max);
   }
-  gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv.str(); });
-  std::printf("wrote %s\n", out_csv.c_str());
+  writeBench(out_csv, csv.str());
 }
 
 struct SimRun {
@@ -233,10 +245,10 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
     }
   }
   progress.finish();
-  gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv.str(); });
-  std::printf("wrote %s (truth: %d substeps, its error column is the change when the step is halved; "
-              "fast: %d substeps against truth; %d frames at 30 Hz from rest)\n",
-              out_csv.c_str(), truth_substeps, fast_substeps, frames);
+  writeBench(out_csv, csv.str());
+  std::printf("truth: %d substeps, its error column is the change when the step is halved; "
+              "fast: %d substeps against truth; %d frames at 30 Hz from rest\n",
+              truth_substeps, fast_substeps, frames);
 }
 
 struct SimulateOptions {
