@@ -17,6 +17,8 @@ find_package(assimp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED bullet)
 
 add_message_files(FILES SmplPose.msg TriangleMesh.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
@@ -32,6 +34,7 @@ add_library(garment_prediction_core
   src/core/atomic_file.cpp
   src/core/body_model.cpp
   src/core/body_primitive.cpp
+  src/core/bullet_cloth.cpp
   src/core/cloth_material.cpp
   src/core/cloth_scene.cpp
   src/core/cloth_sequence.cpp
@@ -58,10 +61,10 @@ add_library(garment_prediction_core
   src/core/sparse_weights.cpp
   src/core/triangle_mesh.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
-target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_core
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp)
+  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES})
 target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------

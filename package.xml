@@ -30,6 +30,7 @@
   <depend>assimp</depend>
   <depend>hdf5</depend>
   <depend>yaml-cpp</depend>
+  <depend>bullet</depend>
   <build_depend>cli11</build_depend>
 
   <exec_depend>rosbag</exec_depend>

@@ -12,7 +12,7 @@ GP_PACKAGES=(
   ros-std-msgs ros-geometry-msgs ros-visualization-msgs ros-diagnostic-msgs ros-tf2-msgs
   libtf2-ros-dev libtf2-dev librosbag-dev libdiagnostic-updater-dev
   libeigen3-dev libcgal-dev libassimp-dev assimp-testmodels libhdf5-dev libyaml-cpp-dev libcli11-dev
-  libgtest-dev googletest python3-numpy python3-h5py python3-matplotlib
+  libbullet-dev libgtest-dev googletest python3-numpy python3-h5py python3-matplotlib
 )
 GP_VIEW_PACKAGES=(rviz xvfb imagemagick)
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/bullet_cloth.h"
 #include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/cloth_sequence.h"
 #include "garment_prediction/core/error.h"
@@ -140,6 +141,21 @@ TEST(ClothScene, InvalidScenesAndMaterialsAreRejectedByName) {
   gp::SolverConfig s;
   s.frame_dt_s = 0.0;
   EXPECT_THROW(gp::validateSolverConfig(s), gp::InputError);
+}
+
+TEST(BulletPeer, FlagStaysOnItsPoleAndFlies) {
+  gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/flag.yaml"), GP_SOURCE_DIR);
+  config.grid_x = config.grid_y = 10;
+  const gp::BulletRun run = gp::runBulletFlag(config, 10, 30);
+  ASSERT_EQ(run.frames.size(), 30u);
+  EXPECT_TRUE(run.finite);
+  const gp::MatrixX3dR& X = run.frames.back();
+  for (int j = 0; j < 10; ++j) {
+    EXPECT_LT(std::abs(X(j * 10, 0)), 1e-6) << "pole vertex " << j << " moved";
+  }
+  EXPECT_GT(X.col(0).maxCoeff(), 0.8);  // blown out from the pole
+  config.kind = gp::SceneKind::kClothBall;
+  EXPECT_THROW(gp::runBulletFlag(config, 10, 1), gp::InputError);
 }
 
 TEST(ClothSequence, RoundTripAndValidation) {

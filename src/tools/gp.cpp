@@ -14,6 +14,7 @@
 
 #include "garment_prediction/core/atomic_file.h"
 #include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/bullet_cloth.h"
 #include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/cloth_sequence.h"
 #include "garment_prediction/core/error.h"
@@ -231,8 +232,34 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
       const SimRun fast = runScene(config, fast_substeps, frames);
       const auto conv = runDistanceMm(truth, finer);
       const auto err = runDistanceMm(fast, truth);
-      for (const auto& row : {std::make_tuple("physics_truth", &truth, conv), std::make_tuple("physics_fast", &fast, err)}) {
-        const SimRun& run = *std::get<1>(row);
+      std::vector<std::tuple<const char*, SimRun, std::pair<double, double>>> rows = {
+          {"physics_truth", truth, conv}, {"physics_fast", fast, err}};
+      if (scene == "flag") {
+        // The peer: Bullet's soft-body cloth at the fast substep count, against Bullet at the truth count.
+        const gp::BulletRun b_fast = gp::runBulletFlag(config, fast_substeps, frames);
+        const gp::BulletRun b_truth = gp::runBulletFlag(config, truth_substeps, frames);
+        SimRun bf, bt;
+        bf.frames = b_fast.frames;
+        bf.ms_per_frame = b_fast.ms_per_frame;
+        bf.finite = b_fast.finite;
+        // Bullet reports no strain: measure it on the grid's edges like our solver does.
+        const gp::TriangleMesh grid = gp::makeGrid(config.grid_x, config.grid_y, config.width_m, config.height_m,
+                                                   Eigen::Vector3d(0, 2.0 - config.height_m, 0),
+                                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+        for (const gp::MatrixX3dR& X : bf.frames) {
+          for (int f = 0; f < grid.F.rows(); ++f) {
+            for (int k = 0; k < 3; ++k) {
+              const int a = grid.F(f, k), c = grid.F(f, (k + 1) % 3);
+              const double rest_len = (grid.V.row(a) - grid.V.row(c)).norm();
+              bf.max_strain = std::max(bf.max_strain, std::abs((X.row(a) - X.row(c)).norm() / rest_len - 1.0));
+            }
+          }
+        }
+        bt.frames = b_truth.frames;
+        rows.emplace_back("bullet", bf, runDistanceMm(bf, bt));
+      }
+      for (const auto& row : rows) {
+        const SimRun& run = std::get<1>(row);
         char line[256];
         std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), r * r,
                       run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);

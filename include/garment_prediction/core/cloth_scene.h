@@ -78,13 +78,14 @@ class ClothScene {
   const SmplPose* bodyPose() const { return config_.kind == SceneKind::kGarment ? &pose_ : nullptr; }
   /// Garment scenes: the posed body (for collision checks and display); nullptr otherwise.
   const SmplBody* body() const { return body_.get(); }
+  /// Flag scenes: the wind at time t_s [s] (mean plus seeded gusts) [m/s].
+  Eigen::Vector3d windAt(double t_s) const;
 
  private:
   SmplPose motionPose(int frame) const;
   /// `target` blended from its rest pose (same root) by the ramp at `t_s` seconds after the start.
   SmplPose ramped(const SmplPose& target, double t_s) const;
   void placeGarmentAtRest(const SmplPose& pose);
-  Eigen::Vector3d windAt(double t_s) const;
 
   SceneConfig config_;
   std::unique_ptr<ClothSolver> solver_;
