@@ -26,7 +26,8 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES garment_prediction_core garment_prediction_ros
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs visualization_msgs message_runtime
+  CATKIN_DEPENDS roscpp std_msgs geometry_msgs visualization_msgs diagnostic_msgs diagnostic_updater tf2_ros
+    message_runtime
   DEPENDS EIGEN3)
 
 # ---- core: no ROS ---------------------------------------------------------------------------------------

@@ -254,8 +254,9 @@ void ClothSolver::step() {
   const int n = config_.substeps;
   const double h = config_.frame_dt_s / n;
   if (body_ && pose_at_) {
-    body_->setPose(pose_at_(0.0));
-    body_->setPose(pose_at_(0.0));  // no surface motion before the first substep
+    const auto start = pose_at_(0.0);
+    body_->setPose(start);
+    body_->setPose(start);  // twice: no surface motion before the first substep
     body_->selectCandidates(X_, kCandidateRadius);
   }
   for (int s = 1; s <= n; ++s) {

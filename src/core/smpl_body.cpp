@@ -58,15 +58,10 @@ void SmplBody::addPoseBlendShapes(const SmplPose& pose, MatrixX3dR& V) const {
 }
 
 void SmplBody::posedVertices(const SmplPose& pose, const Skeleton& skeleton, MatrixX3dR& V_out) const {
-  if (has_pose_blend_) {
-    MatrixX3dR V_blend = V_shaped_;
-    addPoseBlendShapes(pose, V_blend);
-    V_out.resize(V_blend.rows(), 3);
-    skinLinearBlend(V_blend, weights_, skeleton.skinning, V_out);
-  } else {
-    V_out.resize(V_shaped_.rows(), 3);
-    skinLinearBlend(V_shaped_, weights_, skeleton.skinning, V_out);
-  }
+  // In place: each output row depends only on the same input row, so no scratch mesh is needed.
+  V_out = V_shaped_;
+  addPoseBlendShapes(pose, V_out);
+  skinLinearBlend(V_out, weights_, skeleton.skinning, V_out);
 }
 
 }  // namespace gp

@@ -6,7 +6,7 @@
 namespace gp_ros {
 
 ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config)
-    : config_(config), gate_(config.gate) {
+    : config_(config), gate_(config.gate), marker_throttle_(config.marker_max_rate_hz) {
   gp::SceneConfig scene = gp::loadScene(config_.scene_path, config_.package_dir);
   if (config_.substeps > 0) scene.solver.substeps = config_.substeps;
   if (config_.resolution > 0) scene.grid_x = scene.grid_y = config_.resolution;
@@ -68,8 +68,7 @@ void ClothSimNode::publish(const ros::Time& stamp) {
   header.frame_id = config_.frame_id;
   const bool want_mesh = mesh_pub_.getNumSubscribers() > 0;
   const ros::WallTime now = ros::WallTime::now();
-  const bool marker_due = config_.marker_max_rate_hz <= 0 ||
-                          (now - last_marker_time_).toSec() >= 1.0 / config_.marker_max_rate_hz;
+  const bool marker_due = marker_throttle_.due(now);
   const bool want_marker = marker_due && marker_pub_.getNumSubscribers() > 0;
   const bool want_body = marker_due && garment_ && body_marker_pub_.getNumSubscribers() > 0;
   if (!want_mesh && !want_marker && !want_body) return;
@@ -79,7 +78,7 @@ void ClothSimNode::publish(const ros::Time& stamp) {
     mesh_pub_.publish(mesh_msg_);
     stats_.onPublished(stamp);
   }
-  if (want_marker || want_body) last_marker_time_ = now;
+  if (want_marker || want_body) marker_throttle_.mark(now);
   if (want_marker) {
     fillTriangleMarker(V_, scene_->solver().faces(), header, garment_ ? "garment" : "cloth", 0, cloth_color_, marker_msg_);
     marker_pub_.publish(marker_msg_);

@@ -6,7 +6,8 @@
 
 namespace gp_ros {
 
-GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) : config_(config), gate_(config.gate) {
+GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config)
+    : config_(config), gate_(config.gate), marker_throttle_(config.marker_max_rate_hz) {
   body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path)));
   skinner_ = std::make_unique<gp::GarmentSkinner>(*body_, gp::loadMesh(config_.garment_path));
   garment_triangles_ = flattenTriangles(skinner_->restMesh().F);
@@ -47,8 +48,7 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
 
   const bool want_mesh = mesh_pub_.getNumSubscribers() > 0;
   const ros::WallTime now = ros::WallTime::now();
-  const bool marker_due = config_.marker_max_rate_hz <= 0 ||
-                          (now - last_marker_time_).toSec() >= 1.0 / config_.marker_max_rate_hz;
+  const bool marker_due = marker_throttle_.due(now);
   const bool want_marker = marker_due && marker_pub_.getNumSubscribers() > 0;
   const bool want_body = marker_due && config_.publish_body && body_marker_pub_.getNumSubscribers() > 0;
   if (!want_mesh && !want_marker && !want_body) {
@@ -70,7 +70,7 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
     mesh_pub_.publish(mesh_msg_);
     stats_.onPublished(msg.header.stamp);
   }
-  if (want_marker || want_body) last_marker_time_ = now;
+  if (want_marker || want_body) marker_throttle_.mark(now);
   if (want_marker) {
     fillTriangleMarker(V_garment_, skinner_->restMesh().F, header, "garment", 0, garment_color_, marker_msg_);
     marker_pub_.publish(marker_msg_);

@@ -232,13 +232,13 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
       const SimRun fast = runScene(config, fast_substeps, frames);
       const auto conv = runDistanceMm(truth, finer);
       const auto err = runDistanceMm(fast, truth);
-      std::vector<std::tuple<const char*, SimRun, std::pair<double, double>>> rows = {
-          {"physics_truth", truth, conv}, {"physics_fast", fast, err}};
+      std::vector<std::tuple<const char*, const SimRun*, std::pair<double, double>>> rows = {
+          {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}};
+      SimRun bf, bt;
       if (scene == "flag") {
         // The peer: Bullet's soft-body cloth at the fast substep count, against Bullet at the truth count.
         const gp::BulletRun b_fast = gp::runBulletFlag(config, fast_substeps, frames);
         const gp::BulletRun b_truth = gp::runBulletFlag(config, truth_substeps, frames);
-        SimRun bf, bt;
         bf.frames = b_fast.frames;
         bf.ms_per_frame = b_fast.ms_per_frame;
         bf.finite = b_fast.finite;
@@ -256,10 +256,10 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
           }
         }
         bt.frames = b_truth.frames;
-        rows.emplace_back("bullet", bf, runDistanceMm(bf, bt));
+        rows.emplace_back("bullet", &bf, runDistanceMm(bf, bt));
       }
       for (const auto& row : rows) {
-        const SimRun& run = std::get<1>(row);
+        const SimRun& run = *std::get<1>(row);
         char line[256];
         std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), r * r,
                       run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);

@@ -48,7 +48,8 @@ class SmplBody {
   /// Skeleton for a pose (the pose's betas are ignored: call setShape first).
   Skeleton skeleton(const SmplPose& pose) const { return poseSkeleton(J_rest_, model_->parents, pose); }
 
-  /// Posed vertices into V_out (resized only if needed), pose blend shapes included when the model has them.
+  /// Posed vertices into V_out (resized only if needed, no other allocation), pose blend shapes included when
+  /// the model has them.
   void posedVertices(const SmplPose& pose, const Skeleton& skeleton, MatrixX3dR& V_out) const;
 
   /// Adds the pose blend shapes for `pose` to V (V x 3); no-op if the model has none.

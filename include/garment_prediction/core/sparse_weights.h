@@ -24,7 +24,8 @@ struct SparseWeights {
 SparseWeights sparsifyWeights(const Eigen::MatrixXd& W);
 
 /// Linear blend skinning: V_out.row(i) = sum_k w_ik * skinning[j_ik] * V_rest.row(i).
-/// V_out must already have V_rest's shape (no allocation here). Float output for messages.
+/// V_out must already have V_rest's shape (no allocation here); it may be V_rest itself (each row is read before
+/// it is written). Float output for messages.
 template <typename OutMatrix>
 void skinLinearBlend(const MatrixX3dR& V_rest, const SparseWeights& W,
                      const std::array<Eigen::Isometry3d, kNumJoints>& skinning, OutMatrix& V_out) {

@@ -64,7 +64,7 @@ class ClothSimNode {
   gp::MatrixX3fR V_body_f_;
   garment_prediction::TriangleMesh mesh_msg_;
   visualization_msgs::Marker marker_msg_, body_marker_msg_;
-  ros::WallTime last_marker_time_;
+  Throttle marker_throttle_;
   double step_ms_sum_ = 0.0, step_ms_max_ = 0.0;
   long steps_ = 0;
   RateStats stats_;

@@ -62,7 +62,7 @@ class GarmentNode {
   visualization_msgs::Marker marker_msg_, body_marker_msg_;
 
   gp::PoseGate gate_;
-  ros::WallTime last_marker_time_;
+  Throttle marker_throttle_;
   RateStats stats_;
 };
 

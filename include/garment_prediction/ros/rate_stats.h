@@ -1,11 +1,24 @@
 #pragma once
-// Counters for a node's diagnostics: inputs received and rejected, outputs published, rate and latency.
+// Counters for a node's diagnostics (inputs received and rejected, outputs published, rate and latency), and the
+// throttle that keeps heavy outputs (markers) at a bounded rate.
 
 #include <string>
 
 #include <ros/time.h>
 
 namespace gp_ros {
+
+/// Lets an output through at most `max_rate_hz` times per second (wall clock); 0 lets everything through.
+class Throttle {
+ public:
+  explicit Throttle(double max_rate_hz = 0.0) : max_rate_hz_(max_rate_hz) {}
+  bool due(const ros::WallTime& now) const { return max_rate_hz_ <= 0 || (now - last_).toSec() >= 1.0 / max_rate_hz_; }
+  void mark(const ros::WallTime& now) { last_ = now; }
+
+ private:
+  double max_rate_hz_;
+  ros::WallTime last_;
+};
 
 struct RateStats {
   long received = 0;
