@@ -8,6 +8,9 @@
 #include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/cloth_sequence.h"
 #include "garment_prediction/core/error.h"
+#include "garment_prediction/core/garment_generator.h"
+#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/primitive_collider.h"
 #include "test_util.h"
 
 namespace {
@@ -100,6 +103,86 @@ TEST(ClothScene, NothingEndsInsideTheBallOrTheFloor) {
   // The sheet came to lie on the ball: its top is near the ball's top plus the thickness.
   const double top = scene.solver().positions().col(1).maxCoeff();
   EXPECT_NEAR(top, 0.6 + scene.solver().material().thickness_m, 0.02);
+}
+
+TEST(PrimitiveBodyCollider, CapsuleDistanceAndPinchBetweenFacingParts) {
+  // Two capsules along x (radius 5 cm), 30 cm apart at rest; posed 9 cm apart in y they overlap by 1 cm, like an
+  // arm pressed on the torso.
+  gp::BodyPrimitive lower, upper;
+  lower.a_m = {-0.2, 0.0, 0.0};
+  lower.b_m = {0.2, 0.0, 0.0};
+  lower.ra_m = lower.rb_m = 0.05;
+  upper = lower;
+  upper.a_m.y() = upper.b_m.y() = 0.30;
+  upper.joint = 1;
+  gp::PrimitiveBodyCollider collider({lower, upper}, 0.0, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[1].translation() = Eigen::Vector3d(0.0, -0.21, 0.0);
+  collider.setPose(pose);
+  collider.setPose(pose);
+  gp::MatrixX3dR X(4, 3);
+  X << 0.0, -0.03, 0.0,   // inside the lower one only, far from the upper: plain contact
+      0.0, 0.04, 0.0,     // inside both, below the mid-plane y = 0.045
+      0.0, 0.0, 0.08,     // outside both, beside them
+      0.0, 0.0, 0.5;      // far from both: no candidate
+  collider.selectCandidates(X, 0.2);
+  gp::BodyContact c;
+  ASSERT_TRUE(collider.query(0, X.row(0).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_NEAR(c.distance_m, -0.02, 1e-12);
+  EXPECT_NEAR(c.normal.y(), -1.0, 1e-12);
+  ASSERT_TRUE(collider.query(1, X.row(1).transpose(), c));
+  ASSERT_TRUE(c.pinched);
+  // Moving by -distance along the normal lands on the mid-plane between the two surfaces.
+  EXPECT_NEAR(X(1, 1) - c.distance_m * c.normal.y(), 0.045, 1e-12);
+  ASSERT_TRUE(collider.query(2, X.row(2).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_GT(c.distance_m, 0.0);
+  EXPECT_FALSE(collider.query(3, X.row(3).transpose(), c));
+
+  // The same overlap built into the body (the two parts overlap at rest, like the torso's blend into the hips)
+  // is no pinch: the point is pushed out of the union.
+  upper.a_m.y() = upper.b_m.y() = 0.09;
+  gp::PrimitiveBodyCollider blended({lower, upper}, 0.0, 0.02);
+  pose[1].setIdentity();
+  blended.setPose(pose);
+  blended.setPose(pose);
+  blended.selectCandidates(X, 0.2);
+  ASSERT_TRUE(blended.query(1, X.row(1).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_LT(c.distance_m, 0.0);
+}
+
+TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
+  // A coarse long-sleeve shirt (about 800 vertices) on the mannequin through 10,000 frames (333 s, CMU 01_01
+  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.86 (an edge caught
+  // where a forearm meets the hips), worst per-frame mean strain 5.0 %; the bounds leave margin. At 5 substeps
+  // x 2 sweeps this shirt slides off the shoulders within a second, which is why the fast quality is not lower.
+  gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
+  const gp::BodyModel mannequin = gp::loadBodyModel(config.body_model_path);
+  gp::GarmentConfig garment;
+  garment.target_vertices = 800;
+  config.garment_path = gp_test::tmpPath("coarse_shirt.obj");
+  gp::saveObj(gp::makeGarment(mannequin, garment), config.garment_path);
+  config.solver.substeps = 10;
+  config.solver.stretch_iterations = 4;
+  gp::ClothScene scene(config);
+  double worst_max = 0.0, worst_mean = 0.0;
+  for (int f = 0; f < 10000; ++f) {
+    scene.step();
+    const gp::StepStats& s = scene.solver().lastStats();
+    ASSERT_TRUE(std::isfinite(s.max_stretch)) << "frame " << f;
+    worst_max = std::max(worst_max, s.max_stretch);
+    worst_mean = std::max(worst_mean, s.mean_stretch);
+  }
+  EXPECT_TRUE(scene.solver().positions().allFinite());
+  EXPECT_LT(worst_max, 2.5);
+  EXPECT_LT(worst_mean, 0.08);
+  // The shirt is still on the body: its centre (about 25 cm above the pelvis at rest) within 35 cm of it.
+  const Eigen::Vector3d centre = scene.solver().positions().colwise().mean().transpose();
+  const Eigen::Vector3d pelvis = scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
+  EXPECT_LT((centre - pelvis).norm(), 0.35) << "centre " << centre.transpose() << " pelvis " << pelvis.transpose();
 }
 
 TEST(ClothScene, SameInputGivesBitIdenticalOutput) {

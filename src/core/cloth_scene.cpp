@@ -11,6 +11,7 @@
 #include "garment_prediction/core/mannequin.h"
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/primitive_collider.h"
 
 namespace gp {
 
@@ -202,7 +203,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       if (motion_.frames.empty()) throw InputError(config_.motion + ": the motion has no frames");
       body_->setShape(motion_.frames.front().betas);
       skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
-      collider_ = std::make_shared<BodyCollider>(shapedPrimitives(model->primitives, body_->betas()),
+      collider_ = std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(model->primitives, body_->betas()),
                                                  MannequinConfig().blend_m);
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
@@ -264,7 +265,7 @@ void ClothScene::drivePose(const SmplPose& pose) {
     if (pose.betas != body_->betas()) {
       body_->setShape(pose.betas);
       skinner_->refreshShape();
-      collider_ = std::make_shared<BodyCollider>(shapedPrimitives(body_->model().primitives, body_->betas()),
+      collider_ = std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(body_->model().primitives, body_->betas()),
                                                  MannequinConfig().blend_m);
       solver_->setBody(collider_, [this](double u) {
         return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;

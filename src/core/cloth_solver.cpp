@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "garment_prediction/core/error.h"
@@ -15,7 +16,7 @@ double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
 }
 constexpr double kCandidateRadius = 0.20;  // body primitives considered per vertex each frame [m]
 constexpr double kMaxSpeed = 10.0;         // [m/s]
-constexpr double kMaxCorrection = 0.005;   // largest collision correction per substep [m]
+constexpr double kMaxCorrectionSpeed = 3.0;  // largest collision correction per substep over its duration [m/s]
 }  // namespace
 
 void validateSolverConfig(const SolverConfig& c) {
@@ -218,10 +219,11 @@ void ClothSolver::solveCollisions(double u) {
   const double thickness = material_.thickness_m;
   const double mu = material_.friction;
   const double h = config_.frame_dt_s / config_.substeps;
+  const double max_correction = kMaxCorrectionSpeed * h;  // 5 mm at 20 substeps of 1/30 s
   auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
     // A deep penetration (a limb closing on cloth) is resolved over several substeps: one large jump would tear
     // the cloth's edges and can throw a vertex through to the wrong side.
-    const double depth = std::min(thickness - distance, kMaxCorrection);
+    const double depth = std::min(thickness - distance, max_correction);
     if (depth <= 0.0) return;
     Eigen::Vector3d p = P_.row(i).transpose() + depth * normal;
     // Friction: remove (part of) the tangential motion relative to the collider surface.
@@ -242,10 +244,16 @@ void ClothSolver::solveCollisions(double u) {
       if (len < 1e-12) continue;
       respond(i, len - s.radius_m, r / len, h * s.velocity_m_s);
     }
-    if (body_) {
-      double d;
-      Eigen::Vector3d n, motion;
-      if (body_->query(i, P_.row(i).transpose(), d, n, motion)) respond(i, d, n, motion);
+    BodyContact contact;
+    if (!body_ || !body_->query(i, P_.row(i).transpose(), contact)) continue;
+    if (!contact.pinched) {
+      respond(i, contact.distance_m, contact.normal, contact.surface_motion_m);
+    } else {
+      // Caught between two body parts: onto their mid-surface, moving with them.
+      const double t = std::clamp(-contact.distance_m, -max_correction, max_correction);
+      P_.row(i) += t * contact.normal.transpose();
+      const Eigen::Vector3d rel = (P_.row(i) - X_.row(i)).transpose() - contact.surface_motion_m;
+      P_.row(i) -= (rel - rel.dot(contact.normal) * contact.normal).transpose();  // squeezed: sticks
     }
   }
 }
@@ -295,15 +303,26 @@ void ClothSolver::reset(const MatrixX3dR& X) {
 void ClothSolver::updateStats() {
   stats_ = StepStats();
   for (const Edge& e : edges_) {
-    if (e.rest > 0) stats_.max_stretch = std::max(stats_.max_stretch, std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0));
+    if (e.rest <= 0) continue;
+    const double strain = std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0);
+    stats_.max_stretch = std::max(stats_.max_stretch, strain);
+    stats_.mean_stretch += strain / edges_.size();
   }
   for (int i = 0; i < X_.rows(); ++i) {
     const Eigen::Vector3d x = X_.row(i).transpose();
-    for (const PlaneCollider& pl : planes_) stats_.max_penetration_m = std::max(stats_.max_penetration_m, -(pl.normal.dot(x) - pl.offset_m));
-    for (const SphereCollider& s : spheres_) stats_.max_penetration_m = std::max(stats_.max_penetration_m, s.radius_m - (x - s.center_m).norm());
-    double d;
-    Eigen::Vector3d nrm, motion;
-    if (body_ && body_->query(i, x, d, nrm, motion)) stats_.max_penetration_m = std::max(stats_.max_penetration_m, -d);
+    double depth = -std::numeric_limits<double>::infinity();
+    for (const PlaneCollider& pl : planes_) depth = std::max(depth, -(pl.normal.dot(x) - pl.offset_m));
+    for (const SphereCollider& s : spheres_) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
+    BodyContact contact;
+    if (body_ && body_->query(i, x, contact)) {
+      if (contact.pinched) {
+        ++stats_.num_pinched;
+        continue;
+      }
+      depth = std::max(depth, -contact.distance_m);
+    }
+    stats_.max_penetration_m = std::max(stats_.max_penetration_m, depth);
+    if (depth > 0.0) ++stats_.num_inside;
   }
 }
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 
@@ -279,13 +280,14 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
 }
 
 struct SimulateOptions {
-  std::string scene, out, motion;
-  int frames = 300, substeps = 0, resolution = 0;
+  std::string scene, out, motion, summary_csv;
+  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0;
 };
 
 gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   gp::SceneConfig c = gp::loadScene(o.scene, kDataDir);
   if (o.substeps > 0) c.solver.substeps = o.substeps;
+  if (o.stretch_iterations > 0) c.solver.stretch_iterations = o.stretch_iterations;
   if (o.resolution > 0) c.grid_x = c.grid_y = o.resolution;
   if (!o.motion.empty()) c.motion = o.motion;
   return c;
@@ -304,7 +306,11 @@ void simulate(const SimulateOptions& o) {
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
   gp::Progress progress("simulate " + config.name, o.frames);
-  double max_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
+  // Per-run figures: the worst of each step's statistics, the mean strain averaged over frames, and (garments)
+  // how far the garment's centre strayed from the pelvis (a garment that slid off the body shows here).
+  double max_stretch = 0.0, mean_stretch = 0.0, max_penetration = 0.0, seconds = 0.0, max_offset = 0.0;
+  int max_inside = 0, max_pinched = 0;
+  std::optional<Eigen::Vector3d> rest_offset;
   for (int f = 0; f < o.frames; ++f) {
     const auto t0 = std::chrono::steady_clock::now();
     scene.step();
@@ -313,18 +319,43 @@ void simulate(const SimulateOptions& o) {
       throw gp::InputError("simulation blew up at frame " + std::to_string(f) + " (non-finite positions)");
     }
     seq.frames.push_back(scene.solver().positions().cast<float>());
-    if (scene.bodyPose()) seq.poses.push_back(*scene.bodyPose());
-    max_stretch = std::max(max_stretch, scene.solver().lastStats().max_stretch);
-    max_penetration = std::max(max_penetration, scene.solver().lastStats().max_penetration_m);
+    const gp::StepStats& stats = scene.solver().lastStats();
+    max_stretch = std::max(max_stretch, stats.max_stretch);
+    mean_stretch += stats.mean_stretch / o.frames;
+    max_penetration = std::max(max_penetration, stats.max_penetration_m);
+    max_inside = std::max(max_inside, stats.num_inside);
+    max_pinched = std::max(max_pinched, stats.num_pinched);
+    if (scene.bodyPose()) {
+      seq.poses.push_back(*scene.bodyPose());
+      const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
+                                     scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
+      if (!rest_offset) rest_offset = offset;
+      max_offset = std::max(max_offset, (offset - *rest_offset).norm());
+    }
     progress.update(f + 1);
   }
   progress.finish();
   gp::saveSequence(seq, o.out);
-  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps), max edge strain %.1f %%, "
-              "max penetration %.1f mm (thickness %.1f mm)\n",
-              o.out.c_str(), o.frames, static_cast<int>(seq.rest.V.rows()), 1000.0 * seconds / o.frames,
-              config.solver.substeps, 100.0 * max_stretch, 1000.0 * max_penetration,
-              1000.0 * scene.solver().material().thickness_m);
+  const int n = static_cast<int>(seq.rest.V.rows());
+  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps x %d stretch sweeps)\n"
+              "  edge strain max %.1f %%, mean %.2f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
+              "vertices inside, %d pinched between body parts; garment centre moved %.0f mm from the pelvis\n",
+              o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, config.solver.substeps,
+              config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 1000.0 * max_penetration,
+              1000.0 * scene.solver().material().thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+  if (!o.summary_csv.empty()) {
+    const bool fresh = !std::ifstream(o.summary_csv).good();
+    std::ofstream csv(o.summary_csv, std::ios::app);
+    if (fresh) {
+      csv << "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
+             "max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm\n";
+    }
+    csv << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
+        << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
+        << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << 1000.0 * max_penetration
+        << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << '\n';
+    if (!csv) throw gp::FileError(o.summary_csv + ": cannot append the summary row");
+  }
 }
 
 }  // namespace
@@ -368,6 +399,8 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--frames", sim.frames, "frames to simulate")->capture_default_str();
   simulate_cmd->add_option("--out", sim.out, "output .h5")->required();
   simulate_cmd->add_option("--substeps", sim.substeps, "override the scene's substeps");
+  simulate_cmd->add_option("--stretch-iterations", sim.stretch_iterations, "override the scene's stretch sweeps");
+  simulate_cmd->add_option("--summary-csv", sim.summary_csv, "append the run's figures (strain, penetration) as a CSV row");
   simulate_cmd->add_option("--resolution", sim.resolution, "grid scenes: N x N vertices");
   simulate_cmd->add_option("--motion", sim.motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
 

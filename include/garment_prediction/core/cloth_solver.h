@@ -37,7 +37,10 @@ void validateSolverConfig(const SolverConfig& config);
 /// What the last step did (for tests and diagnostics).
 struct StepStats {
   double max_stretch = 0.0;        ///< max over edges of |len / rest - 1| after the step
-  double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness) after the step
+  double mean_stretch = 0.0;       ///< mean over edges of |len / rest - 1|
+  double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness), pinched excluded
+  int num_inside = 0;              ///< vertices inside a collider surface after the step, pinched excluded
+  int num_pinched = 0;             ///< vertices caught between two touching body parts (BodyContact::pinched)
 };
 
 class ClothSolver {

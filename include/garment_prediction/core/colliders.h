@@ -1,15 +1,15 @@
 #pragma once
-// What cloth collides with: planes, spheres, and the mannequin's analytic body (its round cones moving with
-// the skeleton). Each returns the signed distance [m] of a point (negative inside), the outward normal, and how
-// far the surface point moved over the last substep (for friction).
+// What cloth collides with: planes, spheres, and a body moving with its skeleton. A body collider gives the
+// signed distance [m] of a point (negative inside), the outward normal, and how far the surface under the
+// point moved since the previous pose (for friction). Implementations: the mannequin's analytic round cones
+// (primitive_collider.h) and any skinned body mesh on a CGAL AABB tree (mesh_collider.h).
 
 #include <array>
-#include <vector>
 
 #include <Eigen/Geometry>
 
-#include "garment_prediction/core/body_primitive.h"
 #include "garment_prediction/core/smpl_joints.h"
+#include "garment_prediction/core/triangle_mesh.h"
 
 namespace gp {
 
@@ -24,32 +24,28 @@ struct SphereCollider {
   double radius_m = 0.1;
 };
 
-/// The mannequin as a collider: primitives rigidly attached to joints, posed by joint transforms.
-/// Distance is the smooth union (same blend as the mesh) over each point's candidate primitives.
+/// One cloth point against the body.
+struct BodyContact {
+  double distance_m = 0.0;                                  ///< signed distance to the surface, < 0 inside
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();        ///< unit, outward
+  Eigen::Vector3d surface_motion_m = Eigen::Vector3d::Zero();  ///< surface displacement since the previous pose
+  /// The point is caught between two body parts that touch (an arm against the torso, a closing elbow), where no
+  /// point is outside both. `normal` then points from the first part to the second and `distance_m` is the signed
+  /// distance to their mid-surface along it: the cloth is held between the parts instead of being pushed through
+  /// one of them.
+  bool pinched = false;
+};
+
+/// A body as a collider, posed by SMPL skinning transforms (world_T_joint * translate(-J_rest)).
 class BodyCollider {
  public:
-  /// `primitives` already shaped (shapedPrimitives); blend_m as used to mesh the body.
-  BodyCollider(std::vector<BodyPrimitive> primitives, double blend_m);
-
-  /// Sets the body's joint frames (world_T_joint * translate(-J_rest), i.e. the skinning transforms) for the
-  /// current substep; the previous ones are kept for surface velocity.
-  void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning);
-
-  /// Chooses for each point the primitives within `radius_m` of it (at most 4); call once per frame.
-  void selectCandidates(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& X, double radius_m);
-
-  /// Signed distance of point X_i (i indexes the candidate lists), outward normal, surface displacement since the
-  /// previous setPose. Returns false if the point has no candidate (far from the body).
-  bool query(int i, const Eigen::Vector3d& x, double& distance, Eigen::Vector3d& normal,
-             Eigen::Vector3d& surface_motion) const;
-
-  size_t numPrimitives() const { return primitives_.size(); }
-
- private:
-  std::vector<BodyPrimitive> primitives_;
-  double blend_m_;
-  std::array<Eigen::Isometry3d, kNumJoints> pose_, prev_pose_, pose_inv_;
-  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> candidates_;  ///< -1 = none
+  virtual ~BodyCollider() = default;
+  /// The body's pose for the current substep; the previous pose is kept for surface motion.
+  virtual void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) = 0;
+  /// Chooses, for each cloth point X_i, the parts of the body within `radius_m` it can touch; once per frame.
+  virtual void selectCandidates(const MatrixX3dR& X, double radius_m) = 0;
+  /// Contact of point x, which is cloth point i of the last selectCandidates. False if it has no candidate.
+  virtual bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const = 0;
 };
 
 }  // namespace gp
