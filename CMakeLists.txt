@@ -41,6 +41,7 @@ add_library(garment_prediction_core
   src/core/cloth_sequence.cpp
   src/core/cloth_solver.cpp
   src/core/primitive_collider.cpp
+  src/core/mesh_collider.cpp
   src/core/bvh_clip.cpp
   src/core/garment_binding.cpp
   src/core/garment_generator.cpp

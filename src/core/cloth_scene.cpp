@@ -11,6 +11,7 @@
 #include "garment_prediction/core/mannequin.h"
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/mesh_collider.h"
 #include "garment_prediction/core/primitive_collider.h"
 
 namespace gp {
@@ -193,9 +194,6 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
     }
     case SceneKind::kGarment: {
       auto model = std::make_shared<const BodyModel>(loadBodyModel(config_.body_model_path));
-      if (model->primitives.empty()) {
-        throw InputError(config_.body_model_path + ": garment scenes need a body with primitives (the mannequin)");
-      }
       body_ = std::make_unique<SmplBody>(model);
       MotionSourceConfig source;
       source.joint_map_path = config_.joint_map_path;
@@ -203,8 +201,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       if (motion_.frames.empty()) throw InputError(config_.motion + ": the motion has no frames");
       body_->setShape(motion_.frames.front().betas);
       skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
-      collider_ = std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(model->primitives, body_->betas()),
-                                                 MannequinConfig().blend_m);
+      collider_ = makeCollider();
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
       TriangleMesh start{skinned_.cast<double>(), skinner_->restMesh().F};
@@ -227,6 +224,16 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
 }
 
 ClothScene::~ClothScene() = default;
+
+std::shared_ptr<BodyCollider> ClothScene::makeCollider() const {
+  // The mannequin collides by its analytic round cones; any other body (a real SMPL) by its skinned mesh.
+  const BodyModel& model = body_->model();
+  if (!model.primitives.empty()) {
+    return std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(model.primitives, body_->betas()),
+                                                   MannequinConfig().blend_m);
+  }
+  return std::make_shared<MeshBodyCollider>(TriangleMesh{body_->restVertices(), model.faces}, body_->weights());
+}
 
 SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
   if (t_s >= config_.ramp_s) return target;
@@ -265,8 +272,7 @@ void ClothScene::drivePose(const SmplPose& pose) {
     if (pose.betas != body_->betas()) {
       body_->setShape(pose.betas);
       skinner_->refreshShape();
-      collider_ = std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(body_->model().primitives, body_->betas()),
-                                                 MannequinConfig().blend_m);
+      collider_ = makeCollider();
       solver_->setBody(collider_, [this](double u) {
         return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;
       });
