@@ -17,6 +17,7 @@ find_package(assimp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED bullet)
 
@@ -66,7 +67,7 @@ target_include_directories(garment_prediction_core PUBLIC include)
 target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_core
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES})
+  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES} OpenMP::OpenMP_CXX)
 target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------

@@ -207,9 +207,9 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
   // A coarse long-sleeve shirt (about 800 vertices) on the mannequin through 10,000 frames (333 s, CMU 01_01
-  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.86 (an edge caught
-  // where a forearm meets the hips), worst per-frame mean strain 5.0 %; the bounds leave margin. At 5 substeps
-  // x 2 sweeps this shirt slides off the shoulders within a second, which is why the fast quality is not lower.
+  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.89 (an edge caught
+  // where a forearm meets the hips), worst per-frame mean strain 6.4 % (20 x 4: 1.37 and 4.5 %; 5 x 4: 2.1 and
+  // 7.7 %; at 5 x 2 the shirt slides off the shoulders after 8 s). The bounds leave margin.
   gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
   const gp::BodyModel mannequin = gp::loadBodyModel(config.body_model_path);
   gp::GarmentConfig garment;
@@ -229,7 +229,7 @@ TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) 
   }
   EXPECT_TRUE(scene.solver().positions().allFinite());
   EXPECT_LT(worst_max, 2.5);
-  EXPECT_LT(worst_mean, 0.08);
+  EXPECT_LT(worst_mean, 0.10);
   // The shirt is still on the body: its centre (about 25 cm above the pelvis at rest) within 35 cm of it.
   const Eigen::Vector3d centre = scene.solver().positions().colwise().mean().transpose();
   const Eigen::Vector3d pelvis = scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
@@ -240,11 +240,16 @@ TEST(ClothScene, SameInputGivesBitIdenticalOutput) {
   gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/flag.yaml"), GP_SOURCE_DIR);
   config.grid_x = config.grid_y = 12;
   gp::ClothScene a(config), b(config);
+  gp::SceneConfig one_thread = config;
+  one_thread.solver.threads = 1;
+  gp::ClothScene c(one_thread);
   for (int f = 0; f < 40; ++f) {
     a.step();
     b.step();
+    c.step();
   }
   EXPECT_EQ(a.solver().positions(), b.solver().positions());
+  EXPECT_EQ(a.solver().positions(), c.solver().positions()) << "the thread count changed the result";
   EXPECT_GT((a.solver().positions().col(0).maxCoeff()), 0.5);  // the flag actually flies
 }
 

@@ -23,6 +23,7 @@ void validateSolverConfig(const SolverConfig& c) {
   if (!(c.frame_dt_s > 0) || !std::isfinite(c.frame_dt_s)) throw InputError("solver: frame_dt_s must be positive");
   if (c.substeps < 1) throw InputError("solver: substeps must be at least 1");
   if (c.stretch_iterations < 1) throw InputError("solver: stretch_iterations must be at least 1");
+  if (c.threads < 1) throw InputError("solver: threads must be at least 1");
   if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
   if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
 }
@@ -45,6 +46,18 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
     for (int k = 0; k < 3; ++k) mass_[F_(f, k)] += m;
   }
   inv_mass_ = mass_.cwiseInverse();
+  // Faces around each vertex (CSR), to gather per-triangle forces without two threads writing one vertex.
+  vertex_face_begin_.assign(X_.rows() + 1, 0);
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F_(f, k) + 1];
+  }
+  for (int v = 0; v < X_.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
+  vertex_faces_.resize(3 * F_.rows());
+  std::vector<int> fill(vertex_face_begin_.begin(), vertex_face_begin_.end() - 1);
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) vertex_faces_[fill[F_(f, k)]++] = f;
+  }
+  face_force_.setZero(F_.rows(), 3);
   buildConstraints(rest);
   orderConstraints();
 }
@@ -117,10 +130,54 @@ void ClothSolver::orderConstraints() {
   } else {
     for (int v = 0; v < n; ++v) key[v] = -X_(v, 1);
   }
+  // Two halves for the two threads, split across the direction support flows in (so each half still sweeps from
+  // where it is held): along the pins' longest extent (a flag's pole: top and bottom halves), or with no pins
+  // along the longest horizontal extent (a garment: left and right). Constraints within one half run in
+  // parallel with the other half's; those spanning both run after, in order. The split depends only on the
+  // rest mesh, so results do not depend on the thread count.
+  int axis = 0;
+  if (!pinned_.empty()) {
+    Eigen::Vector3d lo = X_.row(pinned_[0]).transpose(), hi = lo;
+    for (int v : pinned_) {
+      lo = lo.cwiseMin(X_.row(v).transpose());
+      hi = hi.cwiseMax(X_.row(v).transpose());
+    }
+    (hi - lo).maxCoeff(&axis);
+  } else {
+    const Eigen::Vector3d extent = X_.colwise().maxCoeff() - X_.colwise().minCoeff();
+    axis = extent.z() > extent.x() ? 2 : 0;
+  }
+  std::vector<double> coord(n);
+  for (int v = 0; v < n; ++v) coord[v] = X_(v, axis);
+  std::vector<double> sorted = coord;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double median = sorted[n / 2];
+  std::vector<int> half(n);
+  for (int v = 0; v < n; ++v) half[v] = coord[v] < median ? 0 : 1;
+  auto part = [&](const auto& verts) {
+    int p = half[verts[0]];
+    for (int v : verts) if (half[v] != p) return 2;
+    return p;
+  };
+  auto edge_part = [&](const Edge& e) { return part(std::array<int, 2>{e.a, e.b}); };
   auto edge_key = [&](const Edge& e) { return std::min(key[e.a], key[e.b]); };
-  std::stable_sort(edges_.begin(), edges_.end(), [&](const Edge& x, const Edge& y) { return edge_key(x) < edge_key(y); });
+  std::stable_sort(edges_.begin(), edges_.end(), [&](const Edge& x, const Edge& y) {
+    const int px = edge_part(x), py = edge_part(y);
+    return px != py ? px < py : edge_key(x) < edge_key(y);
+  });
   auto bend_key = [&](const Bend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
-  std::stable_sort(bends_.begin(), bends_.end(), [&](const Bend& x, const Bend& y) { return bend_key(x) < bend_key(y); });
+  std::stable_sort(bends_.begin(), bends_.end(), [&](const Bend& x, const Bend& y) {
+    const int px = part(x.v), py = part(y.v);
+    return px != py ? px < py : bend_key(x) < bend_key(y);
+  });
+  edge_part_begin_.fill(static_cast<int>(edges_.size()));
+  bend_part_begin_.fill(static_cast<int>(bends_.size()));
+  for (int k = static_cast<int>(edges_.size()) - 1; k >= 0; --k) {
+    for (int p = edge_part(edges_[k]); p >= 0; --p) edge_part_begin_[p] = k;
+  }
+  for (int k = static_cast<int>(bends_.size()) - 1; k >= 0; --k) {
+    for (int p = part(bends_[k].v); p >= 0; --p) bend_part_begin_[p] = k;
+  }
 }
 
 void ClothSolver::setPinned(const std::vector<int>& vertices) {
@@ -149,40 +206,53 @@ void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
 void ClothSolver::applyForces(double h) {
   const Eigen::Vector3d g = config_.gravity_m_s2;
   const double damp = std::exp(-material_.damping_per_s * h);
+  const bool aero = config_.air_density_kg_m3 > 0 && (material_.drag > 0 || material_.lift > 0);
+  if (aero) {
+    // Per triangle, from the velocities before this substep's gravity (all triangles see the same state).
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+    for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
+  }
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
   for (int i = 0; i < X_.rows(); ++i) {
     if (inv_mass_[i] == 0.0) continue;
-    Vel_.row(i) = damp * (Vel_.row(i) + h * g.transpose());
-  }
-  if (config_.air_density_kg_m3 <= 0 || (material_.drag <= 0 && material_.lift <= 0)) return;
-  for (int f = 0; f < F_.rows(); ++f) {
-    const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
-    const Eigen::Vector3d xa = X_.row(a), xb = X_.row(b), xc = X_.row(c);
-    Eigen::Vector3d n = (xb - xa).cross(xc - xa);
-    const double twice_area = n.norm();
-    if (twice_area < 1e-20) continue;
-    n /= twice_area;
-    const Eigen::Vector3d v_rel = wind_ - (Vel_.row(a) + Vel_.row(b) + Vel_.row(c)).transpose() / 3.0;
-    const double speed2 = v_rel.squaredNorm();
-    if (speed2 < 1e-12) continue;
-    const double vn = v_rel.dot(n);
-    const double q = 0.5 * config_.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
-    Eigen::Vector3d force = q * material_.drag * std::abs(vn) * vn * n;
-    // Lift: perpendicular to the relative wind, in the plane of wind and normal, ~ cos(theta) sin(theta).
-    const Eigen::Vector3d across = v_rel.cross(n).cross(v_rel);
-    const double across_norm = across.norm();
-    if (across_norm > 1e-12) {
-      const double speed = std::sqrt(speed2);
-      const double cos_t = std::abs(vn) / speed;
-      const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
-      force += q * material_.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
+    Eigen::Vector3d v = Vel_.row(i).transpose();
+    if (aero) {
+      Eigen::Vector3d force = Eigen::Vector3d::Zero();
+      for (int k = vertex_face_begin_[i]; k < vertex_face_begin_[i + 1]; ++k) force += face_force_.row(vertex_faces_[k]);
+      v += (h * inv_mass_[i] / 3.0) * force;
     }
-    for (int v : {a, b, c}) Vel_.row(v) += (h * inv_mass_[v] / 3.0) * force.transpose();
+    Vel_.row(i) = (damp * (v + h * g)).transpose();
   }
 }
 
-void ClothSolver::solveStretch(double h) {
+Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
+  const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
+  const Eigen::Vector3d xa = X_.row(a), xb = X_.row(b), xc = X_.row(c);
+  Eigen::Vector3d n = (xb - xa).cross(xc - xa);
+  const double twice_area = n.norm();
+  if (twice_area < 1e-20) return Eigen::Vector3d::Zero();
+  n /= twice_area;
+  const Eigen::Vector3d v_rel = wind_ - (Vel_.row(a) + Vel_.row(b) + Vel_.row(c)).transpose() / 3.0;
+  const double speed2 = v_rel.squaredNorm();
+  if (speed2 < 1e-12) return Eigen::Vector3d::Zero();
+  const double vn = v_rel.dot(n);
+  const double q = 0.5 * config_.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
+  Eigen::Vector3d force = q * material_.drag * std::abs(vn) * vn * n;
+  // Lift: perpendicular to the relative wind, in the plane of wind and normal, ~ cos(theta) sin(theta).
+  const Eigen::Vector3d across = v_rel.cross(n).cross(v_rel);
+  const double across_norm = across.norm();
+  if (across_norm > 1e-12) {
+    const double speed = std::sqrt(speed2);
+    const double cos_t = std::abs(vn) / speed;
+    const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+    force += q * material_.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
+  }
+  return force;
+}
+
+void ClothSolver::solveStretch(double h, int begin, int end) {
   const double alpha = material_.stretch_compliance / (h * h);
-  for (size_t k = 0; k < edges_.size(); ++k) {
+  for (int k = begin; k < end; ++k) {
     const Edge& e = edges_[k];
     const double wa = inv_mass_[e.a], wb = inv_mass_[e.b];
     const double w = wa + wb;
@@ -198,9 +268,10 @@ void ClothSolver::solveStretch(double h) {
   }
 }
 
-void ClothSolver::solveBending(double h) {
+void ClothSolver::solveBending(double h, int begin, int end) {
   const double inv_h2 = 1.0 / (h * h);
-  for (const Bend& b : bends_) {
+  for (int k = begin; k < end; ++k) {
+    const Bend& b = bends_[k];
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     double wsum = 0.0;
     for (int k = 0; k < 4; ++k) {
@@ -213,6 +284,12 @@ void ClothSolver::solveBending(double h) {
     const double dlambda = -(norm - b.rest_curvature) / (wsum + b.compliance * inv_h2);
     for (int k = 0; k < 4; ++k) P_.row(b.v[k]) += (inv_mass_[b.v[k]] * b.K[k] * dlambda) * n.transpose();
   }
+}
+
+template <typename Work>
+void ClothSolver::inHalves(const Work& work) const {
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (int p = 0; p < 2; ++p) work(p);
 }
 
 void ClothSolver::solveCollisions(double u) {
@@ -233,6 +310,7 @@ void ClothSolver::solveCollisions(double u) {
     if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
     P_.row(i) = p.transpose();
   };
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
   for (int i = 0; i < P_.rows(); ++i) {
     if (inv_mass_[i] == 0.0) continue;
     const Eigen::Vector3d x = P_.row(i).transpose();
@@ -274,13 +352,19 @@ void ClothSolver::step() {
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
     edge_lambda_.setZero(edges_.size());
-    for (int it = 0; it < config_.stretch_iterations; ++it) solveStretch(h);
-    solveBending(h);
+    for (int it = 0; it < config_.stretch_iterations; ++it) {
+      inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
+      solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
+      if (it + 1 < config_.stretch_iterations) solveCollisions(u);
+    }
+    inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
+    solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
     solveCollisions(u);
-    Vel_ = (P_ - X_) / h;
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
     for (int i = 0; i < Vel_.rows(); ++i) {
+      Vel_.row(i) = (P_.row(i) - X_.row(i)) / h;
       const double speed = Vel_.row(i).norm();
       if (speed > kMaxSpeed) Vel_.row(i) *= kMaxSpeed / speed;
     }

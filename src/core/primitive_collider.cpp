@@ -37,8 +37,9 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
 
 void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m) {
   if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), 4);
-  Eigen::Vector3d g;
+#pragma omp parallel for schedule(static) num_threads(2)
   for (int i = 0; i < X.rows(); ++i) {
+    Eigen::Vector3d g;
     std::array<std::pair<double, int>, 4> best;
     best.fill({std::numeric_limits<double>::infinity(), -1});
     const Eigen::Vector3d x = X.row(i).transpose();

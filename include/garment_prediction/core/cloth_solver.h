@@ -1,7 +1,9 @@
 #pragma once
 // The cloth solver: XPBD with small steps (Macklin et al., "Small Steps in Physics Simulation", 2019).
-// Each frame is split into `substeps`; every substep integrates external forces, projects each constraint once
-// (lambda restarting at zero) and resolves collisions with friction. The quality knob is the substep count.
+// Each frame is split into `substeps`; every substep integrates external forces, sweeps the stretch constraints
+// `stretch_iterations` times (lambda accumulated over the sweeps, restarting at zero each substep), each sweep
+// followed by the collision projection so that support from the body travels through the next sweep, then the
+// bending constraints and the collisions once more. The quality knobs are the substep and sweep counts.
 //
 // Constraints: edge stretch (distance, compliance from the material; shear comes from the triangle edges) and
 // isometric bending (Bergou et al. 2006): for each interior edge, the curvature vector c = sum_i K_i x_i of its
@@ -12,7 +14,10 @@
 // Collisions: planes, spheres and the body, keeping the material's thickness, with Coulomb friction relative
 // to the collider's own motion.
 // Pins: pinned vertices are kinematic; their targets are set per frame (a flag pole, a waistband on the body)
-// and interpolated over the substeps. Deterministic: one thread, fixed order. No allocation in step().
+// and interpolated over the substeps. Two threads: the mesh is split in two halves across the direction support
+// flows in; each half's constraints run in their own thread, those spanning both after them, and per-vertex work
+// is shared. Deterministic: the split and every order depend only on the rest mesh and pins, so the result is
+// bit-identical for any thread count. No allocation in step().
 
 #include <functional>
 #include <memory>
@@ -30,6 +35,7 @@ struct SolverConfig {
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
   int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
+  int threads = 2;                                   ///< worker threads, >= 1; results do not depend on it
 };
 
 void validateSolverConfig(const SolverConfig& config);
@@ -96,8 +102,12 @@ class ClothSolver {
   void buildConstraints(const TriangleMesh& rest);
   void orderConstraints();
   void applyForces(double h);
-  void solveStretch(double h);
-  void solveBending(double h);
+  Eigen::Vector3d aerodynamicForce(int face) const;
+  /// Runs work(0) and work(1) (the two halves' constraints) on up to two threads.
+  template <typename Work>
+  void inHalves(const Work& work) const;
+  void solveStretch(double h, int begin, int end);
+  void solveBending(double h, int begin, int end);
   void solveCollisions(double u);
   void updateStats();
 
@@ -109,6 +119,9 @@ class ClothSolver {
   std::vector<Edge> edges_;
   Eigen::VectorXd edge_lambda_;
   std::vector<Bend> bends_;
+  std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
+  std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
+  MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
   std::vector<int> pinned_;
   MatrixX3dR pin_from_, pin_to_;
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
