@@ -23,7 +23,7 @@ constexpr double kFacing = -0.5;  // surfaces face each other: normals more than
 
 PrimitiveBodyCollider::PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m,
                                              double pinch_gap_m)
-    : primitives_(std::move(primitives)), blend_m_(blend_m), pinch_gap_m_(pinch_gap_m) {
+    : primitives_(std::move(primitives)), posed_(primitives_), blend_m_(blend_m), pinch_gap_m_(pinch_gap_m) {
   for (auto& T : pose_) T.setIdentity();
   prev_pose_ = pose_;
   pose_inv_ = pose_;
@@ -33,6 +33,13 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
   prev_pose_ = pose_;
   pose_ = skinning;
   for (int j = 0; j < kNumJoints; ++j) pose_inv_[j] = pose_[j].inverse(Eigen::Isometry);
+  // Rigid transforms keep distances: each cone is measured where it stands now, without moving every query
+  // point back to the rest pose.
+  for (size_t k = 0; k < primitives_.size(); ++k) {
+    posed_[k] = primitives_[k];
+    posed_[k].a_m = pose_[primitives_[k].joint] * primitives_[k].a_m;
+    posed_[k].b_m = pose_[primitives_[k].joint] * primitives_[k].b_m;
+  }
 }
 
 void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m) {
@@ -44,8 +51,7 @@ void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_
     best.fill({std::numeric_limits<double>::infinity(), -1});
     const Eigen::Vector3d x = X.row(i).transpose();
     for (size_t k = 0; k < primitives_.size(); ++k) {
-      const BodyPrimitive& q = primitives_[k];
-      const double d = coneDistance(q, pose_inv_[q.joint] * x, g);
+      const double d = coneDistance(posed_[k], x, g);
       if (d > radius_m || d >= best[3].first) continue;
       best[3] = {d, static_cast<int>(k)};
       std::sort(best.begin(), best.end());
@@ -68,10 +74,7 @@ bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& 
   std::array<Eigen::Vector3d, 4> grad;
   int count = 0;
   for (; count < 4 && candidates_(i, count) >= 0; ++count) {
-    const BodyPrimitive& q = primitives_[candidates_(i, count)];
-    Eigen::Vector3d g_local;
-    dist[count] = coneDistance(q, pose_inv_[q.joint] * x, g_local);
-    grad[count] = pose_[q.joint].linear() * g_local;
+    dist[count] = coneDistance(posed_[candidates_(i, count)], x, grad[count]);
   }
   auto motion = [&](int c) {
     const int j = primitives_[candidates_(i, c)].joint;

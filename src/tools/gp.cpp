@@ -215,18 +215,40 @@ std::pair<double, double> runDistanceMm(const SimRun& a, const SimRun& b) {
   return {1000.0 * sum / n, 1000.0 * worst};
 }
 
-void benchSim(const std::vector<int>& resolutions, int frames, int truth_substeps, int fast_substeps,
-              const std::string& out_csv) {
+struct BenchSimOptions {
+  std::vector<int> resolutions{32, 64, 100, 128};  ///< grid side; garments get about side^2 vertices
+  int frames = 30;
+  int truth_substeps = 80, fast_substeps = 10;                  ///< grid scenes
+  int garment_truth_substeps = 20, garment_fast_substeps = 10;  ///< garment scenes (fast: the lowest that stays on)
+  std::string out;
+};
+
+void benchSim(const BenchSimOptions& o) {
+  const std::vector<int>& resolutions = o.resolutions;
+  const int frames = o.frames;
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
   std::printf("%-14s %-12s %9s %13s %14s %13s %10s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
               "max_error_mm", "max_strain");
-  gp::Progress progress("bench sim", 2 * static_cast<long>(resolutions.size()));
+  const std::vector<std::string> scenes = {"flag", "cloth_ball", "long_sleeves", "short_sleeves", "trousers"};
+  gp::Progress progress("bench sim", static_cast<long>(scenes.size() * resolutions.size()));
   long done = 0;
-  for (const std::string scene : {"flag", "cloth_ball"}) {
+  const std::string garment_obj = o.out + ".garment.tmp.obj";
+  for (const std::string& scene : scenes) {
     for (int r : resolutions) {
       gp::SceneConfig config = gp::loadScene(kDataDir + "/config/scenes/" + scene + ".yaml", kDataDir);
       config.grid_x = config.grid_y = r;
+      int truth_substeps = o.truth_substeps, fast_substeps = o.fast_substeps;
+      if (config.kind == gp::SceneKind::kGarment) {
+        // The scene's garment remade at about r^2 vertices (same style, body and motion).
+        gp::GarmentConfig garment;
+        garment.style = gp::parseGarmentStyle(scene);
+        garment.target_vertices = r * r;
+        gp::saveObj(gp::makeGarment(gp::loadBodyModel(config.body_model_path), garment), garment_obj);
+        config.garment_path = garment_obj;
+        truth_substeps = o.garment_truth_substeps;
+        fast_substeps = o.garment_fast_substeps;
+      }
       // Truth quality, and its convergence: the same run with half the step.
       const SimRun truth = runScene(config, truth_substeps, frames);
       const SimRun finer = runScene(config, 2 * truth_substeps, frames);
@@ -262,10 +284,11 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
       for (const auto& row : rows) {
         const SimRun& run = *std::get<1>(row);
         char line[256];
-        std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), r * r,
+        const int vertices = static_cast<int>(run.frames.front().rows());
+        std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), vertices,
                       run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);
         csv << line;
-        std::printf("\r%-14s %-12s %9d %13.3f %14.3f %13.3f %9.1f%%%s\n", std::get<0>(row), scene.c_str(), r * r,
+        std::printf("\r%-14s %-12s %9d %13.3f %14.3f %13.3f %9.1f%%%s\n", std::get<0>(row), scene.c_str(), vertices,
                     run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second, 100.0 * run.max_strain,
                     run.finite ? "" : "  NOT FINITE");
       }
@@ -273,10 +296,12 @@ void benchSim(const std::vector<int>& resolutions, int frames, int truth_substep
     }
   }
   progress.finish();
-  writeBench(out_csv, csv.str());
-  std::printf("truth: %d substeps, its error column is the change when the step is halved; "
-              "fast: %d substeps against truth; %d frames at 30 Hz from rest\n",
-              truth_substeps, fast_substeps, frames);
+  std::remove(garment_obj.c_str());
+  writeBench(o.out, csv.str());
+  std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
+              "fast: %d substeps (garments %d) against truth; stretch sweeps as in each scene; %d frames at 30 Hz "
+              "from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
+              o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, frames);
 }
 
 struct SimulateOptions {
@@ -404,14 +429,18 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--resolution", sim.resolution, "grid scenes: N x N vertices");
   simulate_cmd->add_option("--motion", sim.motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
 
-  std::vector<int> resolutions = {32, 64, 100, 128};
-  int truth_substeps = 80, fast_substeps = 10, bench_frames = 30;
-  auto* bench_sim = bench->add_subcommand("sim", "Solver time against error on the flag and cloth-ball scenes");
-  bench_sim->add_option("--out", out, "output CSV")->required();
-  bench_sim->add_option("--resolutions", resolutions, "grid sizes N (N x N vertices)")->capture_default_str();
-  bench_sim->add_option("--frames", bench_frames, "frames per run")->capture_default_str();
-  bench_sim->add_option("--truth-substeps", truth_substeps, "ground-truth quality")->capture_default_str();
-  bench_sim->add_option("--fast-substeps", fast_substeps, "fast quality")->capture_default_str();
+  BenchSimOptions bs;
+  auto* bench_sim = bench->add_subcommand("sim", "Solver time against error: flag, cloth ball, every garment");
+  bench_sim->add_option("--out", bs.out, "output CSV")->required();
+  bench_sim->add_option("--resolutions", bs.resolutions, "grid sizes N (N x N vertices; garments about N^2)")
+      ->capture_default_str();
+  bench_sim->add_option("--frames", bs.frames, "frames per run")->capture_default_str();
+  bench_sim->add_option("--truth-substeps", bs.truth_substeps, "grid scenes' ground-truth quality")->capture_default_str();
+  bench_sim->add_option("--fast-substeps", bs.fast_substeps, "grid scenes' fast quality")->capture_default_str();
+  bench_sim->add_option("--garment-truth-substeps", bs.garment_truth_substeps, "garments' ground-truth quality")
+      ->capture_default_str();
+  bench_sim->add_option("--garment-fast-substeps", bs.garment_fast_substeps, "garments' fast quality")
+      ->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -421,7 +450,7 @@ int main(int argc, char** argv) {
     if (*retarget_cmd) retarget(bvh, map, body_path);
     if (*bench_skin) benchSkin(body_path, bvh, map, frames, out);
     if (*simulate_cmd) simulate(sim);
-    if (*bench_sim) benchSim(resolutions, bench_frames, truth_substeps, fast_substeps, out);
+    if (*bench_sim) benchSim(bs);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gp: error: %s\n", e.what());
     return 1;

@@ -31,6 +31,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   bool apartAtRest(int a, int b, const Eigen::Vector3d& x) const;
 
   std::vector<BodyPrimitive> primitives_;
+  std::vector<BodyPrimitive> posed_;  ///< primitives_ moved to the current pose
   double blend_m_, pinch_gap_m_;
   std::array<Eigen::Isometry3d, kNumJoints> pose_, prev_pose_, pose_inv_;
   Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> candidates_;  ///< -1 = none
