@@ -399,11 +399,8 @@ void ClothSolver::updateStats() {
     for (const SphereCollider& s : spheres_) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
     BodyContact contact;
     if (body_ && body_->query(i, x, contact)) {
-      if (contact.pinched) {
-        ++stats_.num_pinched;
-        continue;
-      }
-      depth = std::max(depth, -contact.distance_m);
+      if (contact.pinched) ++stats_.num_pinched;  // between two parts: not counted as inside the body
+      else depth = std::max(depth, -contact.distance_m);
     }
     stats_.max_penetration_m = std::max(stats_.max_penetration_m, depth);
     if (depth > 0.0) ++stats_.num_inside;
