@@ -216,6 +216,7 @@ std::pair<double, double> runDistanceMm(const SimRun& a, const SimRun& b) {
 }
 
 struct BenchSimOptions {
+  std::vector<std::string> scenes{"flag", "cloth_ball", "long_sleeves", "short_sleeves", "trousers"};
   std::vector<int> resolutions{32, 64, 100, 128};  ///< grid side; garments get about side^2 vertices
   int frames = 30;
   int truth_substeps = 80, fast_substeps = 10;                  ///< grid scenes
@@ -230,7 +231,7 @@ void benchSim(const BenchSimOptions& o) {
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
   std::printf("%-14s %-12s %9s %13s %14s %13s %10s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
               "max_error_mm", "max_strain");
-  const std::vector<std::string> scenes = {"flag", "cloth_ball", "long_sleeves", "short_sleeves", "trousers"};
+  const std::vector<std::string>& scenes = o.scenes;
   gp::Progress progress("bench sim", static_cast<long>(scenes.size() * resolutions.size()));
   long done = 0;
   const std::string garment_obj = o.out + ".garment.tmp.obj";
@@ -435,6 +436,7 @@ int main(int argc, char** argv) {
   bench_sim->add_option("--resolutions", bs.resolutions, "grid sizes N (N x N vertices; garments about N^2)")
       ->capture_default_str();
   bench_sim->add_option("--frames", bs.frames, "frames per run")->capture_default_str();
+  bench_sim->add_option("--scenes", bs.scenes, "scene names in config/scenes/")->capture_default_str();
   bench_sim->add_option("--truth-substeps", bs.truth_substeps, "grid scenes' ground-truth quality")->capture_default_str();
   bench_sim->add_option("--fast-substeps", bs.fast_substeps, "grid scenes' fast quality")->capture_default_str();
   bench_sim->add_option("--garment-truth-substeps", bs.garment_truth_substeps, "garments' ground-truth quality")
