@@ -60,6 +60,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   face_force_.setZero(F_.rows(), 3);
   buildConstraints(rest);
   orderConstraints();
+  strain_.resize(edges_.size());
 }
 
 void ClothSolver::buildConstraints(const TriangleMesh& rest) {
@@ -327,11 +328,13 @@ void ClothSolver::solveCollisions(double u) {
     if (!contact.pinched) {
       respond(i, contact.distance_m, contact.normal, contact.surface_motion_m);
     } else {
-      // Caught between two body parts: onto their mid-surface, moving with them.
+      // Caught between two body parts: onto their mid-surface, with friction against their mean motion.
       const double t = std::clamp(-contact.distance_m, -max_correction, max_correction);
       P_.row(i) += t * contact.normal.transpose();
       const Eigen::Vector3d rel = (P_.row(i) - X_.row(i)).transpose() - contact.surface_motion_m;
-      P_.row(i) -= (rel - rel.dot(contact.normal) * contact.normal).transpose();  // squeezed: sticks
+      const Eigen::Vector3d tangential = rel - rel.dot(contact.normal) * contact.normal;
+      const double slide = tangential.norm();
+      if (slide > 1e-15) P_.row(i) -= std::min(1.0, mu * std::abs(t) / slide) * tangential.transpose();
     }
   }
 }
@@ -386,11 +389,17 @@ void ClothSolver::reset(const MatrixX3dR& X) {
 
 void ClothSolver::updateStats() {
   stats_ = StepStats();
-  for (const Edge& e : edges_) {
-    if (e.rest <= 0) continue;
-    const double strain = std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0);
+  for (size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
+    strain_[k] = strain;
     stats_.max_stretch = std::max(stats_.max_stretch, strain);
     stats_.mean_stretch += strain / edges_.size();
+  }
+  if (!strain_.empty()) {
+    const auto p99 = strain_.begin() + (99 * strain_.size()) / 100;
+    std::nth_element(strain_.begin(), p99, strain_.end());
+    stats_.p99_stretch = *p99;
   }
   for (int i = 0; i < X_.rows(); ++i) {
     const Eigen::Vector3d x = X_.row(i).transpose();

@@ -332,9 +332,9 @@ void simulate(const SimulateOptions& o) {
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
   gp::Progress progress("simulate " + config.name, o.frames);
-  // Per-run figures: the worst of each step's statistics, the mean strain averaged over frames, and (garments)
+  // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames, and (garments)
   // how far the garment's centre strayed from the pelvis (a garment that slid off the body shows here).
-  double max_stretch = 0.0, mean_stretch = 0.0, max_penetration = 0.0, seconds = 0.0, max_offset = 0.0;
+  double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0, max_offset = 0.0;
   int max_inside = 0, max_pinched = 0;
   std::optional<Eigen::Vector3d> rest_offset;
   for (int f = 0; f < o.frames; ++f) {
@@ -348,6 +348,7 @@ void simulate(const SimulateOptions& o) {
     const gp::StepStats& stats = scene.solver().lastStats();
     max_stretch = std::max(max_stretch, stats.max_stretch);
     mean_stretch += stats.mean_stretch / o.frames;
+    p99_stretch += stats.p99_stretch / o.frames;
     max_penetration = std::max(max_penetration, stats.max_penetration_m);
     max_inside = std::max(max_inside, stats.num_inside);
     max_pinched = std::max(max_pinched, stats.num_pinched);
@@ -364,21 +365,23 @@ void simulate(const SimulateOptions& o) {
   gp::saveSequence(seq, o.out);
   const int n = static_cast<int>(seq.rest.V.rows());
   std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps x %d stretch sweeps)\n"
-              "  edge strain max %.1f %%, mean %.2f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
+              "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
               "vertices inside, %d pinched between body parts; garment centre moved %.0f mm from the pelvis\n",
               o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, config.solver.substeps,
-              config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 1000.0 * max_penetration,
+              config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
+              1000.0 * max_penetration,
               1000.0 * scene.solver().material().thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
   if (!o.summary_csv.empty()) {
     const bool fresh = !std::ifstream(o.summary_csv).good();
     std::ofstream csv(o.summary_csv, std::ios::app);
     if (fresh) {
-      csv << "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
+      csv << "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,p99_strain,"
              "max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm\n";
     }
     csv << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
         << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
-        << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << 1000.0 * max_penetration
+        << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
+        << 1000.0 * max_penetration
         << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << '\n';
     if (!csv) throw gp::FileError(o.summary_csv + ": cannot append the summary row");
   }

@@ -44,6 +44,7 @@ void validateSolverConfig(const SolverConfig& config);
 struct StepStats {
   double max_stretch = 0.0;        ///< max over edges of |len / rest - 1| after the step
   double mean_stretch = 0.0;       ///< mean over edges of |len / rest - 1|
+  double p99_stretch = 0.0;        ///< 99th percentile over edges of |len / rest - 1|
   double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness), pinched excluded
   int num_inside = 0;              ///< vertices inside a collider surface after the step, pinched excluded
   int num_pinched = 0;             ///< vertices caught between two touching body parts (BodyContact::pinched)
@@ -119,6 +120,7 @@ class ClothSolver {
   std::vector<Edge> edges_;
   Eigen::VectorXd edge_lambda_;
   std::vector<Bend> bends_;
+  std::vector<double> strain_;  ///< per edge, for the statistics
   std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
