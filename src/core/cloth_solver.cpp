@@ -219,7 +219,9 @@ void ClothSolver::applyForces(double h) {
     Eigen::Vector3d v = Vel_.row(i).transpose();
     if (aero) {
       Eigen::Vector3d force = Eigen::Vector3d::Zero();
-      for (int k = vertex_face_begin_[i]; k < vertex_face_begin_[i + 1]; ++k) force += face_force_.row(vertex_faces_[k]);
+      for (int k = vertex_face_begin_[i]; k < vertex_face_begin_[i + 1]; ++k) {
+        force += face_force_.row(vertex_faces_[k]);
+      }
       v += (h * inv_mass_[i] / 3.0) * force;
     }
     Vel_.row(i) = (damp * (v + h * g)).transpose();

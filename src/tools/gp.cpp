@@ -332,9 +332,10 @@ void simulate(const SimulateOptions& o) {
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
   gp::Progress progress("simulate " + config.name, o.frames);
-  // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames, and (garments)
-  // how far the garment's centre strayed from the pelvis (a garment that slid off the body shows here).
-  double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0, max_offset = 0.0;
+  // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames,
+  // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
+  double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
+  double max_offset = 0.0;
   int max_inside = 0, max_pinched = 0;
   std::optional<Eigen::Vector3d> rest_offset;
   for (int f = 0; f < o.frames; ++f) {
