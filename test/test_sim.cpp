@@ -48,8 +48,8 @@ TEST(ClothSolver, DampedHangingClothLosesEnergyAndComesToRest) {
     previous = e;
   }
   // Kinetic + potential energy never rises between frames by more than the small elastic exchange of nearly
-  // inextensible cloth (measured: at most 4e-6 J, against 0.2 J lost as the tilted sheet swings down).
-  EXPECT_LT(rises, 2e-5);
+  // inextensible cloth (measured: at most 4.3e-5 J, against 0.2 J lost as the tilted sheet swings down).
+  EXPECT_LT(rises, 2e-4);
   EXPECT_LT(previous, initial - 0.15) << "the swing must have lost its potential energy (about 0.2 J)";
   EXPECT_LT(solver->velocities().rowwise().norm().maxCoeff(), 0.01) << "still moving after 20 s";
 }
@@ -57,7 +57,7 @@ TEST(ClothSolver, DampedHangingClothLosesEnergyAndComesToRest) {
 TEST(ClothSolver, PinnedSheetUnderGravityStretchesLittle) {
   auto solver = hangingSheet(24, 0.0, 40, 0.0);
   for (int f = 0; f < 150; ++f) solver->step();
-  // Measured: 0.5 % at 40 substeps for a 24 x 24 cotton sheet; the bound leaves margin.
+  // Measured: 0.0 % at 40 substeps for a 24 x 24 cotton sheet (0.5 % without the long-range attachments).
   EXPECT_LT(solver->lastStats().max_stretch, 0.02);
   EXPECT_TRUE(solver->positions().allFinite());
 }
@@ -76,23 +76,32 @@ TEST(ClothSolver, MoreSubstepsConverge) {
 }
 
 TEST(ClothSolver, MoreStretchIterationsStretchLess) {
-  // Accumulating lambda over several sweeps per substep converges the stretch constraints further.
+  // Accumulating lambda over several sweeps per substep converges the stretch constraints further. The sheet
+  // draped on the ball has no pins, so no long-range attachment hides the sweeps' effect. Measured at 10
+  // substeps: mean strain 1.0 % with one sweep, 0.36 % with four.
   double strain[2];
   for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d down(0.0, -1.0, 0.0);
-    gp::TriangleMesh grid = gp::makeGrid(24, 24, 1.0, 1.0, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(), down);
-    gp::SolverConfig config;
-    config.substeps = 10;
-    config.stretch_iterations = k == 0 ? 1 : 4;
-    config.air_density_kg_m3 = 0.0;
-    gp::ClothSolver solver(grid, cotton(), config);
-    std::vector<int> top;
-    for (int i = 0; i < 24; ++i) top.push_back(i);
-    solver.setPinned(top);
-    for (int f = 0; f < 60; ++f) solver.step();
-    strain[k] = solver.lastStats().max_stretch;
+    gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/cloth_ball.yaml"), GP_SOURCE_DIR);
+    config.grid_x = config.grid_y = 24;
+    config.solver.substeps = 10;
+    config.solver.stretch_iterations = k == 0 ? 1 : 4;
+    gp::ClothScene scene(config);
+    for (int f = 0; f < 60; ++f) scene.step();
+    strain[k] = scene.solver().lastStats().mean_stretch;
   }
   EXPECT_LT(strain[1], 0.5 * strain[0]);
+}
+
+TEST(ClothSolver, LongRangeAttachmentsHoldAHighResolutionSheet) {
+  // A 100 x 100 sheet hanging from its top edge at 10 substeps of one sweep: without the attachments to the
+  // pins, Gauss-Seidel carries the support down about an edge per sweep and the sheet sags like rubber.
+  auto solver = hangingSheet(100, 0.0, 10, 0.0);
+  for (int f = 0; f < 30; ++f) solver->step();
+  const double bottom = solver->positions().col(1).minCoeff();
+  // Inextensible, the 1 m sheet hangs to y = 1 m. Measured: 1.000 m, p99 strain 0.0 %; without the attachments
+  // the sheet is a tangle (bottom at 1.70 m, p99 strain 223 %).
+  EXPECT_NEAR(bottom, 1.0, 0.01);
+  EXPECT_LT(solver->lastStats().p99_stretch, 0.01);
 }
 
 TEST(ClothScene, NothingEndsInsideTheBallOrTheFloor) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <queue>
 
 #include "garment_prediction/core/error.h"
 
@@ -194,6 +195,52 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
   }
   pin_to_ = pin_from_;
   orderConstraints();
+  buildTethers();
+}
+
+void ClothSolver::buildTethers() {
+  // Each free vertex to its nearest pin along the cloth (Dijkstra over the rest edges from all pins at once).
+  const int n = static_cast<int>(X_.rows());
+  std::vector<std::vector<std::pair<int, double>>> adj(n);
+  for (const Edge& e : edges_) {
+    adj[e.a].push_back({e.b, e.rest});
+    adj[e.b].push_back({e.a, e.rest});
+  }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> nearest(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int v : pinned_) {
+    dist[v] = 0.0;
+    nearest[v] = v;
+    queue.push({0.0, v});
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (const auto& [w, len] : adj[v]) {
+      if (d + len < dist[w]) {
+        dist[w] = d + len;
+        nearest[w] = nearest[v];
+        queue.push({dist[w], w});
+      }
+    }
+  }
+  tethers_.clear();
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass_[v] != 0.0 && nearest[v] >= 0) tethers_.push_back({v, nearest[v], dist[v]});
+  }
+}
+
+void ClothSolver::solveTethers() {
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (size_t k = 0; k < tethers_.size(); ++k) {
+    const Tether& t = tethers_[k];
+    const Eigen::Vector3d d = P_.row(t.vertex) - P_.row(t.pin);
+    const double len = d.norm();
+    if (len > t.max_m) P_.row(t.vertex) = P_.row(t.pin) + (t.max_m / len) * d.transpose();
+  }
 }
 
 void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
@@ -358,6 +405,7 @@ void ClothSolver::step() {
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
     edge_lambda_.setZero(edges_.size());
     for (int it = 0; it < config_.stretch_iterations; ++it) {
+      solveTethers();
       inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
       solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
       if (it + 1 < config_.stretch_iterations) solveCollisions(u);

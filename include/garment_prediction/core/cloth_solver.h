@@ -14,7 +14,10 @@
 // Collisions: planes, spheres and the body, keeping the material's thickness, with Coulomb friction relative
 // to the collider's own motion.
 // Pins: pinned vertices are kinematic; their targets are set per frame (a flag pole, a waistband on the body)
-// and interpolated over the substeps. Two threads: the mesh is split in two halves across the direction support
+// and interpolated over the substeps. Long-range attachments (Kim et al. 2012): before every stretch sweep each
+// free vertex is pulled back to within its rest path length of its nearest pin, a limit that is exact for
+// inextensible cloth and carries the pins' support across the whole sheet at once (one sweep alone moves it an
+// edge or so). Two threads: the mesh is split in two halves across the direction support
 // flows in; each half's constraints run in their own thread, those spanning both after them, and per-vertex work
 // is shared. Deterministic: the split and every order depend only on the rest mesh and pins, so the result is
 // bit-identical for any thread count. No allocation in step().
@@ -101,6 +104,8 @@ class ClothSolver {
     double compliance;
   };
   void buildConstraints(const TriangleMesh& rest);
+  void buildTethers();
+  void solveTethers();
   void orderConstraints();
   void applyForces(double h);
   Eigen::Vector3d aerodynamicForce(int face) const;
@@ -125,6 +130,13 @@ class ClothSolver {
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
   std::vector<int> pinned_;
+  /// Long-range attachment: a free vertex never farther from its nearest pin than the path between them along
+  /// the rest cloth.
+  struct Tether {
+    int vertex, pin;
+    double max_m;
+  };
+  std::vector<Tether> tethers_;
   MatrixX3dR pin_from_, pin_to_;
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
   std::vector<PlaneCollider> planes_;
