@@ -216,7 +216,8 @@ std::pair<double, double> runDistanceMm(const SimRun& a, const SimRun& b) {
 }
 
 struct BenchSimOptions {
-  std::vector<std::string> scenes{"flag", "cloth_ball", "long_sleeves", "short_sleeves", "trousers"};
+  std::vector<std::string> scenes{"flag", "cloth_ball", "ball_through_cloth", "long_sleeves", "short_sleeves",
+                                  "trousers"};
   std::vector<int> resolutions{32, 64, 100, 128};  ///< grid side; garments get about side^2 vertices
   int frames = 30;
   int truth_substeps = 80, fast_substeps = 10;                  ///< grid scenes
