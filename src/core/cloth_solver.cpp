@@ -408,7 +408,9 @@ void ClothSolver::step() {
       solveTethers();
       inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
       solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
-      if (it + 1 < config_.stretch_iterations) solveCollisions(u);
+      // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
+      // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
+      if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
     }
     inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
     solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);

@@ -1,9 +1,9 @@
 #pragma once
 // The cloth solver: XPBD with small steps (Macklin et al., "Small Steps in Physics Simulation", 2019).
 // Each frame is split into `substeps`; every substep integrates external forces, sweeps the stretch constraints
-// `stretch_iterations` times (lambda accumulated over the sweeps, restarting at zero each substep), each sweep
-// followed by the collision projection so that support from the body travels through the next sweep, then the
-// bending constraints and the collisions once more. The quality knobs are the substep and sweep counts.
+// `stretch_iterations` times (lambda accumulated over the sweeps, restarting at zero each substep), every other
+// sweep followed by the collision projection so that support from the body travels through the next sweep, then
+// the bending constraints and the collisions once more. The quality knobs are the substep and sweep counts.
 //
 // Constraints: edge stretch (distance, compliance from the material; shear comes from the triangle edges) and
 // isometric bending (Bergou et al. 2006): for each interior edge, the curvature vector c = sum_i K_i x_i of its
