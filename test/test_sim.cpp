@@ -216,9 +216,8 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
   // A coarse long-sleeve shirt (about 800 vertices) on the mannequin through 10,000 frames (333 s, CMU 01_01
-  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.89 (an edge caught
-  // where a forearm meets the hips), worst per-frame mean strain 6.4 % (20 x 4: 1.37 and 4.5 %; 5 x 4: 2.1 and
-  // 7.7 %; at 5 x 2 the shirt slides off the shoulders after 8 s). The bounds leave margin.
+  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 0.91, worst per-frame
+  // mean strain 4.7 %. The bounds leave margin.
   gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
   const gp::BodyModel mannequin = gp::loadBodyModel(config.body_model_path);
   gp::GarmentConfig garment;
