@@ -395,7 +395,7 @@ void ClothSolver::step() {
     const auto start = pose_at_(0.0);
     body_->setPose(start);
     body_->setPose(start);  // twice: no surface motion before the first substep
-    body_->selectCandidates(X_, kCandidateRadius);
+    body_->selectCandidates(X_, kCandidateRadius, config_.threads);
   }
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;

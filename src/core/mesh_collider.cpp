@@ -76,7 +76,7 @@ void MeshBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoints>& 
   skinLinearBlend(rest_.V, weights_, skinning, V_);
 }
 
-void MeshBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m) {
+void MeshBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int /*threads*/) {
   const MatrixX3iR& F = rest_.F;
   for (int f = 0; f < F.rows(); ++f) {
     tree_->triangles[f] = K::Triangle_3(point(V_.row(F(f, 0))), point(V_.row(F(f, 1))), point(V_.row(F(f, 2))));

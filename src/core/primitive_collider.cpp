@@ -42,9 +42,9 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
   }
 }
 
-void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m) {
+void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads) {
   if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), 4);
-#pragma omp parallel for schedule(static) num_threads(2)
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (int i = 0; i < X.rows(); ++i) {
     Eigen::Vector3d g;
     std::array<std::pair<double, int>, 4> best;

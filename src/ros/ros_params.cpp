@@ -22,6 +22,7 @@ void getPositive(const ros::NodeHandle& pnh, const std::string& name, double& va
 }
 
 void getGate(const ros::NodeHandle& pnh, gp::PoseGateConfig& gate) {
+  get(pnh, "body_id", gate.body_id);
   getPositive(pnh, "limits/max_joint_angle_rad", gate.limits.max_joint_angle_rad, false);
   getPositive(pnh, "limits/max_abs_beta", gate.limits.max_abs_beta, false);
   getPositive(pnh, "limits/max_abs_trans_m", gate.limits.max_abs_trans_m, false);
@@ -43,7 +44,6 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   get(pnh, "garment", c.garment_path);
   requireNonEmpty(pnh, "body_model", c.body_model_path);
   requireNonEmpty(pnh, "garment", c.garment_path);
-  get(pnh, "body_id", c.gate.body_id);
   get(pnh, "frame_id", c.frame_id);
   get(pnh, "publish_body", c.publish_body);
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
@@ -67,7 +67,6 @@ ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh) {
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
   get(pnh, "cloth_rgba", c.cloth_rgba);
   get(pnh, "body_rgba", c.body_rgba);
-  get(pnh, "body_id", c.gate.body_id);
   getGate(pnh, c.gate);
   return c;
 }

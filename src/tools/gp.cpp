@@ -235,7 +235,12 @@ void benchSim(const BenchSimOptions& o) {
   const std::vector<std::string>& scenes = o.scenes;
   gp::Progress progress("bench sim", static_cast<long>(scenes.size() * resolutions.size()));
   long done = 0;
-  const std::string garment_obj = o.out + ".garment.tmp.obj";
+  // Garments are remade per resolution into this file, removed however the bench ends.
+  struct RemovedAtExit {
+    std::string path;
+    ~RemovedAtExit() { std::remove(path.c_str()); }
+  } garment_file{o.out + ".garment.tmp.obj"};
+  const std::string& garment_obj = garment_file.path;
   for (const std::string& scene : scenes) {
     for (int r : resolutions) {
       gp::SceneConfig config = gp::loadScene(kDataDir + "/config/scenes/" + scene + ".yaml", kDataDir);
@@ -298,7 +303,6 @@ void benchSim(const BenchSimOptions& o) {
     }
   }
   progress.finish();
-  std::remove(garment_obj.c_str());
   writeBench(o.out, csv.str());
   std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
               "fast: %d substeps (garments %d) against truth; stretch sweeps as in each scene; %d frames at 30 Hz "

@@ -23,7 +23,7 @@ class MeshBodyCollider : public BodyCollider {
   ~MeshBodyCollider() override;
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
-  void selectCandidates(const MatrixX3dR& X, double radius_m) override;
+  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1) override;  ///< one thread
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
 
  private:

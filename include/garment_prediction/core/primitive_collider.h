@@ -22,7 +22,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m, double pinch_gap_m = 0.02);
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
-  void selectCandidates(const MatrixX3dR& X, double radius_m) override;
+  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
 
   size_t numPrimitives() const { return primitives_.size(); }
