@@ -33,6 +33,7 @@ catkin_package(
 
 # ---- core: no ROS ---------------------------------------------------------------------------------------
 add_library(garment_prediction_core
+  src/core/adaptive_loop.cpp
   src/core/atomic_file.cpp
   src/core/body_model.cpp
   src/core/body_primitive.cpp
@@ -41,6 +42,9 @@ add_library(garment_prediction_core
   src/core/cloth_scene.cpp
   src/core/cloth_sequence.cpp
   src/core/cloth_solver.cpp
+  src/core/closest_point.cpp
+  src/core/curvature.cpp
+  src/core/deformation_degree.cpp
   src/core/primitive_collider.cpp
   src/core/mesh_collider.cpp
   src/core/bvh_clip.cpp
@@ -51,10 +55,14 @@ add_library(garment_prediction_core
   src/core/mannequin.cpp
   src/core/mesh_io.cpp
   src/core/mesh_processing.cpp
+  src/core/mesh_topology.cpp
+  src/core/mesh_transfer.cpp
   src/core/motion.cpp
   src/core/motion_source.cpp
+  src/core/multiprecision_mesh.cpp
   src/core/pose_gate.cpp
   src/core/procedural_motion.cpp
+  src/core/region_coarsening.cpp
   src/core/progress.cpp
   src/core/retarget.cpp
   src/core/rotation.cpp
@@ -127,6 +135,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_garment.cpp
     test/test_io.cpp
     test/test_motion.cpp
+    test/test_multiprecision.cpp
     test/test_sim.cpp
     test/test_main.cpp)
   target_link_libraries(test_core garment_prediction_core)

@@ -1,0 +1,463 @@
+// The multi-precision mesh: curvature on analytic surfaces, topology checks, deformation degree and thresholds,
+// adaptive Loop refinement, region-restricted QEM, division and correspondence.
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/adaptive_loop.h"
+#include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/curvature.h"
+#include "garment_prediction/core/deformation_degree.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/mesh_processing.h"
+#include "garment_prediction/core/mesh_topology.h"
+#include "garment_prediction/core/multiprecision_mesh.h"
+#include "garment_prediction/core/region_coarsening.h"
+#include "test_util.h"
+
+namespace {
+
+using gp::MatrixX3dR;
+using gp::TriangleMesh;
+
+/// n x n grid on the unit square in the z = 0 plane.
+TriangleMesh unitGrid(int n) {
+  return gp::makeGrid(n, n, 1.0, 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+}
+
+/// A closed sphere of radius r: the icosahedron refined `levels` times, projected onto the sphere.
+TriangleMesh icosphere(double r, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleMesh m;
+  m.V.resize(12, 3);
+  m.V << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1,
+      -t, 0, 1;
+  m.F.resize(20, 3);
+  m.F << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4,
+      2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1;
+  for (int l = 0; l <= levels; ++l) {
+    for (int i = 0; i < m.V.rows(); ++i) m.V.row(i) = r * m.V.row(i).normalized();
+    if (l == levels) break;
+    m = gp::refineLoopRedGreen(m, gp::buildTopology(m.F, m.V.rows()), std::vector<char>(m.F.rows(), 1)).mesh;
+  }
+  return m;
+}
+
+/// A 0.6 m x 0.6 m grid bent around the y axis onto a cylinder of radius R (angle = x / R).
+TriangleMesh cylinderPatch(int n, double R) {
+  TriangleMesh m = gp::makeGrid(n, n, 0.6, 0.6, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+  for (int i = 0; i < m.V.rows(); ++i) {
+    const double a = m.V(i, 0) / R;
+    m.V(i, 0) = R * std::sin(a);
+    m.V(i, 2) = R * std::cos(a);
+  }
+  return m;
+}
+
+std::vector<int> interiorVertices(const gp::MeshTopology& t) {
+  std::vector<int> v;
+  for (int i = 0; i < t.num_vertices; ++i) {
+    if (!t.border_vertex[i]) v.push_back(i);
+  }
+  return v;
+}
+
+double median(std::vector<double> x) {
+  std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+  return x[x.size() / 2];
+}
+
+/// RQ_C of one vertex with a regular closed 6-ring of radius r whose points lie on z = h(x, y).
+double ringCurvature(double r, const std::function<double(double, double)>& h) {
+  TriangleMesh m;
+  m.V.resize(7, 3);
+  m.V.row(0) << 0, 0, h(0, 0);
+  m.F.resize(6, 3);
+  for (int k = 0; k < 6; ++k) {
+    const double x = r * std::cos(k * M_PI / 3 + 0.3), y = r * std::sin(k * M_PI / 3 + 0.3);
+    m.V.row(1 + k) << x, y, h(x, y);
+    m.F.row(k) << 0, 1 + k, 1 + (k + 1) % 6;
+  }
+  return gp::rayleighQuotientCurvature(m.V, m.F, gp::buildTopology(m.F, 7))[0];
+}
+
+TEST(Curvature, PlaneIsFlatInsideAndOnTheBorder) {
+  const TriangleMesh m = unitGrid(12);
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t), rq = gp::rayleighQuotientCurvature(m.V, m.F, t);
+  for (int i = 0; i < K.size(); ++i) {
+    const bool corner = (m.V(i, 0) == 0.0 || m.V(i, 0) == 1.0) && (m.V(i, 1) == 0.0 || m.V(i, 1) == 1.0);
+    if (!corner) EXPECT_LT(std::abs(K[i]), 1e-9) << "vertex " << i;  // inside and along the straight borders
+  }
+  EXPECT_GT(K[0], 0.0);  // a corner turns by pi / 2
+  EXPECT_LT(rq.maxCoeff(), 1e-12);
+}
+
+TEST(Curvature, SphereGaussianCurvatureIsOneOverRSquared) {
+  const double R = 0.3;
+  const TriangleMesh m = icosphere(R, 3);  // 642 vertices
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t);
+  std::vector<double> rel;
+  double total = 0.0;
+  // Gauss-Bonnet: the mixed areas tile the surface, so sum K_i A_i = sum of angle deficits = 4 pi exactly.
+  for (int i = 0; i < K.size(); ++i) rel.push_back(std::abs(K[i] * R * R - 1.0));
+  EXPECT_LT(median(rel), 0.02);
+  EXPECT_LT(*std::max_element(rel.begin(), rel.end()), 0.10);
+  Eigen::VectorXd deficit = Eigen::VectorXd::Constant(K.size(), 2 * M_PI);
+  for (int f = 0; f < m.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = m.V.row(m.F(f, k)), b = m.V.row(m.F(f, (k + 1) % 3)), c = m.V.row(m.F(f, (k + 2) % 3));
+      deficit[m.F(f, k)] -= std::acos((b - a).normalized().dot((c - a).normalized()));
+    }
+  }
+  total = deficit.sum();
+  EXPECT_NEAR(total, 4 * M_PI, 1e-9);
+  const Eigen::VectorXd rq = gp::rayleighQuotientCurvature(m.V, m.F, t);
+  EXPECT_GT(rq.minCoeff(), 0.0);  // every vertex of a sphere reads as bent
+}
+
+TEST(Curvature, CylinderHasNoGaussianCurvatureAndRayleighGrowsWithCurvature) {
+  const TriangleMesh wide = cylinderPatch(25, 0.4), narrow = cylinderPatch(25, 0.2);
+  const gp::MeshTopology t = gp::buildTopology(wide.F, wide.V.rows());
+  const Eigen::VectorXd K = gp::gaussianCurvature(wide.V, wide.F, t);
+  const std::vector<int> inside = interiorVertices(t);
+  std::vector<double> rq_wide, rq_narrow;
+  const Eigen::VectorXd a = gp::rayleighQuotientCurvature(wide.V, wide.F, t);
+  const Eigen::VectorXd b = gp::rayleighQuotientCurvature(narrow.V, narrow.F, t);
+  for (const int i : inside) {
+    EXPECT_LT(std::abs(K[i]), 1e-6) << "vertex " << i;  // the triangulated cylinder unrolls flat
+    rq_wide.push_back(a[i]);
+    rq_narrow.push_back(b[i]);
+  }
+  // Same grid, twice the curvature relative to the ring: RQ_C scales with (r / R)^2, about 4x.
+  const double ratio = median(rq_narrow) / median(rq_wide);
+  EXPECT_GT(ratio, 3.5);
+  EXPECT_LT(ratio, 4.5);
+}
+
+TEST(Curvature, SaddleGaussianCurvatureAtTheOrigin) {
+  // z = x^2 - y^2: K = -4 / (1 + 4x^2 + 4y^2)^2, -4 at the origin.
+  const int n = 41;
+  TriangleMesh m = gp::makeGrid(n, n, 0.4, 0.4, Eigen::Vector3d(-0.2, -0.2, 0), Eigen::Vector3d::UnitX(),
+                                Eigen::Vector3d::UnitY());
+  for (int i = 0; i < m.V.rows(); ++i) m.V(i, 2) = m.V(i, 0) * m.V(i, 0) - m.V(i, 1) * m.V(i, 1);
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t);
+  const int centre = (n / 2) * n + n / 2;
+  ASSERT_NEAR(m.V.row(centre).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(K[centre], -4.0, 0.2);
+  for (const int i : interiorVertices(t)) {
+    const double x = m.V(i, 0), y = m.V(i, 1), exact = -4.0 / std::pow(1 + 4 * x * x + 4 * y * y, 2);
+    EXPECT_NEAR(K[i], exact, 0.05 * 4.0) << "vertex " << i;
+  }
+}
+
+TEST(Curvature, RayleighQuotientOfARegularRingMatchesItsAnalyticValue) {
+  // Leading order in r / R for a closed regular 6-ring (curvature.h): sphere 6/84, cylinder 6.75/84, saddle 1/4.
+  const double R = 1.0, r = 0.05, s = (r / R) * (r / R);
+  const double sphere = ringCurvature(r, [R](double x, double y) { return std::sqrt(R * R - x * x - y * y); });
+  const double cylinder = ringCurvature(r, [R](double x, double) { return std::sqrt(R * R - x * x); });
+  const double saddle = ringCurvature(r, [R](double x, double y) { return (x * x - y * y) / (2 * R); });
+  EXPECT_NEAR(sphere / s, 6.0 / 84.0, 0.03 * 6.0 / 84.0);
+  EXPECT_NEAR(cylinder / s, 6.75 / 84.0, 0.03 * 6.75 / 84.0);
+  EXPECT_NEAR(saddle / s, 0.25, 0.03 * 0.25);
+  EXPECT_NEAR(ringCurvature(r, [](double, double) { return 0.0; }), 0.0, 1e-15);
+}
+
+TEST(Curvature, DegenerateAndSliverFacesGiveFiniteValues) {
+  TriangleMesh m = unitGrid(6);
+  m.V.row(14) = m.V.row(15);         // a collapsed edge: two zero-area faces
+  m.V.row(8) = m.V.row(9) * 1.0;    // and another
+  m.V(20, 2) = 1e-13;                // a near-flat bump
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  EXPECT_TRUE(gp::gaussianCurvature(m.V, m.F, t).allFinite());
+  EXPECT_TRUE(gp::rayleighQuotientCurvature(m.V, m.F, t).allFinite());
+  MatrixX3dR same = MatrixX3dR::Zero(m.V.rows(), 3);  // everything in one point
+  EXPECT_TRUE(gp::gaussianCurvature(same, m.F, t).allFinite());
+  EXPECT_EQ(gp::rayleighQuotientCurvature(same, m.F, t).maxCoeff(), 0.0);
+}
+
+TEST(MeshTopology, RejectsNonManifoldAndMisorientedInput) {
+  gp::MatrixX3iR F(3, 3);
+  F << 0, 1, 2, 1, 0, 3, 0, 1, 4;  // edge (0, 1) in three faces
+  try {
+    gp::buildTopology(F, 5);
+    FAIL() << "accepted a non-manifold edge";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("edge (0, 1) is shared by 3 faces"), std::string::npos) << e.what();
+  }
+  gp::MatrixX3iR G(2, 3);
+  G << 0, 1, 2, 0, 1, 3;  // both faces use 0 -> 1
+  EXPECT_THROW(gp::buildTopology(G, 4), gp::InputError);
+  gp::MatrixX3iR bowtie(2, 3);
+  bowtie << 0, 1, 2, 0, 3, 4;  // two fans at vertex 0
+  try {
+    gp::buildTopology(bowtie, 5);
+    FAIL() << "accepted a bowtie vertex";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 0"), std::string::npos) << e.what();
+  }
+  gp::MatrixX3iR out_of_range(1, 3);
+  out_of_range << 0, 1, 7;
+  EXPECT_THROW(gp::buildTopology(out_of_range, 3), gp::InputError);
+  const TriangleMesh grid = unitGrid(5);
+  const gp::MeshTopology t = gp::buildTopology(grid.F, grid.V.rows());
+  EXPECT_EQ(t.numEdges(), 4 * 5 * 2 + 4 * 4);  // horizontal + vertical + diagonals
+}
+
+TEST(DeformationDegree, SamplesThresholdsAndLabels) {
+  EXPECT_EQ(gp::sampledFrames(100, {4, 0, 20}), (std::vector<int>{20, 40, 60, 80}));
+  EXPECT_EQ(gp::sampledFrames(100, {3, 10, 5}), (std::vector<int>{5, 15, 25}));
+  EXPECT_THROW(gp::sampledFrames(100, {5, 30, 0}), gp::InputError);  // needs 121 frames
+  EXPECT_THROW(gp::sampledFrames(100, {0, 1, 0}), gp::InputError);
+  EXPECT_THROW(gp::sampledFrames(100, {2, 1, 100}), gp::InputError);
+
+  Eigen::VectorXd degree(10);
+  degree << 0.5, 0.1, 0.9, 0.3, 0.7, 0.2, 0.8, 0.4, 0.6, 0.0;
+  const gp::RegionThresholds t = gp::thresholdsFromFractions(degree, 0.3, 0.2);
+  const std::vector<gp::Region> labels = gp::classifyVertices(degree, t);
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), gp::Region::kLow), 3);
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), gp::Region::kHigh), 2);
+  EXPECT_EQ(labels[2], gp::Region::kHigh);
+  EXPECT_EQ(labels[9], gp::Region::kLow);
+  EXPECT_THROW(gp::thresholdsFromFractions(degree, 0.7, 0.5), gp::InputError);
+  EXPECT_THROW(gp::classifyVertices(degree, {0.5, 0.4}), gp::InputError);
+  EXPECT_THROW(gp::classifyVertices(degree, {NAN, 0.4}), gp::InputError);
+
+  // A sheet that folds in its middle third: the fold is the most deformed; frames of another size are rejected.
+  const TriangleMesh grid = unitGrid(30);
+  const gp::MeshTopology topo = gp::buildTopology(grid.F, grid.V.rows());
+  std::vector<gp::MatrixX3fR> frames(6, grid.V.cast<float>());
+  for (auto& frame : frames) {
+    for (int i = 0; i < frame.rows(); ++i) {
+      const double x = frame(i, 0);
+      if (x > 1.0 / 3 && x < 2.0 / 3) frame(i, 2) = static_cast<float>(0.02 * std::sin(6 * M_PI * x) * std::sin(6 * M_PI * x));
+    }
+  }
+  const Eigen::VectorXd F = gp::deformationDegree(frames, grid.F, topo, {3, 2, 0, 0});
+  double fold = 0.0, flat = 0.0;
+  for (int i = 0; i < grid.V.rows(); ++i) {
+    const double x = grid.V(i, 0);
+    if (x > 0.4 && x < 0.6) fold = std::max(fold, F[i]);
+    if (x < 0.25 || x > 0.75) flat = std::max(flat, F[i]);
+  }
+  EXPECT_EQ(flat, 0.0);
+  EXPECT_GT(fold, 1e-3);
+  frames[2].conservativeResize(10, 3);
+  EXPECT_THROW(gp::deformationDegree(frames, grid.F, topo, {3, 2, 0, 0}), gp::InputError);
+}
+
+/// Border edges of m as vertex-position pairs (midpoints), for "no new border appears inside".
+std::vector<Eigen::Vector3d> borderMidpoints(const TriangleMesh& m) {
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  std::vector<Eigen::Vector3d> mid;
+  for (int e = 0; e < t.numEdges(); ++e) {
+    if (t.isBorderEdge(e)) mid.push_back(0.5 * (m.V.row(t.edges(e, 0)) + m.V.row(t.edges(e, 1))).transpose());
+  }
+  return mid;
+}
+
+/// True if p lies on the unit square's outline.
+bool onUnitSquareOutline(const Eigen::Vector3d& p) {
+  const double d = std::min({std::abs(p.x()), std::abs(p.x() - 1), std::abs(p.y()), std::abs(p.y() - 1)});
+  return d < 1e-12;
+}
+
+TEST(AdaptiveLoop, RefinesAPatchWithoutCracks) {
+  const TriangleMesh grid = unitGrid(20);
+  const gp::MeshTopology t = gp::buildTopology(grid.F, grid.V.rows());
+  std::vector<char> refine(grid.F.rows(), 0);
+  for (int f = 0; f < grid.F.rows(); ++f) {
+    const Eigen::Vector3d c = (grid.V.row(grid.F(f, 0)) + grid.V.row(grid.F(f, 1)) + grid.V.row(grid.F(f, 2))) / 3.0;
+    refine[f] = c.x() < 0.4 && c.y() > 0.3 && c.y() < 0.7;  // touches the left border
+  }
+  const gp::RefinedMesh r = gp::refineLoopRedGreen(grid, t, refine);
+  EXPECT_TRUE(gp::isManifoldOriented(r.mesh));
+  EXPECT_GT(r.num_red, std::count(refine.begin(), refine.end(), 1) - 1);
+  EXPECT_GT(r.num_green, 0);
+  // 1-to-4 and 1-to-2 splits: faces = unchanged + 4 red + 2 green.
+  EXPECT_EQ(r.mesh.F.rows(), grid.F.rows() + 3 * r.num_red + r.num_green);
+  int n_new = 0;
+  for (const char c : r.new_vertex) n_new += c;
+  EXPECT_EQ(r.mesh.V.rows(), grid.V.rows() + n_new);
+  // No border inside the mesh (a crack or a T-junction would make one), and the plane stays a plane.
+  for (const Eigen::Vector3d& p : borderMidpoints(r.mesh)) EXPECT_TRUE(onUnitSquareOutline(p)) << p.transpose();
+  EXPECT_LT(r.mesh.V.col(2).cwiseAbs().maxCoeff(), 1e-15);
+  // Every original vertex is where it was; every face maps to the face it came from.
+  EXPECT_EQ((r.mesh.V.topRows(grid.V.rows()) - grid.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(static_cast<int>(r.face_origin.size()), r.mesh.F.rows());
+  EXPECT_THROW(gp::refineLoopRedGreen(grid, t, std::vector<char>(3, 1)), gp::InputError);
+}
+
+TEST(AdaptiveLoop, UniformRefinementOfAClosedMeshMatchesLoop) {
+  const TriangleMesh ico = icosphere(1.0, 0);
+  const gp::MeshTopology t = gp::buildTopology(ico.F, ico.V.rows());
+  gp::LoopConfig smooth;
+  smooth.smooth_original_vertices = true;
+  const gp::RefinedMesh r = gp::refineLoopRedGreen(ico, t, std::vector<char>(ico.F.rows(), 1), smooth);
+  EXPECT_EQ(r.mesh.F.rows(), 80);
+  EXPECT_EQ(r.mesh.V.rows(), 12 + 30);
+  EXPECT_EQ(r.num_green, 0);
+  EXPECT_TRUE(gp::isManifoldOriented(r.mesh));
+  // Loop's masks on the icosahedron (valence 5, |v| = 1, edge 1.0515 for the unit circumradius): by symmetry every
+  // even vertex lands at radius 1 - 5 beta (1 - cos) and every odd one at the mask's combination of 4 corners.
+  const double beta = (0.625 - std::pow(0.375 + 0.25 * std::cos(2 * M_PI / 5), 2)) / 5;
+  const double neighbour_dot = 1.0 / std::sqrt(5.0);  // cosine between adjacent icosahedron vertices
+  for (int i = 0; i < 12; ++i) EXPECT_NEAR(r.mesh.V.row(i).norm(), 1 - 5 * beta * (1 - neighbour_dot), 1e-12);
+  for (int i = 12; i < 42; ++i) EXPECT_NEAR(r.mesh.V.row(i).norm(), r.mesh.V.row(12).norm(), 1e-12);
+}
+
+TEST(RegionCoarsening, KeepsTheRateTheOutlineAndTheRest) {
+  const TriangleMesh grid = unitGrid(50);
+  std::vector<char> region(grid.F.rows(), 0);
+  int region_vertices = 0;
+  std::vector<char> in(grid.V.rows(), 0);
+  for (int f = 0; f < grid.F.rows(); ++f) {
+    bool all = true;
+    for (int k = 0; k < 3; ++k) all = all && grid.V(grid.F(f, k), 0) <= 0.6 + 1e-12;
+    region[f] = all;
+    if (all) in[grid.F(f, 0)] = in[grid.F(f, 1)] = in[grid.F(f, 2)] = 1;
+  }
+  for (const char c : in) region_vertices += c;
+  const int remove = region_vertices - static_cast<int>(0.2 * region_vertices);
+  const gp::CoarsenedMesh c = gp::coarsenRegion(grid, region, remove);
+  EXPECT_TRUE(gp::isManifoldOriented(c.mesh));
+  EXPECT_EQ(c.mesh.V.rows(), grid.V.rows() - c.removed_vertices);
+  // The region's interior can lose all but its outline: the rate is met within 2 % of the region.
+  EXPECT_GT(c.removed_vertices, remove - region_vertices / 50);
+  EXPECT_LE(c.removed_vertices, remove);
+  EXPECT_LT(c.mesh.V.col(2).cwiseAbs().maxCoeff(), 1e-12);  // a flat region stays flat
+  // Vertices outside the region and on its outline are untouched and keep their index; borders stay borders.
+  std::set<int> kept;
+  for (int i = 0; i < c.mesh.V.rows(); ++i) {
+    if (c.source_vertex[i] >= 0) {
+      kept.insert(c.source_vertex[i]);
+      EXPECT_EQ((c.mesh.V.row(i) - grid.V.row(c.source_vertex[i])).norm(), 0.0);
+    }
+  }
+  for (int i = 0; i < grid.V.rows(); ++i) {
+    if (grid.V(i, 0) >= 0.6 - 1e-12 || onUnitSquareOutline(grid.V.row(i).transpose())) {
+      EXPECT_TRUE(kept.count(i)) << "vertex " << i << " at " << grid.V.row(i);
+    }
+  }
+  for (const Eigen::Vector3d& p : borderMidpoints(c.mesh)) EXPECT_TRUE(onUnitSquareOutline(p)) << p.transpose();
+  EXPECT_NEAR(gp::surfaceArea(c.mesh), 1.0, 1e-9);
+}
+
+/// The unit sheet with a fold along x = 0.5 (a ridge 3 cm high, 10 cm wide) and labels from its deformation degree.
+struct FoldedSheet {
+  TriangleMesh rest;
+  std::vector<gp::MatrixX3fR> frames;
+  std::vector<gp::Region> labels;
+};
+
+FoldedSheet foldedSheet(int n) {
+  FoldedSheet s;
+  s.rest = unitGrid(n);
+  for (int t = 0; t < 4; ++t) {
+    gp::MatrixX3fR frame = s.rest.V.cast<float>();
+    for (int i = 0; i < frame.rows(); ++i) {
+      const double x = s.rest.V(i, 0) - 0.5;
+      frame(i, 2) = static_cast<float>((0.02 + 0.005 * t) * std::exp(-x * x / (2 * 0.03 * 0.03)));
+    }
+    s.frames.push_back(frame);
+  }
+  const gp::MeshTopology topo = gp::buildTopology(s.rest.F, s.rest.V.rows());
+  const Eigen::VectorXd degree = gp::deformationDegree(s.frames, s.rest.F, topo, {4, 1, 0, 1});
+  s.labels = gp::classifyVertices(degree, gp::thresholdsFromFractions(degree, 0.6, 0.15));
+  return s;
+}
+
+TEST(MultiPrecisionMesh, DividesAFoldedSheet) {
+  const FoldedSheet s = foldedSheet(40);
+  const gp::MultiPrecisionMesh mp = gp::divideMesh(s.rest, s.labels);
+  EXPECT_TRUE(gp::isManifoldOriented(mp.mesh));
+  EXPECT_GT(mp.refined_faces, 0);
+  EXPECT_GT(mp.removed_vertices, 0);
+  for (const Eigen::Vector3d& p : borderMidpoints(mp.mesh)) EXPECT_TRUE(onUnitSquareOutline(p)) << p.transpose();
+  EXPECT_NEAR(gp::surfaceArea(mp.mesh), 1.0, 1e-9);  // flat at rest: refined and coarsened parts still tile it
+  ASSERT_EQ(static_cast<int>(mp.labels.size()), mp.mesh.V.rows());
+  gp::validateTransfer(mp.mp_from_original, mp.mesh.V.rows(), "mp_from_original");
+  gp::validateTransfer(mp.original_from_mp, s.rest.V.rows(), "original_from_mp");
+  // High vertices sit on the fold, low ones away from it.
+  for (int i = 0; i < mp.mesh.V.rows(); ++i) {
+    const double x = std::abs(mp.mesh.V(i, 0) - 0.5);
+    if (mp.labels[i] == gp::Region::kHigh) EXPECT_LT(x, 0.2) << i;
+    if (mp.labels[i] == gp::Region::kLow) EXPECT_GT(x, 0.05) << i;
+  }
+  // The vertex count obeys the rate: the low region keeps about 20 % (its outline and the borders stay).
+  const int n_low = static_cast<int>(std::count(s.labels.begin(), s.labels.end(), gp::Region::kLow));
+  const int low_after = static_cast<int>(std::count(mp.labels.begin(), mp.labels.end(), gp::Region::kLow));
+  EXPECT_LT(low_after, 0.2 * n_low + 4 * 40);
+  EXPECT_GT(low_after, 0.2 * n_low - 10);
+  // Round trip: exact where the mesh was kept or refined; on the fold frames, the coarse part is flat, so exact too.
+  for (const auto& frame : s.frames) {
+    const Eigen::VectorXd err = gp::roundTripError(mp, frame);
+    EXPECT_LT(err.maxCoeff(), 2e-4);
+  }
+}
+
+TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
+  // A long-sleeve shirt with labels from its own rest curvature, and a frame bent smoothly: the division's error
+  // (vertices of the coarsened parts interpolated on the coarse faces) is small against the 1 cm edges.
+  const TriangleMesh& shirt = gp_test::garment("long_sleeves");
+  const gp::MeshTopology topo = gp::buildTopology(shirt.F, shirt.V.rows());
+  const std::vector<gp::MatrixX3fR> frames(1, shirt.V.cast<float>());
+  const Eigen::VectorXd degree = gp::deformationDegree(frames, shirt.F, topo, {1, 1, 0, 1});
+  const std::vector<gp::Region> labels = gp::classifyVertices(degree, gp::thresholdsFromFractions(degree, 0.5, 0.2));
+  const gp::MultiPrecisionMesh mp = gp::divideMesh(shirt, labels);
+  EXPECT_TRUE(gp::isManifoldOriented(mp.mesh));
+  // Every border of the result lies on the shirt's border (hems, cuffs, collar keep their shape).
+  const gp::MeshTransfer on_shirt = gp::closestPointTransfer(shirt, [&] {
+    const auto mid = borderMidpoints(mp.mesh);
+    MatrixX3dR P(mid.size(), 3);
+    for (size_t i = 0; i < mid.size(); ++i) P.row(i) = mid[i].transpose();
+    return P;
+  }());
+  for (int r = 0; r < on_shirt.rows(); ++r) {
+    for (int k = on_shirt.row_start[r]; k < on_shirt.row_start[r + 1]; ++k) {
+      if (on_shirt.weight[k] > 1e-9) EXPECT_TRUE(topo.border_vertex[on_shirt.index[k]]) << "border edge " << r;
+    }
+  }
+  const Eigen::VectorXd rest_err = gp::roundTripError(mp, shirt.V.cast<float>());
+  gp::MatrixX3fR bent = shirt.V.cast<float>();
+  for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += static_cast<float>(0.05 * std::sin(4.0 * shirt.V(i, 1)));
+  const Eigen::VectorXd bent_err = gp::roundTripError(mp, bent);
+  EXPECT_LT(rest_err.mean(), 1e-3);  // [m]
+  EXPECT_LT(rest_err.maxCoeff(), 8e-3);
+  EXPECT_LT(bent_err.mean(), 1.5e-3);
+  EXPECT_LT(bent_err.maxCoeff(), 1e-2);
+}
+
+TEST(MultiPrecisionMesh, RejectsBadInput) {
+  const TriangleMesh grid = unitGrid(6);
+  const std::vector<gp::Region> labels(grid.V.rows(), gp::Region::kMedium);
+  EXPECT_THROW(gp::divideMesh(grid, std::vector<gp::Region>(5)), gp::InputError);
+  gp::DivisionConfig bad;
+  bad.coarsening_rate = 0.0;
+  EXPECT_THROW(gp::divideMesh(grid, labels, bad), gp::InputError);
+  TriangleMesh degenerate = grid;
+  degenerate.V.row(7) = degenerate.V.row(8);
+  try {
+    gp::divideMesh(degenerate, labels);
+    FAIL() << "accepted a degenerate face";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("degenerate"), std::string::npos) << e.what();
+  }
+  TriangleMesh nonmanifold = grid;
+  nonmanifold.F.conservativeResize(grid.F.rows() + 1, 3);
+  nonmanifold.F.row(grid.F.rows()) << grid.F(0, 0), grid.F(0, 1), 20;  // a third face on face 0's first edge
+  EXPECT_THROW(gp::divideMesh(nonmanifold, labels), gp::InputError);
+  // All medium: nothing to do, the mesh comes back as it was with identity maps.
+  const gp::MultiPrecisionMesh same = gp::divideMesh(grid, labels);
+  EXPECT_EQ(same.mesh.V.rows(), grid.V.rows());
+  EXPECT_EQ((same.mesh.V - grid.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(gp::roundTripError(same, grid.V.cast<float>()).maxCoeff(), 0.0);
+}
+
+}  // namespace
