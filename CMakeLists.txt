@@ -60,6 +60,7 @@ add_library(garment_prediction_core
   src/core/motion.cpp
   src/core/motion_source.cpp
   src/core/multiprecision_mesh.cpp
+  src/core/multiprecision_sequence.cpp
   src/core/pose_gate.cpp
   src/core/procedural_motion.cpp
   src/core/region_coarsening.cpp

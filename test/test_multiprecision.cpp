@@ -2,6 +2,8 @@
 // adaptive Loop refinement, region-restricted QEM, division and correspondence.
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
 #include <cmath>
 #include <map>
 #include <set>
@@ -15,7 +17,9 @@
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/mesh_processing.h"
 #include "garment_prediction/core/mesh_topology.h"
+#include "garment_prediction/core/h5_io.h"
 #include "garment_prediction/core/multiprecision_mesh.h"
+#include "garment_prediction/core/multiprecision_sequence.h"
 #include "garment_prediction/core/region_coarsening.h"
 #include "test_util.h"
 
@@ -458,6 +462,110 @@ TEST(MultiPrecisionMesh, RejectsBadInput) {
   EXPECT_EQ(same.mesh.V.rows(), grid.V.rows());
   EXPECT_EQ((same.mesh.V - grid.V).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(gp::roundTripError(same, grid.V.cast<float>()).maxCoeff(), 0.0);
+}
+
+/// A short sequence of the folded sheet (flat at rest, then folding), as gp simulate would write it.
+gp::ClothSequence foldedSequence() {
+  const FoldedSheet sheet = foldedSheet(30);
+  gp::ClothSequence seq;
+  seq.scene = "folded_sheet";
+  seq.fps = 30;
+  seq.rest = sheet.rest;
+  seq.frames.push_back(sheet.rest.V.cast<float>());
+  for (const auto& f : sheet.frames) seq.frames.push_back(f);
+  return seq;
+}
+
+TEST(MultiPrecisionSequence, CarriesTheSequenceAndRoundTripsThroughItsFile) {
+  const gp::ClothSequence seq = foldedSequence();
+  gp::MultiPrecisionConfig config;
+  config.sampling = {4, 1, 1, 1};
+  config.low_fraction = 0.6;
+  config.high_fraction = 0.15;
+  gp::MultiPrecisionReport report;
+  const gp::MultiPrecisionSequence mp = gp::makeMultiPrecision(seq, config, &report);
+  EXPECT_EQ(report.low + report.medium + report.high, seq.rest.V.rows());
+  EXPECT_NEAR(report.low, 0.6 * seq.rest.V.rows(), 1.0);
+  ASSERT_EQ(mp.sequence.frames.size(), seq.frames.size());
+  EXPECT_LT(report.max_error_m, 2e-4);
+  // The transferred first frame is the multi-precision rest mesh.
+  EXPECT_LT((mp.sequence.frames[0].cast<double>() - mp.sequence.rest.V).cwiseAbs().maxCoeff(), 1e-6);
+  // Explicit thresholds give the same division as the fractions that produced them.
+  gp::MultiPrecisionConfig given = config;
+  given.thresholds = mp.thresholds;
+  const gp::MultiPrecisionSequence same = gp::makeMultiPrecision(seq, given);
+  EXPECT_EQ(same.labels, mp.labels);
+
+  const std::string path = gp_test::tmpPath("mp.h5");
+  gp::saveMultiPrecision(mp, path);
+  const gp::MultiPrecisionSequence r = gp::loadMultiPrecision(path);
+  EXPECT_EQ(r.labels, mp.labels);
+  EXPECT_EQ(r.sequence.rest.F, mp.sequence.rest.F);
+  EXPECT_EQ(r.sequence.frames.back(), mp.sequence.frames.back());
+  EXPECT_EQ(r.original.F, seq.rest.F);
+  EXPECT_EQ(r.mp_from_original.index, mp.mp_from_original.index);
+  EXPECT_EQ(r.original_from_mp.weight, mp.original_from_mp.weight);
+  EXPECT_DOUBLE_EQ(r.coarsening_rate, 0.2);
+  EXPECT_EQ(r.sampling.samples, 4);
+  EXPECT_NO_THROW(gp::loadSequence(path));  // still a sequence file for every sequence reader
+
+  // A corrupted map is named.
+  const std::string bad = gp_test::tmpPath("mp_bad.h5");
+  {
+    const gp::H5Reader in(path);
+    gp::H5Writer out(bad);
+    for (const char* name : {"rest_vertices", "faces", "positions", "mp_labels", "original_rest_vertices",
+                             "original_faces", "original_degree", "mp_from_original_row_start", "mp_from_original_index",
+                             "mp_from_original_weight", "original_from_mp_row_start", "original_from_mp_index"}) {
+      const gp::H5Array a = in.read(name);
+      out.writeDoubles(name, a.values.data(), a.dims);
+    }
+    std::vector<double> w = in.read("original_from_mp_weight").values;
+    w[0] += 0.5;
+    out.writeDoubles("original_from_mp_weight", w.data(), {w.size()});
+    for (const char* a : {"fps", "t_low", "t_high", "samples", "interval_frames", "first_frame", "coarsening_rate"}) {
+      out.setAttribute(a, in.attribute(a));
+    }
+    out.commit();
+  }
+  try {
+    gp::loadMultiPrecision(bad);
+    FAIL() << "accepted a corrupted map";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("original_from_mp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sum to"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(gp::loadMultiPrecision(gp_test::sourcePath("models/mannequin.h5")), gp::FileError);
+}
+
+TEST(MultiPrecisionCli, WritesTheFileOrNothing) {
+  const std::string seq_path = gp_test::tmpPath("cli_seq.h5"), out = gp_test::tmpPath("cli_mp.h5");
+  const std::string ply = gp_test::tmpPath("cli_mp.ply"), csv = gp_test::tmpPath("cli_mp.csv");
+  gp::saveSequence(foldedSequence(), seq_path);
+  std::remove(out.c_str());
+  std::remove(csv.c_str());
+  const std::string gp = std::string(GP_BIN_DIR) + "/gp multiprecision --in " + seq_path + " --out " + out;
+  const auto run = [](const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); };
+  // Bad input: exit non-zero and leave no file.
+  EXPECT_NE(run(gp + " --samples 40"), 0);  // 40 samples do not fit in 5 frames
+  EXPECT_NE(run(gp + " --samples 4 --t-low 0.1"), 0);
+  EXPECT_NE(run(gp + " --samples 4 --low-fraction 0.8 --high-fraction 0.5"), 0);
+  EXPECT_NE(run(std::string(GP_BIN_DIR) + "/gp multiprecision --in /nonexistent.h5 --out " + out), 0);
+  EXPECT_FALSE(std::ifstream(out).good());
+  ASSERT_EQ(run(gp + " --samples 4 --first-frame 1 --ply " + ply + " --table-csv " + csv), 0);
+  const gp::MultiPrecisionSequence mp = gp::loadMultiPrecision(out);
+  EXPECT_EQ(mp.sequence.frames.size(), 5u);
+  EXPECT_EQ(mp.source_sequence, seq_path);
+  std::ifstream table(csv);
+  std::string header, row;
+  std::getline(table, header);
+  std::getline(table, row);
+  EXPECT_EQ(header.rfind("scene,faces,vertices,frames,samples,", 0), 0u) << header;
+  EXPECT_EQ(row.rfind("folded_sheet,", 0), 0u) << row;
+  std::ifstream ply_file(ply);
+  std::string magic;
+  ply_file >> magic;
+  EXPECT_EQ(magic, "ply");
 }
 
 }  // namespace

@@ -8,6 +8,12 @@
 namespace gp {
 
 void saveSequence(const ClothSequence& s, const std::string& path) {
+  H5Writer out(path);
+  writeSequence(s, out);
+  out.commit();
+}
+
+void writeSequence(const ClothSequence& s, H5Writer& out) {
   validateMesh(s.rest, "sequence rest mesh");
   const size_t V = s.rest.V.rows(), T = s.frames.size();
   if (T == 0) throw InputError("sequence has no frames");
@@ -18,7 +24,6 @@ void saveSequence(const ClothSequence& s, const std::string& path) {
     positions.insert(positions.end(), s.frames[t].data(), s.frames[t].data() + 3 * V);
   }
   if (!s.poses.empty() && s.poses.size() != T) throw InputError("sequence has poses for some frames only");
-  H5Writer out(path);
   out.writeDoubles("rest_vertices", s.rest.V.data(), {V, 3});
   out.writeInts("faces", s.rest.F.data(), {static_cast<size_t>(s.rest.F.rows()), 3});
   out.writeFloats("positions", positions.data(), {T, V, 3});
@@ -37,11 +42,12 @@ void saveSequence(const ClothSequence& s, const std::string& path) {
   out.setAttribute("fps", std::to_string(s.fps));
   out.setAttribute("substeps", std::to_string(s.substeps));
   out.setAttribute("package_version", kPackageVersion);
-  out.commit();
 }
 
-ClothSequence loadSequence(const std::string& path) {
-  const H5Reader in(path);
+ClothSequence loadSequence(const std::string& path) { return readSequence(H5Reader(path)); }
+
+ClothSequence readSequence(const H5Reader& in) {
+  const std::string& path = in.path();
   ClothSequence s;
   const H5Array rest = in.read("rest_vertices", {0, 3});
   const size_t V = rest.dims[0];

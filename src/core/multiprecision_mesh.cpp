@@ -35,6 +35,7 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
   if (!(config.coarsening_rate > 0.0 && config.coarsening_rate <= 1.0)) {
     throw InputError("multi-precision: coarsening rate " + std::to_string(config.coarsening_rate) + " is not in (0, 1]");
   }
+  if (!(config.max_edge_ratio >= 0.0)) throw InputError("multi-precision: max_edge_ratio must not be negative");
   if (config.min_high_corners < 1 || config.min_high_corners > 3) {
     throw InputError("multi-precision: min_high_corners must be 1, 2 or 3");
   }
@@ -66,7 +67,7 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
   int n_low = 0;
   for (const Region r : labels) n_low += r == Region::kLow ? 1 : 0;
   const int remove = n_low - static_cast<int>(std::lround(config.coarsening_rate * n_low));
-  const CoarsenedMesh coarse = coarsenRegion(refined.mesh, low_face, remove);
+  const CoarsenedMesh coarse = coarsenRegion(refined.mesh, low_face, remove, config.max_edge_ratio * meanEdgeLength(rest));
   mp.removed_vertices = coarse.removed_vertices;
   mp.timings.coarsen_ms = msSince(t0);
 

@@ -1,6 +1,7 @@
 #include "garment_prediction/core/region_coarsening.h"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -24,6 +25,22 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 using VertexIndex = Mesh::Vertex_index;
 
+/// Refuses collapses that would leave an edge longer than `max_edge_m` at the new vertex.
+template <class Base>
+struct BoundedEdgePlacement : Base {
+  BoundedEdgePlacement(const Base& base, double max_edge_m) : Base(base), max_edge_sq(max_edge_m * max_edge_m) {}
+  template <typename Profile>
+  boost::optional<typename Profile::Point> operator()(const Profile& profile) const {
+    const boost::optional<typename Profile::Point> p = Base::operator()(profile);
+    if (!p) return p;
+    for (const auto v : profile.link()) {
+      if (CGAL::squared_distance(*p, get(profile.vertex_point_map(), v)) > max_edge_sq) return boost::none;
+    }
+    return p;
+  }
+  double max_edge_sq;
+};
+
 /// Keeps track of which input vertex each vertex is: a collapse placed at one end keeps that end's identity
 /// (the constrained case); one placed elsewhere makes a new vertex (-1).
 struct SourceVisitor : SMS::Edge_collapse_visitor_base<Mesh> {
@@ -44,7 +61,8 @@ struct SourceVisitor : SMS::Edge_collapse_visitor_base<Mesh> {
 };
 }  // namespace
 
-CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& in_region, int remove_vertices) {
+CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& in_region, int remove_vertices,
+                            double max_edge_m) {
   const int nf = static_cast<int>(mesh.F.rows());
   if (static_cast<int>(in_region.size()) != nf) {
     throw InputError("QEM coarsening: " + std::to_string(in_region.size()) + " face flags for " + std::to_string(nf) + " faces");
@@ -69,10 +87,11 @@ CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& i
   CoarsenedMesh out;
   if (remove_vertices > 0) {
     SMS::GarlandHeckbert_plane_policies<Mesh, K> gh(sm);
-    using Placement = SMS::Bounded_normal_change_placement<
-        SMS::Constrained_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>::Get_placement, decltype(constrained)>>;
-    const Placement placement(SMS::Constrained_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>::Get_placement,
-                                                         decltype(constrained)>(constrained, gh.get_placement()));
+    using Constrained =
+        SMS::Constrained_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>::Get_placement, decltype(constrained)>;
+    using Placement = SMS::Bounded_normal_change_placement<BoundedEdgePlacement<Constrained>>;
+    const double max_edge = max_edge_m > 0.0 ? max_edge_m : std::numeric_limits<double>::infinity();
+    const Placement placement(BoundedEdgePlacement<Constrained>(Constrained(constrained, gh.get_placement()), max_edge));
     // Each interior collapse removes one vertex and three edges; the predicate stops below the threshold.
     const long threshold = static_cast<long>(sm.number_of_edges()) - 3L * remove_vertices + 1;
     const SMS::Count_stop_predicate<Mesh> stop(static_cast<size_t>(std::max(1L, threshold)));

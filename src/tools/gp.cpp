@@ -2,6 +2,7 @@
 // error and a non-zero exit on bad input, and writes files atomically.
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 #include <tuple>
@@ -25,6 +26,7 @@
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/mesh_processing.h"
 #include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/multiprecision_sequence.h"
 #include "garment_prediction/core/progress.h"
 
 #ifndef GP_DATA_DIR
@@ -393,6 +395,64 @@ void simulate(const SimulateOptions& o) {
   }
 }
 
+struct MultiPrecisionOptions {
+  std::string in, out, ply, table_csv;
+  gp::MultiPrecisionConfig config;
+  double t_low = NAN, t_high = NAN;
+};
+
+/// Region colours of the PLY: low blue, medium grey, high red.
+Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> regionColors(const std::vector<gp::Region>& labels) {
+  Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(labels.size(), 3);
+  for (size_t i = 0; i < labels.size(); ++i) {
+    switch (labels[i]) {
+      case gp::Region::kLow: c.row(i) << 60, 110, 220; break;
+      case gp::Region::kMedium: c.row(i) << 200, 200, 200; break;
+      case gp::Region::kHigh: c.row(i) << 225, 60, 45; break;
+    }
+  }
+  return c;
+}
+
+void multiprecision(MultiPrecisionOptions o) {
+  if (std::isnan(o.t_low) != std::isnan(o.t_high)) throw gp::InputError("--t-low and --t-high go together");
+  if (!std::isnan(o.t_low)) o.config.thresholds = gp::RegionThresholds{o.t_low, o.t_high};
+  const gp::ClothSequence seq = gp::loadSequence(o.in);
+  gp::MultiPrecisionReport r;
+  gp::MultiPrecisionSequence mp = gp::makeMultiPrecision(seq, o.config, &r);
+  mp.source_sequence = o.in;
+  gp::saveMultiPrecision(mp, o.out);
+  if (!o.ply.empty()) gp::savePly(mp.sequence.rest, regionColors(mp.labels), o.ply);
+  const int n = static_cast<int>(seq.rest.V.rows()), n_mp = static_cast<int>(mp.sequence.rest.V.rows());
+  const int P = o.config.sampling.samples;
+  std::printf("%s: %s, %d vertices, %d faces, %zu frames; P = %d sampled frames\n", o.out.c_str(), seq.scene.c_str(), n,
+              static_cast<int>(seq.rest.F.rows()), seq.frames.size(), P);
+  std::printf("  thresholds t_low %.5f, t_high %.5f%s: low %d (%.1f %%), medium %d (%.1f %%), high %d (%.1f %%) vertices\n",
+              mp.thresholds.t_low, mp.thresholds.t_high, o.config.thresholds ? " (given)" : " (from the fractions)", r.low,
+              100.0 * r.low / n, r.medium, 100.0 * r.medium / n, r.high, 100.0 * r.high / n);
+  std::printf("  multi-precision: %d vertices, %d faces (%d faces refined 1-to-4, %d transition faces, %d vertices "
+              "removed by QEM)\n", n_mp, static_cast<int>(mp.sequence.rest.F.rows()), r.refined_faces, r.transition_faces,
+              r.removed_vertices);
+  std::printf("  time: degree %.0f ms, refine %.0f ms, coarsen %.0f ms, correspondence %.0f ms, total %.0f ms\n",
+              r.degree_ms, r.division.refine_ms, r.division.coarsen_ms, r.division.correspondence_ms, r.total_ms);
+  std::printf("  representation error (every frame to the multi-precision mesh and back): mean %.3f mm, max %.2f mm\n",
+              1000.0 * r.mean_error_m, 1000.0 * r.max_error_m);
+  if (!o.table_csv.empty()) {
+    const bool fresh = !std::ifstream(o.table_csv).good();
+    std::ofstream csv(o.table_csv, std::ios::app);
+    if (fresh) {
+      csv << "scene,faces,vertices,frames,samples,t_low,t_high,low,medium,high,mp_faces,mp_vertices,degree_ms,refine_ms,"
+             "coarsen_ms,correspondence_ms,total_ms,mean_error_mm,max_error_mm\n";
+    }
+    csv << seq.scene << ',' << seq.rest.F.rows() << ',' << n << ',' << seq.frames.size() << ',' << P << ','
+        << mp.thresholds.t_low << ',' << mp.thresholds.t_high << ',' << r.low << ',' << r.medium << ',' << r.high << ','
+        << mp.sequence.rest.F.rows() << ',' << n_mp << ',' << r.degree_ms << ',' << r.division.refine_ms << ','
+        << r.division.coarsen_ms << ',' << r.division.correspondence_ms << ',' << r.total_ms << ','
+        << 1000.0 * r.mean_error_m << ',' << 1000.0 * r.max_error_m << '\n';
+    if (!csv) throw gp::FileError(o.table_csv + ": cannot append the table row");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -453,6 +513,33 @@ int main(int argc, char** argv) {
   bench_sim->add_option("--garment-fast-substeps", bs.garment_fast_substeps, "garments' fast quality")
       ->capture_default_str();
 
+  MultiPrecisionOptions mpo;
+  auto* mp_cmd = app.add_subcommand("multiprecision",
+                                    "Divide a sequence's mesh into low / medium / high deformation regions, coarsen and "
+                                    "refine them, and carry the sequence onto the result (HDF5)");
+  mp_cmd->add_option("--in", mpo.in, "sequence .h5 (gp simulate)")->required();
+  mp_cmd->add_option("--out", mpo.out, "output .h5")->required();
+  mp_cmd->add_option("--samples", mpo.config.sampling.samples, "P, sampled frames")->capture_default_str();
+  mp_cmd->add_option("--interval", mpo.config.sampling.interval_frames, "frames between samples (0: spread over the sequence)")
+      ->capture_default_str();
+  mp_cmd->add_option("--first-frame", mpo.config.sampling.first_frame, "first sampled frame")->capture_default_str();
+  mp_cmd->add_option("--smoothing", mpo.config.sampling.smoothing_iterations, "1-ring smoothing passes of the degree")
+      ->capture_default_str();
+  mp_cmd->add_option("--t-low", mpo.t_low, "explicit low threshold (with --t-high; else from the fractions)");
+  mp_cmd->add_option("--t-high", mpo.t_high, "explicit high threshold");
+  mp_cmd->add_option("--low-fraction", mpo.config.low_fraction, "share of vertices labelled low")->capture_default_str();
+  mp_cmd->add_option("--high-fraction", mpo.config.high_fraction, "share of vertices labelled high")->capture_default_str();
+  mp_cmd->add_option("--coarsening-rate", mpo.config.division.coarsening_rate, "share of the low region's vertices kept")
+      ->capture_default_str();
+  mp_cmd->add_option("--min-high-corners", mpo.config.division.min_high_corners, "high corners that make a face refined")
+      ->capture_default_str();
+  mp_cmd->add_option("--max-edge-ratio", mpo.config.division.max_edge_ratio,
+                     "longest coarsened edge over the mean edge (0: unbounded)")->capture_default_str();
+  mp_cmd->add_flag("--smooth-original-vertices", mpo.config.division.smooth_original_vertices,
+                   "apply Loop's vertex mask inside the refined region");
+  mp_cmd->add_option("--ply", mpo.ply, "also write the multi-precision rest mesh coloured by region (PLY)");
+  mp_cmd->add_option("--table-csv", mpo.table_csv, "append the figures as a CSV row (docs table)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*make_body) makeBody(out, vertices > 0 ? vertices : 4000);
@@ -462,6 +549,7 @@ int main(int argc, char** argv) {
     if (*bench_skin) benchSkin(body_path, bvh, map, frames, out);
     if (*simulate_cmd) simulate(sim);
     if (*bench_sim) benchSim(bs);
+    if (*mp_cmd) multiprecision(mpo);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gp: error: %s\n", e.what());
     return 1;

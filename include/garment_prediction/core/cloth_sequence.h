@@ -33,6 +33,15 @@ struct ClothSequence {
 /// mesh, FileError if the file cannot be written.
 void saveSequence(const ClothSequence& sequence, const std::string& path);
 
+class H5Writer;
+class H5Reader;
+
+/// Writes the sequence's datasets and attributes into an open writer (for files that extend the layout).
+void writeSequence(const ClothSequence& sequence, H5Writer& out);
+
+/// Reads and validates the sequence's datasets from an open reader. Throws FileError.
+ClothSequence readSequence(const H5Reader& in);
+
 /// Reads and validates shapes (frames match the rest mesh, poses match the frames, finite values).
 /// Throws FileError naming the file and the dataset.
 ClothSequence loadSequence(const std::string& path);

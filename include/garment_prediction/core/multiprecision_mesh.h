@@ -30,6 +30,7 @@ struct DivisionConfig {
   double coarsening_rate = 0.2;           ///< fraction of the low region's vertices kept, (0, 1]
   int min_high_corners = 2;               ///< a face is refined when at least this many corners are high, 1..3
   bool smooth_original_vertices = false;  ///< Loop's vertex mask inside the refined region (adaptive_loop.h)
+  double max_edge_ratio = 3.0;            ///< coarsened edges at most this times the mean edge (0 = unbounded)
 };
 
 struct DivisionTimings {

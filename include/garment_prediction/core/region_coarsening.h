@@ -6,7 +6,8 @@
 // Only edges whose two faces are both in the region are collapsed; every other edge, and every border edge, is a
 // constraint: a vertex on one keeps its position (CGAL's Constrained_placement), and an edge between two such
 // vertices is never collapsed. So the rest of the mesh, the region's outline and the mesh borders are exactly kept.
-// Collapses that would flip a face normal are refused (Bounded_normal_change_placement).
+// Collapses that would flip a face normal are refused (Bounded_normal_change_placement), and so are those that would
+// make an edge longer than a bound: a coarse triangle spanning a joint cannot follow the cloth when the joint bends.
 
 #include <vector>
 
@@ -22,8 +23,10 @@ struct CoarsenedMesh {
 };
 
 /// Removes up to `remove_vertices` vertices from the interior of the region {f : in_region[f] != 0} in order of
-/// increasing quadric error (fewer if the region's interior runs out of collapsible edges). Throws InputError if the
-/// mesh is not a manifold polygon mesh or `in_region` does not have one entry per face.
-CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& in_region, int remove_vertices);
+/// increasing quadric error (fewer if the region's interior runs out of collapsible edges), with no edge at a new
+/// vertex longer than `max_edge_m` (0 = unbounded) [m]. Throws InputError if the mesh is not a manifold polygon mesh
+/// or `in_region` does not have one entry per face.
+CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& in_region, int remove_vertices,
+                            double max_edge_m = 0.0);
 
 }  // namespace gp
