@@ -93,12 +93,13 @@ add_library(garment_prediction_ros
   src/ros/msg_conversion.cpp
   src/ros/pose_publisher.cpp
   src/ros/rate_stats.cpp
-  src/ros/ros_params.cpp)
+  src/ros/ros_params.cpp
+  src/ros/sequence_player.cpp)
 target_include_directories(garment_prediction_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_ros PUBLIC garment_prediction_core ${catkin_LIBRARIES})
 add_dependencies(garment_prediction_ros ${PROJECT_NAME}_generate_messages_cpp)
 
-foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node)
+foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player)
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
@@ -115,14 +116,15 @@ if(devel_in_source EQUAL 0)
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:smpl_pose_publisher> ${rosrun_dir}/smpl_pose_publisher
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mesh_monitor> ${rosrun_dir}/mesh_monitor
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sim_node> ${rosrun_dir}/cloth_sim_node
-    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node)
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:sequence_player> ${rosrun_dir}/sequence_player
+    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player)
 endif()
 
 install(TARGETS garment_prediction_core garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node
+install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

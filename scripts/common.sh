@@ -14,7 +14,7 @@ GP_PACKAGES=(
   libeigen3-dev libcgal-dev libassimp-dev assimp-testmodels libhdf5-dev libyaml-cpp-dev libcli11-dev
   libbullet-dev libgtest-dev googletest python3-numpy python3-h5py python3-matplotlib
 )
-GP_VIEW_PACKAGES=(rviz xvfb imagemagick)
+GP_VIEW_PACKAGES=(rviz xvfb imagemagick python3-yaml)
 
 gp_install() {
   local wanted=("$@") missing=()

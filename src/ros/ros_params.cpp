@@ -107,4 +107,19 @@ MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
   return c;
 }
 
+SequencePlayerConfig sequencePlayerConfigFromParams(const ros::NodeHandle& pnh) {
+  SequencePlayerConfig c;
+  get(pnh, "file", c.file);
+  requireNonEmpty(pnh, "file", c.file);
+  get(pnh, "frame_id", c.frame_id);
+  getPositive(pnh, "speed", c.speed, false);
+  get(pnh, "hold_frame", c.hold_frame);
+  if (c.hold_frame < -1) throw gp::InputError("parameter hold_frame must be -1 (play) or a frame index");
+  get(pnh, "low_rgba", c.low_rgba);
+  get(pnh, "medium_rgba", c.medium_rgba);
+  get(pnh, "high_rgba", c.high_rgba);
+  get(pnh, "cloth_rgba", c.cloth_rgba);
+  return c;
+}
+
 }  // namespace gp_ros

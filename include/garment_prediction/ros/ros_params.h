@@ -8,6 +8,7 @@
 #include "garment_prediction/ros/garment_node.h"
 #include "garment_prediction/ros/mesh_monitor.h"
 #include "garment_prediction/ros/pose_publisher.h"
+#include "garment_prediction/ros/sequence_player.h"
 
 namespace gp_ros {
 
@@ -15,5 +16,6 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh);
 ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh);
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh);
 MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh);
+SequencePlayerConfig sequencePlayerConfigFromParams(const ros::NodeHandle& pnh);
 
 }  // namespace gp_ros
