@@ -110,8 +110,7 @@ TEST(Curvature, SphereGaussianCurvatureIsOneOverRSquared) {
   double total = 0.0;
   // Gauss-Bonnet: the mixed areas tile the surface, so sum K_i A_i = sum of angle deficits = 4 pi exactly.
   for (int i = 0; i < K.size(); ++i) rel.push_back(std::abs(K[i] * R * R - 1.0));
-  EXPECT_LT(median(rel), 0.02);
-  EXPECT_LT(*std::max_element(rel.begin(), rel.end()), 0.10);
+  EXPECT_LT(*std::max_element(rel.begin(), rel.end()), 0.01);  // measured 0.51 %
   Eigen::VectorXd deficit = Eigen::VectorXd::Constant(K.size(), 2 * M_PI);
   for (int f = 0; f < m.F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) {
@@ -154,10 +153,10 @@ TEST(Curvature, SaddleGaussianCurvatureAtTheOrigin) {
   const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t);
   const int centre = (n / 2) * n + n / 2;
   ASSERT_NEAR(m.V.row(centre).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(K[centre], -4.0, 0.2);
+  EXPECT_NEAR(K[centre], -4.0, 0.01);  // measured -3.9988
   for (const int i : interiorVertices(t)) {
     const double x = m.V(i, 0), y = m.V(i, 1), exact = -4.0 / std::pow(1 + 4 * x * x + 4 * y * y, 2);
-    EXPECT_NEAR(K[i], exact, 0.05 * 4.0) << "vertex " << i;
+    EXPECT_NEAR(K[i], exact, 0.05 * 4.0) << "vertex " << i;  // worst measured 0.14
   }
 }
 

@@ -5,18 +5,19 @@
 // 2-manifolds" (2003): K_i = (2 pi - sum of the angles at i) / A_i with A_i the mixed Voronoi area (Voronoi area of
 // non-obtuse triangles, area / 2 at an obtuse corner, area / 4 at the other corners of an obtuse triangle).
 //
-// Rayleigh-quotient curvature (the paper's eqs. 2-6, after GarNet++'s curvature of the 1-ring covariance): the
+// Rayleigh-quotient curvature (the paper's eqs. 2-6, which cite GarNet++'s curvature of the 1-ring covariance; no
+// copy of GarNet++ was available here, so this follows the paper's text and ../shared/design.md sec. 7): the
 // covariance Sigma_i of the closed 1-ring {G_i} u {G_j : j shares an edge with i} about its mean, evaluated by the
 // Rayleigh quotient RQ(Sigma, x) = x^T Sigma x / x^T x along the vertex normal and along each edge direction
 // G_j - G_i instead of an eigen-solve. Since sigma_min <= RQ <= sigma_max, the smallest value estimates sigma_min
 // (in practice the normal's: the spread out of the tangent plane) and the largest estimates sigma_max (the spread
 // along the surface). We implement RQ_C = RQ_min / RQ_max in [0, 1]: 0 on a plane, growing as the 1-ring bends out
-// of its tangent plane (for a regular 6-ring of radius r: 0.071 (r / R)^2 on a sphere of radius R, 0.080 (r / R)^2 on a cylinder,
-// 0.25 (r / R)^2 on a saddle of principal radii +-R; tested), so "flat is low, folded is
-// high" for the deformation degree. Why the closed ring: with the open ring the neighbours of a vertex on a sphere
-// lie on one circle in a plane, and the sphere would read as flat; with G_i included every bent surface reads as bent.
-// Why the ratio: it is scale-free (the same cloth in cm or m, a large or a small garment), as the paper's
-// thresholds need. Its value depends on the edge length relative to the fold radius, so thresholds belong to a mesh
+// of its tangent plane, so "flat is low, folded is high" for the deformation degree. For a regular 6-ring of radius
+// r, to leading order: 0.071 (r / R)^2 on a sphere of radius R, 0.080 (r / R)^2 on a cylinder, 0.25 (r / R)^2 on a
+// saddle of principal radii +-R (tested). Why the closed ring: with the open ring the neighbours of a vertex on a
+// sphere lie on one circle in a plane, and the sphere would read as flat; with G_i included every bent surface
+// reads as bent. Why the ratio: it is scale-free (the same cloth in cm or m, a large or a small garment), as the
+// paper's thresholds need. Its value depends on the edge length relative to the fold radius, so thresholds belong to a mesh
 // resolution (choose them from target fractions, see deformation_degree.h).
 
 #include <Eigen/Core>
