@@ -175,7 +175,7 @@ TEST(Curvature, RayleighQuotientOfARegularRingMatchesItsAnalyticValue) {
 TEST(Curvature, DegenerateAndSliverFacesGiveFiniteValues) {
   TriangleMesh m = unitGrid(6);
   m.V.row(14) = m.V.row(15);         // a collapsed edge: two zero-area faces
-  m.V.row(8) = m.V.row(9) * 1.0;    // and another
+  m.V.row(8) = m.V.row(9);           // and another
   m.V(20, 2) = 1e-13;                // a near-flat bump
   const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
   EXPECT_TRUE(gp::gaussianCurvature(m.V, m.F, t).allFinite());
@@ -281,7 +281,7 @@ TEST(AdaptiveLoop, RefinesAPatchWithoutCracks) {
   }
   const gp::RefinedMesh r = gp::refineLoopRedGreen(grid, t, refine);
   EXPECT_TRUE(gp::isManifoldOriented(r.mesh));
-  EXPECT_GT(r.num_red, std::count(refine.begin(), refine.end(), 1) - 1);
+  EXPECT_GE(r.num_red, std::count(refine.begin(), refine.end(), 1));  // the request, plus the closure
   EXPECT_GT(r.num_green, 0);
   // 1-to-4 and 1-to-2 splits: faces = unchanged + 4 red + 2 green.
   EXPECT_EQ(r.mesh.F.rows(), grid.F.rows() + 3 * r.num_red + r.num_green);
