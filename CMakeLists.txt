@@ -153,4 +153,15 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
   add_rostest(test/cloth_sim.test DEPENDENCIES test_garment_node cloth_sim_node)
+  # A small multi-precision file for the sequence player's rostest, made by the tools it tests.
+  set(mp_fixture ${CMAKE_BINARY_DIR}/test_data/flag10_mp.h5)
+  add_custom_command(OUTPUT ${mp_fixture}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
+    COMMAND $<TARGET_FILE:gp> simulate --scene ${PROJECT_SOURCE_DIR}/config/scenes/flag.yaml --resolution 10
+            --frames 12 --out ${CMAKE_BINARY_DIR}/test_data/flag10.h5 > /dev/null 2>&1
+    COMMAND $<TARGET_FILE:gp> multiprecision --in ${CMAKE_BINARY_DIR}/test_data/flag10.h5 --out ${mp_fixture}
+            --samples 4 > /dev/null 2>&1
+    DEPENDS gp)
+  add_custom_target(mp_fixture DEPENDS ${mp_fixture})
+  add_rostest(test/sequence_player.test ARGS file:=${mp_fixture} DEPENDENCIES test_garment_node sequence_player mp_fixture)
 endif()

@@ -12,6 +12,8 @@
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/multiprecision_sequence.h"
+#include <visualization_msgs/Marker.h>
 
 namespace {
 
@@ -141,6 +143,31 @@ TEST(ClothSim, FlagStreamsOnTheLowResTopic) {
   }
   EXPECT_GT(moved, 0.001);
   EXPECT_NEAR(top, 2.0, 0.05);
+}
+
+TEST(SequencePlayer, PublishesTheRegionLabels) {
+  ros::NodeHandle nh, pnh("~");
+  std::string file;
+  ASSERT_TRUE(pnh.getParam("file", file));
+  const gp::MultiPrecisionSequence mp = gp::loadMultiPrecision(file);
+  MeshInbox inbox;
+  std::mutex mutex;
+  visualization_msgs::Marker::ConstPtr marker;
+  ros::Subscriber sub = nh.subscribe("multiprecision/mesh", 10, &MeshInbox::onMesh, &inbox);
+  ros::Subscriber marker_sub = nh.subscribe<visualization_msgs::Marker>(
+      "multiprecision/marker", 2, [&](const visualization_msgs::Marker::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        marker = m;
+      });
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= 3 && marker; }, 30.0)) << "the player published too little";
+  const auto last = inbox.last();
+  ASSERT_EQ(last->vertices.size(), static_cast<size_t>(mp.sequence.rest.V.rows()));
+  ASSERT_EQ(last->values.size(), mp.labels.size());
+  for (size_t i = 0; i < mp.labels.size(); ++i) EXPECT_EQ(last->values[i], static_cast<float>(mp.labels[i])) << i;
+  EXPECT_EQ(last->triangles.size(), 3u * mp.sequence.rest.F.rows());
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(marker->colors.size(), marker->points.size());
+  EXPECT_EQ(marker->points.size(), 3u * mp.sequence.rest.F.rows());
 }
 
 }  // namespace

@@ -350,6 +350,7 @@ TEST(RegionCoarsening, KeepsTheRateTheOutlineAndTheRest) {
   }
   for (const Eigen::Vector3d& p : borderMidpoints(c.mesh)) EXPECT_TRUE(onUnitSquareOutline(p)) << p.transpose();
   EXPECT_NEAR(gp::surfaceArea(c.mesh), 1.0, 1e-9);
+  EXPECT_GE(gp::minCornerAngle(c.mesh), 10.0 * M_PI / 180.0 - 1e-12);
 }
 
 /// The unit sheet with a fold along x = 0.5 (a ridge 3 cm high, 10 cm wide) and labels from its deformation degree.
@@ -427,6 +428,8 @@ TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
       if (on_shirt.weight[k] > 1e-9) EXPECT_TRUE(topo.border_vertex[on_shirt.index[k]]) << "border edge " << r;
     }
   }
+  // No slivers: the coarsening refuses corners under 10 degrees, the green halves keep at least half an angle.
+  EXPECT_GT(gp::minCornerAngle(mp.mesh), 0.5 * gp::minCornerAngle(shirt));
   const Eigen::VectorXd rest_err = gp::roundTripError(mp, shirt.V.cast<float>());
   gp::MatrixX3fR bent = shirt.V.cast<float>();
   for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += static_cast<float>(0.05 * std::sin(4.0 * shirt.V(i, 1)));

@@ -36,6 +36,9 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
     throw InputError("multi-precision: coarsening rate " + std::to_string(config.coarsening_rate) + " is not in (0, 1]");
   }
   if (!(config.max_edge_ratio >= 0.0)) throw InputError("multi-precision: max_edge_ratio must not be negative");
+  if (!(config.min_angle_deg >= 0.0 && config.min_angle_deg < 60.0)) {
+    throw InputError("multi-precision: min_angle_deg must be in [0, 60)");
+  }
   if (config.min_high_corners < 1 || config.min_high_corners > 3) {
     throw InputError("multi-precision: min_high_corners must be 1, 2 or 3");
   }
@@ -67,7 +70,10 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
   int n_low = 0;
   for (const Region r : labels) n_low += r == Region::kLow ? 1 : 0;
   const int remove = n_low - static_cast<int>(std::lround(config.coarsening_rate * n_low));
-  const CoarsenedMesh coarse = coarsenRegion(refined.mesh, low_face, remove, config.max_edge_ratio * meanEdgeLength(rest));
+  CoarseningLimits limits;
+  limits.max_edge_m = config.max_edge_ratio * meanEdgeLength(rest);
+  limits.min_angle_deg = config.min_angle_deg;
+  const CoarsenedMesh coarse = coarsenRegion(refined.mesh, low_face, remove, limits);
   mp.removed_vertices = coarse.removed_vertices;
   mp.timings.coarsen_ms = msSince(t0);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/h5_io.h"
@@ -91,6 +92,8 @@ MultiPrecisionSequence makeMultiPrecision(const ClothSequence& sequence, const M
     report->removed_vertices = divided.removed_vertices;
     report->refined_faces = divided.refined_faces;
     report->transition_faces = divided.transition_faces;
+    report->original_min_angle_deg = minCornerAngle(sequence.rest) * 180.0 / M_PI;
+    report->min_angle_deg = minCornerAngle(mp.sequence.rest) * 180.0 / M_PI;
   }
   return mp;
 }

@@ -1,6 +1,7 @@
 #include "garment_prediction/core/region_coarsening.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -25,20 +26,48 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 using VertexIndex = Mesh::Vertex_index;
 
-/// Refuses collapses that would leave an edge longer than `max_edge_m` at the new vertex.
+/// Smallest corner angle of triangle abc [rad] (0 for a degenerate one).
+double minAngle(const K::Point_3& a, const K::Point_3& b, const K::Point_3& c) {
+  const K::Point_3* p[3] = {&a, &b, &c};
+  double smallest = M_PI;
+  for (int k = 0; k < 3; ++k) {
+    const K::Vector_3 u = *p[(k + 1) % 3] - *p[k], w = *p[(k + 2) % 3] - *p[k];
+    smallest = std::min(smallest, std::atan2(std::sqrt(CGAL::cross_product(u, w).squared_length()), u * w));
+  }
+  return smallest;
+}
+
+/// Refuses collapses that would leave an edge longer than the limit at the new vertex, or a face around it with a
+/// corner sharper than the limit (slivers).
 template <class Base>
-struct BoundedEdgePlacement : Base {
-  BoundedEdgePlacement(const Base& base, double max_edge_m) : Base(base), max_edge_sq(max_edge_m * max_edge_m) {}
+struct QualityPlacement : Base {
+  QualityPlacement(const Base& base, const CoarseningLimits& limits)
+      : Base(base),
+        max_edge_sq(limits.max_edge_m > 0.0 ? limits.max_edge_m * limits.max_edge_m
+                                            : std::numeric_limits<double>::infinity()),
+        min_angle_rad(limits.min_angle_deg * M_PI / 180.0) {}
   template <typename Profile>
   boost::optional<typename Profile::Point> operator()(const Profile& profile) const {
     const boost::optional<typename Profile::Point> p = Base::operator()(profile);
     if (!p) return p;
+    const auto points = profile.vertex_point_map();
     for (const auto v : profile.link()) {
-      if (CGAL::squared_distance(*p, get(profile.vertex_point_map(), v)) > max_edge_sq) return boost::none;
+      if (CGAL::squared_distance(*p, get(points, v)) > max_edge_sq) return boost::none;
+    }
+    // The faces that remain around the merged vertex: those of v0 and v1 except the two on the collapsed edge.
+    const Mesh& mesh = profile.surface_mesh();
+    for (const VertexIndex end : {profile.v0(), profile.v1()}) {
+      for (const Mesh::Halfedge_index h : CGAL::halfedges_around_target(end, mesh)) {
+        if (mesh.is_border(h)) continue;
+        const VertexIndex a = mesh.source(h), b = mesh.target(mesh.next(h));
+        if (a == profile.v0() || a == profile.v1() || b == profile.v0() || b == profile.v1()) continue;
+        if (minAngle(*p, get(points, b), get(points, a)) < min_angle_rad) return boost::none;
+      }
     }
     return p;
   }
   double max_edge_sq;
+  double min_angle_rad;
 };
 
 /// Keeps track of which input vertex each vertex is: a collapse placed at one end keeps that end's identity
@@ -62,7 +91,7 @@ struct SourceVisitor : SMS::Edge_collapse_visitor_base<Mesh> {
 }  // namespace
 
 CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& in_region, int remove_vertices,
-                            double max_edge_m) {
+                            const CoarseningLimits& limits) {
   const int nf = static_cast<int>(mesh.F.rows());
   if (static_cast<int>(in_region.size()) != nf) {
     throw InputError("QEM coarsening: " + std::to_string(in_region.size()) + " face flags for " + std::to_string(nf) + " faces");
@@ -89,9 +118,8 @@ CoarsenedMesh coarsenRegion(const TriangleMesh& mesh, const std::vector<char>& i
     SMS::GarlandHeckbert_plane_policies<Mesh, K> gh(sm);
     using Constrained =
         SMS::Constrained_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>::Get_placement, decltype(constrained)>;
-    using Placement = SMS::Bounded_normal_change_placement<BoundedEdgePlacement<Constrained>>;
-    const double max_edge = max_edge_m > 0.0 ? max_edge_m : std::numeric_limits<double>::infinity();
-    const Placement placement(BoundedEdgePlacement<Constrained>(Constrained(constrained, gh.get_placement()), max_edge));
+    using Placement = SMS::Bounded_normal_change_placement<QualityPlacement<Constrained>>;
+    const Placement placement(QualityPlacement<Constrained>(Constrained(constrained, gh.get_placement()), limits));
     // Each interior collapse removes one vertex and three edges; the predicate stops below the threshold.
     const long threshold = static_cast<long>(sm.number_of_edges()) - 3L * remove_vertices + 1;
     const SMS::Count_stop_predicate<Mesh> stop(static_cast<size_t>(std::max(1L, threshold)));

@@ -1,5 +1,7 @@
 #include "garment_prediction/core/triangle_mesh.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <utility>
 
@@ -61,6 +63,18 @@ double meanEdgeLength(const TriangleMesh& mesh) {
   double sum = 0.0;
   for (const auto& e : edges) sum += (mesh.V.row(e.first.first) - mesh.V.row(e.first.second)).norm();
   return sum / static_cast<double>(edges.size());
+}
+
+double minCornerAngle(const TriangleMesh& mesh) {
+  double smallest = M_PI;
+  for (int f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = mesh.V.row(mesh.F(f, k)), b = mesh.V.row(mesh.F(f, (k + 1) % 3)),
+                            c = mesh.V.row(mesh.F(f, (k + 2) % 3));
+      smallest = std::min(smallest, std::atan2((b - a).cross(c - a).norm(), (b - a).dot(c - a)));
+    }
+  }
+  return smallest;
 }
 
 int countBoundaryEdges(const TriangleMesh& mesh) {

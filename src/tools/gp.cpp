@@ -433,6 +433,7 @@ void multiprecision(MultiPrecisionOptions o) {
   std::printf("  multi-precision: %d vertices, %d faces (%d faces refined 1-to-4, %d transition faces, %d vertices "
               "removed by QEM)\n", n_mp, static_cast<int>(mp.sequence.rest.F.rows()), r.refined_faces, r.transition_faces,
               r.removed_vertices);
+  std::printf("  sharpest face corner: %.1f deg (original %.1f deg)\n", r.min_angle_deg, r.original_min_angle_deg);
   std::printf("  time: degree %.0f ms, refine %.0f ms, coarsen %.0f ms, correspondence %.0f ms, total %.0f ms\n",
               r.degree_ms, r.division.refine_ms, r.division.coarsen_ms, r.division.correspondence_ms, r.total_ms);
   std::printf("  representation error (every frame to the multi-precision mesh and back): mean %.3f mm, max %.2f mm\n",
@@ -442,13 +443,14 @@ void multiprecision(MultiPrecisionOptions o) {
     std::ofstream csv(o.table_csv, std::ios::app);
     if (fresh) {
       csv << "scene,faces,vertices,frames,samples,t_low,t_high,low,medium,high,mp_faces,mp_vertices,degree_ms,refine_ms,"
-             "coarsen_ms,correspondence_ms,total_ms,mean_error_mm,max_error_mm\n";
+             "coarsen_ms,correspondence_ms,total_ms,mean_error_mm,max_error_mm,original_min_angle_deg,min_angle_deg\n";
     }
     csv << seq.scene << ',' << seq.rest.F.rows() << ',' << n << ',' << seq.frames.size() << ',' << P << ','
         << mp.thresholds.t_low << ',' << mp.thresholds.t_high << ',' << r.low << ',' << r.medium << ',' << r.high << ','
         << mp.sequence.rest.F.rows() << ',' << n_mp << ',' << r.degree_ms << ',' << r.division.refine_ms << ','
         << r.division.coarsen_ms << ',' << r.division.correspondence_ms << ',' << r.total_ms << ','
-        << 1000.0 * r.mean_error_m << ',' << 1000.0 * r.max_error_m << '\n';
+        << 1000.0 * r.mean_error_m << ',' << 1000.0 * r.max_error_m << ',' << r.original_min_angle_deg << ','
+        << r.min_angle_deg << '\n';
     if (!csv) throw gp::FileError(o.table_csv + ": cannot append the table row");
   }
 }
@@ -535,6 +537,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   mp_cmd->add_option("--max-edge-ratio", mpo.config.division.max_edge_ratio,
                      "longest coarsened edge over the mean edge (0: unbounded)")->capture_default_str();
+  mp_cmd->add_option("--min-angle", mpo.config.division.min_angle_deg, "sharpest corner of a coarsened face [deg]")
+      ->capture_default_str();
   mp_cmd->add_flag("--smooth-original-vertices", mpo.config.division.smooth_original_vertices,
                    "apply Loop's vertex mask inside the refined region");
   mp_cmd->add_option("--ply", mpo.ply, "also write the multi-precision rest mesh coloured by region (PLY)");

@@ -31,6 +31,7 @@ struct DivisionConfig {
   int min_high_corners = 2;               ///< a face is refined when at least this many corners are high, 1..3
   bool smooth_original_vertices = false;  ///< Loop's vertex mask inside the refined region (adaptive_loop.h)
   double max_edge_ratio = 3.0;            ///< coarsened edges at most this times the mean edge (0 = unbounded)
+  double min_angle_deg = 10.0;            ///< no coarsened face with a sharper corner [deg]
 };
 
 struct DivisionTimings {

@@ -55,6 +55,7 @@ struct MultiPrecisionReport {
   double mean_error_m = 0.0;          ///< over all frames and original vertices
   double max_error_m = 0.0;
   int removed_vertices = 0, refined_faces = 0, transition_faces = 0;
+  double original_min_angle_deg = 0.0, min_angle_deg = 0.0;  ///< sharpest face corner before and after
 };
 
 /// Builds the multi-precision mesh of `sequence` (eq. 7 degree over the sampled frames, thresholds, division) and

@@ -27,6 +27,9 @@ double surfaceArea(const TriangleMesh& mesh);
 /// Mean edge length [m] (each undirected edge once).
 double meanEdgeLength(const TriangleMesh& mesh);
 
+/// Smallest corner angle over all faces [rad] (0 if a face is degenerate); the mesh quality that slivers lower.
+double minCornerAngle(const TriangleMesh& mesh);
+
 /// Number of boundary edges (edges with one incident face).
 int countBoundaryEdges(const TriangleMesh& mesh);
 
