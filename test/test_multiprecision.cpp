@@ -438,6 +438,14 @@ TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
   EXPECT_LT(rest_err.maxCoeff(), 8e-3);
   EXPECT_LT(bent_err.mean(), 1.5e-3);
   EXPECT_LT(bent_err.maxCoeff(), 1e-2);
+  // Skinning weights transfer with the same rows: each multi-precision row is still a convex combination.
+  Eigen::MatrixXd W = (Eigen::MatrixXd::Random(shirt.V.rows(), 24).array() + 1.0).matrix();
+  W = W.array().colwise() / W.rowwise().sum().array();
+  Eigen::MatrixXd W_mp;
+  mp.mp_from_original.apply(W, W_mp);
+  EXPECT_EQ(W_mp.rows(), mp.mesh.V.rows());
+  EXPECT_GE(W_mp.minCoeff(), 0.0);
+  EXPECT_LT((W_mp.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
 }
 
 TEST(MultiPrecisionMesh, RejectsBadInput) {
