@@ -44,22 +44,28 @@ void writeSequence(const ClothSequence& s, H5Writer& out) {
   out.setAttribute("package_version", kPackageVersion);
 }
 
+TriangleMesh readMesh(const H5Reader& in, const std::string& vertices, const std::string& faces, const std::string& what) {
+  TriangleMesh mesh;
+  const H5Array V = in.read(vertices, {0, 3});
+  mesh.V = Eigen::Map<const MatrixX3dR>(V.values.data(), V.dims[0], 3);
+  const H5Array F = in.read(faces, {0, 3});
+  mesh.F.resize(F.dims[0], 3);
+  for (size_t i = 0; i < F.size(); ++i) mesh.F.data()[i] = static_cast<int>(F.values[i]);
+  try {
+    validateMesh(mesh, in.path() + ": " + what);
+  } catch (const InputError& e) {
+    throw FileError(e.what());
+  }
+  return mesh;
+}
+
 ClothSequence loadSequence(const std::string& path) { return readSequence(H5Reader(path)); }
 
 ClothSequence readSequence(const H5Reader& in) {
   const std::string& path = in.path();
   ClothSequence s;
-  const H5Array rest = in.read("rest_vertices", {0, 3});
-  const size_t V = rest.dims[0];
-  s.rest.V = Eigen::Map<const MatrixX3dR>(rest.values.data(), V, 3);
-  const H5Array faces = in.read("faces", {0, 3});
-  s.rest.F.resize(faces.dims[0], 3);
-  for (size_t i = 0; i < faces.size(); ++i) s.rest.F.data()[i] = static_cast<int>(faces.values[i]);
-  try {
-    validateMesh(s.rest, path + ": rest mesh");
-  } catch (const InputError& e) {
-    throw FileError(e.what());
-  }
+  s.rest = readMesh(in, "rest_vertices", "faces", "rest mesh");
+  const size_t V = s.rest.V.rows();
   const H5Array pos = in.read("positions", {0, V, 3});
   const size_t T = pos.dims[0];
   s.frames.resize(T);

@@ -135,18 +135,9 @@ MultiPrecisionSequence loadMultiPrecision(const std::string& path) {
     if (l != 0 && l != 1 && l != 2) throw FileError(path + ": 'mp_labels' has a value other than 0, 1, 2");
     mp.labels.push_back(static_cast<Region>(static_cast<int>(l)));
   }
-  const H5Array V = in.read("original_rest_vertices", {0, 3});
-  mp.original.V = Eigen::Map<const MatrixX3dR>(V.values.data(), V.dims[0], 3);
-  const H5Array F = in.read("original_faces", {0, 3});
-  mp.original.F.resize(F.dims[0], 3);
-  for (size_t i = 0; i < F.size(); ++i) mp.original.F.data()[i] = static_cast<int>(F.values[i]);
-  try {
-    validateMesh(mp.original, path + ": original mesh");
-  } catch (const InputError& e) {
-    throw FileError(e.what());
-  }
-  const int n = static_cast<int>(V.dims[0]);
-  const H5Array degree = in.read("original_degree", {V.dims[0]});
+  mp.original = readMesh(in, "original_rest_vertices", "original_faces", "original mesh");
+  const int n = static_cast<int>(mp.original.V.rows());
+  const H5Array degree = in.read("original_degree", {static_cast<size_t>(n)});
   mp.original_degree = Eigen::Map<const Eigen::VectorXd>(degree.values.data(), n);
   mp.mp_from_original = readTransfer(in, "mp_from_original", static_cast<int>(n_mp), n);
   mp.original_from_mp = readTransfer(in, "original_from_mp", n, static_cast<int>(n_mp));

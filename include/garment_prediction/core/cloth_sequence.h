@@ -42,6 +42,10 @@ void writeSequence(const ClothSequence& sequence, H5Writer& out);
 /// Reads and validates the sequence's datasets from an open reader. Throws FileError.
 ClothSequence readSequence(const H5Reader& in);
 
+/// Reads a mesh stored as a V x 3 float64 dataset and an F x 3 int dataset and validates it (validateMesh).
+/// Throws FileError naming the file and `what`.
+TriangleMesh readMesh(const H5Reader& in, const std::string& vertices, const std::string& faces, const std::string& what);
+
 /// Reads and validates shapes (frames match the rest mesh, poses match the frames, finite values).
 /// Throws FileError naming the file and the dataset.
 ClothSequence loadSequence(const std::string& path);
