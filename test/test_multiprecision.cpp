@@ -19,6 +19,7 @@
 #include "garment_prediction/core/mesh_topology.h"
 #include "garment_prediction/core/h5_io.h"
 #include "garment_prediction/core/multiprecision_mesh.h"
+#include "garment_prediction/core/mesh_transfer.h"
 #include "garment_prediction/core/multiprecision_sequence.h"
 #include "garment_prediction/core/region_coarsening.h"
 #include "test_util.h"
@@ -446,6 +447,28 @@ TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
   EXPECT_EQ(W_mp.rows(), mp.mesh.V.rows());
   EXPECT_GE(W_mp.minCoeff(), 0.0);
   EXPECT_LT((W_mp.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
+}
+
+TEST(MeshTransfer, ClosestPointsKeepToTheirOwnLayer) {
+  // Two sheets 3 mm apart facing away from each other (a folded hem): points of the upper sheet pushed 2 mm down
+  // are nearer the lower sheet, but with their normals they stay on their own.
+  TriangleMesh two = unitGrid(10);
+  const int n = static_cast<int>(two.V.rows()), nf = static_cast<int>(two.F.rows());
+  two.V.conservativeResize(2 * n, 3);
+  two.F.conservativeResize(2 * nf, 3);
+  for (int i = 0; i < n; ++i) two.V.row(n + i) = two.V.row(i) - Eigen::RowVector3d(0, 0, 0.003);
+  for (int f = 0; f < nf; ++f) two.F.row(nf + f) << n + two.F(f, 0), n + two.F(f, 2), n + two.F(f, 1);
+  MatrixX3dR P(3, 3), N(3, 3);
+  P << 0.31, 0.42, -0.002, 0.55, 0.5, -0.0025, 0.8, 0.13, -0.002;
+  N.setZero();
+  N.col(2).setOnes();  // facing up, like the upper sheet
+  const gp::MeshTransfer plain = gp::closestPointTransfer(two, P);
+  const gp::MeshTransfer layered = gp::closestPointTransfer(two, P, N, 0.02);
+  for (int r = 0; r < 3; ++r) {
+    for (int k = plain.row_start[r]; k < plain.row_start[r + 1]; ++k) EXPECT_GE(plain.index[k], n);  // the wrong layer
+    for (int k = layered.row_start[r]; k < layered.row_start[r + 1]; ++k) EXPECT_LT(layered.index[k], n);
+  }
+  EXPECT_THROW(gp::closestPointTransfer(two, P, MatrixX3dR(2, 3), 0.02), gp::InputError);
 }
 
 TEST(MultiPrecisionMesh, RejectsBadInput) {

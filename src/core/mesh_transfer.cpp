@@ -1,6 +1,8 @@
 #include "garment_prediction/core/mesh_transfer.h"
 
 #include <cmath>
+#include <iterator>
+#include <limits>
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -52,7 +54,12 @@ void validateTransfer(const MeshTransfer& transfer, int expected_rows, const std
   }
 }
 
-MeshTransfer closestPointTransfer(const TriangleMesh& mesh, const MatrixX3dR& P) {
+MeshTransfer closestPointTransfer(const TriangleMesh& mesh, const MatrixX3dR& P, const MatrixX3dR& N,
+                                  double search_m) {
+  if (N.rows() != 0 && N.rows() != P.rows()) {
+    throw InputError("closest-point transfer: " + std::to_string(N.rows()) + " normals for " + std::to_string(P.rows()) +
+                     " points");
+  }
   using K = CGAL::Simple_cartesian<double>;
   using Triangles = std::vector<K::Triangle_3>;
   using Primitive = CGAL::AABB_triangle_primitive<K, Triangles::const_iterator>;
@@ -66,13 +73,34 @@ MeshTransfer closestPointTransfer(const TriangleMesh& mesh, const MatrixX3dR& P)
   }
   Tree tree(triangles.cbegin(), triangles.cend());
   tree.accelerate_distance_queries();
+  const auto faceNormal = [&](int f) { return triangles[f].supporting_plane().orthogonal_vector(); };
+  const auto closestOn = [&](int f, const Eigen::Vector3d& p) {
+    return closestPointBarycentric(p, mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2)));
+  };
   MeshTransfer transfer;
   transfer.num_sources = static_cast<int>(mesh.V.rows());
+  std::vector<Triangles::const_iterator> near;
   for (int i = 0; i < P.rows(); ++i) {
     const Eigen::Vector3d p = P.row(i);
-    const int f = static_cast<int>(tree.closest_point_and_primitive(point(p)).second - triangles.cbegin());
-    const Eigen::Vector3d w = closestPointBarycentric(p, mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)),
-                                                      mesh.V.row(mesh.F(f, 2)));
+    const auto hit = tree.closest_point_and_primitive(point(p));
+    int f = static_cast<int>(hit.second - triangles.cbegin());
+    if (N.rows() != 0 && faceNormal(f) * K::Vector_3(N(i, 0), N(i, 1), N(i, 2)) < 0.0) {
+      // The closest face faces the other way: look for one on the point's own side within the search radius.
+      const double r = std::sqrt(CGAL::squared_distance(point(p), hit.first)) + search_m;
+      near.clear();
+      tree.all_intersected_primitives(CGAL::Bbox_3(p.x() - r, p.y() - r, p.z() - r, p.x() + r, p.y() + r, p.z() + r),
+                                      std::back_inserter(near));
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto it : near) {
+        const int g = static_cast<int>(it - triangles.cbegin());
+        if (faceNormal(g) * K::Vector_3(N(i, 0), N(i, 1), N(i, 2)) < 0.0) continue;
+        const Eigen::Vector3d w = closestOn(g, p);
+        const double d = (p - (w[0] * mesh.V.row(mesh.F(g, 0)) + w[1] * mesh.V.row(mesh.F(g, 1)) +
+                               w[2] * mesh.V.row(mesh.F(g, 2))).transpose()).squaredNorm();
+        if (d < best) best = d, f = g;
+      }
+    }
+    const Eigen::Vector3d w = closestOn(f, p);
     transfer.addRow({{mesh.F(f, 0), w[0]}, {mesh.F(f, 1), w[1]}, {mesh.F(f, 2), w[2]}});
   }
   return transfer;

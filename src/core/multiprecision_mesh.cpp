@@ -78,14 +78,20 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
   mp.timings.coarsen_ms = msSince(t0);
 
   t0 = std::chrono::steady_clock::now();
+  // Closest points keep to their own layer of cloth (normals) within a few edges of the nearest surface.
+  const double search_m = 2.0 * meanEdgeLength(rest);
   const int n_mp = static_cast<int>(coarse.mesh.V.rows());
-  MatrixX3dR placed_points(n_mp, 3);
+  const MatrixX3dR coarse_normals = vertexNormals(coarse.mesh);
+  MatrixX3dR placed_points(n_mp, 3), placed_normals(n_mp, 3);
   int n_placed = 0;
   for (int i = 0; i < n_mp; ++i) {
-    if (coarse.source_vertex[i] < 0) placed_points.row(n_placed++) = coarse.mesh.V.row(i);
+    if (coarse.source_vertex[i] >= 0) continue;
+    placed_points.row(n_placed) = coarse.mesh.V.row(i);
+    placed_normals.row(n_placed++) = coarse_normals.row(i);
   }
   placed_points.conservativeResize(n_placed, 3);
-  const MeshTransfer placed = closestPointTransfer(rest, placed_points);
+  placed_normals.conservativeResize(n_placed, 3);
+  const MeshTransfer placed = closestPointTransfer(rest, placed_points, placed_normals, search_m);
   mp.mp_from_original.num_sources = nv;
   mp.labels.resize(n_mp);
   std::vector<int> mp_of_original(nv, -1);
@@ -104,13 +110,17 @@ MultiPrecisionMesh divideMesh(const TriangleMesh& rest, const std::vector<Region
   mp.mesh.F = coarse.mesh.F;
   mp.mp_from_original.apply(rest.V, mp.mesh.V);
 
-  MatrixX3dR lost(nv, 3);
+  const MatrixX3dR rest_normals = vertexNormals(rest);
+  MatrixX3dR lost(nv, 3), lost_normals(nv, 3);
   int n_lost = 0;
   for (int v = 0; v < nv; ++v) {
-    if (mp_of_original[v] < 0) lost.row(n_lost++) = rest.V.row(v);
+    if (mp_of_original[v] >= 0) continue;
+    lost.row(n_lost) = rest.V.row(v);
+    lost_normals.row(n_lost++) = rest_normals.row(v);
   }
   lost.conservativeResize(n_lost, 3);
-  const MeshTransfer lost_rows = closestPointTransfer(mp.mesh, lost);
+  lost_normals.conservativeResize(n_lost, 3);
+  const MeshTransfer lost_rows = closestPointTransfer(mp.mesh, lost, lost_normals, search_m);
   mp.original_from_mp.num_sources = n_mp;
   for (int v = 0, k = 0; v < nv; ++v) {
     if (mp_of_original[v] >= 0) {

@@ -65,6 +65,20 @@ double meanEdgeLength(const TriangleMesh& mesh) {
   return sum / static_cast<double>(edges.size());
 }
 
+MatrixX3dR vertexNormals(const TriangleMesh& mesh) {
+  MatrixX3dR N = MatrixX3dR::Zero(mesh.V.rows(), 3);
+  for (int f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();  // twice the area times the unit normal
+    for (int k = 0; k < 3; ++k) N.row(mesh.F(f, k)) += n;
+  }
+  for (int i = 0; i < N.rows(); ++i) {
+    const double len = N.row(i).norm();
+    if (len > 0.0) N.row(i) /= len;
+  }
+  return N;
+}
+
 double minCornerAngle(const TriangleMesh& mesh) {
   double smallest = M_PI;
   for (int f = 0; f < mesh.F.rows(); ++f) {

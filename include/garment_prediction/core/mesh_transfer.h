@@ -37,8 +37,12 @@ struct MeshTransfer {
 void validateTransfer(const MeshTransfer& transfer, int expected_rows, const std::string& what);
 
 /// Barycentric coordinates of each point of P (#P x 3 [m]) at its closest point on `mesh` (CGAL AABB tree): one row of
-/// 3 weights on the vertices of the closest face. The mesh must be valid (validateMesh).
-MeshTransfer closestPointTransfer(const TriangleMesh& mesh, const MatrixX3dR& P);
+/// 3 weights on the vertices of the closest face. With normals N (#P x 3, unit, or empty), a point takes the closest
+/// face whose normal does not oppose its own (dot >= 0) among the faces within `search_m` of the closest distance,
+/// and the closest face only if there is none: where two layers of cloth lie closer than the meshes differ (a folded
+/// collar), a point then stays on its own layer. The mesh must be valid (validateMesh).
+MeshTransfer closestPointTransfer(const TriangleMesh& mesh, const MatrixX3dR& P, const MatrixX3dR& N = MatrixX3dR(),
+                                  double search_m = 0.0);
 
 template <typename In, typename Out>
 void MeshTransfer::apply(const In& in, Out& out) const {

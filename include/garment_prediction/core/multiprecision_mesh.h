@@ -14,7 +14,8 @@
 // original vertices (1 weight for an unchanged vertex, Loop's 4-weight edge mask for a new one, the barycentric
 // coordinates of its closest point on the original rest mesh for a vertex a collapse placed), and every original
 // vertex is a combination of multi-precision vertices (1 weight if it survived unchanged, else the barycentric
-// coordinates of its closest point on the multi-precision rest mesh). The multi-precision rest mesh is exactly
+// coordinates of its closest point on the multi-precision rest mesh). Closest points keep to faces whose normals
+// agree with the vertex's, so two layers of cloth close together do not swap. The multi-precision rest mesh is exactly
 // mp_from_original applied to the original rest mesh (collapse placements are moved onto the original surface), so
 // a sequence transferred frame by frame starts from it.
 

@@ -27,6 +27,9 @@ double surfaceArea(const TriangleMesh& mesh);
 /// Mean edge length [m] (each undirected edge once).
 double meanEdgeLength(const TriangleMesh& mesh);
 
+/// Area-weighted vertex normals (#V x 3, unit; zero where the incident faces cancel or have no area).
+MatrixX3dR vertexNormals(const TriangleMesh& mesh);
+
 /// Smallest corner angle over all faces [rad] (0 if a face is degenerate); the mesh quality that slivers lower.
 double minCornerAngle(const TriangleMesh& mesh);
 
