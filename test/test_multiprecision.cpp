@@ -286,15 +286,14 @@ TEST(AdaptiveLoop, RefinesAPatchWithoutCracks) {
   EXPECT_GT(r.num_green, 0);
   // 1-to-4 and 1-to-2 splits: faces = unchanged + 4 red + 2 green.
   EXPECT_EQ(r.mesh.F.rows(), grid.F.rows() + 3 * r.num_red + r.num_green);
-  int n_new = 0;
-  for (const char c : r.new_vertex) n_new += c;
-  EXPECT_EQ(r.mesh.V.rows(), grid.V.rows() + n_new);
+  // The Euler characteristic of the disc (V - E + F = 1) survives: nothing torn, nothing glued.
+  const gp::MeshTopology rt = gp::buildTopology(r.mesh.F, r.mesh.V.rows());
+  EXPECT_EQ(r.mesh.V.rows() - rt.numEdges() + r.mesh.F.rows(), 1);
   // No border inside the mesh (a crack or a T-junction would make one), and the plane stays a plane.
   for (const Eigen::Vector3d& p : borderMidpoints(r.mesh)) EXPECT_TRUE(onUnitSquareOutline(p)) << p.transpose();
   EXPECT_LT(r.mesh.V.col(2).cwiseAbs().maxCoeff(), 1e-15);
-  // Every original vertex is where it was; every face maps to the face it came from.
+  // Every original vertex is where it was.
   EXPECT_EQ((r.mesh.V.topRows(grid.V.rows()) - grid.V).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ(static_cast<int>(r.face_origin.size()), r.mesh.F.rows());
   EXPECT_THROW(gp::refineLoopRedGreen(grid, t, std::vector<char>(3, 1)), gp::InputError);
 }
 

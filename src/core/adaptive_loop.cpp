@@ -45,7 +45,6 @@ RefinedMesh refineLoopRedGreen(const TriangleMesh& mesh, const MeshTopology& top
 
   RefinedMesh out;
   out.from_source.num_sources = nv;
-  out.new_vertex.assign(nv + n_new, 0);
   std::vector<char> fan_red(nv, 1);
   for (int f = 0; f < nf; ++f) {
     if (!red[f]) fan_red[F(f, 0)] = fan_red[F(f, 1)] = fan_red[F(f, 2)] = 0;
@@ -65,7 +64,6 @@ RefinedMesh refineLoopRedGreen(const TriangleMesh& mesh, const MeshTopology& top
   for (int e = 0; e < ne; ++e) {
     if (!split[e]) continue;
     const int a = topology.edges(e, 0), b = topology.edges(e, 1);
-    out.new_vertex[new_index[e]] = 1;
     if (topology.isBorderEdge(e)) {
       out.from_source.addRow({{a, 0.5}, {b, 0.5}});
     } else {
@@ -82,7 +80,6 @@ RefinedMesh refineLoopRedGreen(const TriangleMesh& mesh, const MeshTopology& top
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     const int m0 = new_index[topology.face_edges(f, 0)], m1 = new_index[topology.face_edges(f, 1)],
               m2 = new_index[topology.face_edges(f, 2)];
-    const size_t before = faces.size();
     if (red[f]) {
       faces.emplace_back(a, m0, m2);
       faces.emplace_back(m0, b, m1);
@@ -99,7 +96,6 @@ RefinedMesh refineLoopRedGreen(const TriangleMesh& mesh, const MeshTopology& top
     } else {
       faces.emplace_back(a, b, c);
     }
-    out.face_origin.insert(out.face_origin.end(), faces.size() - before, f);
   }
   out.mesh.F.resize(static_cast<int>(faces.size()), 3);
   for (size_t f = 0; f < faces.size(); ++f) out.mesh.F.row(f) = faces[f].transpose();

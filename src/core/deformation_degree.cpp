@@ -9,15 +9,6 @@
 
 namespace gp {
 
-const char* regionName(Region region) {
-  switch (region) {
-    case Region::kLow: return "low";
-    case Region::kMedium: return "medium";
-    case Region::kHigh: return "high";
-  }
-  return "?";
-}
-
 std::vector<int> sampledFrames(int num_frames, const DeformationConfig& config) {
   if (config.samples < 1) throw InputError("deformation degree: samples P must be at least 1");
   if (config.interval_frames < 0) throw InputError("deformation degree: the sampling interval must not be negative");

@@ -9,15 +9,16 @@ namespace gp_ros {
 
 SequencePlayer::SequencePlayer(ros::NodeHandle& nh, const SequencePlayerConfig& config) : config_(config) {
   const bool multiprecision = gp::H5Reader(config_.file).has("mp_labels");
+  // Labels and their colours are the same every frame: filled once here (the fill functions leave them alone).
   if (multiprecision) {
     gp::MultiPrecisionSequence mp = gp::loadMultiPrecision(config_.file);
     sequence_ = std::move(mp.sequence);
     const std_msgs::ColorRGBA colors[3] = {makeColor(config_.low_rgba), makeColor(config_.medium_rgba),
                                            makeColor(config_.high_rgba)};
-    for (const gp::Region r : mp.labels) labels_.push_back(static_cast<float>(r));
+    for (const gp::Region r : mp.labels) mesh_msg_.values.push_back(static_cast<float>(r));
     const gp::MatrixX3iR& F = sequence_.rest.F;
     for (int f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) corner_colors_.push_back(colors[static_cast<int>(mp.labels[F(f, k)])]);
+      for (int k = 0; k < 3; ++k) marker_msg_.colors.push_back(colors[static_cast<int>(mp.labels[F(f, k)])]);
     }
   } else {
     sequence_ = gp::loadSequence(config_.file);
@@ -45,12 +46,10 @@ void SequencePlayer::onTick(const ros::SteadyTimerEvent&) {
   header.frame_id = config_.frame_id;
   if (mesh_pub_.getNumSubscribers() > 0) {
     fillMeshMsg(V, triangles_, header, mesh_msg_);
-    mesh_msg_.values = labels_;
     mesh_pub_.publish(mesh_msg_);
   }
   if (marker_pub_.getNumSubscribers() > 0) {
     fillTriangleMarker(V, sequence_.rest.F, header, "sequence", 0, cloth_color_, marker_msg_);
-    marker_msg_.colors = corner_colors_;
     marker_pub_.publish(marker_msg_);
   }
 }

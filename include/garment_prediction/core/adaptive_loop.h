@@ -27,8 +27,6 @@ struct LoopConfig {
 struct RefinedMesh {
   TriangleMesh mesh;                 ///< original vertices first (same indices), then one per split edge
   MeshTransfer from_source;          ///< refined vertex i = affine combination of source vertices (the masks)
-  std::vector<int> face_origin;      ///< source face of each refined face
-  std::vector<char> new_vertex;      ///< #V refined, 1 for a vertex made by the split
   int num_red = 0;                   ///< source faces split 1-to-4 (requested and closure)
   int num_green = 0;                 ///< source faces split 1-to-2 (transition)
 };

@@ -14,8 +14,6 @@ namespace gp {
 
 enum class Region : std::uint8_t { kLow = 0, kMedium = 1, kHigh = 2 };
 
-const char* regionName(Region region);
-
 struct DeformationConfig {
   int samples = 20;              ///< P, the number of sampled frames (paper: 10-30 by scene)
   int interval_frames = 0;       ///< frames between samples; 0 = spread the P samples evenly over the sequence

@@ -39,15 +39,13 @@ class SequencePlayer {
 
   SequencePlayerConfig config_;
   gp::ClothSequence sequence_;
-  std::vector<float> labels_;                   ///< per vertex, empty without labels
-  std::vector<std_msgs::ColorRGBA> corner_colors_;  ///< per face corner, empty without labels
   std::vector<uint32_t> triangles_;
   std_msgs::ColorRGBA cloth_color_;
   ros::Publisher mesh_pub_, marker_pub_;
   ros::SteadyTimer timer_;
   size_t frame_ = 0;
-  garment_prediction::TriangleMesh mesh_msg_;
-  visualization_msgs::Marker marker_msg_;
+  garment_prediction::TriangleMesh mesh_msg_;  ///< values: region labels, set once
+  visualization_msgs::Marker marker_msg_;      ///< colors: per face corner by region, set once
 };
 
 }  // namespace gp_ros
