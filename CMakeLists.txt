@@ -7,6 +7,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# The package builds where it runs: the GCN's fused pass needs this machine's vector units (AVX2/AVX-512). All or
+# nothing: Eigen's alignment differs with the instruction set, so translation units built differently cannot share
+# Eigen objects.
+option(GP_NATIVE "build for this machine's CPU (-march=native)" ON)
+if(GP_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs geometry_msgs visualization_msgs diagnostic_msgs diagnostic_updater tf2_ros
@@ -71,7 +78,14 @@ add_library(garment_prediction_core
   src/core/smpl_joints.cpp
   src/core/smpl_pose.cpp
   src/core/sparse_weights.cpp
-  src/core/triangle_mesh.cpp)
+  src/core/triangle_mesh.cpp
+  src/core/learn/garment_dataset.cpp
+  src/core/learn/gcn_dataset.cpp
+  src/core/learn/gcn_features.cpp
+  src/core/learn/gcn_model.cpp
+  src/core/learn/gcn_predictor.cpp
+  src/core/learn/subgraph_aggregation.cpp
+  src/core/learn/subgraph_sampler.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
 target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_core
@@ -79,9 +93,15 @@ target_link_libraries(garment_prediction_core
   PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES} OpenMP::OpenMP_CXX)
 target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
+# ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
+find_package(Torch REQUIRED)
+add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp)
+target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
+
 # ---- the gp CLI ---------------------------------------------------------------------------------------
-add_executable(gp src/tools/gp.cpp)
-target_link_libraries(gp garment_prediction_core CLI11::CLI11)
+add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/train_gcn.cpp
+  src/tools/gp/train_mlp.cpp src/tools/gp/eval_gcn.cpp)
+target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -120,7 +140,7 @@ if(devel_in_source EQUAL 0)
     DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player)
 endif()
 
-install(TARGETS garment_prediction_core garment_prediction_ros
+install(TARGETS garment_prediction_core garment_prediction_learn garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -137,11 +157,12 @@ if(CATKIN_ENABLE_TESTING)
     test/test_body.cpp
     test/test_garment.cpp
     test/test_io.cpp
+    test/test_learn.cpp
     test/test_motion.cpp
     test/test_multiprecision.cpp
     test/test_sim.cpp
     test/test_main.cpp)
-  target_link_libraries(test_core garment_prediction_core)
+  target_link_libraries(test_core garment_prediction_learn)
   target_compile_definitions(test_core PRIVATE
     GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
     GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")

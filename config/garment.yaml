@@ -1,6 +1,19 @@
 # garment_node parameters (private namespace). Paths may use $(find garment_prediction) in launch files.
-# model: the garment predictor; "skinning" (linear blend skinning of the bound garment) is the one available.
-model: skinning
+# model: the garment predictor: "gcn" (the subgraph GCN on the garment's multi-precision mesh, needs gcn_model) or
+#   "skinning" (linear blend skinning of the bound garment).
+model: gcn
+# gcn_model: the trained model for this garment (models/<garment>_gcn.h5, made by gp train-gcn); a model made for
+#   another garment is refused at start with an error naming both. Required for model gcn.
+# threads: threads of the GCN's fused pass, >= 1 (1 stays fast when the other core is busy; see README).
+threads: 1
+# max_gap_s: a pose arriving later than this after the previous one restarts the GCN's state from the skinned
+#   garment [s], > 0.
+max_gap_s: 0.25
+# max_root_jump_m: a root translation step larger than this between poses (a teleport) restarts the state [m], > 0.
+max_root_jump_m: 0.3
+# restart_after_backward: a pose older than the previous one is rejected; this many in a row (a rosbag loop, a
+#   restarted source) start a new stream: the last is accepted and the GCN state restarts. >= 1.
+restart_after_backward: 3
 # body_model: SMPL-format body model, HDF5 (see include/garment_prediction/core/body_model.h). Required.
 # garment: garment mesh in the body's rest pose (OBJ or any format assimp reads). Required.
 # body_id: accept only poses with this body_id; empty accepts every pose.

@@ -2,7 +2,8 @@
   <!-- A body driven by motion capture (or a procedural motion) wearing a garment, optionally shown in rviz.
        motion:  a BVH file or procedural:walk | procedural:arm_raise | procedural:random
        garment: long_sleeves | short_sleeves | trousers, or a path to an OBJ fitted to the body's rest pose
-       model:   the garment predictor: skinning (linear blend skinning of the bound garment, garment_node) or
+       model:   the garment predictor: gcn (the subgraph GCN, garment_node with models/<garment>_gcn.h5, or gcn_model),
+                skinning (linear blend skinning of the bound garment, garment_node) or
                 physics (the cloth simulator driven by /smpl_pose, cloth_sim_node with config/scenes/<garment>.yaml);
                 garment_node refuses any other value with an error naming it
        rviz:    start rviz with config/garment.rviz -->
@@ -10,6 +11,7 @@
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="skinning"/>
   <arg name="rviz" default="true"/>
+  <arg name="gcn_model" default="$(find garment_prediction)/models/$(arg garment)_gcn.h5"/>
   <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>
   <arg name="rate_hz" default="0"/>
   <arg name="loop" default="true"/>
@@ -30,6 +32,7 @@
     <param name="model" value="$(arg model)"/>
     <param name="body_model" value="$(arg body_model)"/>
     <param name="garment" value="$(arg garment_file)"/>
+    <param name="gcn_model" value="$(arg gcn_model)"/>
   </node>
 
   <node if="$(eval model == 'physics')" pkg="garment_prediction" type="cloth_sim_node" name="cloth_sim_node"

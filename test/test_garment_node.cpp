@@ -11,7 +11,10 @@
 
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
+#include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/ros/msg_conversion.h"
 #include "garment_prediction/core/multiprecision_sequence.h"
 #include <visualization_msgs/Marker.h>
 
@@ -93,6 +96,86 @@ TEST(GarmentNode, PublishesTheGarmentWithTheInputsStampAndRejectsBadPoses) {
   ros::Subscriber late_sub = nh.subscribe("garment/mesh", 1, &MeshInbox::onMesh, &late);
   ASSERT_TRUE(waitFor([&] { return late.size() > 0; }, 10.0));
   EXPECT_EQ(late.last()->header.stamp, ros::Time(t0 + 3.0));
+}
+
+/// A pose of a smooth arm swing at time t [s].
+garment_prediction::SmplPose swing(double stamp_s, double t_s) {
+  garment_prediction::SmplPose p = pose(stamp_s, -0.6 - 0.5 * std::sin(3.0 * t_s));
+  p.pose[3 * 16 + 2] = static_cast<float>(-0.9 + 0.4 * std::sin(2.0 * t_s));  // left shoulder
+  p.pose[3 * 17 + 2] = static_cast<float>(0.9 - 0.4 * std::sin(2.0 * t_s));   // right shoulder
+  return p;
+}
+
+/// Largest coordinate difference between a mesh message and vertices in SMPL's frame, converted as the node does.
+double maxDifference(const garment_prediction::TriangleMesh& msg, const gp::MatrixX3fR& V_smpl) {
+  garment_prediction::TriangleMesh expected;
+  gp_ros::fillMeshMsg(V_smpl, {}, msg.header, expected);
+  double d = 0;
+  for (size_t i = 0; i < msg.vertices.size(); ++i) {
+    d = std::max({d, std::abs(double(msg.vertices[i].x - expected.vertices[i].x)),
+                  std::abs(double(msg.vertices[i].y - expected.vertices[i].y)),
+                  std::abs(double(msg.vertices[i].z - expected.vertices[i].z))});
+  }
+  return d;
+}
+
+TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
+  ros::NodeHandle nh, pnh("~");
+  std::string model_path;
+  ASSERT_TRUE(pnh.getParam("gcn_model", model_path));
+  MeshInbox inbox;
+  ros::Subscriber sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
+  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 1000);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
+
+  // The same predictor offline: what the node must publish, pose for pose.
+  auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(model_path));
+  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  gp::GcnPredictor offline(model, body);
+  gp::MatrixX3fR V;
+
+  // 60 poses at 60 Hz: one mesh each, with its stamp, equal to the offline rollout.
+  const double t0 = ros::Time::now().toSec();
+  const int n = 60;
+  for (int k = 0; k < n; ++k) {
+    pub.publish(swing(t0 + k / 60.0, k / 60.0));
+    ros::WallDuration(1.0 / 60.0).sleep();
+  }
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= static_cast<size_t>(n); }, 30.0)) << inbox.size() << " meshes";
+  double worst = 0, moved = 0;
+  for (int k = 0; k < n; ++k) {
+    const auto& mesh = inbox.meshes[k];
+    ASSERT_EQ(mesh->header.stamp, ros::Time(t0 + k / 60.0)) << "mesh " << k;
+    ASSERT_EQ(mesh->vertices.size(), static_cast<size_t>(model->garment_rest.V.rows()));
+    const gp::SmplPose p = gp_ros::fromMsg(swing(t0 + k / 60.0, k / 60.0));
+    if (k == 0) offline.reset(p);
+    offline.step(p, V);
+    worst = std::max(worst, maxDifference(*mesh, V));
+    moved = std::max(moved, double((V - offline.skinned()).cwiseAbs().maxCoeff()));
+  }
+  EXPECT_LT(worst, 1e-5) << "published vertices differ from the GCN's";
+  EXPECT_GT(moved, 1e-3) << "the GCN added nothing to the skinned garment";
+
+  // A NaN pose is rejected and the stream goes on from the state it had.
+  auto nan_pose = swing(t0 + n / 60.0, n / 60.0);
+  nan_pose.pose[3 * 5 + 2] = std::nanf("");
+  pub.publish(nan_pose);
+  pub.publish(swing(t0 + n / 60.0, n / 60.0));
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= static_cast<size_t>(n + 1); }, 10.0));
+  offline.step(gp_ros::fromMsg(swing(t0 + n / 60.0, n / 60.0)), V);
+  EXPECT_LT(maxDifference(*inbox.last(), V), 1e-5);
+
+  // Stamps going back (a looped bag): two are rejected, the third restarts the state from the skinned garment.
+  const size_t before = inbox.size();
+  for (int k = 0; k < 3; ++k) pub.publish(swing(t0 - 10.0 + k / 60.0, 0.3 + k / 60.0));
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= before + 1; }, 10.0));
+  waitFor([] { return false; }, 0.3);
+  EXPECT_EQ(inbox.size(), before + 1) << "only the pose that restarts the stream is published";
+  EXPECT_EQ(inbox.last()->header.stamp, ros::Time(t0 - 10.0 + 2 / 60.0));
+  const gp::SmplPose restart = gp_ros::fromMsg(swing(t0 - 10.0 + 2 / 60.0, 0.3 + 2 / 60.0));
+  offline.reset(restart);
+  offline.step(restart, V);
+  EXPECT_LT(maxDifference(*inbox.last(), V), 1e-5) << "the state was not restarted";
 }
 
 TEST(Pipeline, CmuMotionDrivesTheGarment) {

@@ -208,6 +208,25 @@ TEST(PoseGate, RejectsWrongBodyOldStampsAndBadPosesWithoutForgettingTheLastGoodO
   EXPECT_EQ(gate.rejected(), 3);
 }
 
+TEST(PoseGate, ALoopedStreamRestartsAfterThreeOldStampsInARow) {
+  gp::PoseGate gate;  // restart_after_backward = 3
+  const gp::SmplPose good;
+  EXPECT_EQ(gate.admit(good, "", 50.0), "");
+  EXPECT_FALSE(gate.restarted());
+  // One stale pose is rejected, and a forward pose clears the count.
+  EXPECT_NE(gate.admit(good, "", 1.0), "");
+  EXPECT_EQ(gate.admit(good, "", 50.1), "");
+  EXPECT_FALSE(gate.restarted());
+  // A bag played again from its start: the first two are rejected, the third starts the new stream.
+  EXPECT_NE(gate.admit(good, "", 0.0), "");
+  EXPECT_NE(gate.admit(good, "", 0.033), "");
+  EXPECT_EQ(gate.admit(good, "", 0.066), "");
+  EXPECT_TRUE(gate.restarted());
+  EXPECT_EQ(gate.admit(good, "", 0.1), "");
+  EXPECT_FALSE(gate.restarted());
+  EXPECT_NE(gate.admit(good, "", 0.05), "") << "the new stream's stamps count from now on";
+}
+
 TEST(Pose, ValidationNamesTheField) {
   gp::SmplPose p;
   EXPECT_EQ(gp::checkPose(p), "");

@@ -197,8 +197,12 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       body_ = std::make_unique<SmplBody>(model);
       MotionSourceConfig source;
       source.joint_map_path = config_.joint_map_path;
+      source.procedural = config_.procedural;
       motion_ = openMotion(config_.motion, *body_, source);
       if (motion_.frames.empty()) throw InputError(config_.motion + ": the motion has no frames");
+      if (config_.betas) {
+        for (SmplPose& p : motion_.frames) p.betas = *config_.betas;
+      }
       body_->setShape(motion_.frames.front().betas);
       skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
       collider_ = makeCollider();

@@ -9,8 +9,19 @@ namespace gp_ros {
 GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config)
     : config_(config), gate_(config.gate), marker_throttle_(config.marker_max_rate_hz) {
   body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path)));
-  skinner_ = std::make_unique<gp::GarmentSkinner>(*body_, gp::loadMesh(config_.garment_path));
-  garment_triangles_ = flattenTriangles(skinner_->restMesh().F);
+  const gp::TriangleMesh garment = gp::loadMesh(config_.garment_path);
+  if (config_.model == "gcn") {
+    auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(config_.gcn_model_path));
+    gp::checkModelFitsGarment(*model, garment, "model " + config_.gcn_model_path, "garment " + config_.garment_path);
+    gp::GcnPredictorConfig pc;
+    pc.threads = config_.threads;
+    predictor_ = std::make_unique<gp::GcnPredictor>(model, *body_, pc);
+    output_mesh_ = &predictor_->mesh();
+  } else {
+    skinner_ = std::make_unique<gp::GarmentSkinner>(*body_, garment);
+    output_mesh_ = &skinner_->restMesh();
+  }
+  garment_triangles_ = flattenTriangles(output_mesh_->F);
   garment_color_ = makeColor(config_.garment_rgba);
   body_color_ = makeColor(config_.body_rgba);
 
@@ -22,8 +33,9 @@ GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config)
   diagnostics_.setHardwareID("garment_node");
   diagnostics_.add("garment", this, &GarmentNode::diagnose);
   diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.update(); });
-  ROS_INFO("garment_node: %s (%d vertices, %zu triangles) on %s", config_.garment_path.c_str(),
-           skinner_->numVertices(), garment_triangles_.size() / 3, config_.body_model_path.c_str());
+  ROS_INFO("garment_node: %s by %s (%d vertices, %zu triangles) on %s", config_.garment_path.c_str(),
+           config_.model == "gcn" ? ("the GCN " + config_.gcn_model_path).c_str() : "skinning",
+           static_cast<int>(output_mesh_->V.rows()), garment_triangles_.size() / 3, config_.body_model_path.c_str());
 }
 
 void GarmentNode::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
@@ -56,15 +68,20 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
     return;
   }
 
-  if (pose.betas != body_->betas()) {
+  const bool shape_changed = pose.betas != body_->betas();
+  if (shape_changed) {
     body_->setShape(pose.betas);
-    skinner_->refreshShape();
+    if (skinner_) skinner_->refreshShape();
+    if (predictor_) {
+      predictor_->refreshShape(pose);
+      have_last_ = false;
+    }
   }
   const gp::Skeleton skeleton = body_->skeleton(pose);
   std_msgs::Header header = msg.header;
   if (!config_.frame_id.empty()) header.frame_id = config_.frame_id;
 
-  if (want_mesh || want_marker) skinner_->skin(pose, skeleton, V_garment_);
+  if (want_mesh || want_marker) predict(msg, pose, skeleton);
   if (want_mesh) {
     fillMeshMsg(V_garment_, garment_triangles_, header, mesh_msg_);
     mesh_pub_.publish(mesh_msg_);
@@ -72,7 +89,7 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
   }
   if (want_marker || want_body) marker_throttle_.mark(now);
   if (want_marker) {
-    fillTriangleMarker(V_garment_, skinner_->restMesh().F, header, "garment", 0, garment_color_, marker_msg_);
+    fillTriangleMarker(V_garment_, output_mesh_->F, header, "garment", 0, garment_color_, marker_msg_);
     marker_pub_.publish(marker_msg_);
   }
   if (want_body) {
@@ -81,6 +98,44 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
     fillTriangleMarker(V_body_, body_->model().faces, header, "body", 0, body_color_, body_marker_msg_);
     body_marker_pub_.publish(body_marker_msg_);
   }
+}
+
+void GarmentNode::predict(const garment_prediction::SmplPose& msg, const gp::SmplPose& pose,
+                          const gp::Skeleton& skeleton) {
+  if (skinner_) {
+    skinner_->skin(pose, skeleton, V_garment_);
+    return;
+  }
+  const double stamp_s = msg.header.stamp.toSec();
+  std::string restart;
+  if (!have_last_) {
+    restart = "first pose";
+  } else if (gate_.restarted()) {
+    restart = "stamps went back (a new stream)";
+  } else if (stamp_s - last_stamp_s_ > config_.max_gap_s) {
+    restart = "gap of " + std::to_string(stamp_s - last_stamp_s_) + " s";
+  } else if (msg.body_id != last_body_id_) {
+    restart = "body_id changed to '" + msg.body_id + "'";
+  } else if ((pose.trans_m - last_trans_m_).norm() > config_.max_root_jump_m) {
+    restart = "root jumped " + std::to_string((pose.trans_m - last_trans_m_).norm()) + " m";
+  }
+  if (!restart.empty()) {
+    predictor_->reset(pose);
+    if (have_last_) {
+      ++state_resets_;
+      last_reset_ = restart;
+      ROS_INFO_THROTTLE(1.0, "garment_node: GCN state restarted from the skinned garment: %s", restart.c_str());
+    }
+  }
+  if (!predictor_->step(pose, V_garment_)) {
+    ++fallbacks_;
+    ROS_WARN_THROTTLE(1.0, "garment_node: GCN prediction rejected (not finite or beyond range): skinned garment shown, "
+                           "state re-seeded (%ld so far)", fallbacks_);
+  }
+  have_last_ = true;
+  last_stamp_s_ = stamp_s;
+  last_body_id_ = msg.body_id;
+  last_trans_m_ = pose.trans_m;
 }
 
 void GarmentNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
@@ -96,6 +151,12 @@ void GarmentNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.add("mesh rate [Hz]", stats_.rateHz());
   status.add("mean latency [ms]", stats_.meanLatencyMs());
   status.add("max latency [ms]", stats_.maxLatencyMs());
+  status.add("model", config_.model);
+  if (predictor_) {
+    status.add("GCN state restarts", state_resets_);
+    status.add("GCN fallbacks to skinning", fallbacks_);
+    status.add("last restart", last_reset_);
+  }
   stats_.reset();
 }
 

@@ -26,6 +26,10 @@ void getGate(const ros::NodeHandle& pnh, gp::PoseGateConfig& gate) {
   getPositive(pnh, "limits/max_joint_angle_rad", gate.limits.max_joint_angle_rad, false);
   getPositive(pnh, "limits/max_abs_beta", gate.limits.max_abs_beta, false);
   getPositive(pnh, "limits/max_abs_trans_m", gate.limits.max_abs_trans_m, false);
+  get(pnh, "restart_after_backward", gate.restart_after_backward);
+  if (gate.restart_after_backward < 1) {
+    throw gp::InputError("parameter " + pnh.resolveName("restart_after_backward") + " must be at least 1");
+  }
 }
 
 void requireNonEmpty(const ros::NodeHandle& pnh, const std::string& name, const std::string& value) {
@@ -36,10 +40,18 @@ void requireNonEmpty(const ros::NodeHandle& pnh, const std::string& name, const 
 GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   GarmentNodeConfig c;
   get(pnh, "model", c.model);
-  if (c.model != "skinning") {
+  if (c.model != "skinning" && c.model != "gcn") {
     throw gp::InputError("parameter " + pnh.resolveName("model") + " = '" + c.model +
-                         "' is not an available garment model (available: skinning)");
+                         "' is not an available garment model (available: gcn, skinning)");
   }
+  if (c.model == "gcn") {
+    get(pnh, "gcn_model", c.gcn_model_path);
+    requireNonEmpty(pnh, "gcn_model", c.gcn_model_path);
+  }
+  get(pnh, "threads", c.threads);
+  if (c.threads < 1) throw gp::InputError("parameter " + pnh.resolveName("threads") + " must be at least 1");
+  getPositive(pnh, "max_gap_s", c.max_gap_s, false);
+  getPositive(pnh, "max_root_jump_m", c.max_root_jump_m, false);
   get(pnh, "body_model", c.body_model_path);
   get(pnh, "garment", c.garment_path);
   requireNonEmpty(pnh, "body_model", c.body_model_path);

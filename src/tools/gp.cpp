@@ -28,6 +28,7 @@
 #include "garment_prediction/core/motion_source.h"
 #include "garment_prediction/core/multiprecision_sequence.h"
 #include "garment_prediction/core/progress.h"
+#include "gp/commands.h"
 
 #ifndef GP_DATA_DIR
 #define GP_DATA_DIR "."
@@ -40,9 +41,9 @@ const std::string kDefaultBody = kDataDir + "/models/mannequin.h5";
 const std::string kDefaultJointMap = kDataDir + "/config/cmu_joint_map.yaml";
 const std::string kDefaultBvh = "/usr/share/assimp/models/BVH/01_01.bvh";
 
-/// Writes a benchmark CSV and its PNG plot (time against error, scripts/plot_bench.py, Debian's matplotlib) next to
-/// it. The CSV is written first and kept if plotting fails; the failure is an error naming the plot.
-void writeBench(const std::string& out_csv, const std::string& csv) {
+}  // namespace
+
+void gp::cli::writeBench(const std::string& out_csv, const std::string& csv) {
   gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv; });
   std::printf("wrote %s\n", out_csv.c_str());
   const size_t dot = out_csv.find_last_of('.');
@@ -51,6 +52,9 @@ void writeBench(const std::string& out_csv, const std::string& csv) {
   if (std::system(cmd.c_str()) != 0) throw gp::FileError(png + ": plotting failed (needs python3-matplotlib)");
   std::printf("wrote %s\n", png.c_str());
 }
+
+namespace {
+using gp::cli::writeBench;
 
 std::unique_ptr<gp::SmplBody> openBody(const std::string& path) {
   return std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(path)));
@@ -457,6 +461,8 @@ void multiprecision(MultiPrecisionOptions o) {
 
 }  // namespace
 
+const std::string& gp::cli::dataDir() { return kDataDir; }
+
 int main(int argc, char** argv) {
   CLI::App app{"gp: garment_prediction's command-line tool"};
   app.require_subcommand(1);
@@ -544,8 +550,15 @@ int main(int argc, char** argv) {
   mp_cmd->add_option("--ply", mpo.ply, "also write the multi-precision rest mesh coloured by region (PLY)");
   mp_cmd->add_option("--table-csv", mpo.table_csv, "append the figures as a CSV row (docs table)");
 
+  const std::vector<gp::cli::Command> commands = {gp::cli::addDataset(app), gp::cli::addTrainGcn(app),
+                                                     gp::cli::addTrainMlp(app),
+                                                     gp::cli::addEvalGcn(app)};
+
   CLI11_PARSE(app, argc, argv);
   try {
+    for (const auto& [cmd, run] : commands) {
+      if (*cmd) run();
+    }
     if (*make_body) makeBody(out, vertices > 0 ? vertices : 4000);
     if (*make_garment) makeGarment(style, body_path, vertices, out);
     if (*body_info) bodyInfo(body_path);

@@ -11,6 +11,7 @@
 #include "garment_prediction/core/cloth_solver.h"
 #include "garment_prediction/core/garment_skinner.h"
 #include "garment_prediction/core/motion.h"
+#include "garment_prediction/core/procedural_motion.h"
 
 namespace gp {
 
@@ -43,6 +44,8 @@ struct SceneConfig {
   std::string body_model_path;       ///< mannequin .h5 (needs primitives for collision)
   std::string motion;                ///< BVH path or procedural:<kind>
   std::string joint_map_path;
+  ProceduralConfig procedural;       ///< parameters of a "procedural:<kind>" motion (kind from the name)
+  std::optional<Betas> betas;        ///< body shape for every frame; unset: the motion's own
   double ramp_s = 1.0;               ///< from the rest pose to the motion's first frame, then the motion [s]
   double pin_band_m = 0.0;           ///< pin garment vertices within this of the garment's top (waistbands) [m]
 };

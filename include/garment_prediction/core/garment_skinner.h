@@ -23,6 +23,7 @@ class GarmentSkinner {
   void skin(const SmplPose& pose, const Skeleton& skeleton, MatrixX3fR& V_out);
 
   const TriangleMesh& restMesh() const { return garment_; }
+  const SmplBody& body() const { return body_; }
   const GarmentBinding& binding() const { return binding_; }
   int numVertices() const { return static_cast<int>(garment_.V.rows()); }
 

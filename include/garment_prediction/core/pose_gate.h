@@ -11,6 +11,9 @@ namespace gp {
 struct PoseGateConfig {
   PoseLimits limits;
   std::string body_id;  ///< accept only this body_id; empty = any
+  /// A pose older than the last accepted one is rejected; this many in a row (a rosbag loop, a restarted source)
+  /// start a new stream: the last of them is accepted and restarted() says so. >= 1.
+  int restart_after_backward = 3;
 };
 
 class PoseGate {
@@ -21,6 +24,8 @@ class PoseGate {
   /// naming what was wrong, and nothing changes.
   std::string admit(const SmplPose& pose, const std::string& body_id, double stamp_s);
 
+  /// Whether the last accepted pose started a new stream (see restart_after_backward).
+  bool restarted() const { return restarted_; }
   long accepted() const { return accepted_; }
   long rejected() const { return rejected_; }
   const std::string& lastRejection() const { return last_rejection_; }
@@ -28,6 +33,8 @@ class PoseGate {
  private:
   PoseGateConfig config_;
   bool have_stamp_ = false;
+  bool restarted_ = false;
+  int backward_in_a_row_ = 0;
   double last_stamp_s_ = 0.0;
   long accepted_ = 0, rejected_ = 0;
   std::string last_rejection_;

@@ -1,0 +1,66 @@
+#pragma once
+// Garment datasets for the subgraph GCN (paper sec. 4.1): physics sequences of one garment on the mannequin over a
+// plan of motions and body shapes, split by sequence into training and validation, and the garment's
+// multi-precision division built once from the training sequences and shipped beside the model.
+//
+// A dataset directory holds
+//   plan.yaml               the sequences (name, motion, procedural parameters, betas, split), as generated
+//   <name>.h5               one physics sequence on the original garment (cloth_sequence.h), per plan entry
+//   division.h5             the division (multiprecision_sequence.h layout; its one frame is the garment's rest
+//                           pose on the zero-shape body, so the multi-precision mesh is in the body's rest frame)
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/multiprecision_sequence.h"
+
+namespace gp {
+
+struct DatasetSequenceSpec {
+  std::string name;              ///< file stem, unique in the plan
+  std::string motion;            ///< BVH path or procedural:<kind>
+  ProceduralConfig procedural;   ///< for procedural motions (seed, intensity, cycle)
+  Betas betas = Betas::Zero();   ///< body shape of the whole sequence
+  bool validation = false;       ///< split by sequence: never trained on
+};
+
+struct GarmentDatasetConfig {
+  int motion_frames = 200;       ///< frames simulated after the scene's ramp from the rest pose (30 Hz)
+  std::string cmu_dir = "/usr/share/assimp/models/BVH";  ///< holds 01_01.bvh (training) and 01_03.bvh (validation)
+  int division_samples = 40;     ///< P frames (eq. 7) drawn evenly from the training sequences for the division
+  MultiPrecisionConfig division; ///< fractions and division settings (defaults as gp multiprecision)
+};
+
+/// The two body shapes of the plan (the paper's male and female models): betas 0-2 and 5-6 of the mannequin
+/// (height, girth, torso, shoulders, hips) set apart by about one unit each. Index 0 or 1.
+Betas datasetBodyShape(int index);
+
+/// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
+/// (three seeds) and CMU 01_01; validation on CMU 01_03 and two random seeds never trained on; every motion on both
+/// body shapes.
+std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
+
+/// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
+std::string planYaml(const std::vector<DatasetSequenceSpec>& plan);
+std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const std::string& what);
+
+/// The scene of one plan entry: `base` (the garment's scene file) with its motion, shape and procedural parameters.
+SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);
+
+/// Runs `config` for `frames` frames and returns the sequence (poses included for garment scenes); `on_frame` is
+/// called after every frame with the count done. Throws InputError naming the frame if the simulation blows up.
+ClothSequence simulateScene(const SceneConfig& config, int frames, const std::function<void(int)>& on_frame = {});
+
+/// The division of a garment from its training sequences: P frames drawn evenly from them all (ramps skipped), the
+/// degree (eq. 7) and thresholds on those, the division of `garment_rest` (the garment in the body's rest pose; its
+/// topology must be the sequences'). The result's single frame is `garment_rest` carried onto the division.
+MultiPrecisionSequence divideGarment(const TriangleMesh& garment_rest, const std::vector<ClothSequence>& training,
+                                     int skip_frames, const GarmentDatasetConfig& config,
+                                     MultiPrecisionReport* report = nullptr);
+
+/// A sequence carried onto the division (every frame through mp_from_original; poses kept).
+ClothSequence carryOntoDivision(const ClothSequence& original, const MultiPrecisionSequence& division);
+
+}  // namespace gp

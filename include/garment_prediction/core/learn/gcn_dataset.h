@@ -1,0 +1,63 @@
+#pragma once
+// A garment dataset (garment_dataset.h) loaded for the GCN: every sequence carried onto the mesh the model
+// predicts on (the multi-precision division, or the original garment for the single-precision baseline), with its
+// body frames (skinned garment, per-vertex frames, joints) and the physics residual r = R^T (X - S) per frame.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/learn/gcn_features.h"
+#include "garment_prediction/core/learn/gcn_model.h"
+
+namespace gp {
+
+struct GcnSequence {
+  DatasetSequenceSpec spec;          ///< how it was simulated
+  std::string name;
+  bool validation = false;
+  Betas betas = Betas::Zero();
+  std::vector<SmplPose> poses;       ///< T
+  std::vector<BodyFrame> body;       ///< T
+  std::vector<MatrixX3fR> residual;  ///< T x (N x 3) [m], physics
+  std::vector<MatrixX3fR> physics;   ///< T x (N x 3) [m], the physics positions on the model's mesh
+  int frames() const { return static_cast<int>(poses.size()); }
+};
+
+struct GcnDataset {
+  std::string dir;
+  std::string garment_name;
+  TriangleMesh garment;              ///< the model's mesh in the body's rest pose [m]
+  TriangleMesh source_garment;       ///< the garment the dataset was simulated on (the division's original)
+  bool multiprecision = true;
+  std::vector<Region> labels;        ///< per vertex of `garment` (multi-precision only; else all medium)
+  double fps = 30.0;
+  std::shared_ptr<const BodyModel> body_model;
+  std::vector<GcnSequence> sequences;
+  MatrixX3fR rest_relative;          ///< garment rest positions relative to the rest pelvis (zero shape) [m]
+};
+
+struct GcnDatasetOptions {
+  bool multiprecision = true;        ///< false: the original garment (single-precision baseline)
+  bool validation_only = false;      ///< load only the validation sequences
+  std::string body_model_path;       ///< the mannequin
+};
+
+/// One sequence of the plan's kind, loaded for the model's mesh of `data` (carried through `division` when the data
+/// is multi-precision): body frames with `spec`'s shape, residuals, physics. Throws FileError naming the file.
+GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& spec, const GcnDataset& data,
+                            const MultiPrecisionSequence& division);
+
+/// Rolls `model` out over `seq` from its physics state at `first_frame` (>= 1), feeding its own output back every
+/// frame, through the fused pass on `threads` threads. X_out gets the positions of frames first_frame..T-1 [m].
+void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
+                std::vector<MatrixX3fR>& X_out, int threads = 1);
+
+/// Mean vertex distance [m] between two runs of frames (same shapes).
+double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset = 0);
+
+/// Loads `dir` (plan.yaml, the sequences, division.h5). Throws FileError naming the file that is missing or wrong.
+GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& options);
+
+}  // namespace gp

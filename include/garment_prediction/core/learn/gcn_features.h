@@ -1,0 +1,55 @@
+#pragma once
+// The GCN's inputs for one step t -> t+1 (paper sec. 3.5: the garment predicted at t, the skinned garment at t+1,
+// the joints at t and t+1), expressed so that the body's global placement never reaches the network:
+//   - garment quantities in each vertex's skinning frame R_i (its blended joint rotation, orthonormalized), so a
+//     root translation or heading change alone changes nothing;
+//   - joint quantities in the pelvis frame.
+// The network's state is the residual r_i = R_i^T (X_i - S_i) of the cloth X from the skinned garment S (the fine
+// offset d of eq. 10, in the vertex's own frame); it predicts r at t+1 and X_{t+1} = S_{t+1} + R_i(t+1) r_i(t+1).
+
+#include <Eigen/Core>
+
+#include "garment_prediction/core/garment_skinner.h"
+
+namespace gp {
+
+/// Garment vertex features, in R_i(t+1): r(t) [m], r(t) - r(t-1) [m], skinned velocity t -> t+1 and t-1 -> t
+/// [m/s], gravity direction, rest position relative to the rest pelvis [m].
+constexpr int kGcnGarmentFeatures = 18;
+/// Joint features, in the pelvis frame at t+1: position relative to the pelvis [m], velocity t -> t+1 and
+/// t-1 -> t [m/s], gravity direction.
+constexpr int kGcnJointFeatures = 12;
+
+using MatrixXfR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using MatrixX9fR = Eigen::Matrix<float, Eigen::Dynamic, 9, Eigen::RowMajor>;
+using JointsF = Eigen::Matrix<float, kNumJoints, 3, Eigen::RowMajor>;
+
+/// The body side of one frame: what the features read of frame t besides the cloth.
+struct BodyFrame {
+  MatrixX3fR skinned_m;        ///< N x 3 skinned garment S (SMPL frame) [m]
+  MatrixX9fR rotation;         ///< N x 9 per-vertex frames R_i, row-major 3 x 3 (columns: the frame's axes)
+  JointsF joints_m;            ///< 24 x 3 joint positions [m]
+  Eigen::Matrix3f pelvis_rotation;
+};
+
+/// Fills `out` for `pose` (resizes only on the first call). The skinner's body must have the pose's shape.
+void makeBodyFrame(GarmentSkinner& skinner, const SmplPose& pose, BodyFrame& out);
+
+/// r = R^T (X - S) per vertex (N x 3), into r_out.
+void residualFromPositions(const BodyFrame& frame, const MatrixX3fR& X_m, MatrixX3fR& r_out);
+/// X = S + R r per vertex, into X_out.
+void positionsFromResidual(const BodyFrame& frame, const MatrixX3fR& r, MatrixX3fR& X_out);
+
+/// Per-garment constants the features read: rest positions relative to the rest pelvis [m].
+MatrixX3fR restRelativeToPelvis(const GarmentSkinner& skinner);
+
+/// Garment features (N x kGcnGarmentFeatures, row-major, into X_out which must have that size) for the step from
+/// `cur` (t) to `next` (t+1), `prev` being t-1; r_cur and r_prev are the state at t and t-1; rows [begin, end).
+void garmentFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFrame& next, const MatrixX3fR& r_cur,
+                     const MatrixX3fR& r_prev, const MatrixX3fR& rest_rel, double fps, float* X_out, int begin,
+                     int end);
+
+/// Joint features (24 x kGcnJointFeatures, row-major) for the same step.
+void jointFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFrame& next, double fps, float* X_out);
+
+}  // namespace gp

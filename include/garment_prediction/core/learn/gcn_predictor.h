@@ -1,0 +1,53 @@
+#pragma once
+// The GCN at run time: pose in, garment out, frame after frame, with the network's state (the residual r of
+// gcn_features.h) fed back. Skinning, body frames, features and the fused pass (gcn_model.h) on preallocated buffers:
+// step() allocates nothing after its first call. A prediction that is not finite or leaves the plausible range falls
+// back to the skinned garment for that frame and re-seeds the state from it.
+
+#include <memory>
+
+#include "garment_prediction/core/learn/gcn_model.h"
+
+namespace gp {
+
+struct GcnPredictorConfig {
+  int threads = 1;                ///< threads of the fused pass (OpenMP); 1 stays fast when the other core is busy
+  double max_residual_m = 0.25;   ///< |r| of any vertex beyond this rejects the frame [m]
+};
+
+class GcnPredictor {
+ public:
+  /// `body` must outlive the predictor; the garment is bound to it with its current shape.
+  GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody& body, const GcnPredictorConfig& config = {});
+  GcnPredictor(const GcnPredictor&) = delete;
+  GcnPredictor& operator=(const GcnPredictor&) = delete;
+
+  /// Forgets the state: the next step starts from the skinned garment at `pose` at rest (r = 0, no velocity).
+  void reset(const SmplPose& pose);
+  /// Re-anchors on the body after its shape changed, and resets at `pose`.
+  void refreshShape(const SmplPose& pose);
+
+  /// Advances to `pose` and writes the garment (N x 3 [m], SMPL frame) into V_out. Without a state (after
+  /// construction) it resets at `pose` first. Returns false if the prediction was rejected: V_out is then the
+  /// skinned garment and the state restarts from it.
+  bool step(const SmplPose& pose, MatrixX3fR& V_out);
+
+  const GcnModel& model() const { return *model_; }
+  const TriangleMesh& mesh() const { return model_->garment_rest; }
+  int numVertices() const { return static_cast<int>(model_->garment_rest.V.rows()); }
+  /// The skinned garment of the last step (what a rejected frame falls back to).
+  const MatrixX3fR& skinned() const { return frames_[1].skinned_m; }
+
+ private:
+  std::shared_ptr<const GcnModel> model_;
+  GcnPredictorConfig config_;
+  GarmentSkinner skinner_;
+  GcnWorkspace workspace_;
+  MatrixX3fR rest_relative_;
+  BodyFrame frames_[3];  ///< t-1, t, t+1
+  MatrixX3fR r_cur_, r_prev_, delta_r_;
+  MatrixXfR X_garment_, X_joint_;
+  bool has_state_ = false;
+};
+
+}  // namespace gp

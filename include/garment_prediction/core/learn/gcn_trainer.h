@@ -1,0 +1,65 @@
+#pragma once
+// Training the subgraph GCN (LibTorch; its headers stay in the source). Two stages:
+//   1. one step, on minibatches of vertex subgraphs drawn across frames: the encoders run on the sampled frames'
+//      nodes, the aggregation on the sampled vertices' rows of the table only; the state input r(t) carries
+//      Gaussian noise (about the one-step error, MeshGraphNets) and the target is the true r(t+1) from the noisy
+//      r(t), so the model learns to pull a drifted state back;
+//   2. rollout: full frames unrolled over K steps from a physics state, each step fed the model's own detached
+//      output, K rising with a curriculum (HOOD: 1 + iteration / rollout_ramp, at most rollout_max_steps),
+//      gradients clipped.
+// The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis). Validation runs the
+// fused pass (gcn_model.h) over whole validation sequences from the physics' first frame and reports the mean vertex
+// error against physics [mm] every epoch.
+
+#include <functional>
+#include <string>
+
+#include "garment_prediction/core/learn/gcn_dataset.h"
+#include "garment_prediction/core/learn/gcn_model.h"
+
+namespace gp {
+
+struct GcnTrainConfig {
+  GcnModelConfig model;
+  unsigned seed = 1;
+  int epochs = 10;                    ///< stage 1 epochs
+  int iterations_per_epoch = 300;
+  int frames_per_batch = 8;           ///< frames drawn per minibatch
+  int vertices_per_frame = 512;       ///< vertex subgraphs drawn per frame
+  double learning_rate = 2e-3;        ///< Adam, halved at 50 % and 75 % of each stage
+  double state_noise_m = 3e-3;        ///< std of the noise on r(t) and r(t-1) [m]
+  int rollout_epochs = 3;             ///< stage 2 epochs (0: none)
+  int rollout_iterations_per_epoch = 100;
+  int rollout_max_steps = 5;
+  int rollout_ramp = 100;             ///< iterations per added unrolled step
+  double rollout_learning_rate = 5e-4;
+  double grad_clip = 1.0;             ///< global gradient norm limit
+  int threads = 2;                    ///< LibTorch intra-op threads
+  std::string checkpoint_dir;         ///< checkpoint after every epoch here (empty: none)
+  bool resume = false;                ///< continue from checkpoint_dir
+};
+
+/// One row of the loss curve.
+struct GcnEpochReport {
+  int epoch = 0;                      ///< 1-based over both stages
+  std::string stage;                  ///< "one_step" | "rollout"
+  double train_loss = 0.0;            ///< mean eq. 14 loss over the epoch (normalized units)
+  double validation_error_mm = 0.0;   ///< mean vertex error of full rollouts against physics
+  double learning_rate = 0.0;
+  double seconds = 0.0;               ///< since the start (resumed runs add the earlier time)
+};
+
+/// Trains on `data` (its training sequences; its validation sequences for the reports) and returns the model.
+/// `on_epoch` sees each epoch's row; `on_progress` (done, total iterations) drives a progress line.
+GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
+                  const std::function<void(const GcnEpochReport&)>& on_epoch = {},
+                  const std::function<void(long, long)>& on_progress = {});
+
+/// Normalization of a fresh model from the training sequences (feature means and scales, output scale).
+void fitNormalization(const GcnDataset& data, GcnModel& model);
+
+/// The same one-step prediction through LibTorch's graph (the training path), for checking the fused pass:
+/// features in, delta r out (N x 3) [m].
+MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint);
+
+}  // namespace gp

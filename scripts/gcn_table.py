@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""Prints the README's garment-model table (markdown) from gp eval CSVs: per garment and method, averaged over the
+validation sequences (the long drift rollout apart): time per frame (median of the per-sequence medians), mean,
+p99 and worst per-frame error, vertices inside the body, edge-strain error; then the drift row of each method.
+
+    scripts/gcn_table.py docs/bench/gcn_long_sleeves.csv [more.csv ...]
+"""
+import csv
+import statistics
+import sys
+
+
+def main():
+    if len(sys.argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    print("| garment | method | vertices | ms/frame (median, min-max) | mean error [mm] | p99 [mm] | worst frame [mm] "
+          "| inside body [% / mm] | strain error [%] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    drift = []
+    for path in sys.argv[1:]:
+        rows = list(csv.DictReader(open(path)))
+        methods = []
+        for r in rows:
+            if r["method"] not in methods:
+                methods.append(r["method"])
+        for m in methods:
+            mine = [r for r in rows if r["method"] == m and "/long_random" not in r["scene"]]
+            drift += [r for r in rows if r["method"] == m and "/long_random" in r["scene"]]
+            if not mine:
+                continue
+            f = lambda k: [float(r[k]) for r in mine]  # noqa: E731
+            garment = mine[0]["scene"].split("/")[0]
+            print(f"| {garment} | {m} | {int(mine[0]['vertices']):,} | {statistics.median(f('ms_per_frame')):.3g} "
+                  f"({min(f('ms_min')):.3g}-{max(f('ms_max')):.3g}) | {statistics.mean(f('mean_error_mm')):.1f} "
+                  f"| {statistics.mean(f('p99_error_mm')):.1f} | {max(f('worst_frame_mean_mm')):.1f} "
+                  f"| {statistics.mean(f('inside_pct')):.2f} / {statistics.mean(f('inside_depth_mm')):.1f} "
+                  f"| {statistics.mean(f('strain_error_pct')):.2f} |")
+    if drift:
+        print()
+        print("| garment | method | rollout frames | error at frame 100 [mm] | error at the end [mm] | ratio |")
+        print("|---|---|---|---|---|---|")
+        for r in drift:
+            a, b = float(r["error_at_100_mm"]), float(r["error_at_end_mm"])
+            print(f"| {r['scene'].split('/')[0]} | {r['method']} | {r['frames']} | {a:.1f} | {b:.1f} "
+                  f"| {b / a if a > 0 else float('nan'):.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,193 @@
+#include "garment_prediction/core/learn/garment_dataset.h"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "garment_prediction/core/error.h"
+
+namespace gp {
+
+Betas datasetBodyShape(int index) {
+  if (index < 0 || index > 1) throw InputError("body shape index " + std::to_string(index) + " (expected 0 or 1)");
+  Betas b = Betas::Zero();
+  // 0: taller, broader shoulders, wider torso; 1: shorter, slimmer, wider hips.
+  const double s = index == 0 ? 1.0 : -1.0;
+  b[0] = 0.8 * s;
+  b[1] = 0.5 * s;
+  b[2] = 0.6 * s;
+  b[5] = 1.0 * s;
+  b[6] = -0.8 * s;
+  return b;
+}
+
+std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config) {
+  struct Motion {
+    std::string name, spec;
+    ProceduralConfig procedural;
+    bool validation;
+  };
+  auto procedural = [](ProceduralKind kind, double cycle_s, double intensity, unsigned seed) {
+    ProceduralConfig p;
+    p.kind = kind;
+    p.cycle_s = cycle_s;
+    p.intensity = intensity;
+    p.seed = seed;
+    p.duration_s = 20.0;
+    return p;
+  };
+  const std::vector<Motion> motions = {
+      {"walk", "procedural:walk", procedural(ProceduralKind::kWalk, 1.1, 1.0, 0), false},
+      {"walk_fast", "procedural:walk", procedural(ProceduralKind::kWalk, 0.8, 1.3, 0), false},
+      {"arm_raise", "procedural:arm_raise", procedural(ProceduralKind::kArmRaise, 1.6, 1.0, 0), false},
+      {"arm_raise_small", "procedural:arm_raise", procedural(ProceduralKind::kArmRaise, 1.1, 0.6, 0), false},
+      {"random1", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 1), false},
+      {"random2", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 2), false},
+      {"random3", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 3), false},
+      {"cmu01_01", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false},
+      {"cmu01_03", config.cmu_dir + "/01_03.bvh", ProceduralConfig(), true},
+      {"random101", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 101), true},
+      {"random102", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 102), true},
+  };
+  std::vector<DatasetSequenceSpec> plan;
+  for (int shape = 0; shape < 2; ++shape) {
+    for (const Motion& m : motions) {
+      DatasetSequenceSpec s;
+      s.name = m.name + "_shape" + std::to_string(shape);
+      s.motion = m.spec;
+      s.procedural = m.procedural;
+      s.betas = datasetBodyShape(shape);
+      s.validation = m.validation;
+      plan.push_back(s);
+    }
+  }
+  return plan;
+}
+
+std::string planYaml(const std::vector<DatasetSequenceSpec>& plan) {
+  YAML::Emitter out;
+  out << YAML::BeginSeq;
+  for (const DatasetSequenceSpec& s : plan) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key << "motion" << YAML::Value
+        << s.motion << YAML::Key << "split" << YAML::Value << (s.validation ? "validation" : "training");
+    out << YAML::Key << "betas" << YAML::Value << YAML::Flow << std::vector<double>(s.betas.data(), s.betas.data() + kNumBetas);
+    if (s.motion.rfind("procedural:", 0) == 0) {
+      out << YAML::Key << "cycle_s" << YAML::Value << s.procedural.cycle_s << YAML::Key << "intensity" << YAML::Value
+          << s.procedural.intensity << YAML::Key << "seed" << YAML::Value << s.procedural.seed << YAML::Key
+          << "duration_s" << YAML::Value << s.procedural.duration_s;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const std::string& what) {
+  std::vector<DatasetSequenceSpec> plan;
+  std::set<std::string> names;
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsSequence()) throw FileError(what + ": expected a list of sequences");
+    for (size_t i = 0; i < root.size(); ++i) {
+      const YAML::Node n = root[i];
+      DatasetSequenceSpec s;
+      s.name = n["name"].as<std::string>();
+      s.motion = n["motion"].as<std::string>();
+      const std::string split = n["split"].as<std::string>();
+      if (split != "training" && split != "validation") {
+        throw FileError(what + ": entry " + std::to_string(i) + ": split '" + split + "' (training | validation)");
+      }
+      s.validation = split == "validation";
+      const auto betas = n["betas"].as<std::vector<double>>();
+      if (betas.size() != kNumBetas) throw FileError(what + ": entry " + s.name + ": betas need 10 values");
+      for (int k = 0; k < kNumBetas; ++k) s.betas[k] = betas[k];
+      if (n["cycle_s"]) s.procedural.cycle_s = n["cycle_s"].as<double>();
+      if (n["intensity"]) s.procedural.intensity = n["intensity"].as<double>();
+      if (n["seed"]) s.procedural.seed = n["seed"].as<unsigned>();
+      if (n["duration_s"]) s.procedural.duration_s = n["duration_s"].as<double>();
+      if (!names.insert(s.name).second) throw FileError(what + ": sequence name '" + s.name + "' appears twice");
+      plan.push_back(s);
+    }
+  } catch (const YAML::Exception& e) {
+    throw FileError(what + ": " + e.what());
+  }
+  return plan;
+}
+
+SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec) {
+  if (base.kind != SceneKind::kGarment) throw InputError(base.name + ": datasets of this kind need a garment scene");
+  SceneConfig c = base;
+  c.motion = spec.motion;
+  c.procedural = spec.procedural;
+  c.betas = spec.betas;
+  return c;
+}
+
+ClothSequence simulateScene(const SceneConfig& config, int frames, const std::function<void(int)>& on_frame) {
+  if (frames < 1) throw InputError("frames must be at least 1");
+  ClothScene scene(config);
+  ClothSequence seq;
+  seq.scene = config.name;
+  seq.scene_yaml = config.source_yaml;
+  seq.material = config.material;
+  seq.fps = 1.0 / config.solver.frame_dt_s;
+  seq.substeps = config.solver.substeps;
+  seq.rest.V = scene.solver().positions();
+  seq.rest.F = scene.solver().faces();
+  for (int f = 0; f < frames; ++f) {
+    scene.step();
+    if (!scene.solver().positions().allFinite()) {
+      throw InputError(config.name + ": simulation blew up at frame " + std::to_string(f) + " (non-finite positions)");
+    }
+    seq.frames.push_back(scene.solver().positions().cast<float>());
+    if (scene.bodyPose()) seq.poses.push_back(*scene.bodyPose());
+    if (on_frame) on_frame(f + 1);
+  }
+  return seq;
+}
+
+MultiPrecisionSequence divideGarment(const TriangleMesh& garment_rest, const std::vector<ClothSequence>& training,
+                                     int skip_frames, const GarmentDatasetConfig& config,
+                                     MultiPrecisionReport* report) {
+  if (training.empty()) throw InputError("the division needs at least one training sequence");
+  ClothSequence pooled;
+  pooled.rest = garment_rest;
+  pooled.scene = training.front().scene;
+  pooled.fps = training.front().fps;
+  std::vector<std::pair<int, int>> candidates;  // (sequence, frame) after the ramps
+  for (size_t s = 0; s < training.size(); ++s) {
+    if (training[s].rest.F != garment_rest.F) {
+      throw InputError("training sequence " + std::to_string(s) + " is not on the garment's mesh");
+    }
+    for (int f = skip_frames; f < static_cast<int>(training[s].frames.size()); ++f) candidates.emplace_back(s, f);
+  }
+  const int P = std::min<int>(config.division_samples, static_cast<int>(candidates.size()));
+  if (P < 1) throw InputError("the training sequences have no frames after the ramp");
+  for (int p = 0; p < P; ++p) {
+    const auto [s, f] = candidates[static_cast<size_t>((p + 0.5) * candidates.size() / P)];
+    pooled.frames.push_back(training[s].frames[f]);
+  }
+  MultiPrecisionConfig mpc = config.division;
+  mpc.sampling.samples = P;
+  mpc.sampling.interval_frames = 1;
+  mpc.sampling.first_frame = 0;
+  MultiPrecisionSequence mp = makeMultiPrecision(pooled, mpc, report);
+  // One frame: the rest garment on the division (what the model binds to the body).
+  MatrixX3fR rest;
+  mp.mp_from_original.apply(garment_rest.V, rest);
+  mp.sequence.frames = {rest};
+  mp.sequence.poses.clear();
+  return mp;
+}
+
+ClothSequence carryOntoDivision(const ClothSequence& original, const MultiPrecisionSequence& division) {
+  if (original.rest.F != division.original.F) throw InputError("the sequence is not on the division's original mesh");
+  ClothSequence out = original;
+  out.rest = division.sequence.rest;
+  for (size_t t = 0; t < original.frames.size(); ++t) division.mp_from_original.apply(original.frames[t], out.frames[t]);
+  return out;
+}
+
+}  // namespace gp

@@ -1,0 +1,109 @@
+#include "garment_prediction/core/learn/gcn_dataset.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+
+#include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/error.h"
+
+namespace gp {
+
+GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& options) {
+  GcnDataset d;
+  d.dir = dir;
+  d.multiprecision = options.multiprecision;
+  const std::string plan_path = dir + "/plan.yaml";
+  std::ifstream plan_file(plan_path);
+  if (!plan_file) throw FileError(plan_path + ": missing (make the dataset with gp dataset)");
+  std::stringstream text;
+  text << plan_file.rdbuf();
+  const std::vector<DatasetSequenceSpec> plan = parsePlan(text.str(), plan_path);
+  const MultiPrecisionSequence division = loadMultiPrecision(dir + "/division.h5");
+  d.garment_name = division.sequence.scene;
+  d.source_garment = division.original;
+  d.fps = division.sequence.fps;
+  if (options.multiprecision) {
+    d.garment.V = division.sequence.frames.front().cast<double>();
+    d.garment.F = division.sequence.rest.F;
+    d.labels = division.labels;
+  } else {
+    d.garment = division.original;
+    d.labels.assign(d.garment.V.rows(), Region::kMedium);
+  }
+  d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
+  SmplBody rest_body(d.body_model);
+  {
+    GarmentSkinner skinner(rest_body, d.garment);
+    d.rest_relative = restRelativeToPelvis(skinner);
+  }
+  for (const DatasetSequenceSpec& spec : plan) {
+    if (options.validation_only && !spec.validation) continue;
+    d.sequences.push_back(loadGcnSequence(dir + "/" + spec.name + ".h5", spec, d, division));
+  }
+  if (d.sequences.empty()) throw FileError(dir + ": no sequences to load");
+  return d;
+}
+
+GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& spec, const GcnDataset& data,
+                            const MultiPrecisionSequence& division) {
+  const ClothSequence original = loadSequence(path);
+  if (original.poses.size() != original.frames.size() || original.frames.size() < 3) {
+    throw FileError(path + ": needs at least 3 frames, each with its pose");
+  }
+  const ClothSequence seq = data.multiprecision ? carryOntoDivision(original, division) : original;
+  SmplBody body(data.body_model);
+  body.setShape(spec.betas);
+  GarmentSkinner skinner(body, data.garment);
+  GcnSequence s;
+  s.spec = spec;
+  s.name = spec.name;
+  s.validation = spec.validation;
+  s.betas = spec.betas;
+  s.poses = seq.poses;
+  s.body.resize(seq.frames.size());
+  s.residual.resize(seq.frames.size());
+  s.physics = seq.frames;
+  for (size_t t = 0; t < seq.frames.size(); ++t) {
+    makeBodyFrame(skinner, seq.poses[t], s.body[t]);
+    residualFromPositions(s.body[t], seq.frames[t], s.residual[t]);
+  }
+  return s;
+}
+
+void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
+                std::vector<MatrixX3fR>& X_out, int threads) {
+  const int n = static_cast<int>(model.garment_rest.V.rows()), T = seq.frames();
+  if (first_frame < 1 || first_frame >= T) throw InputError("rollout: first frame " + std::to_string(first_frame) + " of " + std::to_string(T));
+  if (seq.residual.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
+  GcnWorkspace ws(model);
+  MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
+  MatrixX3fR r_cur = seq.residual[first_frame], r_prev = seq.residual[first_frame - 1], dr(n, 3), X;
+  X_out.clear();
+  X_out.push_back(seq.physics[first_frame]);
+  for (int t = first_frame; t + 1 < T; ++t) {
+    garmentFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps,
+                    Xg.data(), 0, n);
+    jointFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], data.fps, Xj.data());
+    gcnForward(model, Xg.data(), Xj.data(), ws, dr.data(), threads);
+    r_prev = r_cur;
+    r_cur += dr;
+    positionsFromResidual(seq.body[t + 1], r_cur, X);
+    X_out.push_back(X);
+  }
+}
+
+double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset) {
+  double sum = 0.0;
+  long count = 0;
+  for (size_t t = 0; t < a.size() && t + b_offset < b.size(); ++t) {
+    sum += (a[t] - b[t + b_offset]).rowwise().norm().cast<double>().sum();
+    count += a[t].rows();
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+}  // namespace gp

@@ -1,0 +1,351 @@
+#include "garment_prediction/core/learn/gcn_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include <omp.h>
+
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/h5_io.h"
+#include "garment_prediction/core/learn/subgraph_aggregation.h"
+
+namespace gp {
+
+namespace {
+
+DenseLayer randomLayer(int in, int out, float gain, std::mt19937& rng) {
+  DenseLayer l;
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const float bound = gain / std::sqrt(static_cast<float>(in));
+  l.W = MatrixXfR::NullaryExpr(out, in, [&] { return bound * u(rng); });
+  l.b = Eigen::VectorXf::Zero(out);
+  return l;
+}
+
+std::vector<int> stackWidths(const GcnModelConfig& c, const std::string& stack) {
+  if (stack == "garment_encoder") return {kGcnGarmentFeatures, c.encoder_hidden, c.latent};
+  if (stack == "joint_encoder") return {kGcnJointFeatures, c.encoder_hidden, c.latent};
+  return {kGcnGarmentFeatures + 2 * c.latent, c.decoder_hidden, c.decoder_hidden, 3};
+}
+
+const char* const kStacks[] = {"garment_encoder", "joint_encoder", "decoder"};
+
+std::vector<DenseLayer>& stackOf(GcnModel& m, const std::string& name) {
+  if (name == "garment_encoder") return m.garment_encoder;
+  if (name == "joint_encoder") return m.joint_encoder;
+  return m.decoder;
+}
+
+/// Row-major layer output: Y = act(X W^T + b) on `rows` rows.
+template <typename In, typename Out>
+void dense(const In& X, const DenseLayer& l, Out&& Y, bool activate, float slope) {
+  Y.noalias() = X * l.W.transpose();
+  Y.rowwise() += l.b.transpose();
+  if (activate) Y = Y.cwiseMax(slope * Y);
+}
+
+DenseLayer foldNormalization(const DenseLayer& l, int first_cols, const Eigen::VectorXf& mean,
+                             const Eigen::VectorXf& scale) {
+  // (x - mean) * scale through W: W' = W diag(scale), b' = b - W' mean, on the layer's first columns.
+  DenseLayer f;
+  f.W = l.W.leftCols(first_cols) * scale.asDiagonal();
+  f.b = l.b - f.W * mean;
+  return f;
+}
+
+int readInt(const H5Reader& in, const std::string& name) {
+  try {
+    return std::stoi(in.attribute(name));
+  } catch (const std::exception&) {
+    throw FileError(in.path() + ": attribute '" + name + "' is missing or not an integer");
+  }
+}
+
+double readNumber(const H5Reader& in, const std::string& name) {
+  try {
+    return std::stod(in.attribute(name));
+  } catch (const std::exception&) {
+    throw FileError(in.path() + ": attribute '" + name + "' is missing or not a number");
+  }
+}
+
+Eigen::VectorXf readVector(const H5Reader& in, const std::string& name, size_t n) {
+  const H5Array a = in.read(name, {n});
+  Eigen::VectorXf v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = static_cast<float>(a.values[i]);
+  return v;
+}
+
+}  // namespace
+
+GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_rest, SubgraphTable table,
+                      unsigned seed) {
+  GcnModel m;
+  m.config = config;
+  std::mt19937 rng(seed);
+  for (const char* stack : kStacks) {
+    const std::vector<int> w = stackWidths(config, stack);
+    for (size_t k = 0; k + 1 < w.size(); ++k) {
+      // The decoder's last layer starts small: the untrained model predicts almost no change.
+      const float gain = std::string(stack) == "decoder" && k + 2 == w.size() ? 0.1f : 1.0f;
+      stackOf(m, stack).push_back(randomLayer(w[k], w[k + 1], gain, rng));
+    }
+  }
+  m.garment_mean = Eigen::VectorXf::Zero(kGcnGarmentFeatures);
+  m.garment_scale = Eigen::VectorXf::Ones(kGcnGarmentFeatures);
+  m.joint_mean = Eigen::VectorXf::Zero(kGcnJointFeatures);
+  m.joint_scale = Eigen::VectorXf::Ones(kGcnJointFeatures);
+  m.table = std::move(table);
+  m.garment_rest = garment_rest;
+  validateGcnModel(m);
+  return m;
+}
+
+uint64_t topologyHash(const TriangleMesh& mesh) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](uint64_t v) {
+    for (int b = 0; b < 8; ++b) {
+      h ^= (v >> (8 * b)) & 0xff;
+      h *= 1099511628211ull;
+    }
+  };
+  mix(static_cast<uint64_t>(mesh.V.rows()));
+  for (int f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) mix(static_cast<uint64_t>(mesh.F(f, k)));
+  }
+  return h;
+}
+
+void checkModelFitsGarment(const GcnModel& model, const TriangleMesh& garment, const std::string& model_what,
+                           const std::string& garment_what) {
+  const uint64_t hash = topologyHash(garment);
+  if (model.source_vertices != garment.V.rows() || model.source_topology_hash != hash) {
+    throw InputError(model_what + " was made for a garment of " + std::to_string(model.source_vertices) +
+                     " vertices (topology hash " + std::to_string(model.source_topology_hash) + "), but " + garment_what +
+                     " has " + std::to_string(garment.V.rows()) + " vertices (topology hash " + std::to_string(hash) + ")");
+  }
+}
+
+void validateGcnModel(const GcnModel& m) {
+  const GcnModelConfig& c = m.config;
+  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1) throw InputError("model widths must be positive");
+  for (const char* stack : kStacks) {
+    const std::vector<int> w = stackWidths(c, stack);
+    const auto& layers = stackOf(const_cast<GcnModel&>(m), stack);
+    if (layers.size() + 1 != w.size()) {
+      throw InputError(std::string(stack) + ": " + std::to_string(layers.size()) + " layers, expected " +
+                       std::to_string(w.size() - 1));
+    }
+    for (size_t k = 0; k < layers.size(); ++k) {
+      if (layers[k].W.rows() != w[k + 1] || layers[k].W.cols() != w[k] || layers[k].b.size() != w[k + 1]) {
+        throw InputError(std::string(stack) + " layer " + std::to_string(k) + ": " + std::to_string(layers[k].W.rows()) +
+                         " x " + std::to_string(layers[k].W.cols()) + ", expected " + std::to_string(w[k + 1]) + " x " +
+                         std::to_string(w[k]));
+      }
+      if (!layers[k].W.allFinite() || !layers[k].b.allFinite()) {
+        throw InputError(std::string(stack) + " layer " + std::to_string(k) + " has non-finite weights");
+      }
+    }
+  }
+  if (m.garment_mean.size() != kGcnGarmentFeatures || m.garment_scale.size() != kGcnGarmentFeatures ||
+      m.joint_mean.size() != kGcnJointFeatures || m.joint_scale.size() != kGcnJointFeatures) {
+    throw InputError("normalization vectors do not match the feature counts");
+  }
+  validateMesh(m.garment_rest, "model garment");
+  const int n = static_cast<int>(m.garment_rest.V.rows());
+  if (m.table.rows != n) {
+    throw InputError("subgraph table has " + std::to_string(m.table.rows) + " rows for " + std::to_string(n) +
+                     " garment vertices");
+  }
+  validateSubgraphTable(m.table, n + kNumJoints, "subgraph table");
+}
+
+void saveGcnModel(const GcnModel& m, const std::string& path) {
+  validateGcnModel(m);
+  H5Writer out(path);
+  out.setAttribute("format", "garment_prediction gcn");
+  out.setAttribute("version", std::to_string(kGcnModelVersion));
+  out.setAttribute("garment_name", m.garment_name);
+  out.setAttribute("topology_hash", std::to_string(topologyHash(m.garment_rest)));
+  out.setAttribute("fps", std::to_string(m.fps));
+  out.setAttribute("source_vertices", std::to_string(m.source_vertices));
+  out.setAttribute("source_topology_hash", std::to_string(m.source_topology_hash));
+  const GcnModelConfig& c = m.config;
+  out.setAttribute("encoder_hidden", std::to_string(c.encoder_hidden));
+  out.setAttribute("latent", std::to_string(c.latent));
+  out.setAttribute("decoder_hidden", std::to_string(c.decoder_hidden));
+  std::ostringstream slope;
+  slope.precision(9);
+  slope << c.leaky_slope;
+  out.setAttribute("leaky_slope", slope.str());
+  out.setAttribute("sampler_p", std::to_string(c.sampler.size_p));
+  out.setAttribute("sampler_alpha", std::to_string(c.sampler.alpha));
+  out.setAttribute("sampler_beta", std::to_string(c.sampler.beta));
+  out.setAttribute("sampler_max_hops", std::to_string(c.sampler.max_hops));
+  for (const auto& [k, v] : m.notes) out.setAttribute("note_" + k, v);
+  const size_t n = m.garment_rest.V.rows();
+  out.writeDoubles("garment_vertices", m.garment_rest.V.data(), {n, 3});
+  out.writeInts("garment_faces", m.garment_rest.F.data(), {static_cast<size_t>(m.garment_rest.F.rows()), 3});
+  const std::vector<size_t> table_dims = {static_cast<size_t>(m.table.rows), static_cast<size_t>(m.table.width)};
+  out.writeInts("table_node", m.table.node.data(), table_dims);
+  out.writeFloats("table_weight", m.table.weight.data(), table_dims);
+  out.writeFloats("garment_mean", m.garment_mean.data(), {kGcnGarmentFeatures});
+  out.writeFloats("garment_scale", m.garment_scale.data(), {kGcnGarmentFeatures});
+  out.writeFloats("joint_mean", m.joint_mean.data(), {kGcnJointFeatures});
+  out.writeFloats("joint_scale", m.joint_scale.data(), {kGcnJointFeatures});
+  out.writeFloats("output_scale", m.output_scale.data(), {3});
+  for (const char* stack : kStacks) {
+    const auto& layers = stackOf(const_cast<GcnModel&>(m), stack);
+    for (size_t k = 0; k < layers.size(); ++k) {
+      const std::string base = std::string(stack) + "_" + std::to_string(k);
+      out.writeFloats(base + "_weight", layers[k].W.data(),
+                      {static_cast<size_t>(layers[k].W.rows()), static_cast<size_t>(layers[k].W.cols())});
+      out.writeFloats(base + "_bias", layers[k].b.data(), {static_cast<size_t>(layers[k].b.size())});
+    }
+  }
+  out.commit();
+}
+
+GcnModel loadGcnModel(const std::string& path) {
+  const H5Reader in(path);
+  if (in.attribute("format") != "garment_prediction gcn") throw FileError(path + ": not a garment_prediction GCN model");
+  const int version = readInt(in, "version");
+  if (version != kGcnModelVersion) {
+    throw FileError(path + ": model version " + std::to_string(version) + ", this build reads version " +
+                    std::to_string(kGcnModelVersion));
+  }
+  GcnModel m;
+  m.garment_name = in.attribute("garment_name");
+  m.fps = readNumber(in, "fps");
+  m.source_vertices = readInt(in, "source_vertices");
+  try {
+    m.source_topology_hash = std::stoull(in.attribute("source_topology_hash"));
+  } catch (const std::exception&) {
+    throw FileError(path + ": attribute 'source_topology_hash' is missing or not a number");
+  }
+  GcnModelConfig& c = m.config;
+  c.encoder_hidden = readInt(in, "encoder_hidden");
+  c.latent = readInt(in, "latent");
+  c.decoder_hidden = readInt(in, "decoder_hidden");
+  c.leaky_slope = static_cast<float>(readNumber(in, "leaky_slope"));
+  c.sampler.size_p = readInt(in, "sampler_p");
+  c.sampler.alpha = readNumber(in, "sampler_alpha");
+  c.sampler.beta = readNumber(in, "sampler_beta");
+  c.sampler.max_hops = readInt(in, "sampler_max_hops");
+  const int max_width = 4096;
+  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.encoder_hidden > max_width ||
+      c.latent > max_width || c.decoder_hidden > max_width || c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
+    throw FileError(path + ": widths or subgraph size out of range");
+  }
+  const H5Array V = in.read("garment_vertices", {0, 3});
+  const H5Array F = in.read("garment_faces", {0, 3});
+  m.garment_rest.V = Eigen::Map<const MatrixX3dR>(V.values.data(), V.dims[0], 3);
+  m.garment_rest.F = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(F.values.data(), F.dims[0], 3)
+                         .cast<int>();
+  const size_t n = V.dims[0], p = c.sampler.size_p;
+  const H5Array node = in.read("table_node", {n, p});
+  const H5Array weight = in.read("table_weight", {n, p});
+  m.table.rows = static_cast<int>(n);
+  m.table.width = static_cast<int>(p);
+  m.table.config = c.sampler;
+  m.table.node.assign(node.values.begin(), node.values.end());
+  m.table.weight.assign(weight.values.begin(), weight.values.end());
+  m.garment_mean = readVector(in, "garment_mean", kGcnGarmentFeatures);
+  m.garment_scale = readVector(in, "garment_scale", kGcnGarmentFeatures);
+  m.joint_mean = readVector(in, "joint_mean", kGcnJointFeatures);
+  m.joint_scale = readVector(in, "joint_scale", kGcnJointFeatures);
+  m.output_scale = readVector(in, "output_scale", 3);
+  for (const char* stack : kStacks) {
+    const std::vector<int> w = stackWidths(c, stack);
+    for (size_t k = 0; k + 1 < w.size(); ++k) {
+      const std::string base = std::string(stack) + "_" + std::to_string(k);
+      const H5Array W = in.read(base + "_weight", {static_cast<size_t>(w[k + 1]), static_cast<size_t>(w[k])});
+      DenseLayer l;
+      l.W = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(W.values.data(), w[k + 1], w[k])
+                .cast<float>();
+      l.b = readVector(in, base + "_bias", w[k + 1]);
+      stackOf(m, stack).push_back(std::move(l));
+    }
+  }
+  try {
+    validateGcnModel(m);
+  } catch (const InputError& e) {
+    throw FileError(path + ": " + e.what());
+  }
+  const std::string hash = in.attribute("topology_hash");
+  if (hash != std::to_string(topologyHash(m.garment_rest))) {
+    throw FileError(path + ": topology hash " + hash + " does not match its own garment (" +
+                    std::to_string(topologyHash(m.garment_rest)) + "): the file is corrupt");
+  }
+  for (const char* key : {"seed", "dataset", "train_seconds", "validation_error_mm", "command"}) {
+    const std::string v = in.attribute(std::string("note_") + key);
+    if (!v.empty()) m.notes[key] = v;
+  }
+  return m;
+}
+
+GcnWorkspace::GcnWorkspace(const GcnModel& model) {
+  // Our blocks are small and already split over threads: Eigen's own OpenMP inside a product would only add
+  // threads that wait.
+  Eigen::setNbThreads(1);
+  const int n = model.table.rows, c = model.config.latent;
+  hidden.resize(n + kNumJoints, model.config.encoder_hidden);
+  code.resize(n + kNumJoints, c);
+  aggregate.resize(n, c);
+  dec_hidden0.resize(n, model.config.decoder_hidden);
+  dec_hidden1.resize(n, model.config.decoder_hidden);
+  garment_in = foldNormalization(model.garment_encoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
+  joint_in = foldNormalization(model.joint_encoder[0], kGcnJointFeatures, model.joint_mean, model.joint_scale);
+  decoder_in_x = foldNormalization(model.decoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
+}
+
+void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, GcnWorkspace& ws,
+                float* delta_r, int threads) {
+  const int n = model.table.rows, c = model.config.latent, p = model.table.width;
+  const float slope = model.config.leaky_slope;
+  const Eigen::Map<const MatrixXfR> Xg(X_garment, n, kGcnGarmentFeatures);
+  const Eigen::Map<const MatrixXfR> Xj(X_joint, kNumJoints, kGcnJointFeatures);
+  Eigen::Map<MatrixXfR> out(delta_r, n, 3);
+  constexpr int kBlock = 256;
+  const int blocks = (n + kBlock - 1) / kBlock;
+  const DenseLayer& dec0 = model.decoder[0];
+  const auto W_code = dec0.W.middleCols(kGcnGarmentFeatures, c);
+  const auto W_agg = dec0.W.middleCols(kGcnGarmentFeatures + c, c);
+  const int32_t* table_node = model.table.node.data();
+  const float* table_weight = model.table.weight.data();
+#pragma omp parallel num_threads(std::max(1, threads))
+  {
+#pragma omp for schedule(static)
+    for (int b = 0; b <= blocks; ++b) {
+      if (b == blocks) {  // the joints, as one more block
+        dense(Xj, ws.joint_in, ws.hidden.middleRows(n, kNumJoints), true, slope);
+        dense(ws.hidden.middleRows(n, kNumJoints), model.joint_encoder[1], ws.code.middleRows(n, kNumJoints), false, slope);
+        continue;
+      }
+      const int r0 = b * kBlock, len = std::min(kBlock, n - r0);
+      dense(Xg.middleRows(r0, len), ws.garment_in, ws.hidden.middleRows(r0, len), true, slope);
+      dense(ws.hidden.middleRows(r0, len), model.garment_encoder[1], ws.code.middleRows(r0, len), false, slope);
+    }
+#pragma omp for schedule(static)
+    for (int b = 0; b < blocks; ++b) {
+      const int r0 = b * kBlock, len = std::min(kBlock, n - r0);
+      // g: the weighted sum over each vertex's subgraph.
+      aggregateSubgraphs(ws.code.data(), c, table_node, table_weight, p, r0, r0 + len, ws.aggregate.data());
+      // c: the decoder on [own input, own code, aggregate].
+      auto H0 = ws.dec_hidden0.middleRows(r0, len);
+      H0.noalias() = Xg.middleRows(r0, len) * ws.decoder_in_x.W.transpose();
+      H0.noalias() += ws.code.middleRows(r0, len) * W_code.transpose();
+      H0.noalias() += ws.aggregate.middleRows(r0, len) * W_agg.transpose();
+      H0.rowwise() += ws.decoder_in_x.b.transpose();
+      H0 = H0.cwiseMax(slope * H0);
+      dense(H0, model.decoder[1], ws.dec_hidden1.middleRows(r0, len), true, slope);
+      auto Y = out.middleRows(r0, len);
+      dense(ws.dec_hidden1.middleRows(r0, len), model.decoder[2], Y, false, slope);
+      Y = Y * model.output_scale.asDiagonal();
+    }
+  }
+}
+
+}  // namespace gp

@@ -1,0 +1,400 @@
+#include "garment_prediction/core/learn/gcn_trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/subgraph_aggregation.h"
+
+namespace gp {
+
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::tensor_list;
+
+/// The fused aggregation as an autograd function: forward over the table rows, backward over the transposed table
+/// (channels split between threads, so no two threads add into the same value).
+struct SubgraphAggregate : public torch::autograd::Function<SubgraphAggregate> {
+  static torch::Tensor forward(AutogradContext* ctx, torch::Tensor code, torch::Tensor node, torch::Tensor weight) {
+    code = code.contiguous();
+    const int64_t rows = node.size(0), p = node.size(1), C = code.size(1);
+    torch::Tensor out = torch::empty({rows, C}, code.options());
+    const float* c = code.data_ptr<float>();
+    const int32_t* n = node.data_ptr<int32_t>();
+    const float* w = weight.data_ptr<float>();
+    float* o = out.data_ptr<float>();
+    at::parallel_for(0, rows, 256, [&](int64_t b, int64_t e) {
+      aggregateSubgraphs(c, static_cast<int>(C), n, w, static_cast<int>(p), static_cast<int>(b), static_cast<int>(e), o);
+    });
+    ctx->save_for_backward({node, weight});
+    ctx->saved_data["code_rows"] = code.size(0);
+    return out;
+  }
+
+  static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor& node = saved[0];
+    const torch::Tensor& weight = saved[1];
+    const torch::Tensor g = grads[0].contiguous();
+    const int64_t code_rows = ctx->saved_data["code_rows"].toInt(), C = g.size(1);
+    torch::Tensor grad_code = torch::zeros({code_rows, C}, g.options());
+    const float* gp_ = g.data_ptr<float>();
+    const int32_t* n = node.data_ptr<int32_t>();
+    const float* w = weight.data_ptr<float>();
+    float* out = grad_code.data_ptr<float>();
+    at::parallel_for(0, C, 1, [&](int64_t b, int64_t e) {
+      aggregateSubgraphsTransposed(gp_, static_cast<int>(C), n, w, static_cast<int>(node.size(1)),
+                                   static_cast<int>(node.size(0)), static_cast<int>(b), static_cast<int>(e), out);
+    });
+    return {grad_code, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+torch::Tensor leaky(const torch::Tensor& x, float slope) { return torch::leaky_relu(x, slope); }
+
+/// The network of gcn_model.h in LibTorch, on normalized inputs and outputs.
+struct GcnNetImpl : torch::nn::Module {
+  explicit GcnNetImpl(const GcnModelConfig& c) : config(c) {
+    ge0 = register_module("ge0", torch::nn::Linear(kGcnGarmentFeatures, c.encoder_hidden));
+    ge1 = register_module("ge1", torch::nn::Linear(c.encoder_hidden, c.latent));
+    je0 = register_module("je0", torch::nn::Linear(kGcnJointFeatures, c.encoder_hidden));
+    je1 = register_module("je1", torch::nn::Linear(c.encoder_hidden, c.latent));
+    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent, c.decoder_hidden));
+    d1 = register_module("d1", torch::nn::Linear(c.decoder_hidden, c.decoder_hidden));
+    d2 = register_module("d2", torch::nn::Linear(c.decoder_hidden, 3));
+  }
+
+  /// Codes of F frames' nodes, frame f at rows f (N + 24) + [0, N) (garment) and + N + j (joints).
+  torch::Tensor encode(const torch::Tensor& Xg, const torch::Tensor& Xj, int64_t frames) {
+    const float s = config.leaky_slope;
+    const torch::Tensor g = ge1(leaky(ge0(Xg), s)).view({frames, -1, config.latent});
+    const torch::Tensor j = je1(leaky(je0(Xj), s)).view({frames, kNumJoints, config.latent});
+    return torch::cat({g, j}, 1).view({-1, config.latent});
+  }
+
+  torch::Tensor decode(const torch::Tensor& x, const torch::Tensor& code, const torch::Tensor& aggregate) {
+    const float s = config.leaky_slope;
+    return d2(leaky(d1(leaky(d0(torch::cat({x, code, aggregate}, 1)), s)), s));
+  }
+
+  GcnModelConfig config;
+  torch::nn::Linear ge0{nullptr}, ge1{nullptr}, je0{nullptr}, je1{nullptr}, d0{nullptr}, d1{nullptr}, d2{nullptr};
+};
+TORCH_MODULE(GcnNet);
+
+std::vector<std::pair<torch::nn::Linear*, DenseLayer*>> layerPairs(GcnNet& net, GcnModel& m) {
+  return {{&net->ge0, &m.garment_encoder[0]}, {&net->ge1, &m.garment_encoder[1]}, {&net->je0, &m.joint_encoder[0]},
+          {&net->je1, &m.joint_encoder[1]},   {&net->d0, &m.decoder[0]},         {&net->d1, &m.decoder[1]},
+          {&net->d2, &m.decoder[2]}};
+}
+
+void loadWeights(GcnNet& net, const GcnModel& model) {
+  torch::NoGradGuard no_grad;
+  for (auto& [lin, dense] : layerPairs(net, const_cast<GcnModel&>(model))) {
+    (*lin)->weight.copy_(torch::from_blob(dense->W.data(), {dense->W.rows(), dense->W.cols()}));
+    (*lin)->bias.copy_(torch::from_blob(dense->b.data(), {dense->b.size()}));
+  }
+}
+
+void storeWeights(GcnNet& net, GcnModel& model) {
+  for (auto& [lin, dense] : layerPairs(net, model)) {
+    const torch::Tensor W = (*lin)->weight.detach().contiguous(), b = (*lin)->bias.detach().contiguous();
+    dense->W = Eigen::Map<const MatrixXfR>(W.data_ptr<float>(), W.size(0), W.size(1));
+    dense->b = Eigen::Map<const Eigen::VectorXf>(b.data_ptr<float>(), b.size(0));
+  }
+}
+
+torch::Tensor normalized(const MatrixXfR& X, const Eigen::VectorXf& mean, const Eigen::VectorXf& scale) {
+  const MatrixXfR Z = (X.rowwise() - mean.transpose()) * scale.asDiagonal();
+  return torch::from_blob(const_cast<float*>(Z.data()), {Z.rows(), Z.cols()}).clone();
+}
+
+struct Sample {
+  int seq, frame;  ///< predicts frame + 1 from frame and frame - 1
+};
+
+/// Everything one step reads, for F frames, with the (noisy) state given.
+struct StepInputs {
+  MatrixXfR Xg, Xj;     ///< F N x 18, F 24 x 12 (raw)
+  MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t), normalized by the output scale
+};
+
+void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<Sample>& samples,
+               const std::vector<const MatrixX3fR*>& r_cur, const std::vector<const MatrixX3fR*>& r_prev,
+               StepInputs& in) {
+  const int n = static_cast<int>(model.garment_rest.V.rows()), F = static_cast<int>(samples.size());
+  in.Xg.resize(static_cast<Eigen::Index>(F) * n, kGcnGarmentFeatures);
+  in.Xj.resize(static_cast<Eigen::Index>(F) * kNumJoints, kGcnJointFeatures);
+  in.target.resize(static_cast<Eigen::Index>(F) * n, 3);
+  for (int f = 0; f < F; ++f) {
+    const GcnSequence& s = data.sequences[samples[f].seq];
+    const int t = samples[f].frame;
+    garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], *r_cur[f], *r_prev[f], data.rest_relative, data.fps,
+                    in.Xg.data() + static_cast<size_t>(f) * n * kGcnGarmentFeatures, 0, n);
+    jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps,
+                  in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
+    in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) =
+        (s.residual[t + 1] - *r_cur[f]) * model.output_scale.cwiseInverse().asDiagonal();
+  }
+}
+
+double learningRate(double base, int epoch_in_stage, int stage_epochs) {
+  double lr = base;
+  if (epoch_in_stage >= stage_epochs / 2) lr *= 0.5;
+  if (epoch_in_stage >= (3 * stage_epochs) / 4) lr *= 0.5;
+  return lr;
+}
+
+double validationErrorMm(const GcnModel& model, const GcnDataset& data, int threads) {
+  double sum = 0.0;
+  int count = 0;
+  std::vector<MatrixX3fR> X;
+  for (const GcnSequence& s : data.sequences) {
+    if (!s.validation) continue;
+    rolloutGcn(model, data, s, 1, X, threads);
+    sum += meanVertexDistance(X, s.physics, 1);
+    ++count;
+  }
+  return count ? 1000.0 * sum / count : 0.0;
+}
+
+}  // namespace
+
+void fitNormalization(const GcnDataset& data, GcnModel& model) {
+  const int n = static_cast<int>(model.garment_rest.V.rows());
+  Eigen::VectorXd gs = Eigen::VectorXd::Zero(kGcnGarmentFeatures), gss = gs;
+  Eigen::VectorXd js = Eigen::VectorXd::Zero(kGcnJointFeatures), jss = js;
+  Eigen::Vector3d os = Eigen::Vector3d::Zero();
+  long gn = 0, jn = 0;
+  MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
+  for (const GcnSequence& s : data.sequences) {
+    if (s.validation) continue;
+    for (int t = 1; t + 1 < s.frames(); t += 5) {
+      garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], s.residual[t], s.residual[t - 1], data.rest_relative,
+                      data.fps, Xg.data(), 0, n);
+      jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps, Xj.data());
+      const Eigen::MatrixXd G = Xg.cast<double>(), J = Xj.cast<double>();
+      gs += G.colwise().sum().transpose();
+      gss += G.array().square().matrix().colwise().sum().transpose();
+      js += J.colwise().sum().transpose();
+      jss += J.array().square().matrix().colwise().sum().transpose();
+      os += (s.residual[t + 1] - s.residual[t]).cast<double>().array().square().matrix().colwise().sum().transpose();
+      gn += n;
+      jn += kNumJoints;
+    }
+  }
+  if (gn == 0) throw InputError("no training frames to normalize with");
+  auto scale = [](const Eigen::VectorXd& sum, const Eigen::VectorXd& sq, long count) {
+    const Eigen::VectorXd mean = sum / count;
+    const Eigen::VectorXd var = (sq / count - mean.cwiseProduct(mean)).cwiseMax(0.0);
+    // Constant features (gravity of a joint that never turns) keep scale 1 instead of blowing up.
+    return Eigen::VectorXd(var.unaryExpr([](double v) { return v > 1e-12 ? 1.0 / std::sqrt(v) : 1.0; }));
+  };
+  model.garment_mean = (gs / gn).cast<float>();
+  model.garment_scale = scale(gs, gss, gn).cast<float>();
+  model.joint_mean = (js / jn).cast<float>();
+  model.joint_scale = scale(js, jss, jn).cast<float>();
+  model.output_scale = (os / gn).cwiseSqrt().cwiseMax(1e-5).cast<float>();
+}
+
+MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint) {
+  torch::NoGradGuard no_grad;
+  GcnNet net(model.config);
+  loadWeights(net, model);
+  const int n = static_cast<int>(model.garment_rest.V.rows()), p = model.table.width;
+  const torch::Tensor xg = normalized(X_garment, model.garment_mean, model.garment_scale);
+  const torch::Tensor xj = normalized(X_joint, model.joint_mean, model.joint_scale);
+  const torch::Tensor node = torch::from_blob(const_cast<int32_t*>(model.table.node.data()), {n, p}, torch::kInt32);
+  const torch::Tensor weight = torch::from_blob(const_cast<float*>(model.table.weight.data()), {n, p});
+  const torch::Tensor code = net->encode(xg, xj, 1);
+  const torch::Tensor agg = SubgraphAggregate::apply(code, node, weight);
+  const torch::Tensor out = net->decode(xg, code.slice(0, 0, n), agg).contiguous();
+  MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(out.data_ptr<float>(), n, 3);
+  return dr * model.output_scale.asDiagonal();
+}
+
+GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
+                  const std::function<void(const GcnEpochReport&)>& on_epoch,
+                  const std::function<void(long, long)>& on_progress) {
+  namespace fs = std::filesystem;
+  torch::set_num_threads(std::max(1, config.threads));
+  torch::manual_seed(config.seed);
+  const int n = static_cast<int>(data.garment.V.rows());
+  const GarmentGraph graph = [&] {
+    SmplBody body(data.body_model);
+    return buildGarmentGraph(data.garment, body.restJoints(), data.body_model->parents);
+  }();
+  GcnModel model = initGcnModel(config.model, data.garment, sampleSubgraphs(graph, config.model.sampler), config.seed);
+  model.garment_name = data.garment_name;
+  model.fps = data.fps;
+  const TriangleMesh& source = data.source_garment.V.rows() > 0 ? data.source_garment : data.garment;
+  model.source_vertices = static_cast<int>(source.V.rows());
+  model.source_topology_hash = topologyHash(source);
+  fitNormalization(data, model);
+
+  GcnNet net(config.model);
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
+  int start_epoch = 0;
+  double earlier_seconds = 0.0;
+  const std::string ckpt_model = config.checkpoint_dir + "/model.h5", ckpt_opt = config.checkpoint_dir + "/optimizer.pt",
+                    ckpt_state = config.checkpoint_dir + "/state.txt";
+  if (config.resume) {
+    if (config.checkpoint_dir.empty() || !fs::exists(ckpt_state)) {
+      throw FileError(config.checkpoint_dir + ": no checkpoint to resume from (state.txt missing)");
+    }
+    GcnModel saved = loadGcnModel(ckpt_model);
+    if (topologyHash(saved.garment_rest) != topologyHash(model.garment_rest) || saved.table.node != model.table.node) {
+      throw FileError(ckpt_model + ": the checkpoint is of another garment or subgraph table");
+    }
+    model = saved;
+    torch::load(optimizer, ckpt_opt);
+    std::ifstream state(ckpt_state);
+    if (!(state >> start_epoch >> earlier_seconds)) throw FileError(ckpt_state + ": unreadable");
+  }
+  loadWeights(net, model);
+
+  std::vector<Sample> pool;
+  for (size_t s = 0; s < data.sequences.size(); ++s) {
+    if (data.sequences[s].validation) continue;
+    for (int t = 1; t + 1 < data.sequences[s].frames(); ++t) pool.push_back({static_cast<int>(s), t});
+  }
+  if (pool.empty()) throw InputError("the dataset has no training frames");
+  const int p = model.table.width;
+  const torch::Tensor full_node = torch::from_blob(model.table.node.data(), {n, p}, torch::kInt32).clone();
+  const torch::Tensor full_weight = torch::from_blob(model.table.weight.data(), {n, p}).clone();
+
+  const int total_epochs = config.epochs + config.rollout_epochs;
+  const long total_iterations = static_cast<long>(config.epochs) * config.iterations_per_epoch +
+                                static_cast<long>(config.rollout_epochs) * config.rollout_iterations_per_epoch;
+  long iterations_done = static_cast<long>(std::min(start_epoch, config.epochs)) * config.iterations_per_epoch +
+                         static_cast<long>(std::max(0, start_epoch - config.epochs)) * config.rollout_iterations_per_epoch;
+  const auto t0 = std::chrono::steady_clock::now();
+  StepInputs in;
+  for (int epoch = start_epoch; epoch < total_epochs; ++epoch) {
+    const bool rollout = epoch >= config.epochs;
+    // Seeded per epoch, so a resumed run draws what the uninterrupted one would have.
+    std::mt19937 rng(config.seed * 7919u + static_cast<unsigned>(epoch));
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(config.state_noise_m));
+    const double lr = rollout ? learningRate(config.rollout_learning_rate, epoch - config.epochs, config.rollout_epochs)
+                              : learningRate(config.learning_rate, epoch, config.epochs);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    const int iterations = rollout ? config.rollout_iterations_per_epoch : config.iterations_per_epoch;
+    double loss_sum = 0.0;
+    for (int it = 0; it < iterations; ++it) {
+      optimizer.zero_grad();
+      torch::Tensor loss;
+      if (!rollout) {
+        // Stage 1: F frames, a random set of vertex subgraphs in each.
+        const int F = config.frames_per_batch, B = std::min(config.vertices_per_frame, n);
+        std::vector<Sample> samples(F);
+        std::vector<MatrixX3fR> noisy_cur(F), noisy_prev(F);
+        std::vector<const MatrixX3fR*> rc(F), rp(F);
+        for (int f = 0; f < F; ++f) {
+          samples[f] = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
+          const GcnSequence& s = data.sequences[samples[f].seq];
+          noisy_cur[f] = s.residual[samples[f].frame].unaryExpr([&](float v) { return v + noise(rng); });
+          noisy_prev[f] = s.residual[samples[f].frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+          rc[f] = &noisy_cur[f];
+          rp[f] = &noisy_prev[f];
+        }
+        buildStep(data, model, samples, rc, rp, in);
+        std::vector<int32_t> nodes(static_cast<size_t>(F) * B * p), self(static_cast<size_t>(F) * B),
+            self_code(static_cast<size_t>(F) * B);
+        std::vector<float> weights(nodes.size());
+        std::vector<int> order(n);
+        std::iota(order.begin(), order.end(), 0);
+        for (int f = 0; f < F; ++f) {
+          std::shuffle(order.begin(), order.end(), rng);
+          for (int b = 0; b < B; ++b) {
+            const int v = order[b], row = f * B + b;
+            self[row] = f * n + v;
+            self_code[row] = f * (n + kNumJoints) + v;
+            for (int k = 0; k < p; ++k) {
+              nodes[static_cast<size_t>(row) * p + k] = f * (n + kNumJoints) + model.table.node[static_cast<size_t>(v) * p + k];
+              weights[static_cast<size_t>(row) * p + k] = model.table.weight[static_cast<size_t>(v) * p + k];
+            }
+          }
+        }
+        const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
+        const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
+        const torch::Tensor code = net->encode(xg, xj, F);
+        // Cloned: backward runs after these vectors are gone.
+        const torch::Tensor node_t = torch::from_blob(nodes.data(), {F * B, p}, torch::kInt32).clone();
+        const torch::Tensor weight_t = torch::from_blob(weights.data(), {F * B, p}).clone();
+        const torch::Tensor agg = SubgraphAggregate::apply(code, node_t, weight_t);
+        const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
+        const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
+        const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg);
+        const torch::Tensor target =
+            torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
+        loss = (pred - target).square().sum(1).mean();
+      } else {
+        // Stage 2: one sequence window unrolled on whole frames, each step fed the model's detached output.
+        const int global_it = (epoch - config.epochs) * config.rollout_iterations_per_epoch + it;
+        const int K = std::min(config.rollout_max_steps, 1 + global_it / std::max(1, config.rollout_ramp));
+        Sample start;
+        do {
+          start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
+        } while (start.frame + K >= data.sequences[start.seq].frames());
+        const GcnSequence& s = data.sequences[start.seq];
+        MatrixX3fR r_cur = s.residual[start.frame].unaryExpr([&](float v) { return v + noise(rng); });
+        MatrixX3fR r_prev = s.residual[start.frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+        std::vector<torch::Tensor> losses;
+        for (int k = 0; k < K; ++k) {
+          const Sample here{start.seq, start.frame + k};
+          buildStep(data, model, {here}, {&r_cur}, {&r_prev}, in);
+          const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
+          const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
+          const torch::Tensor code = net->encode(xg, xj, 1);
+          const torch::Tensor agg = SubgraphAggregate::apply(code, full_node, full_weight);
+          const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg);
+          const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
+          losses.push_back((pred - target).square().sum(1).mean());
+          const torch::Tensor step = pred.detach().contiguous();
+          const MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(step.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
+          r_prev = r_cur;
+          r_cur += dr;
+        }
+        loss = torch::stack(losses).mean();
+      }
+      loss.backward();
+      torch::nn::utils::clip_grad_norm_(net->parameters(), config.grad_clip);
+      optimizer.step();
+      loss_sum += loss.item<double>();
+      if (on_progress) on_progress(++iterations_done, total_iterations);
+    }
+    storeWeights(net, model);
+    GcnEpochReport r;
+    r.epoch = epoch + 1;
+    r.stage = rollout ? "rollout" : "one_step";
+    r.train_loss = loss_sum / iterations;
+    r.validation_error_mm = validationErrorMm(model, data, config.threads);
+    r.learning_rate = lr;
+    r.seconds = earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    model.notes["validation_error_mm"] = std::to_string(r.validation_error_mm);
+    model.notes["train_seconds"] = std::to_string(r.seconds);
+    model.notes["seed"] = std::to_string(config.seed);
+    if (!config.checkpoint_dir.empty()) {
+      fs::create_directories(config.checkpoint_dir);
+      saveGcnModel(model, ckpt_model);
+      torch::save(optimizer, ckpt_opt + ".tmp");
+      fs::rename(ckpt_opt + ".tmp", ckpt_opt);
+      std::ofstream state(ckpt_state + ".tmp");
+      state << epoch + 1 << ' ' << r.seconds << '\n';
+      state.close();
+      fs::rename(ckpt_state + ".tmp", ckpt_state);
+    }
+    if (on_epoch) on_epoch(r);
+  }
+  return model;
+}
+
+}  // namespace gp

@@ -1,0 +1,162 @@
+#include "garment_prediction/core/learn/mlp_baseline.h"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "garment_prediction/core/error.h"
+
+namespace gp {
+
+namespace {
+
+struct MlpNetImpl : torch::nn::Module {
+  MlpNetImpl(int hidden, int vertices) {
+    l0 = register_module("l0", torch::nn::Linear(kMlpInputs, hidden));
+    l1 = register_module("l1", torch::nn::Linear(hidden, hidden));
+    l2 = register_module("l2", torch::nn::Linear(hidden, 3 * vertices));
+    register_buffer("output_scale", torch::ones({3 * vertices}));
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    return l2(torch::relu(l1(torch::relu(l0(x))))) * named_buffers()["output_scale"];
+  }
+  torch::nn::Linear l0{nullptr}, l1{nullptr}, l2{nullptr};
+};
+TORCH_MODULE(MlpNet);
+
+torch::Tensor inputOf(const SmplPose& pose) {
+  const Eigen::Matrix<double, kPoseFeatureDim, 1> f = poseFeature(pose);
+  torch::Tensor x = torch::empty({kMlpInputs});
+  float* p = x.data_ptr<float>();
+  for (int i = 0; i < kPoseFeatureDim; ++i) p[i] = static_cast<float>(f[i]);
+  for (int i = 0; i < kNumBetas; ++i) p[kPoseFeatureDim + i] = static_cast<float>(pose.betas[i]);
+  return x;
+}
+
+}  // namespace
+
+struct MlpBaseline::Impl {
+  Impl(int hidden, int vertices) : net(hidden, vertices), hidden(hidden), vertices(vertices) {}
+  MlpNet net;
+  int hidden, vertices;
+};
+
+MlpBaseline::MlpBaseline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+MlpBaseline::MlpBaseline(MlpBaseline&&) noexcept = default;
+MlpBaseline& MlpBaseline::operator=(MlpBaseline&&) noexcept = default;
+MlpBaseline::~MlpBaseline() = default;
+
+int MlpBaseline::numVertices() const { return impl_->vertices; }
+
+long MlpBaseline::numParameters() const {
+  long n = 0;
+  for (const auto& p : impl_->net->parameters()) n += p.numel();
+  return n;
+}
+
+MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& config,
+                               const std::function<void(int, double, double)>& on_epoch) {
+  torch::set_num_threads(std::max(1, config.threads));
+  torch::manual_seed(config.seed);
+  const int n = static_cast<int>(data.garment.V.rows());
+  auto impl = std::make_unique<Impl>(config.hidden, n);
+  std::vector<std::pair<int, int>> train, val;
+  for (size_t s = 0; s < data.sequences.size(); ++s) {
+    for (int t = 0; t < data.sequences[s].frames(); ++t) (data.sequences[s].validation ? val : train).emplace_back(s, t);
+  }
+  if (train.empty()) throw InputError("the dataset has no training frames");
+  auto batchOf = [&](const std::vector<std::pair<int, int>>& items, size_t begin, size_t end, torch::Tensor& x,
+                     torch::Tensor& y) {
+    const int64_t b = static_cast<int64_t>(end - begin);
+    x = torch::empty({b, kMlpInputs});
+    y = torch::empty({b, 3 * n});
+    for (size_t k = begin; k < end; ++k) {
+      const GcnSequence& s = data.sequences[items[k].first];
+      x[k - begin] = inputOf(s.poses[items[k].second]);
+      std::copy_n(s.residual[items[k].second].data(), 3 * n, y.data_ptr<float>() + (k - begin) * 3 * n);
+    }
+  };
+  {
+    // Output scale: the residual's spread per coordinate over the training frames.
+    torch::Tensor x, y;
+    batchOf(train, 0, std::min<size_t>(train.size(), 512), x, y);
+    torch::NoGradGuard no_grad;
+    impl->net->named_buffers()["output_scale"].copy_(y.std(0).clamp_min(1e-4));
+  }
+  torch::optim::Adam opt(impl->net->parameters(), torch::optim::AdamOptions(config.learning_rate));
+  std::mt19937 rng(config.seed);
+  for (int epoch = 0; epoch < config.epochs; ++epoch) {
+    double lr = config.learning_rate;
+    if (epoch >= config.epochs / 2) lr *= 0.5;
+    if (epoch >= 3 * config.epochs / 4) lr *= 0.5;
+    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+    std::shuffle(train.begin(), train.end(), rng);
+    double loss_sum = 0.0;
+    int batches = 0;
+    const torch::Tensor scale = impl->net->named_buffers()["output_scale"];
+    for (size_t b = 0; b < train.size(); b += config.batch) {
+      torch::Tensor x, y;
+      batchOf(train, b, std::min(train.size(), b + config.batch), x, y);
+      opt.zero_grad();
+      // Eq. 14 on offsets, normalized per coordinate like the GCN's loss.
+      const torch::Tensor loss = ((impl->net->forward(x) - y) / scale).square().view({x.size(0), n, 3}).sum(2).mean();
+      loss.backward();
+      opt.step();
+      loss_sum += loss.item<double>();
+      ++batches;
+    }
+    double val_mm = 0.0;
+    if (!val.empty()) {
+      torch::NoGradGuard no_grad;
+      double sum = 0.0;
+      for (size_t b = 0; b < val.size(); b += 256) {
+        torch::Tensor x, y;
+        batchOf(val, b, std::min(val.size(), b + 256), x, y);
+        // |R (r_pred - r_true)| = |r_pred - r_true|: the vertex error without rebuilding positions.
+        sum += (impl->net->forward(x) - y).view({x.size(0), n, 3}).norm(2, 2).sum().item<double>();
+      }
+      val_mm = 1000.0 * sum / (static_cast<double>(val.size()) * n);
+    }
+    if (on_epoch) on_epoch(epoch + 1, loss_sum / batches, val_mm);
+  }
+  return MlpBaseline(std::move(impl));
+}
+
+void MlpBaseline::save(const std::string& path) const {
+  try {
+    torch::serialize::OutputArchive archive;
+    impl_->net->save(archive);
+    archive.write("hidden", torch::tensor(static_cast<int64_t>(impl_->hidden)));
+    archive.write("vertices", torch::tensor(static_cast<int64_t>(impl_->vertices)));
+    archive.save_to(path + ".tmp");
+  } catch (const c10::Error& e) {
+    throw FileError(path + ": cannot write (" + e.what_without_backtrace() + ")");
+  }
+  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw FileError(path + ": cannot rename into place");
+}
+
+MlpBaseline MlpBaseline::load(const std::string& path) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    torch::Tensor hidden, vertices;
+    archive.read("hidden", hidden);
+    archive.read("vertices", vertices);
+    auto impl = std::make_unique<Impl>(static_cast<int>(hidden.item<int64_t>()), static_cast<int>(vertices.item<int64_t>()));
+    impl->net->load(archive);
+    return MlpBaseline(std::move(impl));
+  } catch (const c10::Error& e) {
+    throw FileError(path + ": not an MLP baseline (" + e.what_without_backtrace() + ")");
+  }
+}
+
+void MlpBaseline::predict(const SmplPose& pose, MatrixX3fR& r_out) const {
+  c10::InferenceMode guard;
+  const torch::Tensor y = impl_->net->forward(inputOf(pose).unsqueeze(0)).contiguous();
+  if (r_out.rows() != impl_->vertices) r_out.resize(impl_->vertices, 3);
+  std::copy_n(y.data_ptr<float>(), 3 * impl_->vertices, r_out.data());
+}
+
+}  // namespace gp

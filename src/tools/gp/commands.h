@@ -1,0 +1,28 @@
+#pragma once
+// The gp subcommands that live in files of their own: each add* function registers its subcommand on `app` and
+// returns what runs it when it was chosen on the command line.
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace gp::cli {
+
+using Command = std::pair<CLI::App*, std::function<void()>>;
+
+/// The package's source directory (models/, config/, scripts/).
+const std::string& dataDir();
+
+/// Writes a benchmark CSV atomically and its PNG plot (time against error, scripts/plot_bench.py) beside it; the
+/// CSV is kept if plotting fails, which is an error naming the plot.
+void writeBench(const std::string& out_csv, const std::string& csv);
+
+Command addDataset(CLI::App& app);
+Command addTrainGcn(CLI::App& app);
+Command addTrainMlp(CLI::App& app);
+Command addEvalGcn(CLI::App& app);
+
+}  // namespace gp::cli

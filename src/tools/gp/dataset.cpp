@@ -1,0 +1,112 @@
+// gp dataset: physics sequences of a garment over the dataset plan, resumable, and the garment's division.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "commands.h"
+#include "garment_prediction/core/atomic_file.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/progress.h"
+
+namespace gp::cli {
+namespace {
+
+struct DatasetOptions {
+  std::string garment, out;
+  GarmentDatasetConfig config;
+  std::vector<std::string> only;
+};
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path + ": cannot read");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void runDataset(const DatasetOptions& o) {
+  namespace fs = std::filesystem;
+  const std::string scene_path = dataDir() + "/config/scenes/" + o.garment + ".yaml";
+  if (!fs::exists(scene_path)) throw InputError("--garment " + o.garment + ": no scene file " + scene_path);
+  const SceneConfig base = loadScene(scene_path, dataDir());
+  if (base.kind != SceneKind::kGarment) throw InputError("--garment " + o.garment + ": not a garment scene");
+  fs::create_directories(o.out);
+  // The plan is written once: a resumed run keeps the plan it started with.
+  const std::string plan_path = o.out + "/plan.yaml";
+  std::vector<DatasetSequenceSpec> plan;
+  if (fs::exists(plan_path)) {
+    plan = parsePlan(readText(plan_path), plan_path);
+  } else {
+    plan = defaultDatasetPlan(o.config);
+    writeFileAtomically(plan_path, [&](std::ostream& out) { out << planYaml(plan); });
+  }
+  const int ramp_frames = static_cast<int>(std::lround(base.ramp_s / base.solver.frame_dt_s));
+  const int frames = ramp_frames + o.config.motion_frames;
+  std::vector<const DatasetSequenceSpec*> todo;
+  for (const DatasetSequenceSpec& s : plan) {
+    const bool wanted = o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end();
+    if (wanted && !fs::exists(o.out + "/" + s.name + ".h5")) todo.push_back(&s);
+  }
+  std::printf("%s: %zu sequences in the plan, %zu to simulate (%d frames each: %d ramp + %d motion, %d substeps)\n",
+              o.out.c_str(), plan.size(), todo.size(), frames, ramp_frames, o.config.motion_frames,
+              base.solver.substeps);
+  const auto t0 = std::chrono::steady_clock::now();
+  Progress progress("dataset " + o.garment, static_cast<long>(todo.size()) * frames);
+  long done = 0;
+  for (const DatasetSequenceSpec* s : todo) {
+    ClothSequence seq = simulateScene(sceneForSequence(base, *s), frames,
+                                      [&](int f) { progress.update(done + f); });
+    done += frames;
+    saveSequence(seq, o.out + "/" + s->name + ".h5");
+  }
+  progress.finish();
+  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const std::string division_path = o.out + "/division.h5";
+  if (!fs::exists(division_path) && o.only.empty()) {
+    std::vector<ClothSequence> training;
+    for (const DatasetSequenceSpec& s : plan) {
+      if (!s.validation) training.push_back(loadSequence(o.out + "/" + s.name + ".h5"));
+    }
+    MultiPrecisionReport r;
+    const TriangleMesh garment = loadMesh(base.garment_path);
+    MultiPrecisionSequence mp = divideGarment(garment, training, ramp_frames, o.config, &r);
+    mp.source_sequence = o.out + " (training sequences)";
+    saveMultiPrecision(mp, division_path);
+    std::printf("%s: %d -> %d vertices (low %d, medium %d, high %d original vertices; t_low %.4f, t_high %.4f), "
+                "representation error mean %.3f mm, max %.2f mm over %d sampled frames\n",
+                division_path.c_str(), static_cast<int>(garment.V.rows()),
+                static_cast<int>(mp.sequence.rest.V.rows()), r.low, r.medium, r.high, mp.thresholds.t_low,
+                mp.thresholds.t_high, 1000.0 * r.mean_error_m, 1000.0 * r.max_error_m, o.config.division_samples);
+  }
+  std::printf("simulated %zu sequences (%ld frames) in %.0f s\n", todo.size(), done, sim_s);
+}
+
+}  // namespace
+
+Command addDataset(CLI::App& app) {
+  auto o = std::make_shared<DatasetOptions>();
+  auto* cmd = app.add_subcommand("dataset",
+                                 "Physics sequences of a garment over the training/validation plan (resumable: existing "
+                                 "sequences are kept), then the garment's multi-precision division");
+  cmd->add_option("--garment", o->garment, "garment scene: long_sleeves | short_sleeves | trousers")->required();
+  cmd->add_option("--out", o->out, "dataset directory")->required();
+  cmd->add_option("--frames", o->config.motion_frames, "frames per sequence after the ramp (30 Hz)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--division-samples", o->config.division_samples, "P frames for the division")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--high-fraction", o->config.division.high_fraction, "share of vertices labelled high")
+      ->capture_default_str();
+  cmd->add_option("--low-fraction", o->config.division.low_fraction, "share of vertices labelled low")
+      ->capture_default_str();
+  cmd->add_option("--only", o->only, "simulate only these plan entries (no division)");
+  return {cmd, [o] { runDataset(*o); }};
+}
+
+}  // namespace gp::cli

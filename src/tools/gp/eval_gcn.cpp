@@ -1,0 +1,303 @@
+// gp eval: every garment method against physics on the validation sequences of a dataset, at batch 1, in one run:
+// error on the original garment's vertices (multi-precision predictions carried back through the division, so the
+// division's own representation error counts), time per frame (median and spread over repeats), and the benchmark
+// CSV of the design with extra columns after its six.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "garment_prediction/core/atomic_file.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/gcn_dataset.h"
+#include "garment_prediction/core/learn/gcn_predictor.h"
+#include "garment_prediction/core/learn/mlp_baseline.h"
+#include "garment_prediction/core/mannequin.h"
+#include "garment_prediction/core/primitive_collider.h"
+#include "garment_prediction/core/progress.h"
+
+namespace gp::cli {
+namespace {
+
+struct EvalOptions {
+  std::string dataset, model, model_sp, mlp, out, body = dataDir() + "/models/mannequin.h5";
+  int repeats = 3, threads = 1, long_frames = 0;
+  int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
+  bool physics = false;
+};
+
+struct Errors {
+  double mean_mm = 0, p99_mm = 0, max_mm = 0, worst_frame_mm = 0;
+  double inside_pct = 0, inside_depth_mm = 0;  ///< vertices inside the body (HOOD's count) and their mean depth
+  double strain_error_pct = 0;                 ///< mean |edge strain - physics' edge strain| [% of rest length]
+  double at_100_mm = 0, at_end_mm = 0;         ///< mean error over frames 90-109 and over the last 20 frames
+};
+
+/// Inside-the-body share and mean depth over every 5th frame, with the mannequin's analytic distance.
+void penetration(const std::vector<MatrixX3fR>& X, const std::vector<SmplPose>& poses, size_t first,
+                 const SmplBody& body, Errors& e) {
+  PrimitiveBodyCollider collider(shapedPrimitives(body.model().primitives, body.betas()), MannequinConfig().blend_m);
+  long inside = 0, count = 0;
+  double depth = 0;
+  for (size_t t = 0; t < X.size(); t += 5) {
+    collider.setPose(body.skeleton(poses[first + t]).skinning);
+    const MatrixX3dR Xd = X[t].cast<double>();
+    collider.selectCandidates(Xd, 0.05, 2);
+    BodyContact c;
+    for (int i = 0; i < Xd.rows(); ++i) {
+      ++count;
+      if (collider.query(i, Xd.row(i).transpose(), c) && c.distance_m < 0) {
+        ++inside;
+        depth -= c.distance_m;
+      }
+    }
+  }
+  e.inside_pct = count ? 100.0 * inside / count : 0.0;
+  e.inside_depth_mm = inside ? 1000.0 * depth / inside : 0.0;
+}
+
+/// Mean absolute difference of edge strain against physics [%], over every 5th frame.
+double strainError(const std::vector<MatrixX3fR>& X, const std::vector<MatrixX3fR>& truth, size_t first,
+                   const TriangleMesh& mesh) {
+  double sum = 0;
+  long count = 0;
+  for (size_t t = 0; t < X.size() && first + t < truth.size(); t += 5) {
+    for (int f = 0; f < mesh.F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+        if (a > b) continue;  // interior edges once (border edges once too, either way)
+        const double rest = (mesh.V.row(a) - mesh.V.row(b)).norm();
+        const double s = (X[t].row(a) - X[t].row(b)).norm() / rest, s_true = (truth[first + t].row(a) - truth[first + t].row(b)).norm() / rest;
+        sum += std::abs(s - s_true);
+        ++count;
+      }
+    }
+  }
+  return count ? 100.0 * sum / count : 0.0;
+}
+
+/// Per-vertex errors [mm] of `pred` against `truth` (same rows), frames aligned from frame `first`.
+Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3fR>& truth, size_t first) {
+  std::vector<float> all;
+  std::vector<double> per_frame;
+  Errors e;
+  double sum = 0;
+  for (size_t t = 0; t < pred.size() && first + t < truth.size(); ++t) {
+    const Eigen::VectorXf d = 1000.0f * (pred[t] - truth[first + t]).rowwise().norm();
+    all.insert(all.end(), d.data(), d.data() + d.size());
+    sum += d.cast<double>().sum();
+    e.worst_frame_mm = std::max(e.worst_frame_mm, static_cast<double>(d.mean()));
+    per_frame.push_back(d.mean());
+  }
+  auto window = [&](size_t begin, size_t end) {
+    double w = 0;
+    for (size_t t = begin; t < end; ++t) w += per_frame[t];
+    return end > begin ? w / (end - begin) : 0.0;
+  };
+  const size_t T = per_frame.size();
+  e.at_100_mm = window(std::min<size_t>(90, T), std::min<size_t>(110, T));
+  e.at_end_mm = window(T > 20 ? T - 20 : 0, T);
+  if (all.empty()) return e;
+  e.mean_mm = sum / all.size();
+  std::nth_element(all.begin(), all.begin() + static_cast<long>(0.99 * (all.size() - 1)), all.end());
+  e.p99_mm = all[static_cast<size_t>(0.99 * (all.size() - 1))];
+  e.max_mm = *std::max_element(all.begin(), all.end());
+  return e;
+}
+
+struct Row {
+  std::string method, sequence;
+  int vertices;
+  double ms_median, ms_min, ms_max;
+  Errors err;
+  int frames;
+};
+
+void runEval(const EvalOptions& o) {
+  GcnDatasetOptions dopt;
+  dopt.body_model_path = o.body;
+  dopt.validation_only = true;
+  dopt.multiprecision = false;
+  std::fprintf(stderr, "loading the validation sequences of %s...\n", o.dataset.c_str());
+  GcnDataset original = loadGcnDataset(o.dataset, dopt);
+  dopt.multiprecision = true;
+  GcnDataset mp = loadGcnDataset(o.dataset, dopt);
+  const MultiPrecisionSequence division = loadMultiPrecision(o.dataset + "/division.h5");
+  if (o.long_frames > 0) {
+    // A long rollout for drift: random motion never trained on, its physics simulated once and kept.
+    DatasetSequenceSpec spec;
+    spec.name = "long_random" + std::to_string(o.long_frames);
+    spec.motion = "procedural:random";
+    spec.procedural.kind = ProceduralKind::kRandom;
+    spec.procedural.seed = 201;
+    spec.procedural.duration_s = o.long_frames / original.fps + 2.0;
+    spec.betas = datasetBodyShape(0);
+    spec.validation = true;
+    const std::string path = o.dataset + "/" + spec.name + ".h5";
+    if (!std::filesystem::exists(path)) {
+      const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+      Progress sim("simulate " + spec.name, o.long_frames);
+      saveSequence(simulateScene(sceneForSequence(base, spec), o.long_frames, [&](int f) { sim.update(f); }), path);
+      sim.finish();
+    }
+    original.sequences.push_back(loadGcnSequence(path, spec, original, division));
+    mp.sequences.push_back(loadGcnSequence(path, spec, mp, division));
+  }
+  struct Method {
+    std::string name;
+    const GcnDataset* data;
+    std::shared_ptr<const GcnModel> model;
+    std::shared_ptr<const MlpBaseline> mlp;
+  };
+  std::vector<Method> methods;
+  methods.push_back({"skinning", &original, nullptr, nullptr});
+  auto addModel = [&](const std::string& name, const std::string& path) {
+    auto m = std::make_shared<const GcnModel>(loadGcnModel(path));
+    const bool on_mp = m->garment_rest.V.rows() == mp.garment.V.rows() && m->garment_rest.F == mp.garment.F;
+    const bool on_original = m->garment_rest.V.rows() == original.garment.V.rows() && m->garment_rest.F == original.garment.F;
+    if (!on_mp && !on_original) {
+      throw InputError(path + ": model of " + std::to_string(m->garment_rest.V.rows()) +
+                       " vertices matches neither the dataset's multi-precision mesh (" +
+                       std::to_string(mp.garment.V.rows()) + ") nor its original mesh (" +
+                       std::to_string(original.garment.V.rows()) + ")");
+    }
+    methods.push_back({name, on_mp ? &mp : &original, std::move(m), nullptr});
+  };
+  if (!o.model.empty()) addModel("gcn", o.model);
+  if (!o.model_sp.empty()) addModel("gcn_single_precision", o.model_sp);
+  if (!o.mlp.empty()) {
+    auto mlp = std::make_shared<const MlpBaseline>(MlpBaseline::load(o.mlp));
+    if (mlp->numVertices() != original.garment.V.rows()) {
+      throw InputError(o.mlp + ": MLP of " + std::to_string(mlp->numVertices()) + " vertices, the dataset's garment has " +
+                       std::to_string(original.garment.V.rows()));
+    }
+    methods.push_back({"mlp_tailornet", &original, nullptr, std::move(mlp)});
+  }
+
+  std::vector<Row> rows;
+  if (o.physics) {
+    // The ground truth's own cost (re-simulated: it must reproduce the stored truth) and the fast quality's error.
+    const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+    for (const GcnSequence& truth : original.sequences) {
+      if (truth.name.rfind("long_random", 0) == 0) continue;
+      for (int substeps : {base.solver.substeps, o.fast_substeps}) {
+        SceneConfig c = sceneForSequence(base, truth.spec);
+        c.solver.substeps = substeps;
+        const auto t0 = std::chrono::steady_clock::now();
+        const ClothSequence sim = simulateScene(c, truth.frames());
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+                          truth.frames();
+        std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
+        SmplBody body(original.body_model);
+        body.setShape(truth.betas);
+        Errors e = errorsOf(pred, truth.physics, 1);
+        penetration(pred, truth.poses, 1, body, e);
+        e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
+        rows.push_back({substeps == base.solver.substeps ? "physics_truth" : "physics_fast", truth.name,
+                        static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, static_cast<int>(pred.size())});
+        std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.name.c_str(), substeps, ms,
+                     e.mean_mm);
+      }
+    }
+  }
+  Progress progress("eval", static_cast<long>(methods.size() * original.sequences.size()));
+  long done = 0;
+  for (size_t s = 0; s < original.sequences.size(); ++s) {
+    const GcnSequence& truth = original.sequences[s];
+    for (const Method& m : methods) {
+      std::vector<MatrixX3fR> pred;
+      std::vector<double> ms;
+      SmplBody body(original.body_model);
+      body.setShape(truth.betas);
+      // Set up outside the clock (binding the garment is a one-off); pose to mesh at batch 1 inside it, as a node
+      // runs: skinning alone, or the GCN from a reset at the first pose.
+      GarmentSkinner skinner(body, original.garment);
+      GcnPredictorConfig config;
+      config.threads = o.threads;
+      std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
+      pred.assign(truth.frames() - 1, MatrixX3fR());
+      BodyFrame frame;
+      MatrixX3fR residual;
+      for (int r = 0; r < o.repeats; ++r) {
+        if (predictor) predictor->reset(truth.poses[0]);
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int t = 1; t < truth.frames(); ++t) {
+          if (predictor) {
+            predictor->step(truth.poses[t], pred[t - 1]);
+          } else if (m.mlp) {
+            makeBodyFrame(skinner, truth.poses[t], frame);
+            m.mlp->predict(truth.poses[t], residual);
+            positionsFromResidual(frame, residual, pred[t - 1]);
+          } else {
+            skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
+          }
+        }
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+                     std::max<size_t>(1, pred.size()));
+      }
+      if (m.data == &mp) {
+        for (MatrixX3fR& X : pred) {
+          MatrixX3fR back;
+          division.original_from_mp.apply(X, back);
+          X = back;
+        }
+      }
+      std::sort(ms.begin(), ms.end());
+      Errors e = errorsOf(pred, truth.physics, 1);
+      penetration(pred, truth.poses, 1, body, e);
+      e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
+      rows.push_back({m.name, truth.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
+                      ms.back(), e, static_cast<int>(pred.size())});
+      progress.update(++done);
+    }
+  }
+  progress.finish();
+  std::ostringstream csv;
+  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
+         "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames\n";
+  std::printf("%-22s %-22s %8s %9s %9s %9s %9s %11s %8s %9s %8s %9s %9s\n", "method", "sequence", "vertices",
+              "ms/frame", "mean_mm", "p99_mm", "max_mm", "worst_frame", "inside%", "depth_mm", "strain%", "at100_mm",
+              "at_end_mm");
+  for (const Row& r : rows) {
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d\n",
+                  r.method.c_str(), original.garment_name.c_str(), r.sequence.c_str(), r.vertices, r.ms_median,
+                  r.err.mean_mm, r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max,
+                  r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm,
+                  r.frames);
+    csv << line;
+    std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
+                r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
+                r.err.worst_frame_mm, r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct,
+                r.err.at_100_mm, r.err.at_end_mm);
+  }
+  if (!o.out.empty()) writeBench(o.out, csv.str());
+}
+
+}  // namespace
+
+Command addEvalGcn(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  auto* cmd = app.add_subcommand("eval", "Every garment method against physics on a dataset's validation sequences");
+  cmd->add_option("--dataset", o->dataset, "dataset directory (gp dataset)")->required();
+  cmd->add_option("--model", o->model, "GCN model on the multi-precision mesh");
+  cmd->add_option("--model-single-precision", o->model_sp, "GCN model on the original mesh");
+  cmd->add_option("--mlp", o->mlp, "TailorNet-style MLP baseline (gp train-mlp)");
+  cmd->add_option("--body", o->body, "body model .h5")->capture_default_str();
+  cmd->add_option("--repeats", o->repeats, "timed repeats per method and sequence")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "threads of the fused pass")->capture_default_str();
+  cmd->add_option("--long-frames", o->long_frames,
+                  "also a rollout of this many frames of random motion (physics simulated once, kept in the dataset)")
+      ->capture_default_str();
+  cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
+  cmd->add_option("--fast-substeps", o->fast_substeps, "physics_fast substeps")->capture_default_str();
+  cmd->add_option("--out", o->out, "benchmark CSV");
+  return {cmd, [o] { runEval(*o); }};
+}
+
+}  // namespace gp::cli

@@ -1,0 +1,120 @@
+// gp train-gcn: trains the subgraph GCN on a garment dataset (gp dataset) and writes the model, its loss curve
+// (CSV and PNG) and checkpoints for --resume.
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "commands.h"
+#include "garment_prediction/core/atomic_file.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/gcn_trainer.h"
+#include "garment_prediction/core/progress.h"
+
+namespace gp::cli {
+namespace {
+
+struct TrainGcnOptions {
+  std::string dataset, out, loss_csv, body = dataDir() + "/models/mannequin.h5";
+  bool single_precision = false;
+  GcnTrainConfig config;
+};
+
+std::string stem(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  return dot == std::string::npos ? path : path.substr(0, dot);
+}
+
+void runTrainGcn(TrainGcnOptions o) {
+  if (o.config.checkpoint_dir.empty()) o.config.checkpoint_dir = stem(o.out) + ".ckpt";
+  if (o.loss_csv.empty()) o.loss_csv = stem(o.out) + "_loss.csv";
+  const auto t0 = std::chrono::steady_clock::now();
+  GcnDatasetOptions dopt;
+  dopt.multiprecision = !o.single_precision;
+  dopt.body_model_path = o.body;
+  std::fprintf(stderr, "loading %s...\n", o.dataset.c_str());
+  const GcnDataset data = loadGcnDataset(o.dataset, dopt);
+  long train_frames = 0, val_frames = 0;
+  for (const GcnSequence& s : data.sequences) (s.validation ? val_frames : train_frames) += s.frames();
+  std::printf("%s: %s, %d vertices (%s), %zu sequences: %ld training frames, %ld validation frames (loaded in %.0f s)\n",
+              o.dataset.c_str(), data.garment_name.c_str(), static_cast<int>(data.garment.V.rows()),
+              data.multiprecision ? "multi-precision" : "original mesh", data.sequences.size(), train_frames, val_frames,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::ostringstream csv;
+  csv << "epoch,stage,train_loss,validation_error_mm,learning_rate,seconds\n";
+  // A resumed run keeps the rows of the epochs it does not repeat.
+  if (o.config.resume && std::filesystem::exists(o.loss_csv)) {
+    std::ifstream old(o.loss_csv);
+    std::string line;
+    std::getline(old, line);
+    while (std::getline(old, line)) csv << line << '\n';
+  }
+  Progress progress("train-gcn " + data.garment_name, 1);
+  std::unique_ptr<Progress> bar;
+  GcnModel model = trainGcn(
+      data, o.config,
+      [&](const GcnEpochReport& r) {
+        std::fprintf(stderr, "\n");
+        std::printf("epoch %2d %-8s loss %.5f  validation rollout error %.2f mm  lr %.1e  %.0f s\n", r.epoch,
+                    r.stage.c_str(), r.train_loss, r.validation_error_mm, r.learning_rate, r.seconds);
+        std::fflush(stdout);
+        char row[256];
+        std::snprintf(row, sizeof row, "%d,%s,%.6f,%.4f,%.3g,%.1f\n", r.epoch, r.stage.c_str(), r.train_loss,
+                      r.validation_error_mm, r.learning_rate, r.seconds);
+        csv << row;
+        writeFileAtomically(o.loss_csv, [&](std::ostream& out) { out << csv.str(); });
+      },
+      [&](long done, long total) {
+        if (!bar) bar = std::make_unique<Progress>("train-gcn " + data.garment_name, total);
+        bar->update(done);
+      });
+  if (bar) bar->finish();
+  model.notes["dataset"] = o.dataset;
+  model.notes["command"] = "gp train-gcn --dataset " + o.dataset + " --out " + o.out + " --seed " +
+                           std::to_string(o.config.seed) + (o.single_precision ? " --single-precision" : "");
+  saveGcnModel(model, o.out);
+  std::printf("wrote %s (validation rollout error %s mm, %s s of training)\n", o.out.c_str(),
+              model.notes["validation_error_mm"].c_str(), model.notes["train_seconds"].c_str());
+  const std::string png = stem(o.loss_csv) + ".png";
+  const std::string cmd = "/usr/bin/python3 '" + dataDir() + "/scripts/plot_loss.py' '" + o.loss_csv + "' '" + png + "'";
+  if (std::system(cmd.c_str()) != 0) throw FileError(png + ": plotting failed (needs python3-matplotlib)");
+  std::printf("wrote %s and %s\n", o.loss_csv.c_str(), png.c_str());
+}
+
+}  // namespace
+
+Command addTrainGcn(CLI::App& app) {
+  auto o = std::make_shared<TrainGcnOptions>();
+  auto* cmd = app.add_subcommand("train-gcn", "Train the subgraph GCN on a garment dataset (gp dataset)");
+  GcnTrainConfig& c = o->config;
+  cmd->add_option("--dataset", o->dataset, "dataset directory")->required();
+  cmd->add_option("--out", o->out, "model .h5")->required();
+  cmd->add_option("--body", o->body, "body model .h5")->capture_default_str();
+  cmd->add_flag("--single-precision", o->single_precision, "train on the original mesh (baseline)");
+  cmd->add_option("--seed", c.seed, "seed of weights, sampling and noise")->capture_default_str();
+  cmd->add_option("--epochs", c.epochs, "one-step epochs")->capture_default_str();
+  cmd->add_option("--iterations", c.iterations_per_epoch, "one-step iterations per epoch")->capture_default_str();
+  cmd->add_option("--frames-per-batch", c.frames_per_batch, "frames per minibatch")->capture_default_str();
+  cmd->add_option("--vertices-per-frame", c.vertices_per_frame, "vertex subgraphs per frame")->capture_default_str();
+  cmd->add_option("--lr", c.learning_rate, "Adam learning rate (halved at 50 and 75 %)")->capture_default_str();
+  cmd->add_option("--noise", c.state_noise_m, "state noise std [m]")->capture_default_str();
+  cmd->add_option("--rollout-epochs", c.rollout_epochs, "unrolled fine-tuning epochs")->capture_default_str();
+  cmd->add_option("--rollout-iterations", c.rollout_iterations_per_epoch, "unrolled iterations per epoch")
+      ->capture_default_str();
+  cmd->add_option("--rollout-steps", c.rollout_max_steps, "most unrolled steps")->capture_default_str();
+  cmd->add_option("--latent", c.model.latent, "channels aggregated per subgraph")->capture_default_str();
+  cmd->add_option("--encoder-hidden", c.model.encoder_hidden, "encoder hidden width")->capture_default_str();
+  cmd->add_option("--decoder-hidden", c.model.decoder_hidden, "decoder hidden width")->capture_default_str();
+  cmd->add_option("--p", c.model.sampler.size_p, "subgraph size p")->capture_default_str();
+  cmd->add_option("--alpha", c.model.sampler.alpha, "garment decay alpha")->capture_default_str();
+  cmd->add_option("--beta", c.model.sampler.beta, "hop decay beta")->capture_default_str();
+  cmd->add_option("--threads", c.threads, "LibTorch threads")->capture_default_str();
+  cmd->add_option("--checkpoint-dir", c.checkpoint_dir, "checkpoints (default: <out>.ckpt)");
+  cmd->add_flag("--resume", c.resume, "continue from the checkpoint");
+  cmd->add_option("--loss-csv", o->loss_csv, "loss curve CSV (default: <out>_loss.csv; PNG beside it)");
+  return {cmd, [o] { runTrainGcn(*o); }};
+}
+
+}  // namespace gp::cli

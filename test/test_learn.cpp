@@ -1,0 +1,383 @@
+// The learned path: the graph and its prioritized subgraphs, the features' invariance, the fused pass against
+// LibTorch, the aggregation's transpose, training that lowers its loss, model files, and the run-time guard.
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <queue>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn_trainer.h"
+#include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/procedural_motion.h"
+#include "test_util.h"
+
+namespace {
+
+using gp::MatrixX3fR;
+using gp::MatrixXfR;
+
+/// A small sheet in front of the mannequin's chest, in the body's rest pose.
+gp::TriangleMesh chestSheet(int n) {
+  return gp::makeGrid(n, n, 0.3, 0.3, Eigen::Vector3d(-0.15, 1.05, 0.16), Eigen::Vector3d::UnitX(),
+                      Eigen::Vector3d::UnitY());
+}
+
+gp::GarmentGraph graphOf(const gp::TriangleMesh& mesh) {
+  const gp::SmplBody body(gp_test::mannequin());
+  return gp::buildGarmentGraph(mesh, body.restJoints(), body.model().parents);
+}
+
+/// Hop orders from `root` by a plain breadth-first search over the whole graph (no early stop), with the
+/// sampler's rule that joints do not lead back into the garment.
+std::vector<int> hopOrders(const gp::GarmentGraph& g, int root) {
+  std::vector<int> hop(g.numNodes(), -1);
+  std::queue<int> q;
+  hop[root] = 0;
+  q.push(root);
+  while (!q.empty()) {
+    const int u = q.front();
+    q.pop();
+    std::vector<int> next;
+    if (u < g.num_vertices) {
+      next = g.mesh_edges[u];
+      for (int j : g.vertex_joints[u]) next.push_back(g.num_vertices + j);
+    } else {
+      for (int j : g.skeleton_edges[u - g.num_vertices]) next.push_back(g.num_vertices + j);
+    }
+    for (int v : next) {
+      if (hop[v] < 0) {
+        hop[v] = hop[u] + 1;
+        q.push(v);
+      }
+    }
+  }
+  return hop;
+}
+
+TEST(SubgraphSampler, KeepsTheHighestPrioritiesJointsFirstWithinAnOrder) {
+  const gp::TriangleMesh mesh = chestSheet(12);
+  const gp::GarmentGraph g = graphOf(mesh);
+  gp::SamplerConfig config;
+  config.size_p = 40;
+  config.alpha = 0.9;
+  config.beta = 0.8;
+  const gp::SubgraphTable t = gp::sampleSubgraphs(g, config);
+  ASSERT_EQ(t.rows, g.num_vertices);
+  ASSERT_EQ(t.width, 40);
+  gp::validateSubgraphTable(t, g.numNodes(), "table");
+  for (int root : {0, 5, 77, 143}) {
+    const std::vector<int> hop = hopOrders(g, root);
+    // The p best of every reachable node by eq. 13, computed without the sampler's early stop.
+    std::vector<double> priority(g.numNodes(), -1.0);
+    for (int v = 0; v < g.numNodes(); ++v) {
+      if (hop[v] >= 0) priority[v] = std::pow(config.beta, hop[v]) * (v < g.num_vertices ? config.alpha : 1.0);
+    }
+    std::vector<double> sorted = priority;
+    std::sort(sorted.rbegin(), sorted.rend());
+    const double pth = sorted[config.size_p - 1];
+    std::set<int> row;
+    bool joint_seen = false;
+    for (int k = 0; k < t.width; ++k) {
+      const int v = t.node[root * t.width + k];
+      row.insert(v);
+      EXPECT_EQ(t.hop[root * t.width + k], hop[v]) << "root " << root << " slot " << k;
+      EXPECT_GE(priority[v], pth - 1e-12) << "root " << root << ": node " << v << " is not among the p best";
+      if (k > 0) {
+        const int u = t.node[root * t.width + k - 1];
+        EXPECT_GE(priority[u], priority[v] - 1e-12) << "root " << root << ": priorities not ordered at slot " << k;
+        // Within one hop order, joints come before garment vertices.
+        if (hop[u] == hop[v]) EXPECT_FALSE(u < g.num_vertices && v >= g.num_vertices) << "root " << root;
+      }
+      joint_seen = joint_seen || v >= g.num_vertices;
+      // Weights follow the priorities.
+      EXPECT_NEAR(t.weight[root * t.width + k] / t.weight[root * t.width], priority[v] / priority[root], 1e-5);
+    }
+    EXPECT_EQ(row.size(), static_cast<size_t>(t.width)) << "a node appears twice";
+    EXPECT_EQ(t.node[root * t.width], root) << "the vertex itself heads its subgraph";
+    EXPECT_TRUE(joint_seen);
+    for (int j : g.vertex_joints[root]) EXPECT_TRUE(row.count(g.num_vertices + j)) << "nearest joint " << j << " missing";
+  }
+  EXPECT_EQ(gp::sampleSubgraphs(g, config).node, t.node) << "sampling is not deterministic";
+}
+
+TEST(SubgraphSampler, PadsSmallNeighbourhoodsAndRejectsBadConfigs) {
+  const gp::TriangleMesh mesh = chestSheet(3);
+  const gp::GarmentGraph g = graphOf(mesh);
+  gp::SamplerConfig config;
+  config.size_p = 100;  // 9 vertices + 24 joints cannot fill it
+  const gp::SubgraphTable t = gp::sampleSubgraphs(g, config);
+  gp::validateSubgraphTable(t, g.numNodes(), "table");
+  int padded = 0;
+  for (int k = 0; k < t.width; ++k) padded += t.hop[k] == 255 ? 1 : 0;
+  EXPECT_EQ(padded, 100 - 33);
+  config.alpha = 0.0;
+  EXPECT_THROW(gp::sampleSubgraphs(g, config), gp::InputError);
+}
+
+std::vector<gp::SmplPose> walkPoses(int frames, double intensity) {
+  gp::ProceduralConfig pc;
+  pc.kind = gp::ProceduralKind::kWalk;
+  pc.duration_s = frames / pc.fps;
+  pc.intensity = intensity;
+  gp::Motion m = gp::makeProceduralMotion(pc);
+  m.frames.resize(frames);
+  return m.frames;
+}
+
+/// The same motion turned by `yaw` about the vertical and moved by `shift`.
+gp::SmplPose turned(const gp::SmplPose& p, double yaw, const Eigen::Vector3d& shift, const Eigen::Vector3d& pelvis_rest) {
+  gp::SmplPose q = p;
+  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d aa = p.jointAxisAngle(0);
+  const Eigen::Matrix3d R = aa.norm() > 0 ? Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix()
+                                          : Eigen::Matrix3d::Identity();
+  const Eigen::AngleAxisd turned_root(Ry * R);
+  q.pose_rad.head<3>() = turned_root.angle() * turned_root.axis();
+  q.trans_m = Ry * (pelvis_rest + p.trans_m) + shift - pelvis_rest;
+  return q;
+}
+
+TEST(GcnFeatures, RootTranslationAndHeadingChangeNothing) {
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GarmentSkinner skinner(body, gp_test::garment("trousers"));
+  const std::vector<gp::SmplPose> poses = walkPoses(24, 1.0);
+  const Eigen::Vector3d pelvis = body.restJoints().row(0).transpose();
+  const int n = skinner.numVertices();
+  const MatrixX3fR rest_rel = gp::restRelativeToPelvis(skinner);
+  MatrixX3fR r_cur = MatrixX3fR::Random(n, 3) * 0.01f, r_prev = MatrixX3fR::Random(n, 3) * 0.01f;
+  MatrixXfR Xa(n, gp::kGcnGarmentFeatures), Xb(n, gp::kGcnGarmentFeatures);
+  MatrixXfR Ja(gp::kNumJoints, gp::kGcnJointFeatures), Jb(gp::kNumJoints, gp::kGcnJointFeatures);
+  gp::BodyFrame a[3], b[3];
+  for (int k = 0; k < 3; ++k) {
+    gp::makeBodyFrame(skinner, poses[20 + k], a[k]);
+    gp::makeBodyFrame(skinner, turned(poses[20 + k], 2.1, Eigen::Vector3d(3.0, 0.2, -5.0), pelvis), b[k]);
+  }
+  // The world placements differ by metres...
+  ASSERT_GT((a[2].skinned_m - b[2].skinned_m).rowwise().norm().minCoeff(), 0.5f);
+  gp::garmentFeatures(a[0], a[1], a[2], r_cur, r_prev, rest_rel, 30.0, Xa.data(), 0, n);
+  gp::garmentFeatures(b[0], b[1], b[2], r_cur, r_prev, rest_rel, 30.0, Xb.data(), 0, n);
+  gp::jointFeatures(a[0], a[1], a[2], 30.0, Ja.data());
+  gp::jointFeatures(b[0], b[1], b[2], 30.0, Jb.data());
+  // ...the features do not (velocities of ~1 m/s to float precision).
+  EXPECT_LT((Xa - Xb).cwiseAbs().maxCoeff(), 2e-3f);
+  EXPECT_LT((Ja - Jb).cwiseAbs().maxCoeff(), 2e-3f);
+  EXPECT_GT(Xa.middleCols(6, 3).rowwise().norm().maxCoeff(), 0.3f) << "the walk moves the garment";
+  // And a residual maps to the same cloth relative to the body in both placements.
+  MatrixX3fR Xwa, Xwb;
+  gp::positionsFromResidual(a[2], r_cur, Xwa);
+  gp::positionsFromResidual(b[2], r_cur, Xwb);
+  MatrixX3fR back;
+  gp::residualFromPositions(b[2], Xwb, back);
+  EXPECT_LT((back - r_cur).cwiseAbs().maxCoeff(), 1e-5f);
+  EXPECT_NEAR((Xwa - a[2].skinned_m).rowwise().norm().sum(), (Xwb - b[2].skinned_m).rowwise().norm().sum(), 1e-2);
+}
+
+gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
+  gp::GcnModelConfig c;
+  c.encoder_hidden = 12;
+  c.latent = 16;
+  c.decoder_hidden = 20;
+  c.sampler.size_p = p;
+  gp::GcnModel m = gp::initGcnModel(c, mesh, gp::sampleSubgraphs(graphOf(mesh), c.sampler), seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.5f, 2.0f);
+  for (int i = 0; i < gp::kGcnGarmentFeatures; ++i) {
+    m.garment_mean[i] = u(rng) - 1.0f;
+    m.garment_scale[i] = u(rng);
+  }
+  for (int i = 0; i < gp::kGcnJointFeatures; ++i) {
+    m.joint_mean[i] = u(rng) - 1.0f;
+    m.joint_scale[i] = u(rng);
+  }
+  m.output_scale = Eigen::Vector3f(0.01f, 0.02f, 0.005f);
+  // The decoder's last layer starts small; make it count so differences show.
+  m.decoder.back().W *= 10.0f;
+  for (auto* stack : {&m.garment_encoder, &m.joint_encoder, &m.decoder}) {
+    for (auto& l : *stack) l.b = Eigen::VectorXf::Random(l.b.size()) * 0.3f;
+  }
+  return m;
+}
+
+TEST(GcnModel, FusedPassMatchesLibTorch) {
+  const gp::TriangleMesh mesh = chestSheet(20);
+  const gp::GcnModel m = randomModel(mesh, 60, 3);
+  const int n = static_cast<int>(mesh.V.rows());
+  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  const MatrixX3fR torch_out = gp::gcnForwardTorch(m, Xg, Xj);
+  for (int threads : {1, 2}) {
+    gp::GcnWorkspace ws(m);
+    MatrixX3fR fused(n, 3);
+    gp::gcnForward(m, Xg.data(), Xj.data(), ws, fused.data(), threads);
+    const float scale = torch_out.cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 1e-3f);
+    EXPECT_LT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, scale / 0.01f)) << threads << " threads";
+  }
+  // Ignoring the aggregation (zeroing its weights) changes the output: the test sees the subgraphs.
+  gp::GcnModel no_agg = m;
+  no_agg.decoder[0].W.middleCols(gp::kGcnGarmentFeatures + m.config.latent, m.config.latent).setZero();
+  gp::GcnWorkspace ws(no_agg);
+  MatrixX3fR fused(n, 3);
+  gp::gcnForward(no_agg, Xg.data(), Xj.data(), ws, fused.data(), 1);
+  EXPECT_GT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+TEST(SubgraphAggregation, BackwardIsTheTransposeOfForward) {
+  // <A x, y> = <x, A^T y> for random codes x and output gradients y.
+  const int rows = 50, nodes = 70, p = 9, C = 16;
+  std::mt19937 rng(5);
+  std::vector<int32_t> node(rows * p);
+  std::vector<float> weight(rows * p);
+  for (int i = 0; i < rows * p; ++i) {
+    node[i] = std::uniform_int_distribution<int>(0, nodes - 1)(rng);
+    weight[i] = std::uniform_real_distribution<float>(0.0f, 1.0f)(rng);
+  }
+  const MatrixXfR x = MatrixXfR::Random(nodes, C), y = MatrixXfR::Random(rows, C);
+  MatrixXfR Ax(rows, C), ATy = MatrixXfR::Zero(nodes, C);
+  gp::aggregateSubgraphs(x.data(), C, node.data(), weight.data(), p, 0, rows, Ax.data());
+  gp::aggregateSubgraphsTransposed(y.data(), C, node.data(), weight.data(), p, rows, 0, 7, ATy.data());
+  gp::aggregateSubgraphsTransposed(y.data(), C, node.data(), weight.data(), p, rows, 7, C, ATy.data());
+  EXPECT_NEAR((Ax.array() * y.array()).sum(), (x.array() * ATy.array()).sum(), 1e-3);
+  // Row 3 by hand.
+  Eigen::RowVectorXf r3 = Eigen::RowVectorXf::Zero(C);
+  for (int k = 0; k < p; ++k) r3 += weight[3 * p + k] * x.row(node[3 * p + k]);
+  EXPECT_LT((Ax.row(3) - r3).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
+/// A dataset with a known law: the cloth lags the body, r(t) = 0.8 r(t-1) - R^T (S(t) - S(t-1)).
+gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
+  gp::GcnDataset d;
+  d.garment = mesh;
+  d.garment_name = "sheet";
+  d.body_model = gp_test::mannequin();
+  d.fps = 30.0;
+  gp::SmplBody body(d.body_model);
+  gp::GarmentSkinner skinner(body, mesh);
+  d.rest_relative = gp::restRelativeToPelvis(skinner);
+  for (int s = 0; s < 2; ++s) {
+    gp::GcnSequence seq;
+    seq.name = s == 0 ? "train" : "validation";
+    seq.validation = s == 1;
+    seq.poses = walkPoses(40, s == 0 ? 1.0 : 0.8);
+    seq.body.resize(seq.poses.size());
+    for (size_t t = 0; t < seq.poses.size(); ++t) {
+      gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
+      MatrixX3fR r = MatrixX3fR::Zero(mesh.V.rows(), 3);
+      if (t > 0) {
+        for (int i = 0; i < r.rows(); ++i) {
+          const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> R(seq.body[t].rotation.row(i).data());
+          r.row(i) = 0.8f * seq.residual[t - 1].row(i) -
+                     1.0f * (R.transpose() * (seq.body[t].skinned_m.row(i) - seq.body[t - 1].skinned_m.row(i)).transpose()).transpose();
+        }
+      }
+      seq.residual.push_back(r);
+      MatrixX3fR X;
+      gp::positionsFromResidual(seq.body[t], r, X);
+      seq.physics.push_back(X);
+    }
+    d.sequences.push_back(std::move(seq));
+  }
+  return d;
+}
+
+TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  const gp::GcnDataset data = syntheticDataset(mesh);
+  gp::GcnTrainConfig c;
+  c.model.encoder_hidden = 16;
+  c.model.latent = 8;
+  c.model.decoder_hidden = 16;
+  c.model.sampler.size_p = 16;
+  c.epochs = 8;
+  c.iterations_per_epoch = 60;
+  c.frames_per_batch = 4;
+  c.vertices_per_frame = 64;
+  c.learning_rate = 3e-3;
+  c.state_noise_m = 1e-4;
+  c.rollout_epochs = 1;
+  c.rollout_iterations_per_epoch = 10;
+  c.rollout_ramp = 3;
+  c.threads = 1;
+  std::vector<gp::GcnEpochReport> reports;
+  const gp::GcnModel m = gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
+  ASSERT_EQ(reports.size(), 9u);
+  EXPECT_EQ(reports.back().stage, "rollout");
+  EXPECT_LT(reports[7].train_loss, 0.2 * reports[0].train_loss);
+  for (const auto& r : reports) EXPECT_TRUE(std::isfinite(r.validation_error_mm));
+  // Skinning alone (r = 0) against the same validation physics, for scale: the model must beat it.
+  const gp::GcnSequence& v = data.sequences[1];
+  double skin_mm = 0.0;
+  for (int t = 1; t < v.frames(); ++t) skin_mm += 1000.0 * (v.physics[t] - v.body[t].skinned_m).rowwise().norm().mean();
+  skin_mm /= v.frames() - 1;
+  EXPECT_LT(reports.back().validation_error_mm, 0.25 * skin_mm);
+  // Two runs with the same seed train the same model.
+  const gp::GcnModel again = gp::trainGcn(data, c);
+  EXPECT_EQ(again.decoder.back().W, m.decoder.back().W);
+}
+
+TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {
+  const gp::TriangleMesh mesh = chestSheet(10);
+  gp::GcnModel m = randomModel(mesh, 30, 9);
+  m.garment_name = "sheet";
+  m.notes["seed"] = "9";
+  const std::string path = gp_test::tmpPath("gcn_roundtrip.h5");
+  gp::saveGcnModel(m, path);
+  const gp::GcnModel back = gp::loadGcnModel(path);
+  EXPECT_EQ(back.table.node, m.table.node);
+  EXPECT_EQ(back.garment_rest.F, m.garment_rest.F);
+  EXPECT_EQ(back.notes.at("seed"), "9");
+  const int n = static_cast<int>(mesh.V.rows());
+  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  gp::GcnWorkspace wa(m), wb(back);
+  MatrixX3fR a(n, 3), b(n, 3);
+  gp::gcnForward(m, Xg.data(), Xj.data(), wa, a.data(), 1);
+  gp::gcnForward(back, Xg.data(), Xj.data(), wb, b.data(), 1);
+  EXPECT_EQ(a, b);
+  // Truncated, empty and foreign files are refused with the path in the message.
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string cut = gp_test::tmpPath("gcn_truncated.h5");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  try {
+    gp::loadGcnModel(cut);
+    FAIL() << "a truncated model loaded";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("gcn_truncated.h5"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(gp::loadGcnModel(gp_test::sourcePath("models/mannequin.h5")), gp::FileError);
+  // A model whose table does not fit its garment is refused before it is written.
+  gp::GcnModel bad = m;
+  bad.table.node[5] = n + 24;
+  EXPECT_THROW(gp::saveGcnModel(bad, gp_test::tmpPath("gcn_bad.h5")), gp::InputError);
+}
+
+TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
+  const gp::TriangleMesh mesh = chestSheet(10);
+  gp::GcnModel m = randomModel(mesh, 30, 4);
+  m.output_scale = Eigen::Vector3f::Constant(1e3f);  // every step moves the cloth by metres
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
+  const std::vector<gp::SmplPose> poses = walkPoses(5, 1.0);
+  MatrixX3fR V;
+  predictor.reset(poses[0]);
+  EXPECT_FALSE(predictor.step(poses[1], V));
+  EXPECT_EQ(V, predictor.skinned()) << "a rejected frame shows the skinned garment";
+  // A sane model keeps its prediction.
+  gp::GcnModel calm = randomModel(mesh, 30, 4);
+  calm.output_scale = Eigen::Vector3f::Constant(1e-3f);
+  gp::GcnPredictor ok(std::make_shared<const gp::GcnModel>(calm), body);
+  ok.reset(poses[0]);
+  EXPECT_TRUE(ok.step(poses[1], V));
+  EXPECT_GT((V - ok.skinned()).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((V - ok.skinned()).rowwise().norm().maxCoeff(), 0.05f);
+}
+
+}  // namespace
