@@ -173,6 +173,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_garment_node garment_node smpl_pose_publisher cloth_sim_node)
   target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
+  add_rostest(test/garment_node_gcn.test DEPENDENCIES test_garment_node garment_node)
   add_rostest(test/cloth_sim.test DEPENDENCIES test_garment_node cloth_sim_node)
   # A small multi-precision file for the sequence player's rostest, made by the tools it tests.
   set(mp_fixture ${CMAKE_BINARY_DIR}/test_data/flag10_mp.h5)

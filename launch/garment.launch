@@ -9,7 +9,7 @@
        rviz:    start rviz with config/garment.rviz -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
   <arg name="garment" default="long_sleeves"/>
-  <arg name="model" default="skinning"/>
+  <arg name="model" default="gcn"/>
   <arg name="rviz" default="true"/>
   <arg name="gcn_model" default="$(find garment_prediction)/models/$(arg garment)_gcn.h5"/>
   <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>

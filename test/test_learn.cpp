@@ -199,7 +199,7 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
   m.output_scale = Eigen::Vector3f(0.01f, 0.02f, 0.005f);
   // The decoder's last layer starts small; make it count so differences show.
   m.decoder.back().W *= 10.0f;
-  for (auto* stack : {&m.garment_encoder, &m.joint_encoder, &m.decoder}) {
+  for (auto* stack : {&m.garment_encoder, &m.joint_encoder, &m.pose_encoder, &m.decoder}) {
     for (auto& l : *stack) l.b = Eigen::VectorXf::Random(l.b.size()) * 0.3f;
   }
   return m;
@@ -295,13 +295,16 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   c.model.latent = 8;
   c.model.decoder_hidden = 16;
   c.model.sampler.size_p = 16;
+  c.model.pose_code = 0;  // the law is local; a pose code would only memorize the one training motion
+  c.model.delta_output = true;  // the law has memory: the model must see and integrate its state
+  c.model.state_input = true;
   c.epochs = 8;
   c.iterations_per_epoch = 60;
   c.frames_per_batch = 4;
   c.vertices_per_frame = 64;
   c.learning_rate = 3e-3;
   c.state_noise_m = 1e-4;
-  c.rollout_epochs = 1;
+  c.rollout_epochs = 1;  // and the unrolled stage runs
   c.rollout_iterations_per_epoch = 10;
   c.rollout_ramp = 3;
   c.threads = 1;
@@ -320,6 +323,30 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   // Two runs with the same seed train the same model.
   const gp::GcnModel again = gp::trainGcn(data, c);
   EXPECT_EQ(again.decoder.back().W, m.decoder.back().W);
+}
+
+TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  const gp::GcnDataset data = syntheticDataset(mesh);
+  gp::GcnModel m = randomModel(mesh, 16, 2);
+  m.config.state_input = false;
+  m.config.delta_output = false;
+  gp::fitNormalization(data, m);
+  const int n = static_cast<int>(mesh.V.rows());
+  MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  gp::GcnWorkspace ws(m);
+  MatrixX3fR a(n, 3), b(n, 3);
+  gp::gcnForward(m, Xg.data(), Xj.data(), ws, a.data(), 1);
+  Xg.leftCols(6) = MatrixXfR::Random(n, 6);  // another state
+  gp::gcnForward(m, Xg.data(), Xj.data(), ws, b.data(), 1);
+  EXPECT_EQ(a, b);
+  Xg.col(6).array() += 1.0f;  // another body velocity does matter
+  gp::gcnForward(m, Xg.data(), Xj.data(), ws, b.data(), 1);
+  EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-4f);
+  // A stateless model that integrates its output is refused.
+  m.config.delta_output = true;
+  EXPECT_THROW(gp::validateGcnModel(m), gp::InputError);
 }
 
 TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {

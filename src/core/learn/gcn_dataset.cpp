@@ -75,7 +75,7 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
 }
 
 void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
-                std::vector<MatrixX3fR>& X_out, int threads) {
+                std::vector<MatrixX3fR>& X_out, int threads, bool teacher_forcing) {
   const int n = static_cast<int>(model.garment_rest.V.rows()), T = seq.frames();
   if (first_frame < 1 || first_frame >= T) throw InputError("rollout: first frame " + std::to_string(first_frame) + " of " + std::to_string(T));
   if (seq.residual.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
@@ -85,12 +85,16 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
   X_out.clear();
   X_out.push_back(seq.physics[first_frame]);
   for (int t = first_frame; t + 1 < T; ++t) {
+    if (teacher_forcing) {
+      r_cur = seq.residual[t];
+      r_prev = seq.residual[t - 1];
+    }
     garmentFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps,
                     Xg.data(), 0, n);
     jointFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], data.fps, Xj.data());
     gcnForward(model, Xg.data(), Xj.data(), ws, dr.data(), threads);
     r_prev = r_cur;
-    r_cur += dr;
+    advanceState(model, r_prev, dr, r_cur);
     positionsFromResidual(seq.body[t + 1], r_cur, X);
     X_out.push_back(X);
   }

@@ -27,14 +27,16 @@ DenseLayer randomLayer(int in, int out, float gain, std::mt19937& rng) {
 std::vector<int> stackWidths(const GcnModelConfig& c, const std::string& stack) {
   if (stack == "garment_encoder") return {kGcnGarmentFeatures, c.encoder_hidden, c.latent};
   if (stack == "joint_encoder") return {kGcnJointFeatures, c.encoder_hidden, c.latent};
-  return {kGcnGarmentFeatures + 2 * c.latent, c.decoder_hidden, c.decoder_hidden, 3};
+  if (stack == "pose_encoder") return c.pose_code > 0 ? std::vector<int>{kNumJoints * kGcnJointFeatures, 64, c.pose_code} : std::vector<int>{0};
+  return {kGcnGarmentFeatures + 2 * c.latent + c.pose_code, c.decoder_hidden, c.decoder_hidden, 3};
 }
 
-const char* const kStacks[] = {"garment_encoder", "joint_encoder", "decoder"};
+const char* const kStacks[] = {"garment_encoder", "joint_encoder", "pose_encoder", "decoder"};
 
 std::vector<DenseLayer>& stackOf(GcnModel& m, const std::string& name) {
   if (name == "garment_encoder") return m.garment_encoder;
   if (name == "joint_encoder") return m.joint_encoder;
+  if (name == "pose_encoder") return m.pose_encoder;
   return m.decoder;
 }
 
@@ -130,7 +132,12 @@ void checkModelFitsGarment(const GcnModel& model, const TriangleMesh& garment, c
 
 void validateGcnModel(const GcnModel& m) {
   const GcnModelConfig& c = m.config;
-  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1) throw InputError("model widths must be positive");
+  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.pose_code < 0) {
+    throw InputError("model widths must be positive");
+  }
+  if (!c.state_input && c.delta_output) {
+    throw InputError("a model without its state must predict r(t+1), not its change (state_input off, delta_output on)");
+  }
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
     const auto& layers = stackOf(const_cast<GcnModel&>(m), stack);
@@ -176,6 +183,9 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.setAttribute("encoder_hidden", std::to_string(c.encoder_hidden));
   out.setAttribute("latent", std::to_string(c.latent));
   out.setAttribute("decoder_hidden", std::to_string(c.decoder_hidden));
+  out.setAttribute("pose_code", std::to_string(c.pose_code));
+  out.setAttribute("delta_output", c.delta_output ? "1" : "0");
+  out.setAttribute("state_input", c.state_input ? "1" : "0");
   std::ostringstream slope;
   slope.precision(9);
   slope << c.leaky_slope;
@@ -229,6 +239,9 @@ GcnModel loadGcnModel(const std::string& path) {
   c.encoder_hidden = readInt(in, "encoder_hidden");
   c.latent = readInt(in, "latent");
   c.decoder_hidden = readInt(in, "decoder_hidden");
+  c.pose_code = readInt(in, "pose_code");
+  c.delta_output = readInt(in, "delta_output") != 0;
+  c.state_input = readInt(in, "state_input") != 0;
   c.leaky_slope = static_cast<float>(readNumber(in, "leaky_slope"));
   c.sampler.size_p = readInt(in, "sampler_p");
   c.sampler.alpha = readNumber(in, "sampler_alpha");
@@ -236,7 +249,7 @@ GcnModel loadGcnModel(const std::string& path) {
   c.sampler.max_hops = readInt(in, "sampler_max_hops");
   const int max_width = 4096;
   if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.encoder_hidden > max_width ||
-      c.latent > max_width || c.decoder_hidden > max_width || c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
+      c.latent > max_width || c.decoder_hidden > max_width || c.pose_code < 0 || c.pose_code > max_width || c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
     throw FileError(path + ": widths or subgraph size out of range");
   }
   const H5Array V = in.read("garment_vertices", {0, 3});
@@ -299,6 +312,10 @@ GcnWorkspace::GcnWorkspace(const GcnModel& model) {
   garment_in = foldNormalization(model.garment_encoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
   joint_in = foldNormalization(model.joint_encoder[0], kGcnJointFeatures, model.joint_mean, model.joint_scale);
   decoder_in_x = foldNormalization(model.decoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
+  joints_normalized.resize(kNumJoints * kGcnJointFeatures);
+  pose_hidden.resize(model.config.pose_code > 0 ? model.pose_encoder[0].b.size() : 0);
+  pose_code.resize(model.config.pose_code);
+  decoder_bias = decoder_in_x.b;
 }
 
 void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, GcnWorkspace& ws,
@@ -313,6 +330,18 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
   const DenseLayer& dec0 = model.decoder[0];
   const auto W_code = dec0.W.middleCols(kGcnGarmentFeatures, c);
   const auto W_agg = dec0.W.middleCols(kGcnGarmentFeatures + c, c);
+  // The pose code, once per frame, enters the decoder as a bias shared by every vertex.
+  ws.decoder_bias = ws.decoder_in_x.b;
+  if (model.config.pose_code > 0) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      ws.joints_normalized.segment<kGcnJointFeatures>(j * kGcnJointFeatures) =
+          (Xj.row(j).transpose() - model.joint_mean).cwiseProduct(model.joint_scale);
+    }
+    ws.pose_hidden.noalias() = model.pose_encoder[0].W * ws.joints_normalized + model.pose_encoder[0].b;
+    ws.pose_hidden = ws.pose_hidden.cwiseMax(slope * ws.pose_hidden);
+    ws.pose_code.noalias() = model.pose_encoder[1].W * ws.pose_hidden + model.pose_encoder[1].b;
+    ws.decoder_bias.noalias() += dec0.W.middleCols(kGcnGarmentFeatures + 2 * c, model.config.pose_code) * ws.pose_code;
+  }
   const int32_t* table_node = model.table.node.data();
   const float* table_weight = model.table.weight.data();
 #pragma omp parallel num_threads(std::max(1, threads))
@@ -338,7 +367,7 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
       H0.noalias() = Xg.middleRows(r0, len) * ws.decoder_in_x.W.transpose();
       H0.noalias() += ws.code.middleRows(r0, len) * W_code.transpose();
       H0.noalias() += ws.aggregate.middleRows(r0, len) * W_agg.transpose();
-      H0.rowwise() += ws.decoder_in_x.b.transpose();
+      H0.rowwise() += ws.decoder_bias.transpose();
       H0 = H0.cwiseMax(slope * H0);
       dense(H0, model.decoder[1], ws.dec_hidden1.middleRows(r0, len), true, slope);
       auto Y = out.middleRows(r0, len);

@@ -67,7 +67,11 @@ struct GcnNetImpl : torch::nn::Module {
     ge1 = register_module("ge1", torch::nn::Linear(c.encoder_hidden, c.latent));
     je0 = register_module("je0", torch::nn::Linear(kGcnJointFeatures, c.encoder_hidden));
     je1 = register_module("je1", torch::nn::Linear(c.encoder_hidden, c.latent));
-    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent, c.decoder_hidden));
+    if (c.pose_code > 0) {
+      pe0 = register_module("pe0", torch::nn::Linear(kNumJoints * kGcnJointFeatures, 64));
+      pe1 = register_module("pe1", torch::nn::Linear(64, c.pose_code));
+    }
+    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent + c.pose_code, c.decoder_hidden));
     d1 = register_module("d1", torch::nn::Linear(c.decoder_hidden, c.decoder_hidden));
     d2 = register_module("d2", torch::nn::Linear(c.decoder_hidden, 3));
   }
@@ -80,20 +84,36 @@ struct GcnNetImpl : torch::nn::Module {
     return torch::cat({g, j}, 1).view({-1, config.latent});
   }
 
-  torch::Tensor decode(const torch::Tensor& x, const torch::Tensor& code, const torch::Tensor& aggregate) {
+  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12); empty without.
+  torch::Tensor poseCode(const torch::Tensor& Xj, int64_t frames) {
+    if (config.pose_code == 0) return torch::Tensor();
+    return pe1(leaky(pe0(Xj.reshape({frames, kNumJoints * kGcnJointFeatures})), config.leaky_slope));
+  }
+
+  /// `pose` holds each row's frame's pose code (rows x G), or is undefined without.
+  torch::Tensor decode(const torch::Tensor& x, const torch::Tensor& code, const torch::Tensor& aggregate,
+                       const torch::Tensor& pose) {
     const float s = config.leaky_slope;
-    return d2(leaky(d1(leaky(d0(torch::cat({x, code, aggregate}, 1)), s)), s));
+    const torch::Tensor in = pose.defined() ? torch::cat({x, code, aggregate, pose}, 1) : torch::cat({x, code, aggregate}, 1);
+    return d2(leaky(d1(leaky(d0(in), s)), s));
   }
 
   GcnModelConfig config;
-  torch::nn::Linear ge0{nullptr}, ge1{nullptr}, je0{nullptr}, je1{nullptr}, d0{nullptr}, d1{nullptr}, d2{nullptr};
+  torch::nn::Linear ge0{nullptr}, ge1{nullptr}, je0{nullptr}, je1{nullptr}, pe0{nullptr}, pe1{nullptr}, d0{nullptr},
+      d1{nullptr}, d2{nullptr};
 };
 TORCH_MODULE(GcnNet);
 
 std::vector<std::pair<torch::nn::Linear*, DenseLayer*>> layerPairs(GcnNet& net, GcnModel& m) {
-  return {{&net->ge0, &m.garment_encoder[0]}, {&net->ge1, &m.garment_encoder[1]}, {&net->je0, &m.joint_encoder[0]},
-          {&net->je1, &m.joint_encoder[1]},   {&net->d0, &m.decoder[0]},         {&net->d1, &m.decoder[1]},
-          {&net->d2, &m.decoder[2]}};
+  std::vector<std::pair<torch::nn::Linear*, DenseLayer*>> pairs = {
+      {&net->ge0, &m.garment_encoder[0]}, {&net->ge1, &m.garment_encoder[1]}, {&net->je0, &m.joint_encoder[0]},
+      {&net->je1, &m.joint_encoder[1]},   {&net->d0, &m.decoder[0]},         {&net->d1, &m.decoder[1]},
+      {&net->d2, &m.decoder[2]}};
+  if (m.config.pose_code > 0) {
+    pairs.push_back({&net->pe0, &m.pose_encoder[0]});
+    pairs.push_back({&net->pe1, &m.pose_encoder[1]});
+  }
+  return pairs;
 }
 
 void loadWeights(GcnNet& net, const GcnModel& model) {
@@ -124,7 +144,7 @@ struct Sample {
 /// Everything one step reads, for F frames, with the (noisy) state given.
 struct StepInputs {
   MatrixXfR Xg, Xj;     ///< F N x 18, F 24 x 12 (raw)
-  MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t), normalized by the output scale
+  MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t) (or r(t+1)), normalized by the output scale
 };
 
 void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<Sample>& samples,
@@ -141,8 +161,8 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
                     in.Xg.data() + static_cast<size_t>(f) * n * kGcnGarmentFeatures, 0, n);
     jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps,
                   in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
-    in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) =
-        (s.residual[t + 1] - *r_cur[f]) * model.output_scale.cwiseInverse().asDiagonal();
+    const MatrixX3fR target = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - *r_cur[f]) : s.residual[t + 1];
+    in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) = target * model.output_scale.cwiseInverse().asDiagonal();
   }
 }
 
@@ -153,13 +173,14 @@ double learningRate(double base, int epoch_in_stage, int stage_epochs) {
   return lr;
 }
 
-double validationErrorMm(const GcnModel& model, const GcnDataset& data, int threads) {
+/// Mean validation error [mm] of rollouts (or of single steps from the physics state).
+double validationErrorMm(const GcnModel& model, const GcnDataset& data, int threads, bool teacher_forcing) {
   double sum = 0.0;
   int count = 0;
   std::vector<MatrixX3fR> X;
   for (const GcnSequence& s : data.sequences) {
     if (!s.validation) continue;
-    rolloutGcn(model, data, s, 1, X, threads);
+    rolloutGcn(model, data, s, 1, X, threads, teacher_forcing);
     sum += meanVertexDistance(X, s.physics, 1);
     ++count;
   }
@@ -186,7 +207,8 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
       gss += G.array().square().matrix().colwise().sum().transpose();
       js += J.colwise().sum().transpose();
       jss += J.array().square().matrix().colwise().sum().transpose();
-      os += (s.residual[t + 1] - s.residual[t]).cast<double>().array().square().matrix().colwise().sum().transpose();
+      const MatrixX3fR out = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - s.residual[t]) : s.residual[t + 1];
+      os += out.cast<double>().array().square().matrix().colwise().sum().transpose();
       gn += n;
       jn += kNumJoints;
     }
@@ -203,6 +225,11 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   model.joint_mean = (js / jn).cast<float>();
   model.joint_scale = scale(js, jss, jn).cast<float>();
   model.output_scale = (os / gn).cwiseSqrt().cwiseMax(1e-5).cast<float>();
+  if (!model.config.state_input) {
+    // Channels 0-5 are r(t) and r(t) - r(t-1): a zero scale removes them from every layer.
+    model.garment_mean.head(6).setZero();
+    model.garment_scale.head(6).setZero();
+  }
 }
 
 MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint) {
@@ -216,7 +243,9 @@ MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, co
   const torch::Tensor weight = torch::from_blob(const_cast<float*>(model.table.weight.data()), {n, p});
   const torch::Tensor code = net->encode(xg, xj, 1);
   const torch::Tensor agg = SubgraphAggregate::apply(code, node, weight);
-  const torch::Tensor out = net->decode(xg, code.slice(0, 0, n), agg).contiguous();
+  const torch::Tensor pose = net->poseCode(xj, 1);
+  const torch::Tensor out =
+      net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose).contiguous();
   MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(out.data_ptr<float>(), n, 3);
   return dr * model.output_scale.asDiagonal();
 }
@@ -332,7 +361,10 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
         const torch::Tensor agg = SubgraphAggregate::apply(code, node_t, weight_t);
         const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg);
+        const torch::Tensor pose = net->poseCode(xj, F);
+        const torch::Tensor frame_of_row = torch::arange(F, torch::kLong).repeat_interleave(B);
+        const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg,
+                                               pose.defined() ? pose.index_select(0, frame_of_row) : pose);
         const torch::Tensor target =
             torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
         loss = (pred - target).square().sum(1).mean();
@@ -355,13 +387,15 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
           const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
           const torch::Tensor code = net->encode(xg, xj, 1);
           const torch::Tensor agg = SubgraphAggregate::apply(code, full_node, full_weight);
-          const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg);
+          const torch::Tensor pose = net->poseCode(xj, 1);
+          const torch::Tensor pred =
+              net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose);
           const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
           losses.push_back((pred - target).square().sum(1).mean());
           const torch::Tensor step = pred.detach().contiguous();
           const MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(step.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
           r_prev = r_cur;
-          r_cur += dr;
+          advanceState(model, r_prev, dr, r_cur);
         }
         loss = torch::stack(losses).mean();
       }
@@ -376,7 +410,8 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     r.epoch = epoch + 1;
     r.stage = rollout ? "rollout" : "one_step";
     r.train_loss = loss_sum / iterations;
-    r.validation_error_mm = validationErrorMm(model, data, config.threads);
+    r.validation_error_mm = validationErrorMm(model, data, config.threads, false);
+    r.validation_one_step_mm = validationErrorMm(model, data, config.threads, true);
     r.learning_rate = lr;
     r.seconds = earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     model.notes["validation_error_mm"] = std::to_string(r.validation_error_mm);

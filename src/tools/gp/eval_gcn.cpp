@@ -4,6 +4,8 @@
 // CSV of the design with extra columns after its six.
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +28,7 @@ namespace {
 struct EvalOptions {
   std::string dataset, model, model_sp, mlp, out, body = dataDir() + "/models/mannequin.h5";
   int repeats = 3, threads = 1, long_frames = 0;
+  bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
 };
@@ -115,6 +118,7 @@ struct Row {
   double ms_median, ms_min, ms_max;
   Errors err;
   int frames;
+  double ms_busy = 0;  ///< median with one core busy (0: not measured)
 };
 
 void runEval(const EvalOptions& o) {
@@ -210,7 +214,6 @@ void runEval(const EvalOptions& o) {
     const GcnSequence& truth = original.sequences[s];
     for (const Method& m : methods) {
       std::vector<MatrixX3fR> pred;
-      std::vector<double> ms;
       SmplBody body(original.body_model);
       body.setShape(truth.betas);
       // Set up outside the clock (binding the garment is a one-off); pose to mesh at batch 1 inside it, as a node
@@ -222,23 +225,41 @@ void runEval(const EvalOptions& o) {
       pred.assign(truth.frames() - 1, MatrixX3fR());
       BodyFrame frame;
       MatrixX3fR residual;
-      for (int r = 0; r < o.repeats; ++r) {
-        if (predictor) predictor->reset(truth.poses[0]);
-        const auto t0 = std::chrono::steady_clock::now();
-        for (int t = 1; t < truth.frames(); ++t) {
-          if (predictor) {
-            predictor->step(truth.poses[t], pred[t - 1]);
-          } else if (m.mlp) {
-            makeBodyFrame(skinner, truth.poses[t], frame);
-            m.mlp->predict(truth.poses[t], residual);
-            positionsFromResidual(frame, residual, pred[t - 1]);
-          } else {
-            skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
+      auto timedRun = [&]() {
+        std::vector<double> ms;
+        for (int r = 0; r < o.repeats; ++r) {
+          if (predictor) predictor->reset(truth.poses[0]);
+          const auto t0 = std::chrono::steady_clock::now();
+          for (int t = 1; t < truth.frames(); ++t) {
+            if (predictor) {
+              predictor->step(truth.poses[t], pred[t - 1]);
+            } else if (m.mlp) {
+              makeBodyFrame(skinner, truth.poses[t], frame);
+              m.mlp->predict(truth.poses[t], residual);
+              positionsFromResidual(frame, residual, pred[t - 1]);
+            } else {
+              skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
+            }
           }
+          ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+                       std::max<size_t>(1, pred.size()));
         }
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-                     std::max<size_t>(1, pred.size()));
+        std::sort(ms.begin(), ms.end());
+        return ms;
+      };
+      double ms_busy = 0;
+      if (o.busy_core) {
+        // Another thread spins on one core, as a ROS system is never idle (design.md: OpenMP's busy waiting).
+        std::atomic<bool> stop{false};
+        std::thread spinner([&] {
+          volatile double x = 1.0;
+          while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+        });
+        ms_busy = timedRun()[o.repeats / 2];
+        stop = true;
+        spinner.join();
       }
+      const std::vector<double> ms = timedRun();
       if (m.data == &mp) {
         for (MatrixX3fR& X : pred) {
           MatrixX3fR back;
@@ -246,29 +267,28 @@ void runEval(const EvalOptions& o) {
           X = back;
         }
       }
-      std::sort(ms.begin(), ms.end());
       Errors e = errorsOf(pred, truth.physics, 1);
       penetration(pred, truth.poses, 1, body, e);
       e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
       rows.push_back({m.name, truth.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
-                      ms.back(), e, static_cast<int>(pred.size())});
+                      ms.back(), e, static_cast<int>(pred.size()), ms_busy});
       progress.update(++done);
     }
   }
   progress.finish();
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
-         "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames\n";
+         "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy\n";
   std::printf("%-22s %-22s %8s %9s %9s %9s %9s %11s %8s %9s %8s %9s %9s\n", "method", "sequence", "vertices",
               "ms/frame", "mean_mm", "p99_mm", "max_mm", "worst_frame", "inside%", "depth_mm", "strain%", "at100_mm",
               "at_end_mm");
   for (const Row& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d\n",
+    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f\n",
                   r.method.c_str(), original.garment_name.c_str(), r.sequence.c_str(), r.vertices, r.ms_median,
                   r.err.mean_mm, r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max,
                   r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm,
-                  r.frames);
+                  r.frames, r.ms_busy);
     csv << line;
     std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
                 r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
@@ -294,6 +314,7 @@ Command addEvalGcn(CLI::App& app) {
   cmd->add_option("--long-frames", o->long_frames,
                   "also a rollout of this many frames of random motion (physics simulated once, kept in the dataset)")
       ->capture_default_str();
+  cmd->add_flag("--busy-core", o->busy_core, "also time each method with another thread spinning on one core");
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
   cmd->add_option("--fast-substeps", o->fast_substeps, "physics_fast substeps")->capture_default_str();
   cmd->add_option("--out", o->out, "benchmark CSV");

@@ -43,7 +43,7 @@ void runTrainGcn(TrainGcnOptions o) {
               data.multiprecision ? "multi-precision" : "original mesh", data.sequences.size(), train_frames, val_frames,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::ostringstream csv;
-  csv << "epoch,stage,train_loss,validation_error_mm,learning_rate,seconds\n";
+  csv << "epoch,stage,train_loss,validation_error_mm,validation_one_step_mm,learning_rate,seconds\n";
   // A resumed run keeps the rows of the epochs it does not repeat.
   if (o.config.resume && std::filesystem::exists(o.loss_csv)) {
     std::ifstream old(o.loss_csv);
@@ -57,12 +57,13 @@ void runTrainGcn(TrainGcnOptions o) {
       data, o.config,
       [&](const GcnEpochReport& r) {
         std::fprintf(stderr, "\n");
-        std::printf("epoch %2d %-8s loss %.5f  validation rollout error %.2f mm  lr %.1e  %.0f s\n", r.epoch,
-                    r.stage.c_str(), r.train_loss, r.validation_error_mm, r.learning_rate, r.seconds);
+        std::printf("epoch %2d %-8s loss %.5f  validation error: rollout %.2f mm, one step %.2f mm  lr %.1e  %.0f s\n",
+                    r.epoch, r.stage.c_str(), r.train_loss, r.validation_error_mm, r.validation_one_step_mm,
+                    r.learning_rate, r.seconds);
         std::fflush(stdout);
         char row[256];
-        std::snprintf(row, sizeof row, "%d,%s,%.6f,%.4f,%.3g,%.1f\n", r.epoch, r.stage.c_str(), r.train_loss,
-                      r.validation_error_mm, r.learning_rate, r.seconds);
+        std::snprintf(row, sizeof row, "%d,%s,%.6f,%.4f,%.4f,%.3g,%.1f\n", r.epoch, r.stage.c_str(), r.train_loss,
+                      r.validation_error_mm, r.validation_one_step_mm, r.learning_rate, r.seconds);
         csv << row;
         writeFileAtomically(o.loss_csv, [&](std::ostream& out) { out << csv.str(); });
       },
@@ -107,6 +108,11 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_option("--latent", c.model.latent, "channels aggregated per subgraph")->capture_default_str();
   cmd->add_option("--encoder-hidden", c.model.encoder_hidden, "encoder hidden width")->capture_default_str();
   cmd->add_option("--decoder-hidden", c.model.decoder_hidden, "decoder hidden width")->capture_default_str();
+  cmd->add_flag("!--absolute,--delta", c.model.delta_output,
+               "predict r(t+1) itself (--absolute, default) or its change (--delta)");
+  cmd->add_flag("--state,!--no-state", c.model.state_input,
+                "the network sees its own state r(t), r(t-1) (--state) or not (--no-state, default; needs --absolute)");
+  cmd->add_option("--pose-code", c.model.pose_code, "width of the per-frame pose code (0: none)")->capture_default_str();
   cmd->add_option("--p", c.model.sampler.size_p, "subgraph size p")->capture_default_str();
   cmd->add_option("--alpha", c.model.sampler.alpha, "garment decay alpha")->capture_default_str();
   cmd->add_option("--beta", c.model.sampler.beta, "hop decay beta")->capture_default_str();

@@ -51,8 +51,9 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
 
 /// Rolls `model` out over `seq` from its physics state at `first_frame` (>= 1), feeding its own output back every
 /// frame, through the fused pass on `threads` threads. X_out gets the positions of frames first_frame..T-1 [m].
+/// With `teacher_forcing` every step starts from the physics state instead (the one-step error).
 void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
-                std::vector<MatrixX3fR>& X_out, int threads = 1);
+                std::vector<MatrixX3fR>& X_out, int threads = 1, bool teacher_forcing = false);
 
 /// Mean vertex distance [m] between two runs of frames (same shapes).
 double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset = 0);

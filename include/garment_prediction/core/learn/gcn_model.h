@@ -1,8 +1,12 @@
 #pragma once
 // The subgraph GCN's weights, its file, and its fused forward pass (paper eq. 12): per node an encoder (garment
 // vertices and joints have their own), the aggregation g over each vertex's sampled subgraph (a weighted sum over
-// the fixed-width table of subgraph_sampler.h), and the update c, a decoder of [own input, own code, aggregate]
-// that outputs the change of the residual r (gcn_features.h) from t to t+1.
+// the fixed-width table of subgraph_sampler.h), and the update c, a decoder of [own input, own code, aggregate,
+// pose code] that outputs the change of the residual r (gcn_features.h) from t to t+1.
+// The pose code is our addition to the paper: all 24 joints' features through a small MLP, once per frame, given to
+// every vertex. A subgraph of p = 145 nodes spans about six rings of the mesh and a few joints; a shirt slides as a
+// whole with the pose (physics shows 10 cm of it), which a static per-pose peer (TailorNet's MLP) captures from the
+// whole pose and the local subgraph alone did not (measured: README). It costs one 288 -> 64 -> G MLP per frame.
 //
 // File (HDF5, written by gp train-gcn): version, garment name, topology hash, the garment it predicts on
 // (garment_vertices, garment_faces, body rest frame [m]), the subgraph table (table_node, table_weight), the
@@ -27,6 +31,13 @@ struct GcnModelConfig {
   int encoder_hidden = 32;  ///< hidden width of the node encoders
   int latent = 16;          ///< C: channels aggregated over each subgraph (the cost that scales with p)
   int decoder_hidden = 48;  ///< hidden width of the two decoder layers
+  int pose_code = 16;       ///< G: width of the per-frame pose code given to every vertex (0: none)
+  /// true: the output is the change of r from t to t+1 (the state integrates it); false: r(t+1) itself. The
+  /// shipped models predict r(t+1) without their state: fed back, the state drifted on this physics (README).
+  bool delta_output = false;
+  /// false: the network never sees its state r(t), r(t-1) (their normalization scale is 0): a per-frame model of
+  /// pose and body motion (skinned velocities included), stable by construction (with delta_output false).
+  bool state_input = false;
   float leaky_slope = 0.1f; ///< Leaky ReLU after every layer but a stack's last
   SamplerConfig sampler;    ///< p, alpha, beta
 };
@@ -40,10 +51,11 @@ struct GcnModel {
   GcnModelConfig config;
   std::vector<DenseLayer> garment_encoder;  ///< kGcnGarmentFeatures -> hidden -> latent
   std::vector<DenseLayer> joint_encoder;    ///< kGcnJointFeatures -> hidden -> latent
-  std::vector<DenseLayer> decoder;          ///< kGcnGarmentFeatures + 2 latent -> hidden -> hidden -> 3
+  std::vector<DenseLayer> pose_encoder;     ///< 24 kGcnJointFeatures -> 64 -> pose_code (empty if pose_code is 0)
+  std::vector<DenseLayer> decoder;          ///< kGcnGarmentFeatures + 2 latent + pose_code -> hidden -> hidden -> 3
   Eigen::VectorXf garment_mean, garment_scale;  ///< input normalization: (x - mean) * scale
   Eigen::VectorXf joint_mean, joint_scale;
-  Eigen::Vector3f output_scale = Eigen::Vector3f::Ones();  ///< delta r = decoder output * output_scale [m]
+  Eigen::Vector3f output_scale = Eigen::Vector3f::Ones();  ///< output [m] = decoder output * output_scale
   SubgraphTable table;
   TriangleMesh garment_rest;  ///< the mesh the model predicts on, body rest pose [m]
   std::string garment_name;
@@ -59,6 +71,15 @@ GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_
 
 /// FNV-1a over the vertex count and the faces: what a model must share with the garment it is run on.
 uint64_t topologyHash(const TriangleMesh& mesh);
+
+/// The next state from the current one and the pass's output (delta_output: r + out; else out), into r_next.
+inline void advanceState(const GcnModel& model, const MatrixX3fR& r_cur, const MatrixX3fR& out, MatrixX3fR& r_next) {
+  if (model.config.delta_output) {
+    r_next = r_cur + out;
+  } else {
+    r_next = out;
+  }
+}
 
 /// Throws InputError naming both files unless `garment` (as loaded from `garment_what`) is the garment the model
 /// was made for: same vertex count and topology hash.
@@ -82,10 +103,12 @@ struct GcnWorkspace {
   MatrixXfR dec_hidden0, dec_hidden1;  ///< N x decoder hidden
   // Layers with the input normalization folded in.
   DenseLayer garment_in, joint_in, decoder_in_x;
+  Eigen::VectorXf joints_normalized, pose_hidden, pose_code, decoder_bias;  ///< per frame
 };
 
 /// The fused forward pass: X_garment (N x kGcnGarmentFeatures, raw, row-major), X_joint (24 x kGcnJointFeatures)
-/// -> delta_r (N x 3) [m], on `threads` threads (OpenMP, rows split in blocks). Allocates nothing.
+/// -> the output (N x 3) [m]: delta r, or r(t+1) (config.delta_output), on `threads` threads (OpenMP, rows split
+/// in blocks). Allocates nothing.
 void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, GcnWorkspace& ws,
                 float* delta_r, int threads);
 

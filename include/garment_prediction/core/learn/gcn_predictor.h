@@ -12,7 +12,7 @@ namespace gp {
 
 struct GcnPredictorConfig {
   int threads = 1;                ///< threads of the fused pass (OpenMP); 1 stays fast when the other core is busy
-  double max_residual_m = 0.25;   ///< |r| of any vertex beyond this rejects the frame [m]
+  double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
 };
 
 class GcnPredictor {

@@ -22,13 +22,13 @@ namespace gp {
 struct GcnTrainConfig {
   GcnModelConfig model;
   unsigned seed = 1;
-  int epochs = 10;                    ///< stage 1 epochs
+  int epochs = 8;                     ///< stage 1 epochs
   int iterations_per_epoch = 300;
   int frames_per_batch = 8;           ///< frames drawn per minibatch
   int vertices_per_frame = 512;       ///< vertex subgraphs drawn per frame
   double learning_rate = 2e-3;        ///< Adam, halved at 50 % and 75 % of each stage
-  double state_noise_m = 3e-3;        ///< std of the noise on r(t) and r(t-1) [m]
-  int rollout_epochs = 3;             ///< stage 2 epochs (0: none)
+  double state_noise_m = 1e-3;        ///< std of the noise on r(t) and r(t-1) [m], about the one-step error
+  int rollout_epochs = 0;             ///< stage 2 epochs (0: none; only for models that see their state)
   int rollout_iterations_per_epoch = 100;
   int rollout_max_steps = 5;
   int rollout_ramp = 100;             ///< iterations per added unrolled step
@@ -45,6 +45,7 @@ struct GcnEpochReport {
   std::string stage;                  ///< "one_step" | "rollout"
   double train_loss = 0.0;            ///< mean eq. 14 loss over the epoch (normalized units)
   double validation_error_mm = 0.0;   ///< mean vertex error of full rollouts against physics
+  double validation_one_step_mm = 0.0;  ///< the same from the physics state every frame (teacher forcing)
   double learning_rate = 0.0;
   double seconds = 0.0;               ///< since the start (resumed runs add the earlier time)
 };
