@@ -28,6 +28,7 @@
 #include "garment_prediction/core/motion_source.h"
 #include "garment_prediction/core/multiprecision_sequence.h"
 #include "garment_prediction/core/progress.h"
+#include "garment_prediction/core/learn/garment_dataset.h"
 #include "gp/commands.h"
 
 #ifndef GP_DATA_DIR
@@ -333,15 +334,6 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
 void simulate(const SimulateOptions& o) {
   if (o.frames < 1) throw gp::InputError("--frames must be at least 1");
   const gp::SceneConfig config = sceneFromOptions(o);
-  gp::ClothScene scene(config);
-  gp::ClothSequence seq;
-  seq.scene = config.name;
-  seq.scene_yaml = config.source_yaml;
-  seq.material = config.material;
-  seq.fps = 1.0 / config.solver.frame_dt_s;
-  seq.substeps = config.solver.substeps;
-  seq.rest.V = scene.solver().positions();
-  seq.rest.F = scene.solver().faces();
   gp::Progress progress("simulate " + config.name, o.frames);
   // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames,
   // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
@@ -349,14 +341,10 @@ void simulate(const SimulateOptions& o) {
   double max_offset = 0.0;
   int max_inside = 0, max_pinched = 0;
   std::optional<Eigen::Vector3d> rest_offset;
-  for (int f = 0; f < o.frames; ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    scene.step();
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!scene.solver().positions().allFinite()) {
-      throw gp::InputError("simulation blew up at frame " + std::to_string(f) + " (non-finite positions)");
-    }
-    seq.frames.push_back(scene.solver().positions().cast<float>());
+  double thickness_m = 0.0;
+  auto onFrame = [&](int done, const gp::ClothScene& scene, double step_s) {
+    seconds += step_s;
+    thickness_m = scene.solver().material().thickness_m;
     const gp::StepStats& stats = scene.solver().lastStats();
     max_stretch = std::max(max_stretch, stats.max_stretch);
     mean_stretch += stats.mean_stretch / o.frames;
@@ -365,14 +353,14 @@ void simulate(const SimulateOptions& o) {
     max_inside = std::max(max_inside, stats.num_inside);
     max_pinched = std::max(max_pinched, stats.num_pinched);
     if (scene.bodyPose()) {
-      seq.poses.push_back(*scene.bodyPose());
       const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
                                      scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
       if (!rest_offset) rest_offset = offset;
       max_offset = std::max(max_offset, (offset - *rest_offset).norm());
     }
-    progress.update(f + 1);
-  }
+    progress.update(done);
+  };
+  const gp::ClothSequence seq = gp::simulateScene(config, o.frames, onFrame);
   progress.finish();
   gp::saveSequence(seq, o.out);
   const int n = static_cast<int>(seq.rest.V.rows());
@@ -382,7 +370,7 @@ void simulate(const SimulateOptions& o) {
               o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, config.solver.substeps,
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
-              1000.0 * scene.solver().material().thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+              1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
   if (!o.summary_csv.empty()) {
     const bool fresh = !std::ifstream(o.summary_csv).good();
     std::ofstream csv(o.summary_csv, std::ios::app);

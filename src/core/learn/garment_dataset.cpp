@@ -1,6 +1,7 @@
 #include "garment_prediction/core/learn/garment_dataset.h"
 
 #include <algorithm>
+#include <chrono>
 #include <set>
 #include <sstream>
 
@@ -125,7 +126,7 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
   return c;
 }
 
-ClothSequence simulateScene(const SceneConfig& config, int frames, const std::function<void(int)>& on_frame) {
+ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame) {
   if (frames < 1) throw InputError("frames must be at least 1");
   ClothScene scene(config);
   ClothSequence seq;
@@ -137,13 +138,15 @@ ClothSequence simulateScene(const SceneConfig& config, int frames, const std::fu
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
   for (int f = 0; f < frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
     scene.step();
+    const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!scene.solver().positions().allFinite()) {
       throw InputError(config.name + ": simulation blew up at frame " + std::to_string(f) + " (non-finite positions)");
     }
     seq.frames.push_back(scene.solver().positions().cast<float>());
     if (scene.bodyPose()) seq.poses.push_back(*scene.bodyPose());
-    if (on_frame) on_frame(f + 1);
+    if (on_frame) on_frame(f + 1, scene, step_s);
   }
   return seq;
 }

@@ -61,7 +61,7 @@ void runDataset(const DatasetOptions& o) {
   long done = 0;
   for (const DatasetSequenceSpec* s : todo) {
     ClothSequence seq = simulateScene(sceneForSequence(base, *s), frames,
-                                      [&](int f) { progress.update(done + f); });
+                                      [&](int f, const ClothScene&, double) { progress.update(done + f); });
     done += frames;
     saveSequence(seq, o.out + "/" + s->name + ".h5");
   }

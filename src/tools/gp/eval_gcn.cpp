@@ -145,7 +145,7 @@ void runEval(const EvalOptions& o) {
     if (!std::filesystem::exists(path)) {
       const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
       Progress sim("simulate " + spec.name, o.long_frames);
-      saveSequence(simulateScene(sceneForSequence(base, spec), o.long_frames, [&](int f) { sim.update(f); }), path);
+      saveSequence(simulateScene(sceneForSequence(base, spec), o.long_frames, [&](int f, const ClothScene&, double) { sim.update(f); }), path);
       sim.finish();
     }
     original.sequences.push_back(loadGcnSequence(path, spec, original, division));

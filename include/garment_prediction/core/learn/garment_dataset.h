@@ -49,9 +49,12 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
 /// The scene of one plan entry: `base` (the garment's scene file) with its motion, shape and procedural parameters.
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);
 
-/// Runs `config` for `frames` frames and returns the sequence (poses included for garment scenes); `on_frame` is
-/// called after every frame with the count done. Throws InputError naming the frame if the simulation blows up.
-ClothSequence simulateScene(const SceneConfig& config, int frames, const std::function<void(int)>& on_frame = {});
+/// Called after every simulated frame with the count done, the scene and the step's time [s].
+using SimulationCallback = std::function<void(int frames_done, const ClothScene& scene, double step_s)>;
+
+/// Runs `config` for `frames` frames and returns the sequence (poses included for garment scenes). Throws
+/// InputError naming the frame if the simulation blows up.
+ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame = {});
 
 /// The division of a garment from its training sequences: P frames drawn evenly from them all (ramps skipped), the
 /// degree (eq. 7) and thresholds on those, the division of `garment_rest` (the garment in the body's rest pose; its
