@@ -190,9 +190,11 @@ TEST(Pipeline, CmuMotionDrivesTheGarment) {
         pose_stamps.insert(p->header.stamp);
       });
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= 60; }, 60.0)) << "fewer than 60 meshes arrived";
-  const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers.obj"));
+  // garment.launch runs the GCN by default: the mesh is the shipped model's multi-precision trousers.
+  const gp::TriangleMesh trousers = gp::loadGcnModel(source("models/trousers_gcn.h5")).garment_rest;
   auto last = inbox.last();
   EXPECT_EQ(last->triangles.size(), static_cast<size_t>(3 * trousers.F.rows()));
+  EXPECT_EQ(last->vertices.size(), static_cast<size_t>(trousers.V.rows()));
   EXPECT_EQ(last->header.frame_id, "world");
   // Every mesh carries the stamp of a pose the publisher sent.
   waitFor([] { return false; }, 0.2);

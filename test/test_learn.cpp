@@ -93,7 +93,9 @@ TEST(SubgraphSampler, KeepsTheHighestPrioritiesJointsFirstWithinAnOrder) {
         const int u = t.node[root * t.width + k - 1];
         EXPECT_GE(priority[u], priority[v] - 1e-12) << "root " << root << ": priorities not ordered at slot " << k;
         // Within one hop order, joints come before garment vertices.
-        if (hop[u] == hop[v]) EXPECT_FALSE(u < g.num_vertices && v >= g.num_vertices) << "root " << root;
+        if (hop[u] == hop[v]) {
+          EXPECT_FALSE(u < g.num_vertices && v >= g.num_vertices) << "root " << root;
+        }
       }
       joint_seen = joint_seen || v >= g.num_vertices;
       // Weights follow the priorities.

@@ -38,6 +38,7 @@ struct Errors {
   double inside_pct = 0, inside_depth_mm = 0;  ///< vertices inside the body (HOOD's count) and their mean depth
   double strain_error_pct = 0;                 ///< mean |edge strain - physics' edge strain| [% of rest length]
   double at_100_mm = 0, at_end_mm = 0;         ///< mean error over frames 90-109 and over the last 20 frames
+  double high_mm = 0;                          ///< mean error over the vertices the division labels high
 };
 
 /// Inside-the-body share and mean depth over every 5th frame, with the mannequin's analytic distance.
@@ -84,13 +85,21 @@ double strainError(const std::vector<MatrixX3fR>& X, const std::vector<MatrixX3f
 }
 
 /// Per-vertex errors [mm] of `pred` against `truth` (same rows), frames aligned from frame `first`.
-Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3fR>& truth, size_t first) {
+Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3fR>& truth, size_t first,
+                const std::vector<Region>& labels = {}) {
   std::vector<float> all;
   std::vector<double> per_frame;
   Errors e;
-  double sum = 0;
+  double sum = 0, high_sum = 0;
+  long high_n = 0;
   for (size_t t = 0; t < pred.size() && first + t < truth.size(); ++t) {
     const Eigen::VectorXf d = 1000.0f * (pred[t] - truth[first + t]).rowwise().norm();
+    for (size_t i = 0; i < labels.size(); ++i) {
+      if (labels[i] == Region::kHigh) {
+        high_sum += d[i];
+        ++high_n;
+      }
+    }
     all.insert(all.end(), d.data(), d.data() + d.size());
     sum += d.cast<double>().sum();
     e.worst_frame_mm = std::max(e.worst_frame_mm, static_cast<double>(d.mean()));
@@ -104,6 +113,7 @@ Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3f
   const size_t T = per_frame.size();
   e.at_100_mm = window(std::min<size_t>(90, T), std::min<size_t>(110, T));
   e.at_end_mm = window(T > 20 ? T - 20 : 0, T);
+  e.high_mm = high_n ? high_sum / high_n : 0.0;
   if (all.empty()) return e;
   e.mean_mm = sum / all.size();
   std::nth_element(all.begin(), all.begin() + static_cast<long>(0.99 * (all.size() - 1)), all.end());
@@ -131,6 +141,8 @@ void runEval(const EvalOptions& o) {
   dopt.multiprecision = true;
   GcnDataset mp = loadGcnDataset(o.dataset, dopt);
   const MultiPrecisionSequence division = loadMultiPrecision(o.dataset + "/division.h5");
+  // The original vertices' regions: where the division refines, and where it should pay.
+  const std::vector<Region> original_labels = classifyVertices(division.original_degree, division.thresholds);
   if (o.long_frames > 0) {
     // A long rollout for drift: random motion never trained on, its physics simulated once and kept.
     DatasetSequenceSpec spec;
@@ -198,7 +210,7 @@ void runEval(const EvalOptions& o) {
         std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
         SmplBody body(original.body_model);
         body.setShape(truth.betas);
-        Errors e = errorsOf(pred, truth.physics, 1);
+        Errors e = errorsOf(pred, truth.physics, 1, original_labels);
         penetration(pred, truth.poses, 1, body, e);
         e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
         rows.push_back({substeps == base.solver.substeps ? "physics_truth" : "physics_fast", truth.name,
@@ -267,7 +279,7 @@ void runEval(const EvalOptions& o) {
           X = back;
         }
       }
-      Errors e = errorsOf(pred, truth.physics, 1);
+      Errors e = errorsOf(pred, truth.physics, 1, original_labels);
       penetration(pred, truth.poses, 1, body, e);
       e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
       rows.push_back({m.name, truth.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
@@ -278,17 +290,18 @@ void runEval(const EvalOptions& o) {
   progress.finish();
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
-         "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy\n";
+         "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy,"
+         "high_region_error_mm\n";
   std::printf("%-22s %-22s %8s %9s %9s %9s %9s %11s %8s %9s %8s %9s %9s\n", "method", "sequence", "vertices",
               "ms/frame", "mean_mm", "p99_mm", "max_mm", "worst_frame", "inside%", "depth_mm", "strain%", "at100_mm",
               "at_end_mm");
   for (const Row& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f\n",
+    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f\n",
                   r.method.c_str(), original.garment_name.c_str(), r.sequence.c_str(), r.vertices, r.ms_median,
                   r.err.mean_mm, r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max,
                   r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm,
-                  r.frames, r.ms_busy);
+                  r.frames, r.ms_busy, r.err.high_mm);
     csv << line;
     std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
                 r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
