@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Plots a benchmark CSV (method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm) as time per frame against
-mean error, one marker per method, one colour per scene, labelled with the vertex count. Called by `gp bench`.
+mean error, one marker per method, one colour per scene, labelled with the vertex count (gp eval's scenes
+are validation sequences, garment/sequence: one colour per method there). Called by `gp bench` and `gp eval`.
 
     plot_bench.py bench.csv bench.png
 """
@@ -30,6 +31,8 @@ def main():
     markers = "osD^v<>P*X"
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fig, ax = plt.subplots(figsize=(8, 5.5))
+    # gp eval's scenes are validation sequences (garment/sequence): one colour and one legend entry per method.
+    by_method = any("/" in s for s in scenes)
     for mi, m in enumerate(methods):
         for si, s in enumerate(scenes):
             pts = [r for r in rows if r["method"] == m and r["scene"] == s]
@@ -37,10 +40,14 @@ def main():
                 continue
             x = [float(r["ms_per_frame"]) for r in pts]
             y = [max(float(r["mean_error_mm"]), 1e-6) for r in pts]
-            ax.plot(x, y, markers[mi % len(markers)], color=colors[si % len(colors)], label="%s / %s" % (m, s),
-                    linestyle="-", alpha=0.85)
-            for r, xi, yi in zip(pts, x, y):
-                ax.annotate(r["vertices"], (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
+            color = colors[(mi if by_method else si) % len(colors)]
+            label = m if by_method else "%s / %s" % (m, s)
+            if by_method and si != next(i for i, t in enumerate(scenes) if any(r["method"] == m and r["scene"] == t for r in rows)):
+                label = None
+            ax.plot(x, y, markers[mi % len(markers)], color=color, label=label, linestyle="-", alpha=0.85)
+            if not by_method:
+                for r, xi, yi in zip(pts, x, y):
+                    ax.annotate(r["vertices"], (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("time per frame [ms]")
