@@ -40,6 +40,10 @@ std::vector<DenseLayer>& stackOf(GcnModel& m, const std::string& name) {
   return m.decoder;
 }
 
+const std::vector<DenseLayer>& stackOf(const GcnModel& m, const std::string& name) {
+  return stackOf(const_cast<GcnModel&>(m), name);
+}
+
 /// Row-major layer output: Y = act(X W^T + b) on `rows` rows.
 template <typename In, typename Out>
 void dense(const In& X, const DenseLayer& l, Out&& Y, bool activate, float slope) {
@@ -140,7 +144,7 @@ void validateGcnModel(const GcnModel& m) {
   }
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
-    const auto& layers = stackOf(const_cast<GcnModel&>(m), stack);
+    const auto& layers = stackOf(m, stack);
     if (layers.size() + 1 != w.size()) {
       throw InputError(std::string(stack) + ": " + std::to_string(layers.size()) + " layers, expected " +
                        std::to_string(w.size() - 1));
@@ -207,7 +211,7 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.writeFloats("joint_scale", m.joint_scale.data(), {kGcnJointFeatures});
   out.writeFloats("output_scale", m.output_scale.data(), {3});
   for (const char* stack : kStacks) {
-    const auto& layers = stackOf(const_cast<GcnModel&>(m), stack);
+    const auto& layers = stackOf(m, stack);
     for (size_t k = 0; k < layers.size(); ++k) {
       const std::string base = std::string(stack) + "_" + std::to_string(k);
       out.writeFloats(base + "_weight", layers[k].W.data(),

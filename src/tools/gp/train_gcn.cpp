@@ -51,7 +51,6 @@ void runTrainGcn(TrainGcnOptions o) {
     std::getline(old, line);
     while (std::getline(old, line)) csv << line << '\n';
   }
-  Progress progress("train-gcn " + data.garment_name, 1);
   std::unique_ptr<Progress> bar;
   GcnModel model = trainGcn(
       data, o.config,
