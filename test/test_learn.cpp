@@ -265,8 +265,8 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
   d.rest_relative = gp::restRelativeToPelvis(skinner);
   for (int s = 0; s < 2; ++s) {
     gp::GcnSequence seq;
-    seq.name = s == 0 ? "train" : "validation";
-    seq.validation = s == 1;
+    seq.spec.name = s == 0 ? "train" : "validation";
+    seq.spec.validation = s == 1;
     seq.poses = walkPoses(40, s == 0 ? 1.0 : 0.8);
     seq.body.resize(seq.poses.size());
     for (size_t t = 0; t < seq.poses.size(); ++t) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -115,6 +116,14 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
     throw FileError(what + ": " + e.what());
   }
   return plan;
+}
+
+std::vector<DatasetSequenceSpec> loadPlan(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path + ": missing (make the dataset with gp dataset)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parsePlan(text.str(), path);
 }
 
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec) {

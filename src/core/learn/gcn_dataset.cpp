@@ -16,12 +16,7 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
   GcnDataset d;
   d.dir = dir;
   d.multiprecision = options.multiprecision;
-  const std::string plan_path = dir + "/plan.yaml";
-  std::ifstream plan_file(plan_path);
-  if (!plan_file) throw FileError(plan_path + ": missing (make the dataset with gp dataset)");
-  std::stringstream text;
-  text << plan_file.rdbuf();
-  const std::vector<DatasetSequenceSpec> plan = parsePlan(text.str(), plan_path);
+  const std::vector<DatasetSequenceSpec> plan = loadPlan(dir + "/plan.yaml");
   const MultiPrecisionSequence division = loadMultiPrecision(dir + "/division.h5");
   d.garment_name = division.sequence.scene;
   d.source_garment = division.original;
@@ -29,10 +24,8 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
   if (options.multiprecision) {
     d.garment.V = division.sequence.frames.front().cast<double>();
     d.garment.F = division.sequence.rest.F;
-    d.labels = division.labels;
   } else {
     d.garment = division.original;
-    d.labels.assign(d.garment.V.rows(), Region::kMedium);
   }
   d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
   SmplBody rest_body(d.body_model);
@@ -60,9 +53,6 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
   GarmentSkinner skinner(body, data.garment);
   GcnSequence s;
   s.spec = spec;
-  s.name = spec.name;
-  s.validation = spec.validation;
-  s.betas = spec.betas;
   s.poses = seq.poses;
   s.body.resize(seq.frames.size());
   s.residual.resize(seq.frames.size());

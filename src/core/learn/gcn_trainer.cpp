@@ -179,7 +179,7 @@ double validationErrorMm(const GcnModel& model, const GcnDataset& data, int thre
   int count = 0;
   std::vector<MatrixX3fR> X;
   for (const GcnSequence& s : data.sequences) {
-    if (!s.validation) continue;
+    if (!s.spec.validation) continue;
     rolloutGcn(model, data, s, 1, X, threads, teacher_forcing);
     sum += meanVertexDistance(X, s.physics, 1);
     ++count;
@@ -197,7 +197,7 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   long gn = 0, jn = 0;
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
   for (const GcnSequence& s : data.sequences) {
-    if (s.validation) continue;
+    if (s.spec.validation) continue;
     for (int t = 1; t + 1 < s.frames(); t += 5) {
       garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], s.residual[t], s.residual[t - 1], data.rest_relative,
                       data.fps, Xg.data(), 0, n);
@@ -292,7 +292,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
 
   std::vector<Sample> pool;
   for (size_t s = 0; s < data.sequences.size(); ++s) {
-    if (data.sequences[s].validation) continue;
+    if (data.sequences[s].spec.validation) continue;
     for (int t = 1; t + 1 < data.sequences[s].frames(); ++t) pool.push_back({static_cast<int>(s), t});
   }
   if (pool.empty()) throw InputError("the dataset has no training frames");

@@ -22,14 +22,6 @@ struct DatasetOptions {
   std::vector<std::string> only;
 };
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path + ": cannot read");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void runDataset(const DatasetOptions& o) {
   namespace fs = std::filesystem;
   const std::string scene_path = dataDir() + "/config/scenes/" + o.garment + ".yaml";
@@ -41,7 +33,7 @@ void runDataset(const DatasetOptions& o) {
   const std::string plan_path = o.out + "/plan.yaml";
   std::vector<DatasetSequenceSpec> plan;
   if (fs::exists(plan_path)) {
-    plan = parsePlan(readText(plan_path), plan_path);
+    plan = loadPlan(plan_path);
   } else {
     plan = defaultDatasetPlan(o.config);
     writeFileAtomically(plan_path, [&](std::ostream& out) { out << planYaml(plan); });

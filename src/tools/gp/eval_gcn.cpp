@@ -199,7 +199,7 @@ void runEval(const EvalOptions& o) {
     // The ground truth's own cost (re-simulated: it must reproduce the stored truth) and the fast quality's error.
     const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
     for (const GcnSequence& truth : original.sequences) {
-      if (truth.name.rfind("long_random", 0) == 0) continue;
+      if (truth.spec.name.rfind("long_random", 0) == 0) continue;
       for (int substeps : {base.solver.substeps, o.fast_substeps}) {
         SceneConfig c = sceneForSequence(base, truth.spec);
         c.solver.substeps = substeps;
@@ -209,13 +209,13 @@ void runEval(const EvalOptions& o) {
                           truth.frames();
         std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
         SmplBody body(original.body_model);
-        body.setShape(truth.betas);
+        body.setShape(truth.spec.betas);
         Errors e = errorsOf(pred, truth.physics, 1, original_labels);
         penetration(pred, truth.poses, 1, body, e);
         e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
-        rows.push_back({substeps == base.solver.substeps ? "physics_truth" : "physics_fast", truth.name,
+        rows.push_back({substeps == base.solver.substeps ? "physics_truth" : "physics_fast", truth.spec.name,
                         static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, static_cast<int>(pred.size())});
-        std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.name.c_str(), substeps, ms,
+        std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.spec.name.c_str(), substeps, ms,
                      e.mean_mm);
       }
     }
@@ -227,7 +227,7 @@ void runEval(const EvalOptions& o) {
     for (const Method& m : methods) {
       std::vector<MatrixX3fR> pred;
       SmplBody body(original.body_model);
-      body.setShape(truth.betas);
+      body.setShape(truth.spec.betas);
       // Set up outside the clock (binding the garment is a one-off); pose to mesh at batch 1 inside it, as a node
       // runs: skinning alone, or the GCN from a reset at the first pose.
       GarmentSkinner skinner(body, original.garment);
@@ -282,7 +282,7 @@ void runEval(const EvalOptions& o) {
       Errors e = errorsOf(pred, truth.physics, 1, original_labels);
       penetration(pred, truth.poses, 1, body, e);
       e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
-      rows.push_back({m.name, truth.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
+      rows.push_back({m.name, truth.spec.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
                       ms.back(), e, static_cast<int>(pred.size()), ms_busy});
       progress.update(++done);
     }

@@ -37,7 +37,7 @@ void runTrainGcn(TrainGcnOptions o) {
   std::fprintf(stderr, "loading %s...\n", o.dataset.c_str());
   const GcnDataset data = loadGcnDataset(o.dataset, dopt);
   long train_frames = 0, val_frames = 0;
-  for (const GcnSequence& s : data.sequences) (s.validation ? val_frames : train_frames) += s.frames();
+  for (const GcnSequence& s : data.sequences) (s.spec.validation ? val_frames : train_frames) += s.frames();
   std::printf("%s: %s, %d vertices (%s), %zu sequences: %ld training frames, %ld validation frames (loaded in %.0f s)\n",
               o.dataset.c_str(), data.garment_name.c_str(), static_cast<int>(data.garment.V.rows()),
               data.multiprecision ? "multi-precision" : "original mesh", data.sequences.size(), train_frames, val_frames,

@@ -45,6 +45,8 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
 /// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
 std::string planYaml(const std::vector<DatasetSequenceSpec>& plan);
 std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const std::string& what);
+/// Reads and parses a plan file; throws FileError naming it if it is missing or malformed.
+std::vector<DatasetSequenceSpec> loadPlan(const std::string& path);
 
 /// The scene of one plan entry: `base` (the garment's scene file) with its motion, shape and procedural parameters.
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);

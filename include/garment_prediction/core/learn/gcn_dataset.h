@@ -14,10 +14,7 @@
 namespace gp {
 
 struct GcnSequence {
-  DatasetSequenceSpec spec;          ///< how it was simulated
-  std::string name;
-  bool validation = false;
-  Betas betas = Betas::Zero();
+  DatasetSequenceSpec spec;          ///< how it was simulated: name, motion, shape, split
   std::vector<SmplPose> poses;       ///< T
   std::vector<BodyFrame> body;       ///< T
   std::vector<MatrixX3fR> residual;  ///< T x (N x 3) [m], physics
@@ -31,7 +28,6 @@ struct GcnDataset {
   TriangleMesh garment;              ///< the model's mesh in the body's rest pose [m]
   TriangleMesh source_garment;       ///< the garment the dataset was simulated on (the division's original)
   bool multiprecision = true;
-  std::vector<Region> labels;        ///< per vertex of `garment` (multi-precision only; else all medium)
   double fps = 30.0;
   std::shared_ptr<const BodyModel> body_model;
   std::vector<GcnSequence> sequences;

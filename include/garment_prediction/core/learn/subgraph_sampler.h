@@ -53,7 +53,8 @@ struct SubgraphTable {
   int width = 0;                 ///< p
   std::vector<int32_t> node;     ///< rows x width node indices (joints are N + j)
   std::vector<float> weight;     ///< rows x width, each row sums to 1
-  std::vector<uint8_t> hop;      ///< rows x width hop orders (255 for padding)
+  std::vector<uint8_t> hop;      ///< rows x width hop orders (255 for padding); from sampling only, not stored in
+                                 ///< model files (empty after loadGcnModel)
   SamplerConfig config;
 };
 
