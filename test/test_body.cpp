@@ -118,21 +118,27 @@ TEST(SmplBody, MatchesLiteralSmplWithBlendShapes) {
 }
 
 TEST(SmplBody, PoseBlendShapesAreApplied) {
-  // Same pose with and without posedirs: the difference before skinning is exactly posedirs * feature.
-  auto with = std::make_shared<gp::BodyModel>(syntheticModel(5));
-  auto without = std::make_shared<gp::BodyModel>(*with);
-  without->posedirs.setZero();
-  gp::SmplBody a(with), b(without);
-  gp::SmplPose pose = randomPose(7, 0.5);
-  pose.betas.setZero();
-  pose.trans_m.setZero();
-  MatrixX3dR Va = a.restVertices(), Vb = b.restVertices();
-  a.addPoseBlendShapes(pose, Va);
-  b.addPoseBlendShapes(pose, Vb);
-  const Eigen::VectorXd expected = with->posedirs * gp::poseFeature(pose);
-  const MatrixX3dR diff = Va - Vb;
-  EXPECT_LT((Eigen::Map<const Eigen::VectorXd>(diff.data(), diff.size()) - expected).cwiseAbs().maxCoeff(), 1e-14);
-  EXPECT_GT(expected.cwiseAbs().maxCoeff(), 1e-3);
+  // Values written out by hand, not the code's feature: posedirs holds two non-zero coefficients, vertex 0's x
+  // on the left elbow's R(0, 1) and vertex 1's y (times 2) on its R(0, 0) - 1. An elbow turn by theta about z has
+  // R(0, 1) = -sin(theta), R(0, 0) - 1 = cos(theta) - 1; the root's turn must add nothing (SMPL leaves it out).
+  // R instead of R - I, a transposed R, the root counted as joint 0 of the feature or a row/column swap all fail.
+  auto model = std::make_shared<gp::BodyModel>(syntheticModel(5));
+  model->posedirs.setZero();
+  const int elbow = 18, column = 9 * (elbow - 1);
+  model->posedirs(3 * 0 + 0, column + 3 * 0 + 1) = 1.0;
+  model->posedirs(3 * 1 + 1, column + 3 * 0 + 0) = 2.0;
+  gp::SmplBody body(model);
+  ASSERT_TRUE(body.hasPoseBlendShapes());
+  const double theta = 0.7;
+  gp::SmplPose pose;
+  pose.pose_rad.segment<3>(3 * elbow) = Eigen::Vector3d(0, 0, theta);
+  pose.pose_rad.head<3>() = Eigen::Vector3d(0.4, -0.2, 0.9);
+  MatrixX3dR V = body.restVertices();
+  body.addPoseBlendShapes(pose, V);
+  MatrixX3dR expected = body.restVertices();
+  expected(0, 0) += -std::sin(theta);
+  expected(1, 1) += 2.0 * (std::cos(theta) - 1.0);
+  EXPECT_LT((V - expected).cwiseAbs().maxCoeff(), 1e-14);
 }
 
 TEST(SmplBody, ElbowRotationMovesExactlyItsSubtree) {

@@ -1,6 +1,7 @@
 // Garments: the shipped meshes, binding to the body, and skinning.
 
 #include <map>
+#include <random>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 #include "garment_prediction/core/mannequin.h"
 #include "garment_prediction/core/mesh_processing.h"
 #include "garment_prediction/core/motion_source.h"
+#include "garment_prediction/core/rotation.h"
+#include "garment_prediction/core/smpl_joints.h"
 #include "test_util.h"
 
 namespace {
@@ -105,6 +108,73 @@ TEST(GarmentSkinner, ZeroPoseGivesTheRestGarment) {
   gp::MatrixX3fR V;
   skinner.skin(zero, body.skeleton(zero), V);
   EXPECT_LT((V.cast<double>() - gp_test::garment("long_sleeves").V).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(GarmentSkinner, AnElbowBendTurnsTheSleeveRigidlyAndLeavesTheRest) {
+  // The left elbow bent by 90 degrees: a sleeve vertex bound wholly to the forearm chain turns rigidly about the
+  // elbow, one with no weight there stays put. Ignored, shuffled or mis-indexed weights fail this; the zero pose
+  // above passes with any weights.
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::TriangleMesh& rest = gp_test::garment("long_sleeves");
+  gp::GarmentSkinner skinner(body, rest);
+  const int elbow = gp::smplJointIndex("left_elbow");
+  const std::set<int> forearm = {elbow, gp::smplJointIndex("left_wrist"), gp::smplJointIndex("left_hand")};
+  gp::SmplPose pose;
+  pose.pose_rad.segment<3>(3 * elbow) = Eigen::Vector3d(0, -M_PI / 2, 0);
+  gp::MatrixX3fR V;
+  skinner.skin(pose, body.skeleton(pose), V);
+  const Eigen::Matrix3d R = gp::axisAngleToMatrix(Eigen::Vector3d(0, -M_PI / 2, 0));
+  const Eigen::Vector3d c = body.restJoints().row(elbow).transpose();
+  const gp::SparseWeights& W = skinner.binding().weights;
+  int rigid = 0, still = 0;
+  for (int i = 0; i < rest.V.rows(); ++i) {
+    double w = 0.0;
+    for (int k = 0; k < gp::kMaxInfluences; ++k) w += forearm.count(W.joint(i, k)) ? W.weight(i, k) : 0.0;
+    const Eigen::Vector3d v = rest.V.row(i).transpose(), x = V.row(i).cast<double>().transpose();
+    if (w > 1.0 - 1e-9) {
+      EXPECT_LT((x - (R * (v - c) + c)).norm(), 1e-5) << "forearm vertex " << i;
+      ++rigid;
+    } else if (w == 0.0) {
+      EXPECT_LT((x - v).norm(), 1e-5) << "vertex " << i << " off the forearm moved";
+      ++still;
+    }
+  }
+  EXPECT_GT(rigid, 100);
+  EXPECT_GT(still, 5000);
+}
+
+TEST(GarmentSkinner, PoseBlendShapesMoveTheGarmentWithTheBodyUnderIt) {
+  // The official SMPL path: a body with pose blend shapes (here the mannequin given random ones). The skinner
+  // blends only the body vertices it is bound to; the garment must equal the one anchored on the whole blended
+  // body (SmplBody's path, tested against literal SMPL in test_body) and then skinned.
+  auto model = std::make_shared<gp::BodyModel>(*gp_test::mannequin());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  model->posedirs = Eigen::MatrixXd::NullaryExpr(3 * model->numVertices(), gp::kPoseFeatureDim,
+                                                 [&]() { return 0.002 * u(rng); });
+  gp::SmplBody body(model), plain(gp_test::mannequin());
+  ASSERT_TRUE(body.hasPoseBlendShapes());
+  const gp::TriangleMesh& rest = gp_test::garment("long_sleeves");
+  gp::GarmentSkinner skinner(body, rest), plain_skinner(plain, rest);
+  gp::SmplPose pose;
+  for (int k = 3; k < gp::kPoseDim; ++k) pose.pose_rad[k] = 0.3 * u(rng);
+  const gp::Skeleton skeleton = body.skeleton(pose);
+  gp::MatrixX3fR V, V_plain;
+  skinner.skin(pose, skeleton, V);
+  plain_skinner.skin(pose, skeleton, V_plain);
+
+  gp::MatrixX3dR B = body.restVertices();
+  body.addPoseBlendShapes(pose, B);
+  const gp::GarmentBinding& bind = skinner.binding();
+  gp::MatrixX3dR G(rest.V.rows(), 3);
+  for (int i = 0; i < G.rows(); ++i) {
+    G.row(i) = bind.offset_m.row(i);
+    for (int k = 0; k < 3; ++k) G.row(i) += bind.barycentric(i, k) * B.row(model->faces(bind.body_face[i], k));
+  }
+  gp::MatrixX3dR expected(G.rows(), 3);
+  gp::skinLinearBlend(G, bind.weights, skeleton.skinning, expected);
+  EXPECT_LT((V.cast<double>() - expected).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT((V - V_plain).cwiseAbs().maxCoeff(), 5e-3) << "the blend shapes did not reach the garment";
 }
 
 TEST(GarmentSkinner, GarmentKeepsItsOffsetFromTheMovingBody) {

@@ -1,10 +1,15 @@
 // Files: body model HDF5 (load, save, rejection of malformed files), mesh import, the SMPL converter.
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/atomic_file.h"
 #include "garment_prediction/core/body_model.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/h5_io.h"
@@ -88,6 +93,16 @@ TEST(BodyModelFile, MalformedFilesAreRejectedByName) {
   expectFileError([&] { gp::loadBodyModel(bad_tree); }, {"kintree_table"});
 }
 
+/// Files in the scratch directory whose names begin with `prefix` (the temporary names are <path>.tmp-<pid>).
+std::vector<std::string> filesStartingWith(const std::string& prefix) {
+  const std::filesystem::path p(prefix);
+  std::vector<std::string> found;
+  for (const auto& e : std::filesystem::directory_iterator(p.parent_path())) {
+    if (e.path().filename().string().rfind(p.filename().string(), 0) == 0) found.push_back(e.path().string());
+  }
+  return found;
+}
+
 TEST(BodyModelFile, NothingIsLeftBehindWhenAWriteIsAbandoned) {
   const std::string path = gp_test::tmpPath("abandoned.h5");
   std::remove(path.c_str());
@@ -95,8 +110,48 @@ TEST(BodyModelFile, NothingIsLeftBehindWhenAWriteIsAbandoned) {
     gp::H5Writer out(path);
     const double x = 1.0;
     out.writeDoubles("x", &x, {1});
+    EXPECT_EQ(filesStartingWith(path).size(), 1u) << "the writer does not write to a temporary file";
+    EXPECT_FALSE(std::ifstream(path).good()) << "the final name exists before the commit";
   }  // no commit
-  EXPECT_FALSE(std::ifstream(path).good());
+  EXPECT_TRUE(filesStartingWith(path).empty()) << "the final file or its temporary file was left behind";
+}
+
+TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndLeavesNoTemporary) {
+  const std::string path = gp_test::tmpPath("atomic.txt");
+  gp::writeFileAtomically(path, [](std::ostream& out) { out << "old\n"; });
+  EXPECT_THROW(gp::writeFileAtomically(path, [](std::ostream& out) {
+                 out << "half a file";
+                 throw gp::InputError("the writer failed");
+               }),
+               gp::InputError);
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "old");
+  EXPECT_EQ(filesStartingWith(path).size(), 1u) << "a temporary file was left behind";
+}
+
+TEST(AtomicFile, CsvRowsAreAppendedWholeUnderTheirHeader) {
+  const std::string path = gp_test::tmpPath("table.csv");
+  std::remove(path.c_str());
+  gp::appendCsvRow(path, "a,b", "1,2");
+  gp::appendCsvRow(path, "a,b", "3,4");
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "a,b\n1,2\n3,4\n");
+  // Another table's file is refused by name and left as it was.
+  try {
+    gp::appendCsvRow(path, "x,y,z", "5,6,7");
+    FAIL() << "appended under another header";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("table.csv"), std::string::npos) << e.what();
+  }
+  std::ifstream again(path);
+  std::stringstream after;
+  after << again.rdbuf();
+  EXPECT_EQ(after.str(), text.str());
+  EXPECT_EQ(filesStartingWith(path).size(), 1u);
 }
 
 TEST(MeshFile, ObjRoundTripAndRejection) {

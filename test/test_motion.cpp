@@ -1,5 +1,7 @@
 // Motion: BVH import and retargeting of the CMU files, procedural motions, playback interpolation.
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -114,6 +116,33 @@ TEST(JointMap, MissingOrUnknownJointsAreNamed) {
   EXPECT_NO_THROW(gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml")));
 }
 
+TEST(Retarget, TheScaleComesFromTheLegBonesBothSkeletonsHave) {
+  // CMU 01_01 with each hip mapped onto its knee's BVH joint: the thigh is gone from the BVH side, so it must
+  // leave the scale on both sides (shins only). Halving the BVH's leg would about double the scale; with the
+  // whole leg on one joint the scale cannot be found, and the error says so instead of an infinite scale.
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::BvhClip clip = gp::loadBvh(kCmu01);
+  gp::JointMap map = gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml"));
+  gp::RetargetReport full, merged;
+  gp::retargetBvh(clip, map, body, &full);
+  gp::JointMap hips_on_knees = map;
+  hips_on_knees.bvh_joint[1] = map.bvh_joint[4];
+  hips_on_knees.bvh_joint[2] = map.bvh_joint[5];
+  gp::retargetBvh(clip, hips_on_knees, body, &merged);
+  ASSERT_TRUE(std::isfinite(merged.scale_m_per_unit));
+  // Same body, same clip: the two scales differ only by how the shins compare with the whole legs on each side.
+  EXPECT_NEAR(merged.scale_m_per_unit / full.scale_m_per_unit, 1.0, 0.25);
+  gp::JointMap one_place = map;
+  for (const int j : {4, 7}) one_place.bvh_joint[j] = map.bvh_joint[1];  // knee and ankle on the hip
+  for (const int j : {5, 8}) one_place.bvh_joint[j] = map.bvh_joint[2];
+  try {
+    gp::retargetBvh(clip, one_place, body);
+    FAIL() << "a map with each leg on one joint gave a scale";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scale_m_per_unit"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Procedural, MotionsAreValidPeriodicAndDeterministic) {
   for (const auto kind : {gp::ProceduralKind::kWalk, gp::ProceduralKind::kArmRaise, gp::ProceduralKind::kRandom}) {
     gp::ProceduralConfig c;
@@ -143,19 +172,42 @@ TEST(Procedural, MotionsAreValidPeriodicAndDeterministic) {
   EXPECT_THROW(gp::makeProceduralMotion(c), gp::InputError);
 }
 
+/// True if R = Rx(a) Ry(b) Rz(c) for some intrinsic x-y-z angles inside [lo, hi] (both solutions of the
+/// decomposition are tried: the elbow's y range passes pi / 2).
+bool eulerInsideBox(const Eigen::Matrix3d& R, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Eigen::Vector3d& e) {
+  const double b1 = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  for (const double b : {b1, (b1 >= 0 ? M_PI : -M_PI) - b1}) {
+    const double cb = std::cos(b);
+    e = Eigen::Vector3d(std::atan2(-R(1, 2) / cb, R(2, 2) / cb), b, std::atan2(-R(0, 1) / cb, R(0, 0) / cb));
+    if ((e.array() >= lo.array() - 1e-6).all() && (e.array() <= hi.array() + 1e-6).all()) return true;
+  }
+  return false;
+}
+
 TEST(Procedural, RandomMotionStaysInsideJointLimits) {
   gp::ProceduralConfig c;
   c.kind = gp::ProceduralKind::kRandom;
   c.duration_s = 20;
   const gp::Motion m = gp::makeProceduralMotion(c);
-  // The random Euler angles live in the limit box (arms offset by their hanging bias), so each rotation angle is
-  // at most the sum of the box's largest |angle| per axis (triangle inequality on SO(3)).
+  // Every joint's rotation decomposes into Euler angles inside its limit box on every axis (the arms' z box
+  // shifted by their hanging bias). One axis outside its box fails, however small the others are.
+  const double bias = 0.5 * std::min(1.0, c.intensity);
+  Eigen::Vector3d widest = Eigen::Vector3d::Zero();
   for (int j = 0; j < gp::kNumJoints; ++j) {
-    Eigen::Vector3d lo, hi;
+    Eigen::Vector3d lo, hi, e;
     gp::smplJointLimits(j, lo, hi);
-    const double bound = lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).sum() + ((j == 16 || j == 17) ? 0.5 : 0.0);
-    for (const gp::SmplPose& p : m.frames) ASSERT_LE(p.jointAxisAngle(j).norm(), bound + 1e-9) << gp::smplJointNames()[j];
+    if (j == 16 || j == 17) {
+      lo.z() += j == 16 ? -bias : bias;
+      hi.z() += j == 16 ? -bias : bias;
+    }
+    for (const gp::SmplPose& p : m.frames) {
+      ASSERT_TRUE(eulerInsideBox(gp::axisAngleToMatrix(p.jointAxisAngle(j)), lo, hi, e))
+          << gp::smplJointNames()[j] << ": " << e.transpose() << " outside [" << lo.transpose() << "] - ["
+          << hi.transpose() << "]";
+      if (j == 18) widest = widest.cwiseMax(e.cwiseAbs());
+    }
   }
+  EXPECT_GT(widest.y(), 1.0) << "the elbow hardly moved: the test would pass on a still motion";
 }
 
 TEST(Motion, CalibrationStartFrameIsDroppedAndPlaybackIsContinuous) {
@@ -169,6 +221,22 @@ TEST(Motion, CalibrationStartFrameIsDroppedAndPlaybackIsContinuous) {
   for (size_t f = 0; f + 1 < m.frames.size(); ++f) fastest = std::max(fastest, gp::jointSpeedRadS(m, f));
   // The rest of the clip has no such jump (its fastest joints, toes at foot strikes, reach ~50 rad/s).
   EXPECT_LT(fastest, 60.0);
+  // A clip cut to start at its fastest frame (mid-stride, above the 30 rad/s floor) loses nothing: with a plain
+  // speed threshold it lost its leading frames silently.
+  size_t fastest_frame = 0;
+  for (size_t f = 0; f + 1 < m.frames.size(); ++f) {
+    if (gp::jointSpeedRadS(m, f) > gp::jointSpeedRadS(m, fastest_frame)) fastest_frame = f;
+  }
+  gp::Motion cut = m;
+  cut.frames.erase(cut.frames.begin(), cut.frames.begin() + static_cast<long>(fastest_frame));
+  ASSERT_GT(gp::jointSpeedRadS(cut, 0), 30.0);
+  EXPECT_EQ(gp::dropDiscontinuousStart(cut), 0);
+  // Two calibration frames in front of it are both dropped.
+  gp::Motion doubled = cut;
+  doubled.frames.insert(doubled.frames.begin(), 2, gp::SmplPose());
+  doubled.frames[1].pose_rad[3 * 18 + 1] = 2.0;
+  EXPECT_EQ(gp::dropDiscontinuousStart(doubled), 2);
+  EXPECT_EQ(doubled.frames.size(), cut.frames.size());
   // Ping-pong playback turns around without a jump.
   const double d = m.durationS();
   EXPECT_LT((m.samplePingPong(d - 1e-4).pose_rad - m.samplePingPong(d + 1e-4).pose_rad).cwiseAbs().maxCoeff(), 1e-2);

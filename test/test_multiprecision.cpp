@@ -108,19 +108,14 @@ TEST(Curvature, SphereGaussianCurvatureIsOneOverRSquared) {
   const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
   const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t);
   std::vector<double> rel;
-  double total = 0.0;
-  // Gauss-Bonnet: the mixed areas tile the surface, so sum K_i A_i = sum of angle deficits = 4 pi exactly.
   for (int i = 0; i < K.size(); ++i) rel.push_back(std::abs(K[i] * R * R - 1.0));
   EXPECT_LT(*std::max_element(rel.begin(), rel.end()), 0.01);  // measured 0.51 %
-  Eigen::VectorXd deficit = Eigen::VectorXd::Constant(K.size(), 2 * M_PI);
-  for (int f = 0; f < m.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d a = m.V.row(m.F(f, k)), b = m.V.row(m.F(f, (k + 1) % 3)), c = m.V.row(m.F(f, (k + 2) % 3));
-      deficit[m.F(f, k)] -= std::acos((b - a).normalized().dot((c - a).normalized()));
-    }
-  }
-  total = deficit.sum();
-  EXPECT_NEAR(total, 4 * M_PI, 1e-9);
+  // Gauss-Bonnet on the curvature itself: K times the area it was computed with integrates to 4 pi (a wrong angle
+  // sum, border rule or a K divided by another area fails), and the mixed areas tile the sphere (a barycentric or
+  // an unclipped Voronoi area at obtuse corners fails this one).
+  const Eigen::VectorXd A = gp::mixedVoronoiAreas(m.V, m.F);
+  EXPECT_NEAR(K.dot(A), 4 * M_PI, 1e-9);
+  EXPECT_NEAR(A.sum(), gp::surfaceArea(m), 1e-12);
   const Eigen::VectorXd rq = gp::rayleighQuotientCurvature(m.V, m.F, t);
   EXPECT_GT(rq.minCoeff(), 0.0);  // every vertex of a sphere reads as bent
 }
@@ -178,12 +173,34 @@ TEST(Curvature, DegenerateAndSliverFacesGiveFiniteValues) {
   m.V.row(14) = m.V.row(15);         // a collapsed edge: two zero-area faces
   m.V.row(8) = m.V.row(9);           // and another
   m.V(20, 2) = 1e-13;                // a near-flat bump
+  // A sliver: vertex 27 pushed to within 1e-9 m of the line through its neighbours 26 and 28, lifted by 1e-9 m,
+  // so the faces beside it have an angle of almost pi and areas near 1e-10 m^2.
+  m.V(27, 1) = m.V(26, 1) + 1e-9;
+  m.V(27, 2) = 1e-9;
   const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
   EXPECT_TRUE(gp::gaussianCurvature(m.V, m.F, t).allFinite());
   EXPECT_TRUE(gp::rayleighQuotientCurvature(m.V, m.F, t).allFinite());
+  EXPECT_NEAR(gp::mixedVoronoiAreas(m.V, m.F).sum(), gp::surfaceArea(m), 1e-12);  // obtuse slivers still tile
   MatrixX3dR same = MatrixX3dR::Zero(m.V.rows(), 3);  // everything in one point
   EXPECT_TRUE(gp::gaussianCurvature(same, m.F, t).allFinite());
   EXPECT_EQ(gp::rayleighQuotientCurvature(same, m.F, t).maxCoeff(), 0.0);
+}
+
+TEST(Curvature, ACrumpledVertexIsBoundedByTheMeshResolution) {
+  // Vertex 14's ring shrunk onto it (1e-6 of its size) and lifted into a cone: areas of ~1e-13 m^2, a deficit of
+  // about 2 pi. With the 1e-18 m^2 face cut-off alone K was ~1e13; the area floor bounds it by the mean vertex area.
+  TriangleMesh m = unitGrid(6);
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  const Eigen::RowVector3d c = m.V.row(14);
+  for (int r = t.ring_start[14]; r < t.ring_start[15]; ++r) {
+    const int j = t.ring[r];
+    m.V.row(j) = c + 1e-6 * (m.V.row(j) - c);
+  }
+  m.V(14, 2) = 1e-5;
+  const Eigen::VectorXd K = gp::gaussianCurvature(m.V, m.F, t);
+  const double bound = 2 * M_PI / (gp::kCrumpledAreaFraction * gp::surfaceArea(m) / m.V.rows());
+  EXPECT_GT(std::abs(K[14]), 0.5 * bound) << "the cone must still read as strongly curved";
+  EXPECT_LE(K.cwiseAbs().maxCoeff(), bound * (1 + 1e-12));
 }
 
 TEST(MeshTopology, RejectsNonManifoldAndMisorientedInput) {
@@ -313,6 +330,74 @@ TEST(AdaptiveLoop, UniformRefinementOfAClosedMeshMatchesLoop) {
   const double neighbour_dot = 1.0 / std::sqrt(5.0);  // cosine between adjacent icosahedron vertices
   for (int i = 0; i < 12; ++i) EXPECT_NEAR(r.mesh.V.row(i).norm(), 1 - 5 * beta * (1 - neighbour_dot), 1e-12);
   for (int i = 12; i < 42; ++i) EXPECT_NEAR(r.mesh.V.row(i).norm(), r.mesh.V.row(12).norm(), 1e-12);
+}
+
+/// An irregular closed mesh: a triangular bipyramid (equator valence 4, poles valence 3) with uneven positions.
+TriangleMesh irregularBipyramid() {
+  TriangleMesh m;
+  m.V.resize(5, 3);
+  m.V << 1.0, 0.1, 0.05,  // e0
+      -0.4, 0.9, -0.1,    // e1
+      -0.6, -0.7, 0.2,    // e2
+      0.1, -0.05, 1.3,    // top
+      -0.2, 0.15, -0.8;   // bottom
+  m.F.resize(6, 3);
+  m.F << 3, 0, 1, 3, 1, 2, 3, 2, 0, 4, 1, 0, 4, 2, 1, 4, 0, 2;
+  return m;
+}
+
+/// Index of the row of V equal to p within 1e-12, or -1.
+int findVertex(const MatrixX3dR& V, const Eigen::RowVector3d& p) {
+  for (int i = 0; i < V.rows(); ++i) {
+    if ((V.row(i) - p).cwiseAbs().maxCoeff() < 1e-12) return i;
+  }
+  return -1;
+}
+
+TEST(AdaptiveLoop, MasksByValueOnAnIrregularMesh) {
+  const TriangleMesh m = irregularBipyramid();
+  const gp::MeshTopology t = gp::buildTopology(m.F, m.V.rows());
+  ASSERT_TRUE(gp::isManifoldOriented(m));
+  gp::LoopConfig smooth;
+  smooth.smooth_original_vertices = true;
+  const gp::RefinedMesh r = gp::refineLoopRedGreen(m, t, std::vector<char>(6, 1), smooth);
+  ASSERT_EQ(r.mesh.V.rows(), 5 + 9);
+  // Every edge (a, b) with opposite corners c, d has its new vertex at 3/8 (a + b) + 1/8 (c + d), written out here
+  // from the faces rather than from the topology the code uses. A midpoint rule misses all nine.
+  const int edges[9][4] = {{3, 0, 1, 2}, {3, 1, 2, 0}, {3, 2, 0, 1}, {4, 0, 2, 1}, {4, 1, 0, 2},
+                           {4, 2, 1, 0}, {0, 1, 3, 4}, {1, 2, 3, 4}, {2, 0, 3, 4}};
+  for (const auto& e : edges) {
+    const Eigen::RowVector3d expected = 0.375 * (m.V.row(e[0]) + m.V.row(e[1])) + 0.125 * (m.V.row(e[2]) + m.V.row(e[3]));
+    EXPECT_GE(findVertex(r.mesh.V.bottomRows(9), expected), 0) << "edge " << e[0] << "-" << e[1];
+  }
+  // Loop's vertex mask (1 - n beta) v + beta * (sum of the n neighbours): beta = 3/16 at valence 3 (the poles),
+  // 31/256 at valence 4 (the equator).
+  const Eigen::RowVector3d equator_sum = m.V.row(0) + m.V.row(1) + m.V.row(2);
+  const Eigen::RowVector3d top = (1 - 3 * 3.0 / 16) * m.V.row(3) + 3.0 / 16 * equator_sum;
+  EXPECT_LT((r.mesh.V.row(3) - top).cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::RowVector3d e0 =
+      (1 - 4 * 31.0 / 256) * m.V.row(0) + 31.0 / 256 * (m.V.row(1) + m.V.row(2) + m.V.row(3) + m.V.row(4));
+  EXPECT_LT((r.mesh.V.row(0) - e0).cwiseAbs().maxCoeff(), 1e-12);
+  // Without the option the original vertices stay; the edge mask is the same.
+  const gp::RefinedMesh fixed = gp::refineLoopRedGreen(m, t, std::vector<char>(6, 1));
+  EXPECT_EQ((fixed.mesh.V.topRows(5) - m.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((fixed.mesh.V.bottomRows(9) - r.mesh.V.bottomRows(9)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(AdaptiveLoop, BorderEdgesTakeTheMidpointAndInteriorEdgesTheMaskOnAnOpenPatch) {
+  // Two triangles (0, 1, 2) and (0, 2, 3) of an uneven quad, both refined: the shared diagonal 0-2 gets
+  // 3/8 (v0 + v2) + 1/8 (v1 + v3), the four border edges their midpoints.
+  TriangleMesh m;
+  m.V.resize(4, 3);
+  m.V << 0, 0, 0, 1.2, 0.1, 0.3, 0.9, 1.1, -0.2, -0.1, 0.8, 0.1;
+  m.F.resize(2, 3);
+  m.F << 0, 1, 2, 0, 2, 3;
+  const gp::RefinedMesh r = gp::refineLoopRedGreen(m, gp::buildTopology(m.F, 4), {1, 1});
+  ASSERT_EQ(r.mesh.V.rows(), 4 + 5);
+  EXPECT_GE(findVertex(r.mesh.V, 0.375 * (m.V.row(0) + m.V.row(2)) + 0.125 * (m.V.row(1) + m.V.row(3))), 4);
+  for (const auto& e : {std::pair<int, int>{0, 1}, {1, 2}, {2, 3}, {3, 0}}) {
+    EXPECT_GE(findVertex(r.mesh.V, 0.5 * (m.V.row(e.first) + m.V.row(e.second))), 4) << e.first << "-" << e.second;
+  }
 }
 
 TEST(RegionCoarsening, KeepsTheRateTheOutlineAndTheRest) {
@@ -538,6 +623,13 @@ TEST(MultiPrecisionSequence, CarriesTheSequenceAndRoundTripsThroughItsFile) {
   EXPECT_EQ(r.mp_from_original.index, mp.mp_from_original.index);
   EXPECT_EQ(r.original_from_mp.weight, mp.original_from_mp.weight);
   EXPECT_DOUBLE_EQ(r.coarsening_rate, 0.2);
+  // The thresholds come back bit for bit (with six decimals they did not), so the
+  // file's thresholds divide the sequence as the original did.
+  EXPECT_EQ(r.thresholds.t_low, mp.thresholds.t_low);
+  EXPECT_EQ(r.thresholds.t_high, mp.thresholds.t_high);
+  gp::MultiPrecisionConfig from_file = config;
+  from_file.thresholds = r.thresholds;
+  EXPECT_EQ(gp::makeMultiPrecision(seq, from_file).labels, mp.labels);
   EXPECT_EQ(r.sampling.samples, 4);
   EXPECT_NO_THROW(gp::loadSequence(path));  // still a sequence file for every sequence reader
 

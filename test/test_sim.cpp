@@ -1,5 +1,6 @@
 // Cloth physics: energy, stretch, collisions, determinism, scene and material validation, sequence files.
 
+#include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -23,17 +24,33 @@ gp::ClothMaterial cotton() {
 }
 
 /// A 1 m x 1 m sheet of n x n vertices pinned along its top edge (y = 2 m), tilted by `tilt_rad` about x.
-std::unique_ptr<gp::ClothSolver> hangingSheet(int n, double tilt_rad, int substeps, double air_density) {
+std::unique_ptr<gp::ClothSolver> hangingSheet(int n, double tilt_rad, int substeps, double air_density,
+                                              bool long_range_attachments = true) {
   const Eigen::Vector3d down(0.0, -std::cos(tilt_rad), std::sin(tilt_rad));
   gp::TriangleMesh grid = gp::makeGrid(n, n, 1.0, 1.0, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(), down);
   gp::SolverConfig config;
   config.substeps = substeps;
   config.air_density_kg_m3 = air_density;
+  config.long_range_attachments = long_range_attachments;
   auto solver = std::make_unique<gp::ClothSolver>(grid, cotton(), config);
   std::vector<int> top;
   for (int i = 0; i < n; ++i) top.push_back(i);
   solver->setPinned(top);
   return solver;
+}
+
+/// The long-sleeve scene (CMU 01_01 on the mannequin) with a coarse shirt of about 800 vertices.
+gp::SceneConfig coarseShirtScene() {
+  gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
+  config.garment_path = gp_test::tmpPath("coarse_shirt.obj");
+  static const bool written = [&] {
+    gp::GarmentConfig garment;
+    garment.target_vertices = 800;
+    gp::saveObj(gp::makeGarment(gp::loadBodyModel(config.body_model_path), garment), config.garment_path);
+    return true;
+  }();
+  (void)written;
+  return config;
 }
 
 TEST(ClothSolver, DampedHangingClothLosesEnergyAndComesToRest) {
@@ -63,16 +80,22 @@ TEST(ClothSolver, PinnedSheetUnderGravityStretchesLittle) {
 }
 
 TEST(ClothSolver, MoreSubstepsConverge) {
-  // Halving the step must change the settled sheet less and less (first-order convergence of XPBD small steps).
+  // Halving the step must halve the change of the settled sheet (first-order convergence of XPBD small steps).
   std::vector<gp::MatrixX3dR> settled;
-  for (int substeps : {10, 20, 40}) {
+  for (int substeps : {10, 20, 40, 80}) {
     auto solver = hangingSheet(12, 0.5, substeps, 1.2);
     for (int f = 0; f < 60; ++f) solver->step();
     settled.push_back(solver->positions());
   }
   const double d1 = (settled[0] - settled[1]).rowwise().norm().mean();
   const double d2 = (settled[1] - settled[2]).rowwise().norm().mean();
-  EXPECT_LT(d2, d1);
+  const double d3 = (settled[2] - settled[3]).rowwise().norm().mean();
+  // First order: each halving halves the change (measured 0.56, 0.52). A method that merely improves a little
+  // (ratio near 1), or one that stopped converging, fails; so would a second-order one (0.25), which would be news.
+  EXPECT_GT(d2 / d1, 0.4);
+  EXPECT_LT(d2 / d1, 0.65);
+  EXPECT_GT(d3 / d2, 0.4);
+  EXPECT_LT(d3 / d2, 0.65);
 }
 
 TEST(ClothSolver, MoreStretchIterationsStretchLess) {
@@ -95,13 +118,20 @@ TEST(ClothSolver, MoreStretchIterationsStretchLess) {
 TEST(ClothSolver, LongRangeAttachmentsHoldAHighResolutionSheet) {
   // A 100 x 100 sheet hanging from its top edge at 10 substeps of one sweep: without the attachments to the
   // pins, Gauss-Seidel carries the support down about an edge per sweep and the sheet sags like rubber.
-  auto solver = hangingSheet(100, 0.0, 10, 0.0);
-  for (int f = 0; f < 30; ++f) solver->step();
-  const double bottom = solver->positions().col(1).minCoeff();
-  // Inextensible, the 1 m sheet hangs to y = 1 m. Measured: 1.000 m, p99 strain 0.0 %; without the attachments
-  // the sheet is a tangle (bottom at 1.70 m, p99 strain 223 %).
-  EXPECT_NEAR(bottom, 1.0, 0.01);
-  EXPECT_LT(solver->lastStats().p99_stretch, 0.01);
+  double bottom[2], p99[2];
+  for (const bool attached : {true, false}) {
+    auto solver = hangingSheet(100, 0.0, 10, 0.0, attached);
+    for (int f = 0; f < 30; ++f) solver->step();
+    bottom[attached] = solver->positions().col(1).minCoeff();
+    p99[attached] = solver->lastStats().p99_stretch;
+  }
+  // The README quotes this line.
+  std::printf("hanging 100 x 100 sheet, 10 substeps: bottom at %.3f m, p99 strain %.1f %% with the attachments; "
+              "bottom at %.3f m, p99 strain %.0f %% without\n", bottom[1], 100 * p99[1], bottom[0], 100 * p99[0]);
+  // Inextensible, the 1 m sheet hangs to y = 1 m. Without the attachments it stretches far below (or tangles).
+  EXPECT_NEAR(bottom[1], 1.0, 0.01);
+  EXPECT_LT(p99[1], 0.01);
+  EXPECT_GT(p99[0], 0.3) << "the switch does not turn the attachments off, or they never mattered";
 }
 
 TEST(ClothScene, NothingEndsInsideTheBallOrTheFloor) {
@@ -207,23 +237,20 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
     EXPECT_LT(m.surface_motion_m.norm(), 1e-12);  // posed twice the same: the surface did not move
   }
   std::sort(diff.begin(), diff.end());
-  // Measured: no wrong sign in 9,648 points; difference median 0.4 mm, 99th percentile 2.1 mm (the mesh's chords
-  // and the blend against the exact surface).
-  EXPECT_LE(wrong_sign, compared / 200);
+  // The README quotes this line. Measured: no wrong sign in 9,648 points; median 0.4 mm, 99th percentile 2.1 mm
+  // (the mesh's chords and the blend against the exact surface).
+  std::printf("mesh collider against the analytic mannequin: %d wrong signs in %d points, difference median %.1f mm, "
+              "p99 %.1f mm\n", wrong_sign, compared, 1e3 * diff[diff.size() / 2], 1e3 * diff[diff.size() * 99 / 100]);
+  EXPECT_EQ(wrong_sign, 0);
   EXPECT_LT(diff[diff.size() / 2], 0.001);
   EXPECT_THROW(gp::MeshBodyCollider({body.restVertices(), model->faces}, gp::SparseWeights()), gp::InputError);
 }
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
   // A coarse long-sleeve shirt (about 800 vertices) on the mannequin through 10,000 frames (333 s, CMU 01_01
-  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 0.91, worst per-frame
-  // mean strain 4.7 %. The bounds leave margin.
-  gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
-  const gp::BodyModel mannequin = gp::loadBodyModel(config.body_model_path);
-  gp::GarmentConfig garment;
-  garment.target_vertices = 800;
-  config.garment_path = gp_test::tmpPath("coarse_shirt.obj");
-  gp::saveObj(gp::makeGarment(mannequin, garment), config.garment_path);
+  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.13, worst per-frame
+  // mean strain 4.7 % (-march=native on this machine); the bounds are about 1.3 times that.
+  gp::SceneConfig config = coarseShirtScene();
   config.solver.substeps = 10;
   config.solver.stretch_iterations = 4;
   gp::ClothScene scene(config);
@@ -236,8 +263,11 @@ TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) 
     worst_mean = std::max(worst_mean, s.mean_stretch);
   }
   EXPECT_TRUE(scene.solver().positions().allFinite());
-  EXPECT_LT(worst_max, 2.5);
-  EXPECT_LT(worst_mean, 0.10);
+  // The README quotes this line.
+  std::printf("coarse shirt, 10,000 frames of CMU 01_01: worst edge strain %.2f, worst per-frame mean strain %.1f %%\n",
+              worst_max, 100 * worst_mean);
+  EXPECT_LT(worst_max, 1.5);
+  EXPECT_LT(worst_mean, 0.06);
   // The shirt is still on the body: its centre (about 25 cm above the pelvis at rest) within 35 cm of it.
   const Eigen::Vector3d centre = scene.solver().positions().colwise().mean().transpose();
   const Eigen::Vector3d pelvis = scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
@@ -259,6 +289,47 @@ TEST(ClothScene, SameInputGivesBitIdenticalOutput) {
   EXPECT_EQ(a.solver().positions(), b.solver().positions());
   EXPECT_EQ(a.solver().positions(), c.solver().positions()) << "the thread count changed the result";
   EXPECT_GT((a.solver().positions().col(0).maxCoeff()), 0.5);  // the flag actually flies
+}
+
+TEST(ClothScene, ThreadCountDoesNotChangeAGarmentOnTheBody) {
+  // With a body the contacts are solved per half too, and the candidates are chosen on several threads: the scene
+  // (mannequin, analytic collider) and a bare solver on the mannequin's mesh (CGAL collider) must not depend on
+  // the thread count. A race or a split that reads the other half's contacts shows up as a bit difference.
+  gp::SceneConfig two = coarseShirtScene(), one = two;
+  two.solver.threads = 2;
+  one.solver.threads = 1;
+  gp::ClothScene a(two), b(one);
+  for (int f = 0; f < 40; ++f) {
+    a.step();
+    b.step();
+  }
+  EXPECT_EQ(a.solver().positions(), b.solver().positions());
+  EXPECT_GT((a.solver().positions() - gp::loadMesh(two.garment_path).V).rowwise().norm().maxCoeff(), 0.01);
+
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(two.body_model_path));
+  gp::SmplBody body(model);
+  const gp::TriangleMesh shirt = gp::loadMesh(two.garment_path);
+  gp::MatrixX3dR out[2];
+  for (const int threads : {1, 2}) {
+    gp::SolverConfig config;
+    config.substeps = 10;
+    config.threads = threads;
+    gp::ClothSolver solver(shirt, cotton(), config);
+    auto collider = std::make_shared<gp::MeshBodyCollider>(gp::TriangleMesh{body.restVertices(), model->faces},
+                                                          body.weights());
+    int frame = 0;
+    solver.setBody(collider, [&](double u) {
+      gp::SmplPose pose;  // the arms come down from the T-pose over 20 frames and press the sleeves on the body
+      const double k = std::min(1.0, (frame + u) / 20.0);
+      pose.pose_rad[3 * 16 + 2] = -1.2 * k;
+      pose.pose_rad[3 * 17 + 2] = 1.2 * k;
+      return body.skeleton(pose).skinning;
+    });
+    for (frame = 0; frame < 25; ++frame) solver.step();
+    out[threads - 1] = solver.positions();
+    EXPECT_TRUE(out[threads - 1].allFinite());
+  }
+  EXPECT_EQ(out[0], out[1]) << "the thread count changed the result with the mesh collider";
 }
 
 TEST(ClothScene, InvalidScenesAndMaterialsAreRejectedByName) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 
 #include "garment_prediction/core/error.h"
 
@@ -16,7 +17,13 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
     std::ofstream out(tmp);
     if (!out) throw FileError(path + ": cannot create");
     out << std::setprecision(9);
-    write(out);
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw;
+    }
     out.flush();
     if (!out) {
       out.close();
@@ -28,6 +35,22 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
     std::remove(tmp.c_str());
     throw FileError(path + ": cannot rename the temporary file into place");
   }
+}
+
+void appendCsvRow(const std::string& path, const std::string& header, const std::string& row) {
+  std::string old;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      std::ostringstream text;
+      text << in.rdbuf();
+      old = text.str();
+      if (old.compare(0, header.size() + 1, header + "\n") != 0) {
+        throw FileError(path + ": does not begin with the header '" + header.substr(0, 40) + "...', not appending");
+      }
+    }
+  }
+  writeFileAtomically(path, [&](std::ostream& out) { out << (old.empty() ? header + "\n" : old) << row << '\n'; });
 }
 
 }  // namespace gp

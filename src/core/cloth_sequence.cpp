@@ -39,7 +39,7 @@ void writeSequence(const ClothSequence& s, H5Writer& out) {
   out.setAttribute("scene", s.scene);
   out.setAttribute("scene_yaml", s.scene_yaml);
   out.setAttribute("material", s.material);
-  out.setAttribute("fps", std::to_string(s.fps));
+  out.setAttribute("fps", s.fps);
   out.setAttribute("substeps", std::to_string(s.substeps));
   out.setAttribute("package_version", kPackageVersion);
 }

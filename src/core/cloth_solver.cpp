@@ -405,7 +405,7 @@ void ClothSolver::step() {
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
     edge_lambda_.setZero(edges_.size());
     for (int it = 0; it < config_.stretch_iterations; ++it) {
-      solveTethers();
+      if (config_.long_range_attachments) solveTethers();
       inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
       solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
       // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
@@ -428,7 +428,12 @@ void ClothSolver::step() {
   for (size_t k = 0; k < pinned_.size(); ++k) Vel_.row(pinned_[k]).setZero();
   pin_from_ = pin_to_;
   for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
-  updateStats();
+  stats_current_ = false;
+}
+
+const StepStats& ClothSolver::lastStats() const {
+  if (!stats_current_) updateStats();
+  return stats_;
 }
 
 void ClothSolver::reset(const MatrixX3dR& X) {
@@ -437,10 +442,12 @@ void ClothSolver::reset(const MatrixX3dR& X) {
   Vel_.setZero();
   for (size_t k = 0; k < pinned_.size(); ++k) pin_from_.row(k) = X_.row(pinned_[k]);
   pin_to_ = pin_from_;
+  stats_current_ = false;
 }
 
-void ClothSolver::updateStats() {
+void ClothSolver::updateStats() const {
   stats_ = StepStats();
+  stats_current_ = true;
   for (size_t k = 0; k < edges_.size(); ++k) {
     const Edge& e = edges_[k];
     const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;

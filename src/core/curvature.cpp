@@ -12,37 +12,50 @@ namespace {
 constexpr double kMinFaceArea = 1e-18;  // [m^2]
 }  // namespace
 
-Eigen::VectorXd gaussianCurvature(const MatrixX3dR& V, const MatrixX3iR& F, const MeshTopology& topology) {
-  const int n = static_cast<int>(V.rows());
-  Eigen::VectorXd angle_sum = Eigen::VectorXd::Zero(n), area = Eigen::VectorXd::Zero(n);
+Eigen::VectorXd mixedVoronoiAreas(const MatrixX3dR& V, const MatrixX3iR& F) {
+  Eigen::VectorXd area = Eigen::VectorXd::Zero(V.rows());
   for (int f = 0; f < F.rows(); ++f) {
     const int idx[3] = {F(f, 0), F(f, 1), F(f, 2)};
     const Eigen::Vector3d p[3] = {V.row(idx[0]), V.row(idx[1]), V.row(idx[2])};
     const double face_area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
-    double angle[3], cot[3];
+    if (face_area < kMinFaceArea) continue;
+    double cot[3];
+    bool obtuse_at[3];
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
-      const double s = u.cross(w).norm(), c = u.dot(w);
-      angle[k] = std::atan2(s, c);  // robust for slivers and zero-length edges (atan2(0, 0) = 0)
-      cot[k] = s > 0.0 ? c / s : 0.0;
-      angle_sum[idx[k]] += angle[k];
+      cot[k] = u.dot(w) / u.cross(w).norm();
+      obtuse_at[k] = u.dot(w) < 0.0;
     }
-    if (face_area < kMinFaceArea) continue;
-    const bool obtuse = angle[0] > M_PI_2 || angle[1] > M_PI_2 || angle[2] > M_PI_2;
+    const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];
     for (int k = 0; k < 3; ++k) {
       if (!obtuse) {
         // Voronoi area at corner k: the edges to the two other corners, weighted by the cotangents opposite them.
         const double e_next = (p[(k + 1) % 3] - p[k]).squaredNorm(), e_prev = (p[(k + 2) % 3] - p[k]).squaredNorm();
         area[idx[k]] += (e_next * cot[(k + 2) % 3] + e_prev * cot[(k + 1) % 3]) / 8.0;
       } else {
-        area[idx[k]] += angle[k] > M_PI_2 ? face_area / 2.0 : face_area / 4.0;
+        area[idx[k]] += obtuse_at[k] ? face_area / 2.0 : face_area / 4.0;
       }
     }
   }
+  return area;
+}
+
+Eigen::VectorXd gaussianCurvature(const MatrixX3dR& V, const MatrixX3iR& F, const MeshTopology& topology) {
+  const int n = static_cast<int>(V.rows());
+  Eigen::VectorXd angle_sum = Eigen::VectorXd::Zero(n);
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = V.row(F(f, k)), b = V.row(F(f, (k + 1) % 3)), c = V.row(F(f, (k + 2) % 3));
+      const Eigen::Vector3d u = b - a, w = c - a;
+      angle_sum[F(f, k)] += std::atan2(u.cross(w).norm(), u.dot(w));  // robust for slivers (atan2(0, 0) = 0)
+    }
+  }
+  const Eigen::VectorXd area = mixedVoronoiAreas(V, F);
+  const double floor = n > 0 ? kCrumpledAreaFraction * area.sum() / n : 0.0;
   Eigen::VectorXd K(n);
   for (int i = 0; i < n; ++i) {
     const double full = topology.border_vertex[i] ? M_PI : 2.0 * M_PI;
-    K[i] = area[i] > 0.0 ? (full - angle_sum[i]) / area[i] : 0.0;
+    K[i] = floor > 0.0 ? (full - angle_sum[i]) / std::max(area[i], floor) : 0.0;
   }
   return K;
 }

@@ -147,6 +147,12 @@ void H5Writer::writeInts(const std::string& name, const int* data, const std::ve
   writeDataset(impl_->file, path_, name, data, dims, H5::PredType::NATIVE_INT, H5::PredType::STD_I32LE);
 }
 
+void H5Writer::setAttribute(const std::string& name, double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  setAttribute(name, std::string(text));
+}
+
 void H5Writer::setAttribute(const std::string& name, const std::string& value) {
   try {
     H5::Group root = impl_->file.openGroup("/");

@@ -52,13 +52,20 @@ double jointSpeedRadS(const Motion& motion, size_t frame) {
   return worst * motion.fps;
 }
 
-int dropDiscontinuousStart(Motion& motion, double max_joint_speed_rad_s) {
-  int dropped = 0;
-  while (motion.frames.size() > 2 && jointSpeedRadS(motion, 0) > max_joint_speed_rad_s) {
-    motion.frames.erase(motion.frames.begin());
-    ++dropped;
+int dropDiscontinuousStart(Motion& motion, double min_jump_rad_s) {
+  // The motion starts after the last jump among its first kJumpWindow frames (calibration frames may come in a
+  // row, each jumping into the next; comparing a jump with the frames right after it would see the next jump).
+  const size_t n = motion.frames.size();
+  size_t first = 0;
+  for (size_t f = 0; f < static_cast<size_t>(kJumpWindow) && f + 2 < n; ++f) {
+    const double jump = jointSpeedRadS(motion, f);
+    if (!(jump > min_jump_rad_s)) continue;
+    double after = 0.0;
+    for (size_t g = f + 1; g < std::min(n - 1, f + 1 + kJumpWindow); ++g) after = std::max(after, jointSpeedRadS(motion, g));
+    if (jump > kJumpRatio * after) first = f + 1;
   }
-  return dropped;
+  motion.frames.erase(motion.frames.begin(), motion.frames.begin() + static_cast<long>(first));
+  return static_cast<int>(first);
 }
 
 }  // namespace gp

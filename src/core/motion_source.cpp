@@ -18,7 +18,12 @@ Motion openMotion(const std::string& spec, const SmplBody& body, const MotionSou
   }
   const BvhClip clip = loadBvh(spec);
   Motion m = retargetBvh(clip, loadJointMap(config.joint_map_path), body, report);
-  dropDiscontinuousStart(m);
+  const double jump = jointSpeedRadS(m, 0);
+  const int dropped = dropDiscontinuousStart(m);
+  if (report) {
+    report->dropped_start_frames = dropped;
+    report->start_jump_rad_s = jump;
+  }
   m.name = spec;
   return m;
 }

@@ -115,12 +115,12 @@ void saveMultiPrecision(const MultiPrecisionSequence& mp, const std::string& pat
   out.writeDoubles("original_degree", mp.original_degree.data(), {n});
   writeTransfer(out, "mp_from_original", mp.mp_from_original);
   writeTransfer(out, "original_from_mp", mp.original_from_mp);
-  out.setAttribute("t_low", std::to_string(mp.thresholds.t_low));
-  out.setAttribute("t_high", std::to_string(mp.thresholds.t_high));
+  out.setAttribute("t_low", mp.thresholds.t_low);
+  out.setAttribute("t_high", mp.thresholds.t_high);
   out.setAttribute("samples", std::to_string(mp.sampling.samples));
   out.setAttribute("interval_frames", std::to_string(mp.sampling.interval_frames));
   out.setAttribute("first_frame", std::to_string(mp.sampling.first_frame));
-  out.setAttribute("coarsening_rate", std::to_string(mp.coarsening_rate));
+  out.setAttribute("coarsening_rate", mp.coarsening_rate);
   out.setAttribute("source_sequence", mp.source_sequence);
   out.commit();
 }

@@ -1,6 +1,8 @@
 #include "garment_prediction/core/retarget.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <yaml-cpp/yaml.h>
 
@@ -80,13 +82,25 @@ Motion retargetBvh(const BvhClip& clip, const JointMap& map, const SmplBody& bod
   C.row(1) = up.transpose();
   C.row(2) = left.cross(up).transpose();
 
-  // Scale: leg length (hip -> knee -> ankle) ratio unless given.
-  auto legLength = [&](auto pos) {
-    return (pos(1) - pos(4)).norm() + (pos(4) - pos(7)).norm() + (pos(2) - pos(5)).norm() + (pos(5) - pos(8)).norm();
-  };
-  const double smpl_leg = legLength([&](int j) { return Eigen::Vector3d(J.row(j).transpose()); });
-  const double bvh_leg = legLength([&](int j) { return rest[b[j]]; });
-  const double scale = map.scale_m_per_unit > 0 ? map.scale_m_per_unit : smpl_leg / bvh_leg;
+  // Scale: leg length (hip -> knee -> ankle) ratio unless given, over the leg bones the BVH has (a map that puts
+  // hip and knee on one BVH joint leaves that bone out on both sides instead of halving the BVH's leg).
+  double scale = map.scale_m_per_unit;
+  if (!(scale > 0)) {
+    double extent = 0.0;
+    for (const Eigen::Vector3d& p : rest) extent = std::max(extent, (p - rest[b[0]]).norm());
+    double smpl_leg = 0.0, bvh_leg = 0.0;
+    for (const auto& [from, to] : {std::pair<int, int>{1, 4}, {4, 7}, {2, 5}, {5, 8}}) {
+      const double bvh_bone = (rest[b[from]] - rest[b[to]]).norm();
+      if (!(bvh_bone > 1e-6 * extent)) continue;
+      bvh_leg += bvh_bone;
+      smpl_leg += (J.row(from) - J.row(to)).norm();
+    }
+    if (!(bvh_leg > 0.0) || !(smpl_leg > 0.0)) {
+      throw InputError("joint map: the hips, knees and ankles map to BVH joints at one place, so the clip's scale "
+                       "cannot be found from its legs; give scale_m_per_unit");
+    }
+    scale = smpl_leg / bvh_leg;
+  }
 
   // Rest alignment A_j: SMPL T-pose bone -> BVH rest bone (in SMPL axes).
   std::array<Eigen::Matrix3d, kNumJoints> A;

@@ -4,13 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 #include <tuple>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
@@ -109,6 +109,8 @@ void retarget(const std::string& bvh, const std::string& map, const std::string&
   for (const gp::SmplPose& p : m.frames) bad += gp::checkPose(p).empty() ? 0 : 1;
   std::printf("%s: %zu frames at %.3f Hz (%.1f s), %d invalid poses\n", bvh.c_str(), m.frames.size(), m.fps,
               m.durationS(), bad);
+  std::printf("dropped %d leading frame(s): the first frame jumps into the second at %.0f rad/s\n",
+              r.dropped_start_frames, r.start_jump_rad_s);
   std::printf("scale %.5f m/unit, BVH rest pose is %.1f deg from the T-pose at most\n", r.scale_m_per_unit,
               r.max_rest_alignment_deg);
   std::printf("bone direction error: mean %.2e deg, max %.2e deg\n", r.mean_bone_direction_error_deg,
@@ -372,18 +374,15 @@ void simulate(const SimulateOptions& o) {
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
   if (!o.summary_csv.empty()) {
-    const bool fresh = !std::ifstream(o.summary_csv).good();
-    std::ofstream csv(o.summary_csv, std::ios::app);
-    if (fresh) {
-      csv << "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,p99_strain,"
-             "max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm\n";
-    }
-    csv << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
+    std::ostringstream row;
+    row << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
         << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
-        << 1000.0 * max_penetration
-        << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << '\n';
-    if (!csv) throw gp::FileError(o.summary_csv + ": cannot append the summary row");
+        << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset;
+    gp::appendCsvRow(o.summary_csv,
+                     "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
+                     "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm",
+                     row.str());
   }
 }
 
@@ -431,19 +430,18 @@ void multiprecision(MultiPrecisionOptions o) {
   std::printf("  representation error (every frame to the multi-precision mesh and back): mean %.3f mm, max %.2f mm\n",
               1000.0 * r.mean_error_m, 1000.0 * r.max_error_m);
   if (!o.table_csv.empty()) {
-    const bool fresh = !std::ifstream(o.table_csv).good();
-    std::ofstream csv(o.table_csv, std::ios::app);
-    if (fresh) {
-      csv << "scene,faces,vertices,frames,samples,t_low,t_high,low,medium,high,mp_faces,mp_vertices,degree_ms,refine_ms,"
-             "coarsen_ms,correspondence_ms,total_ms,mean_error_mm,max_error_mm,original_min_angle_deg,min_angle_deg\n";
-    }
-    csv << seq.scene << ',' << seq.rest.F.rows() << ',' << n << ',' << seq.frames.size() << ',' << P << ','
+    std::ostringstream row;
+    row << seq.scene << ',' << seq.rest.F.rows() << ',' << n << ',' << seq.frames.size() << ',' << P << ','
         << mp.thresholds.t_low << ',' << mp.thresholds.t_high << ',' << r.low << ',' << r.medium << ',' << r.high << ','
         << mp.sequence.rest.F.rows() << ',' << n_mp << ',' << r.degree_ms << ',' << r.division.refine_ms << ','
         << r.division.coarsen_ms << ',' << r.division.correspondence_ms << ',' << r.total_ms << ','
         << 1000.0 * r.mean_error_m << ',' << 1000.0 * r.max_error_m << ',' << r.original_min_angle_deg << ','
-        << r.min_angle_deg << '\n';
-    if (!csv) throw gp::FileError(o.table_csv + ": cannot append the table row");
+        << r.min_angle_deg;
+    gp::appendCsvRow(o.table_csv,
+                     "scene,faces,vertices,frames,samples,t_low,t_high,low,medium,high,mp_faces,mp_vertices,degree_ms,"
+                     "refine_ms,coarsen_ms,correspondence_ms,total_ms,mean_error_mm,max_error_mm,original_min_angle_deg,"
+                     "min_angle_deg",
+                     row.str());
   }
 }
 

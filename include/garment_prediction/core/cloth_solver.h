@@ -39,6 +39,7 @@ struct SolverConfig {
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
   int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
   int threads = 2;                                   ///< worker threads, >= 1; results do not depend on it
+  bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
 };
 
 void validateSolverConfig(const SolverConfig& config);
@@ -85,7 +86,10 @@ class ClothSolver {
   const MatrixX3dR& positions() const { return X_; }
   const MatrixX3dR& velocities() const { return Vel_; }
   const MatrixX3iR& faces() const { return F_; }
-  const StepStats& lastStats() const { return stats_; }
+  /// Figures of the last step, computed on the first call after it (a body query per vertex and a partial sort
+  /// over the edges: work a real-time loop that never reads them should not pay). Not to be called concurrently
+  /// with step().
+  const StepStats& lastStats() const;
   /// Kinetic + gravitational potential energy [J]. (XPBD's unconverged constraint residuals make an elastic
   /// energy 0.5 C^2 / alpha meaningless, so it is left out.)
   double mechanicalEnergy() const;
@@ -115,7 +119,7 @@ class ClothSolver {
   void solveStretch(double h, int begin, int end);
   void solveBending(double h, int begin, int end);
   void solveCollisions(double u);
-  void updateStats();
+  void updateStats() const;
 
   ClothMaterial material_;
   SolverConfig config_;
@@ -125,7 +129,7 @@ class ClothSolver {
   std::vector<Edge> edges_;
   Eigen::VectorXd edge_lambda_;
   std::vector<Bend> bends_;
-  std::vector<double> strain_;  ///< per edge, for the statistics
+  mutable std::vector<double> strain_;  ///< per edge, for the statistics
   std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
@@ -143,7 +147,8 @@ class ClothSolver {
   std::vector<SphereCollider> spheres_;
   std::shared_ptr<BodyCollider> body_;
   BodyPoseAt pose_at_;
-  StepStats stats_;
+  mutable StepStats stats_;
+  mutable bool stats_current_ = true;  ///< stats_ describes X_ (false after a step until lastStats())
 };
 
 }  // namespace gp

@@ -27,11 +27,19 @@
 
 namespace gp {
 
-/// Meyer's discrete Gaussian curvature [1/m^2] per vertex of V (#V x 3 [m]) with faces F and topology `topology`.
+/// Meyer's mixed Voronoi area [m^2] per vertex of V (#V x 3 [m]) with faces F: the Voronoi area of non-obtuse
+/// triangles, area / 2 at an obtuse corner and area / 4 at its other corners. The areas tile the surface: their sum
+/// is the mesh's area. Faces below 1e-18 m^2 (collapsed) add nothing.
+Eigen::VectorXd mixedVoronoiAreas(const MatrixX3dR& V, const MatrixX3iR& F);
+
+/// Meyer's discrete Gaussian curvature [1/m^2] per vertex: K_i = (2 pi - sum of the angles at i) / A_i with A_i
+/// from mixedVoronoiAreas, so sum K_i A_i is the total angle deficit (4 pi on a closed genus-0 mesh).
 /// Border vertices use pi instead of 2 pi: 0 along a straight border of flat cloth, the turning angle over the
-/// area at a corner. Degenerate faces
-/// (area below 1e-18 m^2, e.g. collapsed slivers) add their angles but no area; a vertex left with no area gets
-/// K = 0. Never NaN for finite V.
+/// area at a corner. A crumpled vertex (a frame where skinning or a solver collapsed its faces) has almost no area
+/// and would read as infinitely curved: A_i is floored at kCrumpledAreaFraction times the mean vertex area, so
+/// |K| <= 2 pi / (kCrumpledAreaFraction * area / #V), a curvature radius of a few hundredths of the mean edge.
+/// A mesh of no area gives K = 0. Never NaN for finite V.
+inline constexpr double kCrumpledAreaFraction = 1e-3;
 Eigen::VectorXd gaussianCurvature(const MatrixX3dR& V, const MatrixX3iR& F, const MeshTopology& topology);
 
 /// Rayleigh-quotient curvature RQ_C in [0, 1] per vertex (see above). The normal is the area-weighted mean of the

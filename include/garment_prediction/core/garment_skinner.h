@@ -1,6 +1,8 @@
 #pragma once
 // The real-time garment: T_g(theta, D) = T_b(theta) + D skinned with the body's weights (paper eq. 8-10).
-// Setup fixes the topology and the buffers; skin() allocates nothing.
+// Setup fixes the topology and the buffers; skin() allocates nothing. With pose blend shapes (a real SMPL) only
+// the body vertices of the faces the garment is bound to are blended (their rows of posedirs are gathered once),
+// not the whole body.
 
 #include <memory>
 
@@ -29,13 +31,17 @@ class GarmentSkinner {
 
  private:
   void anchor(const MatrixX3dR& body_V, MatrixX3dR& G_out) const;
+  void gatherBoundVertices();
 
   const SmplBody& body_;
   TriangleMesh garment_;
   GarmentBinding binding_;
   MatrixX3dR G_rest_;       ///< anchored rest garment for the current shape (zero pose)
-  MatrixX3dR body_posed_;   ///< scratch: body rest + pose blend shapes (only for models that have them)
-  MatrixX3dR G_blend_;      ///< scratch: anchored garment with pose blend shapes
+  // Pose blend shapes only (models that have them):
+  MatrixX3iR bound_corner_;         ///< #G x 3: the bound face's corners as indices into the gathered rows
+  Eigen::MatrixXd bound_posedirs_;  ///< 3 #bound x 207: their rows of posedirs
+  Eigen::VectorXd bound_blend_;     ///< scratch: 3 #bound, posedirs * feature
+  MatrixX3dR G_blend_;              ///< scratch: garment re-anchored on the blended body
 };
 
 }  // namespace gp

@@ -50,6 +50,8 @@ class H5Writer {
   void writeFloats(const std::string& name, const float* data, const std::vector<size_t>& dims);
   void writeInts(const std::string& name, const int* data, const std::vector<size_t>& dims);
   void setAttribute(const std::string& name, const std::string& value);
+  /// A number as text with 17 significant digits: std::stod gives back the same double.
+  void setAttribute(const std::string& name, double value);
   /// Flushes, closes and renames onto the final path; throws FileError.
   void commit();
 

@@ -27,9 +27,14 @@ struct Motion {
 /// Largest joint rotation between consecutive frames divided by the frame time [rad/s], over all joints.
 double jointSpeedRadS(const Motion& motion, size_t frame);
 
-/// Drops leading frames that jump to the next one faster than `max_joint_speed_rad_s` (motion-capture files
-/// often begin with a calibration T-pose frame, e.g. the CMU files). Returns how many frames were dropped.
-int dropDiscontinuousStart(Motion& motion, double max_joint_speed_rad_s = 30.0);
+/// Drops leading frames that jump into the motion (motion-capture files often begin with a calibration T-pose
+/// frame, e.g. the CMU files). Frame f (among the first kJumpWindow) jumps when its speed to the next frame exceeds
+/// both `min_jump_rad_s` and kJumpRatio times the fastest of the kJumpWindow frames after it; the motion then
+/// starts after the last such frame. A clip that starts mid-stride (CMU toes reach ~50 rad/s at foot strikes)
+/// keeps its frames. Returns how many were dropped; at least two frames remain.
+inline constexpr double kJumpRatio = 4.0;
+inline constexpr int kJumpWindow = 10;
+int dropDiscontinuousStart(Motion& motion, double min_jump_rad_s = 30.0);
 
 /// Interpolates two poses (rotations by quaternion slerp), u in [0, 1].
 SmplPose interpolatePoses(const SmplPose& a, const SmplPose& b, double u);

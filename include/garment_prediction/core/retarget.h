@@ -40,6 +40,8 @@ struct RetargetReport {
   double max_bone_direction_error_deg = 0.0;
   double mean_joint_position_error_m = 0.0;  ///< after scaling, root-aligned; includes bone length mismatch
   double max_joint_position_error_m = 0.0;
+  int dropped_start_frames = 0;          ///< leading frames openMotion dropped (dropDiscontinuousStart)
+  double start_jump_rad_s = 0.0;         ///< the joint speed from the clip's first frame to its second
 };
 
 /// Retargets every frame. `body` supplies SMPL's rest joints (its bone directions define the T-pose);

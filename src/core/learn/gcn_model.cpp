@@ -180,7 +180,7 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.setAttribute("version", std::to_string(kGcnModelVersion));
   out.setAttribute("garment_name", m.garment_name);
   out.setAttribute("topology_hash", std::to_string(topologyHash(m.garment_rest)));
-  out.setAttribute("fps", std::to_string(m.fps));
+  out.setAttribute("fps", m.fps);
   out.setAttribute("source_vertices", std::to_string(m.source_vertices));
   out.setAttribute("source_topology_hash", std::to_string(m.source_topology_hash));
   const GcnModelConfig& c = m.config;
