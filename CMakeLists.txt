@@ -58,6 +58,7 @@ add_library(garment_prediction_core
   src/core/garment_binding.cpp
   src/core/garment_generator.cpp
   src/core/garment_skinner.cpp
+  src/core/garment_stream.cpp
   src/core/h5_io.cpp
   src/core/mannequin.cpp
   src/core/mesh_io.cpp
@@ -161,6 +162,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_motion.cpp
     test/test_multiprecision.cpp
     test/test_sim.cpp
+    test/test_stream.cpp
     test/test_main.cpp)
   target_link_libraries(test_core garment_prediction_learn)
   target_compile_definitions(test_core PRIVATE
@@ -173,6 +175,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_garment_node garment_node smpl_pose_publisher cloth_sim_node)
   target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
+  add_rostest(test/garment_physics.test DEPENDENCIES test_garment_node cloth_sim_node)
   add_rostest(test/garment_node_gcn.test DEPENDENCIES test_garment_node garment_node)
   add_rostest(test/cloth_sim.test DEPENDENCIES test_garment_node cloth_sim_node)
   # A small multi-precision file for the sequence player's rostest, made by the tools it tests.

@@ -11,6 +11,10 @@ threads: 1
 max_gap_s: 0.25
 # max_root_jump_m: a root translation step larger than this between poses (a teleport) restarts the state [m], > 0.
 max_root_jump_m: 0.3
+# betas_tolerance: betas within this of the body's current ones (largest |difference|) keep the body's shape, so a
+#   pose estimator's betas noise does not reshape the body every frame (0.01 is about 1 mm of stature); >= 0,
+#   0 reshapes on any change. A reshape restarts the GCN's state.
+betas_tolerance: 0.01
 # restart_after_backward: a pose older than the previous one is rejected; this many in a row (a rosbag loop, a
 #   restarted source) start a new stream: the last is accepted and the GCN state restarts. >= 1.
 restart_after_backward: 3

@@ -3,20 +3,23 @@
 
 #include <cmath>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <set>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <visualization_msgs/Marker.h>
 
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/garment_skinner.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
 #include "garment_prediction/core/multiprecision_sequence.h"
-#include <visualization_msgs/Marker.h>
 
 namespace {
 
@@ -59,22 +62,72 @@ garment_prediction::SmplPose pose(double stamp_s, double elbow_rad) {
   return p;
 }
 
+/// Largest coordinate difference between a mesh message and vertices in SMPL's frame, converted as the node does.
+double maxDifference(const garment_prediction::TriangleMesh& msg, const gp::MatrixX3fR& V_smpl) {
+  garment_prediction::TriangleMesh expected;
+  gp_ros::fillMeshMsg(V_smpl, {}, msg.header, expected);
+  double d = 0;
+  for (size_t i = 0; i < msg.vertices.size(); ++i) {
+    d = std::max({d, std::abs(double(msg.vertices[i].x - expected.vertices[i].x)),
+                  std::abs(double(msg.vertices[i].y - expected.vertices[i].y)),
+                  std::abs(double(msg.vertices[i].z - expected.vertices[i].z))});
+  }
+  return d;
+}
+
+/// The numeric values of garment_node's latest diagnostics report (its counts are since the node started).
+struct DiagnosticsInbox {
+  std::mutex mutex;
+  std::map<std::string, double> latest;
+  int reports = 0;
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& status : msg->status) {
+      if (status.name.find("garment_node") == std::string::npos) continue;
+      ++reports;
+      for (const auto& kv : status.values) {
+        try {
+          latest[kv.key] = std::stod(kv.value);
+        } catch (const std::exception&) {
+        }
+      }
+    }
+  }
+  double get(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return latest[key];
+  }
+};
+
 TEST(GarmentNode, PublishesTheGarmentWithTheInputsStampAndRejectsBadPoses) {
   ros::NodeHandle nh;
   MeshInbox inbox;
+  DiagnosticsInbox diagnostics;
   ros::Subscriber sub = nh.subscribe("garment/mesh", 100, &MeshInbox::onMesh, &inbox);
-  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 10);
-  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
+  ros::Subscriber diag_sub = nh.subscribe("diagnostics", 100, &DiagnosticsInbox::onDiagnostics, &diagnostics);
+  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 100);
+  ASSERT_TRUE(waitFor([&] {
+    return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0 && diag_sub.getNumPublishers() > 0;
+  }, 30.0));
   const gp::TriangleMesh garment = gp::loadMesh(source("models/long_sleeves.obj"));
+  // What the node must publish: the same garment skinned offline on the same body.
+  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  gp::GarmentSkinner skinner(body, garment);
+  auto skinned = [&](const garment_prediction::SmplPose& msg) {
+    const gp::SmplPose p = gp_ros::fromMsg(msg);
+    gp::MatrixX3fR V;
+    skinner.skin(p, body.skeleton(p), V);
+    return V;
+  };
 
   const double t0 = ros::Time::now().toSec();
   pub.publish(pose(t0, -0.5));
   ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0); }, 10.0));
   auto good = inbox.last();
   EXPECT_EQ(good->triangles.size(), static_cast<size_t>(3 * garment.F.rows()));
-  EXPECT_EQ(good->vertices.size(), static_cast<size_t>(garment.V.rows()));
+  ASSERT_EQ(good->vertices.size(), static_cast<size_t>(garment.V.rows()));
   EXPECT_EQ(good->header.frame_id, "world");
-  for (const auto& v : good->vertices) ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+  EXPECT_LT(maxDifference(*good, skinned(pose(t0, -0.5))), 1e-5) << "published vertices differ from the skinner's";
 
   // NaN in a joint, then a stamp going backwards, then an absurd translation: no mesh for any of them.
   const size_t before = inbox.size();
@@ -89,13 +142,65 @@ TEST(GarmentNode, PublishesTheGarmentWithTheInputsStampAndRejectsBadPoses) {
   pub.publish(pose(t0 + 3.0, -1.0));
   ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0 + 3.0); }, 10.0));
   EXPECT_EQ(inbox.size(), before + 1) << "a rejected pose produced a mesh";
-  EXPECT_NE(inbox.last()->vertices[0].x, 0.0f);
+  EXPECT_LT(maxDifference(*inbox.last(), skinned(pose(t0 + 3.0, -1.0))), 1e-5);
 
   // The last good mesh stays published: a new subscriber gets it at once (latched), unchanged.
   MeshInbox late;
   ros::Subscriber late_sub = nh.subscribe("garment/mesh", 1, &MeshInbox::onMesh, &late);
   ASSERT_TRUE(waitFor([&] { return late.size() > 0; }, 10.0));
   EXPECT_EQ(late.last()->header.stamp, ros::Time(t0 + 3.0));
+  late_sub.shutdown();
+
+  // Markers are throttled (30 Hz in config/garment.yaml), meshes never: 60 poses at 120 Hz give 60 meshes and at
+  // most 30 Hz times the time the node could have spent on them, plus one.
+  std::mutex marker_mutex;
+  int markers = 0;
+  ros::Subscriber marker_sub = nh.subscribe<visualization_msgs::Marker>(
+      "garment/marker", 100, [&](const visualization_msgs::Marker::ConstPtr&) {
+        std::lock_guard<std::mutex> lock(marker_mutex);
+        ++markers;
+      });
+  ASSERT_TRUE(waitFor([&] { return marker_sub.getNumPublishers() > 0; }, 10.0));
+  waitFor([&] { std::lock_guard<std::mutex> lock(marker_mutex); return markers > 0; }, 2.0);  // the latched one
+  {
+    std::lock_guard<std::mutex> lock(marker_mutex);
+    markers = 0;
+  }
+  const size_t burst_start = inbox.size();
+  const ros::WallTime first = ros::WallTime::now();
+  for (int k = 1; k <= 60; ++k) {
+    pub.publish(pose(t0 + 3.0 + k / 120.0, -1.0 + k / 120.0));
+    ros::WallDuration(1.0 / 120.0).sleep();
+  }
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= burst_start + 60; }, 20.0)) << inbox.size() - burst_start;
+  waitFor([&] { return false; }, 0.1);  // a marker sent with the last mesh
+  const double window_s = (ros::WallTime::now() - first).toSec();
+  {
+    std::lock_guard<std::mutex> lock(marker_mutex);
+    EXPECT_GE(markers, 1);
+    EXPECT_LE(markers, 30.0 * window_s + 1.0) << "markers not throttled over " << window_s << " s";
+    EXPECT_LT(markers, 60) << "one marker per pose";
+  }
+  marker_sub.shutdown();
+
+  // Nobody listening: poses are validated and counted but not computed. Published until the node has seen the
+  // subscribers leave and counted skipped poses.
+  sub.shutdown();
+  int skip_phase = 0;
+  for (; skip_phase < 400 && diagnostics.get("poses skipped (no subscriber)") < 3; ++skip_phase) {
+    pub.publish(pose(t0 + 10.0 + 0.05 * skip_phase, -0.5));
+    waitFor([] { return false; }, 0.025);  // paced well below what the node's queue of 16 absorbs
+  }
+  ASSERT_GE(diagnostics.get("poses skipped (no subscriber)"), 3) << "no pose was skipped";
+  // Every pose is accounted for: received = rejected + skipped + computed.
+  const double sent = 1 + 4 + 60 + skip_phase;
+  ASSERT_TRUE(waitFor([&] { return diagnostics.get("poses received") >= sent - 0.5; }, 10.0))
+      << diagnostics.get("poses received") << " of " << sent;
+  EXPECT_EQ(diagnostics.get("poses rejected"), 3);
+  EXPECT_EQ(diagnostics.get("poses received"), diagnostics.get("poses rejected") +
+                                                  diagnostics.get("poses skipped (no subscriber)") +
+                                                  diagnostics.get("poses computed"));
+  EXPECT_GE(diagnostics.get("poses computed"), 62);
 }
 
 /// A pose of a smooth arm swing at time t [s].
@@ -104,19 +209,6 @@ garment_prediction::SmplPose swing(double stamp_s, double t_s) {
   p.pose[3 * 16 + 2] = static_cast<float>(-0.9 + 0.4 * std::sin(2.0 * t_s));  // left shoulder
   p.pose[3 * 17 + 2] = static_cast<float>(0.9 - 0.4 * std::sin(2.0 * t_s));   // right shoulder
   return p;
-}
-
-/// Largest coordinate difference between a mesh message and vertices in SMPL's frame, converted as the node does.
-double maxDifference(const garment_prediction::TriangleMesh& msg, const gp::MatrixX3fR& V_smpl) {
-  garment_prediction::TriangleMesh expected;
-  gp_ros::fillMeshMsg(V_smpl, {}, msg.header, expected);
-  double d = 0;
-  for (size_t i = 0; i < msg.vertices.size(); ++i) {
-    d = std::max({d, std::abs(double(msg.vertices[i].x - expected.vertices[i].x)),
-                  std::abs(double(msg.vertices[i].y - expected.vertices[i].y)),
-                  std::abs(double(msg.vertices[i].z - expected.vertices[i].z))});
-  }
-  return d;
 }
 
 TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
@@ -168,14 +260,16 @@ TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
   // Stamps going back (a looped bag): two are rejected, the third restarts the state from the skinned garment.
   const size_t before = inbox.size();
   for (int k = 0; k < 3; ++k) pub.publish(swing(t0 - 10.0 + k / 60.0, 0.3 + k / 60.0));
-  ASSERT_TRUE(waitFor([&] { return inbox.size() >= before + 1; }, 10.0));
-  waitFor([] { return false; }, 0.3);
-  EXPECT_EQ(inbox.size(), before + 1) << "only the pose that restarts the stream is published";
-  EXPECT_EQ(inbox.last()->header.stamp, ros::Time(t0 - 10.0 + 2 / 60.0));
+  // One more pose of the new stream marks the end: messages on a topic arrive in order, so what came between is
+  // exactly what the three stale poses produced.
+  pub.publish(swing(t0 - 10.0 + 3 / 60.0, 0.3 + 3 / 60.0));
+  ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0 - 10.0 + 3 / 60.0); }, 10.0));
+  ASSERT_EQ(inbox.size(), before + 2) << "only the pose that restarts the stream is published";
+  EXPECT_EQ(inbox.meshes[before]->header.stamp, ros::Time(t0 - 10.0 + 2 / 60.0));
   const gp::SmplPose restart = gp_ros::fromMsg(swing(t0 - 10.0 + 2 / 60.0, 0.3 + 2 / 60.0));
   offline.reset(restart);
   offline.step(restart, V);
-  EXPECT_LT(maxDifference(*inbox.last(), V), 1e-5) << "the state was not restarted";
+  EXPECT_LT(maxDifference(*inbox.meshes[before], V), 1e-5) << "the state was not restarted";
 }
 
 TEST(Pipeline, CmuMotionDrivesTheGarment) {
@@ -196,18 +290,79 @@ TEST(Pipeline, CmuMotionDrivesTheGarment) {
   EXPECT_EQ(last->triangles.size(), static_cast<size_t>(3 * trousers.F.rows()));
   EXPECT_EQ(last->vertices.size(), static_cast<size_t>(trousers.V.rows()));
   EXPECT_EQ(last->header.frame_id, "world");
-  // Every mesh carries the stamp of a pose the publisher sent.
-  waitFor([] { return false; }, 0.2);
-  std::lock_guard<std::mutex> lock(m);
-  int matched = 0;
-  for (const auto& mesh : inbox.meshes) matched += pose_stamps.count(mesh->header.stamp) ? 1 : 0;
-  EXPECT_GE(matched, static_cast<int>(inbox.meshes.size()) - 2);  // the first ones may precede our pose subscription
+  // Every mesh carries the stamp of a pose the publisher sent (waited for: the pose may reach this subscriber
+  // after the mesh made from it). The first ones may precede our pose subscription.
+  const size_t meshes = inbox.size();
+  auto matched = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    std::lock_guard<std::mutex> lock_inbox(inbox.mutex);
+    int n = 0;
+    for (size_t k = 0; k < meshes; ++k) n += pose_stamps.count(inbox.meshes[k]->header.stamp) ? 1 : 0;
+    return n;
+  };
+  EXPECT_TRUE(waitFor([&] { return matched() >= static_cast<int>(meshes) - 2; }, 10.0)) << matched() << " of " << meshes;
   // The garment moves: the first and last meshes differ.
   double moved = 0;
   for (size_t i = 0; i < last->vertices.size(); ++i) {
     moved = std::max(moved, std::abs(double(last->vertices[i].x - inbox.meshes.front()->vertices[i].x)));
   }
   EXPECT_GT(moved, 0.005);
+}
+
+/// Mean vertex distance [m] between a mesh message and vertices in SMPL's frame, converted as the node does.
+double meanDistance(const garment_prediction::TriangleMesh& msg, const gp::MatrixX3fR& V_smpl) {
+  garment_prediction::TriangleMesh expected;
+  gp_ros::fillMeshMsg(V_smpl, {}, msg.header, expected);
+  double sum = 0;
+  for (size_t i = 0; i < msg.vertices.size(); ++i) {
+    const auto& a = msg.vertices[i];
+    const auto& b = expected.vertices[i];
+    sum += std::sqrt(double((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z)));
+  }
+  return sum / msg.vertices.size();
+}
+
+TEST(GarmentPhysics, TheSimulatedGarmentFollowsThePosesThatDriveIt) {
+  // garment.launch model:=physics: cloth_sim_node simulates the trousers on the body driven by /smpl_pose (CMU
+  // 01_01 from smpl_pose_publisher). Each mesh carries the stamp of the pose it was simulated to, and stays near
+  // the skinned trousers at that pose (physics and skinning differ by ~4 cm on average, the eval table), while the
+  // body travels much farther than that: a simulation that ignored the poses would be left behind.
+  ros::NodeHandle nh;
+  MeshInbox inbox;
+  std::mutex m;
+  std::map<ros::Time, garment_prediction::SmplPose> poses;
+  ros::Subscriber poses_sub = nh.subscribe<garment_prediction::SmplPose>(
+      "smpl_pose", 10000, [&](const garment_prediction::SmplPose::ConstPtr& p) {
+        std::lock_guard<std::mutex> lock(m);
+        poses[p->header.stamp] = *p;
+      });
+  ASSERT_TRUE(waitFor([&] { return poses_sub.getNumPublishers() > 0; }, 30.0));
+  ros::Subscriber sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= 90; }, 100.0)) << inbox.size() << " meshes";
+  const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers.obj"));
+  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  gp::GarmentSkinner skinner(body, trousers);
+  auto skinnedAt = [&](const ros::Time& stamp, gp::MatrixX3fR& V) {
+    std::lock_guard<std::mutex> lock(m);
+    const auto it = poses.find(stamp);
+    if (it == poses.end()) return false;
+    const gp::SmplPose p = gp_ros::fromMsg(it->second);
+    skinner.skin(p, body.skeleton(p), V);
+    return true;
+  };
+  gp::MatrixX3fR first, last;
+  const auto first_mesh = inbox.meshes[30];  // after the ramp from the rest pose (1 s)
+  const auto last_mesh = inbox.last();
+  ASSERT_EQ(last_mesh->vertices.size(), static_cast<size_t>(trousers.V.rows()));
+  ASSERT_TRUE(waitFor([&] { return skinnedAt(first_mesh->header.stamp, first) && skinnedAt(last_mesh->header.stamp, last); },
+                      10.0))
+      << "a mesh's stamp is not the stamp of a pose that was sent";
+  const double travelled = meanDistance(*first_mesh, last) - meanDistance(*first_mesh, first);
+  const double tracking = meanDistance(*last_mesh, last);
+  std::printf("physics trousers: %.0f mm from the skinned trousers at their pose; the body moved %.0f mm\n",
+              1e3 * tracking, 1e3 * travelled);
+  ASSERT_GT(travelled, 0.3) << "the body hardly moved: the test cannot tell a driven simulation from a still one";
+  EXPECT_LT(tracking, 0.1);
 }
 
 TEST(ClothSim, FlagStreamsOnTheLowResTopic) {

@@ -105,7 +105,7 @@ std::vector<std::string> filesStartingWith(const std::string& prefix) {
 
 TEST(BodyModelFile, NothingIsLeftBehindWhenAWriteIsAbandoned) {
   const std::string path = gp_test::tmpPath("abandoned.h5");
-  std::remove(path.c_str());
+  for (const std::string& stale : filesStartingWith(path)) std::remove(stale.c_str());
   {
     gp::H5Writer out(path);
     const double x = 1.0;
@@ -118,6 +118,7 @@ TEST(BodyModelFile, NothingIsLeftBehindWhenAWriteIsAbandoned) {
 
 TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndLeavesNoTemporary) {
   const std::string path = gp_test::tmpPath("atomic.txt");
+  for (const std::string& stale : filesStartingWith(path)) std::remove(stale.c_str());
   gp::writeFileAtomically(path, [](std::ostream& out) { out << "old\n"; });
   EXPECT_THROW(gp::writeFileAtomically(path, [](std::ostream& out) {
                  out << "half a file";
@@ -133,7 +134,7 @@ TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndLeavesNoTemporary) {
 
 TEST(AtomicFile, CsvRowsAreAppendedWholeUnderTheirHeader) {
   const std::string path = gp_test::tmpPath("table.csv");
-  std::remove(path.c_str());
+  for (const std::string& stale : filesStartingWith(path)) std::remove(stale.c_str());
   gp::appendCsvRow(path, "a,b", "1,2");
   gp::appendCsvRow(path, "a,b", "3,4");
   std::ifstream in(path);

@@ -8,37 +8,35 @@
 namespace gp {
 
 std::string checkPose(const SmplPose& pose, const PoseLimits& limits) {
-  std::ostringstream why;
+  // The message is only built for a bad pose: a valid one (every pose of a stream) costs no allocation.
+  const auto why = [](const auto&... parts) {
+    std::ostringstream s;
+    (s << ... << parts);
+    return s.str();
+  };
   for (int k = 0; k < kNumBetas; ++k) {
     if (!std::isfinite(pose.betas[k])) {
-      why << "betas[" << k << "] is not finite";
-      return why.str();
+      return why("betas[", k, "] is not finite");
     }
     if (std::abs(pose.betas[k]) > limits.max_abs_beta) {
-      why << "betas[" << k << "] = " << pose.betas[k] << " is outside +-" << limits.max_abs_beta;
-      return why.str();
+      return why("betas[", k, "] = ", pose.betas[k], " is outside +-", limits.max_abs_beta);
     }
   }
   for (int j = 0; j < kNumJoints; ++j) {
     const Eigen::Vector3d aa = pose.jointAxisAngle(j);
     if (!aa.allFinite()) {
-      why << "pose of joint " << j << " (" << smplJointNames()[j] << ") is not finite";
-      return why.str();
+      return why("pose of joint ", j, " (", smplJointNames()[j], ") is not finite");
     }
     if (aa.norm() > limits.max_joint_angle_rad) {
-      why << "pose of joint " << j << " (" << smplJointNames()[j] << ") has angle " << aa.norm()
-          << " rad, above " << limits.max_joint_angle_rad;
-      return why.str();
+      return why("pose of joint ", j, " (", smplJointNames()[j], ") has angle ", aa.norm(), " rad, above ", limits.max_joint_angle_rad);
     }
   }
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(pose.trans_m[a])) {
-      why << "trans[" << a << "] is not finite";
-      return why.str();
+      return why("trans[", a, "] is not finite");
     }
     if (std::abs(pose.trans_m[a]) > limits.max_abs_trans_m) {
-      why << "trans[" << a << "] = " << pose.trans_m[a] << " m is outside +-" << limits.max_abs_trans_m << " m";
-      return why.str();
+      return why("trans[", a, "] = ", pose.trans_m[a], " m is outside +-", limits.max_abs_trans_m, " m");
     }
   }
   return {};

@@ -48,10 +48,11 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
     get(pnh, "gcn_model", c.gcn_model_path);
     requireNonEmpty(pnh, "gcn_model", c.gcn_model_path);
   }
-  get(pnh, "threads", c.threads);
-  if (c.threads < 1) throw gp::InputError("parameter " + pnh.resolveName("threads") + " must be at least 1");
-  getPositive(pnh, "max_gap_s", c.max_gap_s, false);
-  getPositive(pnh, "max_root_jump_m", c.max_root_jump_m, false);
+  get(pnh, "threads", c.stream.threads);
+  if (c.stream.threads < 1) throw gp::InputError("parameter " + pnh.resolveName("threads") + " must be at least 1");
+  getPositive(pnh, "max_gap_s", c.stream.max_gap_s, false);
+  getPositive(pnh, "max_root_jump_m", c.stream.max_root_jump_m, false);
+  getPositive(pnh, "betas_tolerance", c.stream.betas_tolerance, true);
   get(pnh, "body_model", c.body_model_path);
   get(pnh, "garment", c.garment_path);
   requireNonEmpty(pnh, "body_model", c.body_model_path);
@@ -61,7 +62,7 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
   get(pnh, "garment_rgba", c.garment_rgba);
   get(pnh, "body_rgba", c.body_rgba);
-  getGate(pnh, c.gate);
+  getGate(pnh, c.stream.gate);
   return c;
 }
 

@@ -341,9 +341,12 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
       ws.joints_normalized.segment<kGcnJointFeatures>(j * kGcnJointFeatures) =
           (Xj.row(j).transpose() - model.joint_mean).cwiseProduct(model.joint_scale);
     }
-    ws.pose_hidden.noalias() = model.pose_encoder[0].W * ws.joints_normalized + model.pose_encoder[0].b;
+    // Bias first, then the product added in place: "W * x + b" in one expression makes Eigen allocate a temporary.
+    ws.pose_hidden = model.pose_encoder[0].b;
+    ws.pose_hidden.noalias() += model.pose_encoder[0].W * ws.joints_normalized;
     ws.pose_hidden = ws.pose_hidden.cwiseMax(slope * ws.pose_hidden);
-    ws.pose_code.noalias() = model.pose_encoder[1].W * ws.pose_hidden + model.pose_encoder[1].b;
+    ws.pose_code = model.pose_encoder[1].b;
+    ws.pose_code.noalias() += model.pose_encoder[1].W * ws.pose_hidden;
     ws.decoder_bias.noalias() += dec0.W.middleCols(kGcnGarmentFeatures + 2 * c, model.config.pose_code) * ws.pose_code;
   }
   const int32_t* table_node = model.table.node.data();

@@ -1,0 +1,181 @@
+// The garment stream (garment_node's per-pose work without ROS): restarts, the betas tolerance, skipped poses, and
+// no heap allocation per pose once running (malloc is counted here, which also sees Eigen's and std::string's).
+
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/garment_stream.h"
+#include "garment_prediction/core/mesh_io.h"
+#include "test_util.h"
+
+// glibc lets a program interpose malloc; these forward to glibc's own allocator and count calls made on the thread
+// that asked for it.
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+namespace {
+thread_local bool g_counting = false;
+thread_local long g_allocations = 0;
+}  // namespace
+__attribute__((noinline)) void mallocSeen() { asm volatile(""); }
+extern "C" void* malloc(size_t n) {
+  if (g_counting) { ++g_allocations; mallocSeen(); }
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t n, size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, n);
+}
+
+namespace {
+
+/// Heap allocations made by f() on this thread.
+template <typename F>
+long allocationsOf(F&& f) {
+  g_allocations = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocations;
+}
+
+std::shared_ptr<const gp::GcnModel> shippedModel() {
+  static const auto model =
+      std::make_shared<const gp::GcnModel>(gp::loadGcnModel(gp_test::sourcePath("models/long_sleeves_gcn.h5")));
+  return model;
+}
+
+/// A smooth arm swing at time t [s], arms lowered.
+gp::SmplPose swing(double t_s) {
+  gp::SmplPose p;
+  p.pose_rad[3 * 16 + 2] = -0.9 + 0.4 * std::sin(2.0 * t_s);
+  p.pose_rad[3 * 17 + 2] = 0.9 - 0.4 * std::sin(2.0 * t_s);
+  p.pose_rad[3 * 18 + 1] = -0.6 - 0.5 * std::sin(3.0 * t_s);
+  p.trans_m.y() = 1.1;
+  return p;
+}
+
+TEST(MallocCounter, SeesEigenAndStringAllocations) {
+  // The counter itself: a test of "allocates nothing" is only worth what the counter sees.
+  EXPECT_GE(allocationsOf([] { Eigen::MatrixXd m(100, 100); m.setZero(); }), 1);
+  EXPECT_GE(allocationsOf([] { std::string s(100, 'x'); (void)s; }), 1);
+  EXPECT_EQ(allocationsOf([] { Eigen::Matrix3d m = Eigen::Matrix3d::Identity(); (void)m; }), 0);
+}
+
+TEST(GarmentStream, APoseThatOnlyMovesAllocatesNothing) {
+  const gp::TriangleMesh& garment = gp_test::garment("long_sleeves");
+  for (const bool gcn : {false, true}) {
+    gp::GarmentStream stream(gp_test::mannequin(), garment, gcn ? shippedModel() : nullptr, {});
+    gp::MatrixX3fR V;
+    gp::MatrixX3dR B;
+    for (int k = 0; k < 3; ++k) {  // buffers are sized on the first poses
+      ASSERT_EQ(stream.admit(swing(k / 60.0), "", k / 60.0), "");
+      stream.predict(V);
+      stream.bodyVertices(B);
+    }
+    for (int k = 3; k < 10; ++k) {
+      gp::SmplPose p = swing(k / 60.0);
+      p.betas[0] = 1e-3 * ((k % 3) - 1.0);  // a pose estimator's betas noise, inside the tolerance
+      const long n = allocationsOf([&] {
+        EXPECT_EQ(stream.admit(p, "", k / 60.0), "");
+        stream.predict(V);
+        stream.bodyVertices(B);
+      });
+      EXPECT_EQ(n, 0) << (gcn ? "GCN" : "skinning") << " pose " << k;
+    }
+    EXPECT_EQ(stream.reshapes(), 0) << "betas noise reshaped the body";
+    EXPECT_EQ(stream.restarts(), 0);
+  }
+}
+
+TEST(GarmentStream, BetasBeyondTheToleranceReshapeAndRestart) {
+  gp::GarmentStream stream(gp_test::mannequin(), gp_test::garment("long_sleeves"), shippedModel(), {});
+  gp::MatrixX3fR V, taller;
+  ASSERT_EQ(stream.admit(swing(0), "", 0.0), "");
+  stream.predict(V);
+  gp::SmplPose p = swing(1 / 60.0);
+  p.betas[0] = 2.0;  // 12 % taller
+  ASSERT_EQ(stream.admit(p, "", 1 / 60.0), "");
+  stream.predict(taller);
+  EXPECT_EQ(stream.reshapes(), 1);
+  EXPECT_EQ(stream.restarts(), 1);
+  EXPECT_EQ(stream.lastRestart(), "body shape changed");
+  EXPECT_EQ(stream.pose().betas[0], 2.0);
+  EXPECT_GT(taller.col(1).maxCoeff() - V.col(1).maxCoeff(), 0.05) << "the garment did not follow the taller body";
+  // Noise around the new shape keeps it.
+  p.betas[0] = 2.005;
+  ASSERT_EQ(stream.admit(p, "", 2 / 60.0), "");
+  stream.predict(V);
+  EXPECT_EQ(stream.reshapes(), 1);
+  EXPECT_EQ(stream.pose().betas[0], 2.0) << "the pose is used with the body's betas";
+  // A tolerance of 0 reshapes on any change.
+  gp::GarmentStreamConfig exact;
+  exact.betas_tolerance = 0.0;
+  gp::GarmentStream strict(gp_test::mannequin(), gp_test::garment("long_sleeves"), nullptr, exact);
+  p.betas[0] = 1e-4;
+  ASSERT_EQ(strict.admit(p, "", 0.0), "");
+  strict.predict(V);
+  EXPECT_EQ(strict.reshapes(), 1);
+}
+
+TEST(GarmentStream, TheGcnRestartsWhenTheStreamDoes) {
+  gp::GarmentStreamConfig config;
+  gp::GarmentStream stream(gp_test::mannequin(), gp_test::garment("long_sleeves"), shippedModel(), config);
+  gp::MatrixX3fR V;
+  double t = 0.0;
+  auto next = [&](gp::SmplPose p, const std::string& id, double dt_s) {
+    t += dt_s;
+    const std::string why = stream.admit(p, id, t);
+    if (why.empty()) stream.predict(V);
+    return why;
+  };
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(next(swing(t), "", 1 / 60.0), "");
+  EXPECT_EQ(stream.restarts(), 0) << "the first pose is a start, not a restart";
+  ASSERT_EQ(next(swing(t), "", 0.5), "");
+  EXPECT_EQ(stream.restarts(), 1);
+  EXPECT_EQ(stream.lastRestart().rfind("gap [s] 0.5", 0), 0u) << stream.lastRestart();
+  ASSERT_EQ(next(swing(t), "bob", 1 / 60.0), "");
+  EXPECT_EQ(stream.lastRestart(), "body_id changed");
+  gp::SmplPose far = swing(t);
+  far.trans_m.x() += 0.5;
+  ASSERT_EQ(next(far, "bob", 1 / 60.0), "");
+  EXPECT_EQ(stream.lastRestart().rfind("root jumped [m] 0.5", 0), 0u) << stream.lastRestart();
+  EXPECT_EQ(stream.restarts(), 3);
+  // A looped bag: two stale poses are rejected, the third starts the new stream.
+  EXPECT_NE(next(far, "bob", -10.0), "");
+  EXPECT_NE(next(far, "bob", 1 / 60.0), "");
+  EXPECT_EQ(next(far, "bob", 1 / 60.0), "");
+  EXPECT_EQ(stream.lastRestart(), "stamps went back (a new stream)");
+  EXPECT_EQ(stream.restarts(), 4);
+  // Poses admitted but not computed (nobody listening) leave a gap the next computed pose restarts over.
+  for (int k = 0; k < 30; ++k) ASSERT_EQ(stream.admit(far, "bob", t += 1 / 60.0), "");
+  stream.predict(V);
+  EXPECT_EQ(stream.restarts(), 5);
+  // A restart makes the garment the one a fresh stream gives at that pose.
+  gp::GarmentStream fresh(gp_test::mannequin(), gp_test::garment("long_sleeves"), shippedModel(), config);
+  gp::MatrixX3fR W;
+  ASSERT_EQ(fresh.admit(far, "bob", 0.0), "");
+  fresh.predict(W);
+  EXPECT_EQ(V, W);
+}
+
+TEST(GarmentStream, RejectsAModelForAnotherGarmentAndBadConfigs) {
+  try {
+    gp::GarmentStream s(gp_test::mannequin(), gp_test::garment("trousers"), shippedModel(), {}, "garment trousers.obj",
+                        "model long_sleeves_gcn.h5");
+    FAIL() << "accepted the shirt's model for the trousers";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trousers.obj"), std::string::npos) << e.what();
+  }
+  gp::GarmentStreamConfig bad;
+  bad.betas_tolerance = -1;
+  EXPECT_THROW(gp::GarmentStream(gp_test::mannequin(), gp_test::garment("trousers"), nullptr, bad), gp::InputError);
+}
+
+}  // namespace
