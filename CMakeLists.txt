@@ -101,7 +101,7 @@ target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PR
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
 add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/train_gcn.cpp
-  src/tools/gp/train_mlp.cpp src/tools/gp/eval_gcn.cpp)
+  src/tools/gp/train_mlp.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
 target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -163,8 +163,10 @@ if(CATKIN_ENABLE_TESTING)
     test/test_multiprecision.cpp
     test/test_sim.cpp
     test/test_stream.cpp
-    test/test_main.cpp)
+    test/test_main.cpp
+    src/tools/malloc_count.cpp)
   target_link_libraries(test_core garment_prediction_learn)
+  target_include_directories(test_core PRIVATE src/tools)
   target_compile_definitions(test_core PRIVATE
     GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
     GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")

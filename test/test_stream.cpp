@@ -1,5 +1,5 @@
 // The garment stream (garment_node's per-pose work without ROS): restarts, the betas tolerance, skipped poses, and
-// no heap allocation per pose once running (malloc is counted here, which also sees Eigen's and std::string's).
+// no heap allocation per pose once running (malloc is counted: src/tools/malloc_count.h).
 
 #include <cstdlib>
 
@@ -8,42 +8,12 @@
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/garment_stream.h"
 #include "garment_prediction/core/mesh_io.h"
+#include "malloc_count.h"
 #include "test_util.h"
 
-// glibc lets a program interpose malloc; these forward to glibc's own allocator and count calls made on the thread
-// that asked for it.
-extern "C" void* __libc_malloc(size_t);
-extern "C" void* __libc_calloc(size_t, size_t);
-extern "C" void* __libc_realloc(void*, size_t);
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
-}  // namespace
-__attribute__((noinline)) void mallocSeen() { asm volatile(""); }
-extern "C" void* malloc(size_t n) {
-  if (g_counting) { ++g_allocations; mallocSeen(); }
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t n, size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(n, size);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, n);
-}
-
 namespace {
 
-/// Heap allocations made by f() on this thread.
-template <typename F>
-long allocationsOf(F&& f) {
-  g_allocations = 0;
-  g_counting = true;
-  f();
-  g_counting = false;
-  return g_allocations;
-}
+using gp::tools::allocationsOf;
 
 std::shared_ptr<const gp::GcnModel> shippedModel() {
   static const auto model =

@@ -1,8 +1,10 @@
 #include "garment_prediction/ros/mesh_monitor.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace gp_ros {
 
@@ -42,6 +44,7 @@ void MeshMonitor::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) 
   const double latency_ms = (ros::Time::now() - msg->header.stamp).toSec() * 1000.0;
   latency_sum_ms_ += latency_ms;
   latency_max_ms_ = std::max(latency_max_ms_, latency_ms);
+  latencies_ms_.push_back(latency_ms);
 }
 
 void MeshMonitor::onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
@@ -53,6 +56,9 @@ void MeshMonitor::onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr
 void MeshMonitor::finish() {
   const double span = (last_mesh_ - first_mesh_).toSec();
   const double rate = meshes_ > 1 && span > 0 ? (meshes_ - 1) / span : 0.0;
+  std::vector<double> sorted = latencies_ms_;
+  std::sort(sorted.begin(), sorted.end());
+  const double p99 = sorted.empty() ? 0.0 : sorted[std::min(sorted.size() - 1, sorted.size() * 99 / 100)];
   std::ostringstream s;
   s << "topic: " << config_.mesh_topic << "\n"
     << "window_s: " << config_.duration_s << "\n"
@@ -60,6 +66,7 @@ void MeshMonitor::finish() {
     << "meshes_received: " << meshes_ << "\n"
     << "mesh_rate_hz: " << rate << "\n"
     << "mean_latency_ms: " << (meshes_ ? latency_sum_ms_ / meshes_ : 0.0) << "\n"
+    << "p99_latency_ms: " << p99 << "\n"
     << "max_latency_ms: " << latency_max_ms_ << "\n"
     << "poses_without_mesh: " << pending_poses_.size() << "\n"
     << "meshes_without_pose_in_window: " << early_meshes_.size() << "\n"

@@ -344,10 +344,14 @@ void simulate(const SimulateOptions& o) {
   int max_inside = 0, max_pinched = 0;
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
+  double stats_seconds = 0.0;
   auto onFrame = [&](int done, const gp::ClothScene& scene, double step_s) {
     seconds += step_s;
     thickness_m = scene.solver().material().thickness_m;
+    // The statistics are computed when first read after a step, outside step()'s time: timed apart.
+    const auto stats_t0 = std::chrono::steady_clock::now();
     const gp::StepStats& stats = scene.solver().lastStats();
+    stats_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - stats_t0).count();
     max_stretch = std::max(max_stretch, stats.max_stretch);
     mean_stretch += stats.mean_stretch / o.frames;
     p99_stretch += stats.p99_stretch / o.frames;
@@ -373,6 +377,8 @@ void simulate(const SimulateOptions& o) {
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+  std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
+              1000.0 * stats_seconds / o.frames);
   if (!o.summary_csv.empty()) {
     std::ostringstream row;
     row << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
@@ -538,7 +544,7 @@ int main(int argc, char** argv) {
 
   const std::vector<gp::cli::Command> commands = {gp::cli::addDataset(app), gp::cli::addTrainGcn(app),
                                                      gp::cli::addTrainMlp(app),
-                                                     gp::cli::addEvalGcn(app)};
+                                                     gp::cli::addEvalGcn(app), gp::cli::addBenchStream(*bench)};
 
   CLI11_PARSE(app, argc, argv);
   try {

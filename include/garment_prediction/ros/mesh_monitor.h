@@ -6,6 +6,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
@@ -47,6 +48,7 @@ class MeshMonitor {
   long poses_ = 0, meshes_ = 0;
   size_t vertices_ = 0, triangles_ = 0;
   double latency_sum_ms_ = 0, latency_max_ms_ = 0;
+  std::vector<double> latencies_ms_;  ///< every mesh in the window, for the 99th percentile
   ros::WallTime first_mesh_, last_mesh_;
   std::string frame_id_;
 };

@@ -24,5 +24,7 @@ Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);
 Command addTrainMlp(CLI::App& app);
 Command addEvalGcn(CLI::App& app);
+/// Registers `stream` on gp's `bench` subcommand.
+Command addBenchStream(CLI::App& bench);
 
 }  // namespace gp::cli
