@@ -6,7 +6,8 @@
                 skinning (linear blend skinning of the bound garment, garment_node) or
                 physics (the cloth simulator driven by /smpl_pose, cloth_sim_node with config/scenes/<garment>.yaml);
                 garment_node refuses any other value with an error naming it
-       rviz:    start rviz with config/garment.rviz -->
+       rviz:    start rviz with config/garment.rviz
+       publish_poses: false leaves /smpl_pose to you (a pose estimator, a rosbag, tf_pose_source) -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
@@ -15,9 +16,11 @@
   <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>
   <arg name="rate_hz" default="0"/>
   <arg name="loop" default="true"/>
+  <arg name="publish_poses" default="true"/>
   <arg name="garment_file" default="$(eval garment if garment.endswith('.obj') else find('garment_prediction') + '/models/' + garment + '.obj')"/>
 
-  <node pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher" output="screen" required="true">
+  <node if="$(arg publish_poses)" pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher"
+        output="screen" required="true">
     <rosparam command="load" file="$(find garment_prediction)/config/pose_publisher.yaml"/>
     <param name="motion" value="$(arg motion)"/>
     <param name="body_model" value="$(arg body_model)"/>
@@ -37,6 +40,9 @@
 
   <node if="$(eval model == 'physics')" pkg="garment_prediction" type="cloth_sim_node" name="cloth_sim_node"
         output="screen" required="true">
+    <!-- OpenMP's threads spin while they wait by default: with another process on a core that made a step 3.7x
+         slower (trousers: 189 against 51 ms; 76 ms passive, gp simulate with a core busy). -->
+    <env name="OMP_WAIT_POLICY" value="PASSIVE"/>
     <rosparam command="load" file="$(find garment_prediction)/config/cloth_sim.yaml"/>
     <param name="scene" value="$(find garment_prediction)/config/scenes/$(arg garment).yaml"/>
     <param name="package_dir" value="$(find garment_prediction)"/>

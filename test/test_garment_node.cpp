@@ -323,45 +323,54 @@ double meanDistance(const garment_prediction::TriangleMesh& msg, const gp::Matri
 }
 
 TEST(GarmentPhysics, TheSimulatedGarmentFollowsThePosesThatDriveIt) {
-  // garment.launch model:=physics: cloth_sim_node simulates the trousers on the body driven by /smpl_pose (CMU
-  // 01_01 from smpl_pose_publisher). Each mesh carries the stamp of the pose it was simulated to, and stays near
-  // the skinned trousers at that pose (physics and skinning differ by ~4 cm on average, the eval table), while the
-  // body travels much farther than that: a simulation that ignored the poses would be left behind.
+  // garment.launch model:=physics: cloth_sim_node simulates the trousers on the body driven by /smpl_pose. The test
+  // walks the body 0.6 m sideways in 2 cm steps, one pose per simulated frame (it waits for the mesh of each pose
+  // before sending the next, so a loaded machine only makes it slower). Each mesh carries the stamp of the pose it
+  // was simulated to, and the trousers stay near the skinned trousers at that pose (physics and skinning differ by
+  // ~4 cm on average, the eval table); a simulation that ignored the poses would be left 0.6 m behind.
   ros::NodeHandle nh;
   MeshInbox inbox;
-  std::mutex m;
-  std::map<ros::Time, garment_prediction::SmplPose> poses;
-  ros::Subscriber poses_sub = nh.subscribe<garment_prediction::SmplPose>(
-      "smpl_pose", 10000, [&](const garment_prediction::SmplPose::ConstPtr& p) {
-        std::lock_guard<std::mutex> lock(m);
-        poses[p->header.stamp] = *p;
-      });
-  ASSERT_TRUE(waitFor([&] { return poses_sub.getNumPublishers() > 0; }, 30.0));
   ros::Subscriber sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
-  ASSERT_TRUE(waitFor([&] { return inbox.size() >= 90; }, 100.0)) << inbox.size() << " meshes";
+  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 10);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
+  const double t0 = ros::Time::now().toSec();
+  auto step = [&](int k) {
+    garment_prediction::SmplPose p = pose(t0 + k / 30.0, -0.3);
+    p.trans[0] = static_cast<float>(0.02 * k);
+    return p;
+  };
+  auto meshOf = [&](int k) {
+    std::lock_guard<std::mutex> lock(inbox.mutex);
+    for (auto it = inbox.meshes.rbegin(); it != inbox.meshes.rend(); ++it) {
+      if ((*it)->header.stamp == step(k).header.stamp) return *it;
+    }
+    return garment_prediction::TriangleMesh::ConstPtr();
+  };
+  // The first pose places the garment and the scene ramps onto it (config/scenes/trousers.yaml: 30 frames).
+  pub.publish(step(0));
+  ASSERT_TRUE(waitFor([&] { return meshOf(0) != nullptr; }, 30.0)) << "no mesh for the first pose";
+  const size_t start = inbox.size();
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= start + 40; }, 120.0)) << "the simulation stalled in the ramp";
+  const int steps = 30;
+  for (int k = 1; k <= steps; ++k) {
+    pub.publish(step(k));
+    ASSERT_TRUE(waitFor([&] { return meshOf(k) != nullptr; }, 30.0)) << "no mesh with the stamp of pose " << k;
+  }
+  // Two more frames at the last pose, as a stream would give them.
+  const size_t settled = inbox.size();
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= settled + 2; }, 30.0));
+  const auto last = inbox.last();
+  ASSERT_EQ(last->header.stamp, step(steps).header.stamp);
   const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers.obj"));
+  ASSERT_EQ(last->vertices.size(), static_cast<size_t>(trousers.V.rows()));
   gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
   gp::GarmentSkinner skinner(body, trousers);
-  auto skinnedAt = [&](const ros::Time& stamp, gp::MatrixX3fR& V) {
-    std::lock_guard<std::mutex> lock(m);
-    const auto it = poses.find(stamp);
-    if (it == poses.end()) return false;
-    const gp::SmplPose p = gp_ros::fromMsg(it->second);
-    skinner.skin(p, body.skeleton(p), V);
-    return true;
-  };
-  gp::MatrixX3fR first, last;
-  const auto first_mesh = inbox.meshes[30];  // after the ramp from the rest pose (1 s)
-  const auto last_mesh = inbox.last();
-  ASSERT_EQ(last_mesh->vertices.size(), static_cast<size_t>(trousers.V.rows()));
-  ASSERT_TRUE(waitFor([&] { return skinnedAt(first_mesh->header.stamp, first) && skinnedAt(last_mesh->header.stamp, last); },
-                      10.0))
-      << "a mesh's stamp is not the stamp of a pose that was sent";
-  const double travelled = meanDistance(*first_mesh, last) - meanDistance(*first_mesh, first);
-  const double tracking = meanDistance(*last_mesh, last);
-  std::printf("physics trousers: %.0f mm from the skinned trousers at their pose; the body moved %.0f mm\n",
-              1e3 * tracking, 1e3 * travelled);
-  ASSERT_GT(travelled, 0.3) << "the body hardly moved: the test cannot tell a driven simulation from a still one";
+  gp::MatrixX3fR V;
+  const gp::SmplPose p = gp_ros::fromMsg(step(steps));
+  skinner.skin(p, body.skeleton(p), V);
+  const double tracking = meanDistance(*last, V);
+  std::printf("physics trousers: %.0f mm from the skinned trousers at their pose after the body moved 600 mm\n",
+              1e3 * tracking);
   EXPECT_LT(tracking, 0.1);
 }
 
