@@ -3,22 +3,30 @@
 #include <algorithm>
 #include <cstddef>
 
+#include <Eigen/Core>
+
 namespace gp {
 
 namespace {
 template <int kC>
 void aggregateFixed(const float* code, const int32_t* node, const float* weight, int p, int row_begin, int row_end,
                     float* out) {
+  // Four partial sums: with one accumulator each neighbour waits for the previous FMA.
+  using Vec = Eigen::Matrix<float, kC, 1>;
+  const auto row = [code](int32_t i) { return Eigen::Map<const Vec, Eigen::Unaligned>(code + static_cast<size_t>(i) * kC); };
   for (int r = row_begin; r < row_end; ++r) {
-    float acc[kC] = {};
     const int32_t* n = node + static_cast<size_t>(r) * p;
     const float* w = weight + static_cast<size_t>(r) * p;
-    for (int k = 0; k < p; ++k) {
-      const float* h = code + static_cast<size_t>(n[k]) * kC;
-      const float wk = w[k];
-      for (int ch = 0; ch < kC; ++ch) acc[ch] += wk * h[ch];
+    Vec a0 = Vec::Zero(), a1 = Vec::Zero(), a2 = Vec::Zero(), a3 = Vec::Zero();
+    int k = 0;
+    for (; k + 4 <= p; k += 4) {
+      a0.noalias() += w[k] * row(n[k]);
+      a1.noalias() += w[k + 1] * row(n[k + 1]);
+      a2.noalias() += w[k + 2] * row(n[k + 2]);
+      a3.noalias() += w[k + 3] * row(n[k + 3]);
     }
-    std::copy(acc, acc + kC, out + static_cast<size_t>(r) * kC);
+    for (; k < p; ++k) a0.noalias() += w[k] * row(n[k]);
+    Eigen::Map<Vec, Eigen::Unaligned>(out + static_cast<size_t>(r) * kC) = (a0 + a1) + (a2 + a3);
   }
 }
 }  // namespace
