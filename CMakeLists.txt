@@ -42,6 +42,7 @@ catkin_package(
 add_library(garment_prediction_core
   src/core/adaptive_loop.cpp
   src/core/atomic_file.cpp
+  src/core/body_collider.cpp
   src/core/body_model.cpp
   src/core/body_primitive.cpp
   src/core/bullet_cloth.cpp

@@ -10,11 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/body_collider.h"
 #include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn_trainer.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/procedural_motion.h"
 #include "test_util.h"
 
@@ -407,6 +409,54 @@ TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
   EXPECT_TRUE(ok.step(poses[1], V));
   EXPECT_GT((V - ok.skinned()).cwiseAbs().maxCoeff(), 1e-6f);
   EXPECT_LT((V - ok.skinned()).rowwise().norm().maxCoeff(), 0.05f);
+}
+
+TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {
+  // The shipped shirt with the arms lowered onto the torso: the network alone leaves vertices inside. With
+  // body_clearance_m the vertices inside end outside (checked by a collider of its own, which chooses its
+  // candidate parts afresh), nearly all at the clearance; a vertex already clear is not touched.
+  auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(gp_test::sourcePath("models/long_sleeves_gcn.h5")));
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictorConfig with;
+  with.body_clearance_m = 0.004;
+  gp::GcnPredictor plain(model, body), projected(model, body, with);
+  gp::SmplPose pose;
+  pose.pose_rad[3 * 16 + 2] = -1.1;
+  pose.pose_rad[3 * 17 + 2] = 1.1;
+  pose.pose_rad[3 * 18 + 1] = -0.8;
+  MatrixX3fR A, B;
+  for (gp::GcnPredictor* p : {&plain, &projected}) p->reset(pose);
+  plain.step(pose, A);
+  projected.step(pose, B);
+  auto collider = gp::makeBodyCollider(body);
+  const auto skinning = body.skeleton(pose).skinning;
+  collider->setPose(skinning);
+  collider->setPose(skinning);
+  auto distances = [&](const MatrixX3fR& V) {
+    const gp::MatrixX3dR X = V.cast<double>();
+    collider->selectCandidates(X, 0.05);
+    std::vector<double> d(X.rows(), 1.0);  // 1 m: no part near, or pinched between two
+    for (int i = 0; i < X.rows(); ++i) {
+      gp::BodyContact c;
+      if (collider->query(i, X.row(i).transpose(), c) && !c.pinched) d[i] = c.distance_m;
+    }
+    return d;
+  };
+  const std::vector<double> before = distances(A), after = distances(B);
+  int inside_before = 0, inside_after = 0, moved = 0, at_clearance = 0;
+  for (size_t i = 0; i < before.size(); ++i) {
+    inside_before += before[i] < 0 ? 1 : 0;
+    inside_after += after[i] < 0 ? 1 : 0;
+    if (before[i] >= 0.004 && before[i] < 1.0) EXPECT_EQ(A.row(i), B.row(i)) << "vertex " << i << " was clear but moved";
+    if (A.row(i) != B.row(i)) {
+      ++moved;
+      at_clearance += after[i] > 0.003 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(inside_before, 100) << "the pose does not test the projection";
+  EXPECT_LE(inside_after, inside_before / 100) << inside_before << " inside before";
+  EXPECT_GE(at_clearance, 0.95 * moved);
+  EXPECT_EQ(moved, projected.lastProjected());
 }
 
 }  // namespace

@@ -7,12 +7,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "garment_prediction/core/body_collider.h"
 #include "garment_prediction/core/error.h"
-#include "garment_prediction/core/mannequin.h"
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/motion_source.h"
-#include "garment_prediction/core/mesh_collider.h"
-#include "garment_prediction/core/primitive_collider.h"
 
 namespace gp {
 
@@ -205,7 +203,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       }
       body_->setShape(motion_.frames.front().betas);
       skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
-      collider_ = makeCollider();
+      collider_ = makeBodyCollider(*body_);
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
       TriangleMesh start{skinned_.cast<double>(), skinner_->restMesh().F};
@@ -228,16 +226,6 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
 }
 
 ClothScene::~ClothScene() = default;
-
-std::shared_ptr<BodyCollider> ClothScene::makeCollider() const {
-  // The mannequin collides by its analytic round cones; any other body (a real SMPL) by its skinned mesh.
-  const BodyModel& model = body_->model();
-  if (!model.primitives.empty()) {
-    return std::make_shared<PrimitiveBodyCollider>(shapedPrimitives(model.primitives, body_->betas()),
-                                                   MannequinConfig().blend_m);
-  }
-  return std::make_shared<MeshBodyCollider>(TriangleMesh{body_->restVertices(), model.faces}, body_->weights());
-}
 
 SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
   if (t_s >= config_.ramp_s) return target;
@@ -276,7 +264,7 @@ void ClothScene::drivePose(const SmplPose& pose) {
     if (pose.betas != body_->betas()) {
       body_->setShape(pose.betas);
       skinner_->refreshShape();
-      collider_ = makeCollider();
+      collider_ = makeBodyCollider(*body_);
       solver_->setBody(collider_, [this](double u) {
         return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;
       });

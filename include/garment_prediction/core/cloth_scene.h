@@ -89,7 +89,6 @@ class ClothScene {
   /// `target` blended from its rest pose (same root) by the ramp at `t_s` seconds after the start.
   SmplPose ramped(const SmplPose& target, double t_s) const;
   void placeGarmentAtRest(const SmplPose& pose);
-  std::shared_ptr<BodyCollider> makeCollider() const;
 
   SceneConfig config_;
   std::unique_ptr<ClothSolver> solver_;

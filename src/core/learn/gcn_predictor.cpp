@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "garment_prediction/core/body_collider.h"
+
 namespace gp {
 
 GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody& body, const GcnPredictorConfig& config)
@@ -13,6 +15,10 @@ GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody
   delta_r_.setZero(n, 3);
   X_garment_.resize(n, kGcnGarmentFeatures);
   X_joint_.resize(kNumJoints, kGcnJointFeatures);
+  if (config_.body_clearance_m >= 0) {
+    collider_ = makeBodyCollider(skinner_.body());
+    projected_.resize(n, 3);
+  }
 }
 
 void GcnPredictor::reset(const SmplPose& pose) {
@@ -25,6 +31,7 @@ void GcnPredictor::reset(const SmplPose& pose) {
 
 void GcnPredictor::refreshShape(const SmplPose& pose) {
   skinner_.refreshShape();
+  if (collider_) collider_ = makeBodyCollider(skinner_.body());
   reset(pose);
 }
 
@@ -46,10 +53,44 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
     r_prev_.setZero();
   }
   positionsFromResidual(frames_[2], r_cur_, V_out);
+  if (collider_) projectOutOfBody(pose, V_out);
   // Shift the window: t+1 becomes t. Swapping keeps every buffer's allocation.
   std::swap(frames_[0], frames_[1]);
   std::swap(frames_[1], frames_[2]);
   return ok;
+}
+
+void GcnPredictor::projectOutOfBody(const SmplPose& pose, MatrixX3fR& V) {
+  const auto skinning = skinner_.body().skeleton(pose).skinning;
+  collider_->setPose(skinning);
+  collider_->setPose(skinning);  // twice: no surface motion
+  projected_ = V.cast<double>();
+  last_projected_ = 0;
+  const double clearance = config_.body_clearance_m;
+  BodyContact contact;
+  // Two rounds, each with the body parts chosen where the vertices are then (within 5 cm: the network rarely puts a
+  // vertex deeper than that): a vertex pushed out of one part can land in another that was not a candidate.
+  for (int round = 0; round < 2; ++round) {
+    collider_->selectCandidates(projected_, 0.05, config_.threads);
+    for (int i = 0; i < projected_.rows(); ++i) {
+      Eigen::Vector3d x = projected_.row(i).transpose();
+      if (!collider_->query(i, x, contact) || contact.pinched || contact.distance_m >= clearance) continue;
+      // A step along the normal undershoots where the surface curves (a smooth union's blend, a limb's cone):
+      // a few steps, each re-measured.
+      for (int it = 0; it < 4 && contact.distance_m < clearance - 1e-5; ++it) {
+        x += (clearance - contact.distance_m) * contact.normal;
+        if (!collider_->query(i, x, contact) || contact.pinched) break;
+      }
+      projected_.row(i) = x.transpose();
+    }
+  }
+  for (int i = 0; i < projected_.rows(); ++i) {
+    const Eigen::RowVector3f x = projected_.row(i).cast<float>();
+    if (x != V.row(i)) {
+      V.row(i) = x;
+      ++last_projected_;
+    }
+  }
 }
 
 }  // namespace gp

@@ -27,6 +27,8 @@ namespace {
 
 struct EvalOptions {
   std::string dataset, model, model_sp, mlp, out, body = dataDir() + "/models/mannequin.h5";
+  std::vector<std::string> extra_models;  ///< more GCN models, rows named by their file names
+  double body_clearance_mm = -1;          ///< >= 0: every GCN also with its projection out of the body
   int repeats = 3, threads = 1, long_frames = 0;
   bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
@@ -168,6 +170,7 @@ void runEval(const EvalOptions& o) {
     const GcnDataset* data;
     std::shared_ptr<const GcnModel> model;
     std::shared_ptr<const MlpBaseline> mlp;
+    double body_clearance_m = -1;
   };
   std::vector<Method> methods;
   methods.push_back({"skinning", &original, nullptr, nullptr});
@@ -181,10 +184,12 @@ void runEval(const EvalOptions& o) {
                        std::to_string(mp.garment.V.rows()) + ") nor its original mesh (" +
                        std::to_string(original.garment.V.rows()) + ")");
     }
+    if (o.body_clearance_mm >= 0) methods.push_back({name + "_projected", on_mp ? &mp : &original, m, nullptr, 1e-3 * o.body_clearance_mm});
     methods.push_back({name, on_mp ? &mp : &original, std::move(m), nullptr});
   };
   if (!o.model.empty()) addModel("gcn", o.model);
   if (!o.model_sp.empty()) addModel("gcn_single_precision", o.model_sp);
+  for (const std::string& path : o.extra_models) addModel(std::filesystem::path(path).stem().string(), path);
   if (!o.mlp.empty()) {
     auto mlp = std::make_shared<const MlpBaseline>(MlpBaseline::load(o.mlp));
     if (mlp->numVertices() != original.garment.V.rows()) {
@@ -233,6 +238,7 @@ void runEval(const EvalOptions& o) {
       GarmentSkinner skinner(body, original.garment);
       GcnPredictorConfig config;
       config.threads = o.threads;
+      config.body_clearance_m = m.body_clearance_m;
       std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
       pred.assign(truth.frames() - 1, MatrixX3fR());
       BodyFrame frame;
@@ -320,6 +326,9 @@ Command addEvalGcn(CLI::App& app) {
   cmd->add_option("--model", o->model, "GCN model on the multi-precision mesh");
   cmd->add_option("--model-single-precision", o->model_sp, "GCN model on the original mesh");
   cmd->add_option("--mlp", o->mlp, "TailorNet-style MLP baseline (gp train-mlp)");
+  cmd->add_option("--extra-model", o->extra_models, "more GCN models (rows named by file name), repeatable");
+  cmd->add_option("--body-clearance", o->body_clearance_mm,
+                  "also run every GCN with its projection out of the body at this clearance [mm] (rows <name>_projected)");
   cmd->add_option("--body", o->body, "body model .h5")->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "timed repeats per method and sequence")->capture_default_str()
       ->check(CLI::PositiveNumber);

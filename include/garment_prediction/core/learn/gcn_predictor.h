@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "garment_prediction/core/colliders.h"
 #include "garment_prediction/core/learn/gcn_model.h"
 
 namespace gp {
@@ -13,6 +14,10 @@ namespace gp {
 struct GcnPredictorConfig {
   int threads = 1;                ///< threads of the fused pass (OpenMP); 1 stays fast when the other core is busy
   double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
+  /// Predicted vertices inside the body or nearer its surface than this are pushed out along the surface normal
+  /// (the body's collider, body_collider.h; vertices pinched between two touching parts are left). The network
+  /// alone leaves about a third of the shirt inside the arms and torso. < 0: off [m].
+  double body_clearance_m = -1.0;
 };
 
 class GcnPredictor {
@@ -37,6 +42,8 @@ class GcnPredictor {
   int numVertices() const { return static_cast<int>(model_->garment_rest.V.rows()); }
   /// The skinned garment of the last step (what a rejected frame falls back to).
   const MatrixX3fR& skinned() const { return frames_[1].skinned_m; }
+  /// Vertices the last step pushed out of the body (0 with the projection off).
+  int lastProjected() const { return last_projected_; }
 
  private:
   std::shared_ptr<const GcnModel> model_;
@@ -48,6 +55,11 @@ class GcnPredictor {
   MatrixX3fR r_cur_, r_prev_, delta_r_;
   MatrixXfR X_garment_, X_joint_;
   bool has_state_ = false;
+  std::shared_ptr<BodyCollider> collider_;  ///< body_clearance_m >= 0
+  MatrixX3dR projected_;                    ///< scratch for the projection
+  int last_projected_ = 0;
+
+  void projectOutOfBody(const SmplPose& pose, MatrixX3fR& V);
 };
 
 }  // namespace gp
