@@ -6,6 +6,9 @@ model: gcn
 #   another garment is refused at start with an error naming both. Required for model gcn.
 # threads: threads of the GCN's fused pass, >= 1 (1 stays fast when the other core is busy; see README).
 threads: 1
+# body_clearance_m: the GCN's garment is pushed out of the body to this clearance (vertices inside it or nearer its
+#   surface move along its normal; those pinched between two touching parts stay) [m]; < 0 turns it off.
+body_clearance_m: -1.0
 # max_gap_s: a pose arriving later than this after the previous one restarts the GCN's state from the skinned
 #   garment [s], > 0.
 max_gap_s: 0.25

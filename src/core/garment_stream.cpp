@@ -11,6 +11,7 @@ void validateGarmentStreamConfig(const GarmentStreamConfig& c) {
   if (!(c.max_gap_s > 0)) throw InputError("garment stream: max_gap_s must be positive");
   if (!(c.max_root_jump_m > 0)) throw InputError("garment stream: max_root_jump_m must be positive");
   if (!(c.betas_tolerance >= 0)) throw InputError("garment stream: betas_tolerance must be non-negative");
+  if (!std::isfinite(c.body_clearance_m)) throw InputError("garment stream: body_clearance_m must be finite");
   if (c.gate.restart_after_backward < 1) throw InputError("garment stream: restart_after_backward must be at least 1");
 }
 
@@ -24,6 +25,7 @@ GarmentStream::GarmentStream(std::shared_ptr<const BodyModel> body, const Triang
     checkModelFitsGarment(*model, garment, model_name, garment_name);
     GcnPredictorConfig pc;
     pc.threads = config_.threads;
+    pc.body_clearance_m = config_.body_clearance_m;
     predictor_ = std::make_unique<GcnPredictor>(std::move(model), *body_, pc);
   } else {
     skinner_ = std::make_unique<GarmentSkinner>(*body_, garment);

@@ -53,6 +53,7 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   getPositive(pnh, "max_gap_s", c.stream.max_gap_s, false);
   getPositive(pnh, "max_root_jump_m", c.stream.max_root_jump_m, false);
   getPositive(pnh, "betas_tolerance", c.stream.betas_tolerance, true);
+  get(pnh, "body_clearance_m", c.stream.body_clearance_m);
   get(pnh, "body_model", c.body_model_path);
   get(pnh, "garment", c.garment_path);
   requireNonEmpty(pnh, "body_model", c.body_model_path);

@@ -22,6 +22,9 @@ struct GarmentStreamConfig {
   /// Betas within this of the body's (largest |difference| over the 10) keep the body's shape: 0.01 changes the
   /// mannequin's stature by about 1 mm. 0 reshapes on any change.
   double betas_tolerance = 0.01;
+  /// The GCN's garment pushed out of the body to this clearance (GcnPredictorConfig::body_clearance_m) [m];
+  /// < 0: off.
+  double body_clearance_m = -1.0;
   PoseGateConfig gate;            ///< pose limits, the accepted body_id, the looped-stream rule
 };
 
