@@ -111,8 +111,9 @@ TEST(Curvature, SphereGaussianCurvatureIsOneOverRSquared) {
   for (int i = 0; i < K.size(); ++i) rel.push_back(std::abs(K[i] * R * R - 1.0));
   EXPECT_LT(*std::max_element(rel.begin(), rel.end()), 0.01);  // measured 0.51 %
   // Gauss-Bonnet on the curvature itself: K times the area it was computed with integrates to 4 pi (a wrong angle
-  // sum, border rule or a K divided by another area fails), and the mixed areas tile the sphere (a barycentric or
-  // an unclipped Voronoi area at obtuse corners fails this one).
+  // sum, border rule or a K divided by another area fails), and the mixed areas tile the sphere (a wrong Voronoi
+  // weight, swapped cotangents or a lost factor, fails; barycentric areas would tile too, and the 0.51 % bound on
+  // K above is what speaks for Meyer's areas).
   const Eigen::VectorXd A = gp::mixedVoronoiAreas(m.V, m.F);
   EXPECT_NEAR(K.dot(A), 4 * M_PI, 1e-9);
   EXPECT_NEAR(A.sum(), gp::surfaceArea(m), 1e-12);
