@@ -77,9 +77,12 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
     restart = "root jumped [m]";
     amount = (pose_.trans_m - last_trans_m_).norm();
   }
-  if (reshaped_) predictor_->refreshShape(pose_);
-  if (restart) {
+  if (reshaped_) {
+    predictor_->refreshShape(pose_);  // re-anchors on the new body and resets
+  } else if (restart) {
     predictor_->reset(pose_);
+  }
+  if (restart) {
     if (have_last_) {
       ++restarts_;
       last_restart_ = amount > 0 ? std::string(restart) + " " + std::to_string(amount) : restart;

@@ -53,8 +53,8 @@ double jointSpeedRadS(const Motion& motion, size_t frame) {
 }
 
 int dropDiscontinuousStart(Motion& motion, double min_jump_rad_s) {
-  // The motion starts after the last jump among its first kJumpWindow frames (calibration frames may come in a
-  // row, each jumping into the next; comparing a jump with the frames right after it would see the next jump).
+  // The motion starts after the last jump among its first kJumpWindow frames: with calibration frames in a row,
+  // an earlier one does not stand out against the next jump, the last one does.
   const size_t n = motion.frames.size();
   size_t first = 0;
   for (size_t f = 0; f < static_cast<size_t>(kJumpWindow) && f + 2 < n; ++f) {

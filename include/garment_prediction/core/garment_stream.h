@@ -55,7 +55,6 @@ class GarmentStream {
   const SmplBody& body() const { return *body_; }
   /// The last admitted pose; its betas are the body's once predict() or bodyVertices() ran.
   const SmplPose& pose() const { return pose_; }
-  const PoseGate& gate() const { return gate_; }
   bool usesGcn() const { return predictor_ != nullptr; }
 
   // Counters since construction.

@@ -1,16 +1,15 @@
 // gp bench stream: garment_node's per-pose work (core GarmentStream: validation, reshaping, the GCN or skinning)
 // timed pose by pose on CMU 01_01, idle and with one core busy, with the heap allocations it makes per pose and the
-// error it costs: each stream against the same method fed the same poses without betas noise. Also the skinner
-// on a body with pose blend shapes (the official SMPL path) against the whole body's blend that the body marker
-// computes.
+// error it costs: each stream against the same method fed the same poses without betas noise (0 by definition for
+// the rows without noise). Also the skinner on a body with pose blend shapes (the official SMPL path), its error
+// against the garment anchored on the whole blended body, and the whole body's blend that the body marker computes
+// (the reference itself: 0).
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "../malloc_count.h"
 #include "commands.h"
@@ -41,22 +40,6 @@ Timing summarize(std::vector<double> ms, long allocations) {
   t.max_ms = ms.back();
   t.allocations = static_cast<double>(allocations) / ms.size();
   return t;
-}
-
-/// Runs `f` with another thread spinning on one core when `busy` (a ROS system is never idle).
-template <typename F>
-void withLoad(bool busy, F&& f) {
-  std::atomic<bool> stop{false};
-  std::thread spinner;
-  if (busy) {
-    spinner = std::thread([&] {
-      volatile double x = 1.0;
-      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
-    });
-  }
-  f();
-  stop = true;
-  if (spinner.joinable()) spinner.join();
 }
 
 double elapsedMs(std::chrono::steady_clock::time_point t0) {
@@ -106,7 +89,7 @@ void benchStream(const BenchStreamOptions& o) {
       std::vector<double> ms;
       long allocations = 0;
       double err_sum = 0, err_max = 0;
-      withLoad(busy, [&] {
+      withOneCoreBusy(busy, [&] {
         for (int k = 0; k < n; ++k) {
           const double stamp = k / motion.fps;
           const auto t0 = std::chrono::steady_clock::now();
@@ -142,10 +125,13 @@ void benchStream(const BenchStreamOptions& o) {
     SmplBody blend_body(blended);
     GarmentSkinner skinner(blend_body, garment);
     MatrixX3fR V;
-    MatrixX3dR B;
+    MatrixX3dR B, B_rest, G(garment.V.rows(), 3), R(garment.V.rows(), 3);
     std::vector<double> skin_ms, body_ms;
     long skin_alloc = 0, body_alloc = 0;
-    withLoad(busy, [&] {
+    double err_sum = 0, err_max = 0;
+    const GarmentBinding& bind = skinner.binding();
+    const MatrixX3iR& faces = blended->faces;
+    withOneCoreBusy(busy, [&] {
       for (int k = 0; k < n; ++k) {
         const Skeleton s = blend_body.skeleton(motion.frames[k]);
         auto t0 = std::chrono::steady_clock::now();
@@ -158,6 +144,17 @@ void benchStream(const BenchStreamOptions& o) {
         blend_body.posedVertices(motion.frames[k], s, B);
         const long b = tools::stopCountingAllocations();
         const double body_t = elapsedMs(t0);
+        // Its error: against the garment anchored on the whole blended body, then skinned (untimed).
+        B_rest = blend_body.restVertices();
+        blend_body.addPoseBlendShapes(motion.frames[k], B_rest);
+        for (int i = 0; i < G.rows(); ++i) {
+          G.row(i) = bind.offset_m.row(i);
+          for (int c = 0; c < 3; ++c) G.row(i) += bind.barycentric(i, c) * B_rest.row(faces(bind.body_face[i], c));
+        }
+        skinLinearBlend(G, bind.weights, s.skinning, R);
+        const Eigen::VectorXd d = (V.cast<double>() - R).rowwise().norm();
+        err_sum += d.mean() / n;
+        err_max = std::max(err_max, d.maxCoeff());
         if (k >= 5) {
           skin_ms.push_back(skin_t);
           body_ms.push_back(body_t);
@@ -168,8 +165,8 @@ void benchStream(const BenchStreamOptions& o) {
     });
     const char* load = busy ? "one_core_busy" : "idle";
     const Timing ts = summarize(skin_ms, skin_alloc), tb = summarize(body_ms, body_alloc);
-    csv << "skinning_pose_blend_shapes," << scene << ',' << garment.V.rows() << ',' << ts.mean_ms << ",0,0," << ts.p99_ms
-        << ',' << ts.max_ms << ',' << ts.allocations << ",0,0," << skin_ms.size() << ',' << load << '\n';
+    csv << "skinning_pose_blend_shapes," << scene << ',' << garment.V.rows() << ',' << ts.mean_ms << ',' << 1e3 * err_sum
+        << ',' << 1e3 * err_max << ',' << ts.p99_ms << ',' << ts.max_ms << ',' << ts.allocations << ",0,0," << skin_ms.size() << ',' << load << '\n';
     csv << "body_marker_pose_blend_shapes," << scene << ',' << blended->numVertices() << ',' << tb.mean_ms << ",0,0,"
         << tb.p99_ms << ',' << tb.max_ms << ',' << tb.allocations << ",0,0," << body_ms.size() << ',' << load << '\n';
     done += 1;

@@ -2,8 +2,10 @@
 // The gp subcommands that live in files of their own: each add* function registers its subcommand on `app` and
 // returns what runs it when it was chosen on the command line.
 
+#include <atomic>
 #include <functional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -19,6 +21,23 @@ const std::string& dataDir();
 /// Writes a benchmark CSV atomically and its PNG plot (time against error, scripts/plot_bench.py) beside it; the
 /// CSV is kept if plotting fails, which is an error naming the plot.
 void writeBench(const std::string& out_csv, const std::string& csv);
+
+/// Runs `f`, with another thread spinning on one core while it runs when `busy`: a ROS system is never idle, and
+/// OpenMP's busy waiting made the simulator three times slower that way (design.md).
+template <typename F>
+void withOneCoreBusy(bool busy, F&& f) {
+  std::atomic<bool> stop{false};
+  std::thread spinner;
+  if (busy) {
+    spinner = std::thread([&stop] {
+      volatile double x = 1.0;
+      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+    });
+  }
+  f();
+  stop = true;
+  if (spinner.joinable()) spinner.join();
+}
 
 Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);

@@ -4,8 +4,6 @@
 // CSV of the design with extra columns after its six.
 
 #include <algorithm>
-#include <atomic>
-#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -266,17 +264,7 @@ void runEval(const EvalOptions& o) {
         return ms;
       };
       double ms_busy = 0;
-      if (o.busy_core) {
-        // Another thread spins on one core, as a ROS system is never idle (design.md: OpenMP's busy waiting).
-        std::atomic<bool> stop{false};
-        std::thread spinner([&] {
-          volatile double x = 1.0;
-          while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
-        });
-        ms_busy = timedRun()[o.repeats / 2];
-        stop = true;
-        spinner.join();
-      }
+      if (o.busy_core) withOneCoreBusy(true, [&] { ms_busy = timedRun()[o.repeats / 2]; });
       const std::vector<double> ms = timedRun();
       if (m.data == &mp) {
         for (MatrixX3fR& X : pred) {

@@ -4,7 +4,8 @@
 // the fixed-width table of subgraph_sampler.h), and the update c, a decoder of [own input, own code, aggregate,
 // pose code] that outputs the change of the residual r (gcn_features.h) from t to t+1.
 // The pose code is our addition to the paper: all 24 joints' features through a small MLP, once per frame, given to
-// every vertex. A subgraph of p = 145 nodes spans about six rings of the mesh and a few joints; a shirt slides as a
+// every vertex. A subgraph of p nodes (the paper's 145; the shipped models use 64) spans a few rings of the mesh and a
+// few joints; a shirt slides as a
 // whole with the pose (physics shows 10 cm of it), which a static per-pose peer (TailorNet's MLP) captures from the
 // whole pose and the local subgraph alone did not (measured: README). It costs one 288 -> 64 -> G MLP per frame.
 //
