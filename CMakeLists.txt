@@ -86,6 +86,9 @@ add_library(garment_prediction_core
   src/core/learn/gcn_features.cpp
   src/core/learn/gcn_model.cpp
   src/core/learn/gcn_predictor.cpp
+  src/core/learn/geometry_image.cpp
+  src/core/learn/square_parameterization.cpp
+  src/core/learn/sr_dataset.cpp
   src/core/learn/subgraph_aggregation.cpp
   src/core/learn/subgraph_sampler.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
@@ -97,12 +100,13 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
-add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp)
+add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp
+  src/core/learn/sr_model.cpp src/core/learn/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
-add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/train_gcn.cpp
-  src/tools/gp/train_mlp.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
+add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
+  src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
 target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})

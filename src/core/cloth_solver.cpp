@@ -243,6 +243,59 @@ void ClothSolver::solveTethers() {
   }
 }
 
+void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
+  for (size_t w = 0; w < windows.size(); ++w) {
+    TrackingWindow& t = windows[w];
+    const std::string what = "tracking window " + std::to_string(w);
+    if (t.vertices.size() != t.weights.size() || t.vertices.empty()) throw InputError(what + ": vertices and weights differ in number or are empty");
+    double sum = 0.0;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      if (t.vertices[k] < 0 || t.vertices[k] >= X_.rows()) throw InputError(what + ": vertex out of range");
+      if (!(t.weights[k] >= 0) || !std::isfinite(t.weights[k])) throw InputError(what + ": negative or non-finite weight");
+      sum += t.weights[k];
+    }
+    if (!(sum > 0)) throw InputError(what + ": weights sum to zero");
+    for (double& x : t.weights) x /= sum;
+  }
+  tracking_ = std::move(windows);
+  track_from_ = trackedAverages();
+  track_to_ = track_from_;
+}
+
+void ClothSolver::setTrackingTargets(const MatrixX3dR& targets) {
+  if (targets.rows() != static_cast<int>(tracking_.size()) || !targets.allFinite()) {
+    throw InputError("tracking targets: expected " + std::to_string(tracking_.size()) + " finite rows, got " +
+                     std::to_string(targets.rows()));
+  }
+  track_to_ = targets;
+}
+
+MatrixX3dR ClothSolver::trackedAverages() const {
+  MatrixX3dR A = MatrixX3dR::Zero(tracking_.size(), 3);
+  for (size_t w = 0; w < tracking_.size(); ++w) {
+    for (size_t k = 0; k < tracking_[w].vertices.size(); ++k) A.row(w) += tracking_[w].weights[k] * X_.row(tracking_[w].vertices[k]);
+  }
+  return A;
+}
+
+void ClothSolver::solveTracking(double u) {
+  // C = sum_k w_k p_k - target (per axis), grad_k = w_k: the XPBD step with zero compliance moves each vertex by
+  // -w_k m_k^-1 C / sum_j w_j^2 m_j^-1. Pinned vertices (m^-1 = 0) stay.
+  for (size_t w = 0; w < tracking_.size(); ++w) {
+    const TrackingWindow& t = tracking_[w];
+    Eigen::RowVector3d c = -((1.0 - u) * track_from_.row(w) + u * track_to_.row(w));
+    double denom = 0.0;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      c += t.weights[k] * P_.row(t.vertices[k]);
+      denom += t.weights[k] * t.weights[k] * inv_mass_[t.vertices[k]];
+    }
+    if (denom <= 0) continue;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      P_.row(t.vertices[k]) -= (t.weights[k] * inv_mass_[t.vertices[k]] / denom) * c;
+    }
+  }
+}
+
 void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
   if (targets.rows() != static_cast<int>(pinned_.size()) || !targets.allFinite()) {
     throw InputError("pin targets: expected " + std::to_string(pinned_.size()) + " finite rows, got " +
@@ -412,6 +465,7 @@ void ClothSolver::step() {
       // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
       if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
     }
+    if (!tracking_.empty()) solveTracking(u);
     inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
     solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
     solveCollisions(u);
@@ -427,6 +481,7 @@ void ClothSolver::step() {
   }
   for (size_t k = 0; k < pinned_.size(); ++k) Vel_.row(pinned_[k]).setZero();
   pin_from_ = pin_to_;
+  track_from_ = track_to_;
   for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
   stats_current_ = false;
 }
@@ -442,6 +497,10 @@ void ClothSolver::reset(const MatrixX3dR& X) {
   Vel_.setZero();
   for (size_t k = 0; k < pinned_.size(); ++k) pin_from_.row(k) = X_.row(pinned_[k]);
   pin_to_ = pin_from_;
+  if (!tracking_.empty()) {
+    track_from_ = trackedAverages();
+    track_to_ = track_from_;
+  }
   stats_current_ = false;
 }
 

@@ -543,7 +543,7 @@ int main(int argc, char** argv) {
   mp_cmd->add_option("--table-csv", mpo.table_csv, "append the figures as a CSV row (docs table)");
 
   const std::vector<gp::cli::Command> commands = {gp::cli::addDataset(app), gp::cli::addTrainGcn(app),
-                                                     gp::cli::addTrainMlp(app),
+                                                     gp::cli::addTrainMlp(app), gp::cli::addTrainSr(app),
                                                      gp::cli::addEvalGcn(app), gp::cli::addBenchStream(*bench)};
 
   CLI11_PARSE(app, argc, argv);

@@ -74,6 +74,8 @@ class ClothScene {
   void drivePose(const SmplPose& pose);
 
   const ClothSolver& solver() const { return *solver_; }
+  /// For what the scene does not drive itself (tracking a coarse run, sr_dataset.h).
+  ClothSolver& solver() { return *solver_; }
   const SceneConfig& config() const { return config_; }
   int frame() const { return frame_; }
   double timeS() const { return frame_ * config_.solver.frame_dt_s; }

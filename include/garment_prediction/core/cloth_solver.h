@@ -21,6 +21,11 @@
 // flows in; each half's constraints run in their own thread, those spanning both after them, and per-vertex work
 // is shared. Deterministic: the split and every order depend only on the rest mesh and pins, so the result is
 // bit-identical for any thread count. No allocation in step().
+// Tracking (Kavan et al., "Physics-inspired upsampling for cloth simulation in games", 2011): optional linear
+// constraints sum_k w_k x_k = target, each a low-pass window of vertices asked to sit where a coarse simulation
+// puts the same window; with them a fine run keeps a coarse run's large-scale motion and adds its own folds
+// (the super-resolution datasets, sr_dataset.h). Hard (zero compliance), one Gauss-Seidel sweep per substep after
+// the stretch sweeps, targets interpolated over the substeps like the pins.
 
 #include <functional>
 #include <memory>
@@ -66,6 +71,19 @@ class ClothSolver {
   /// Targets of the pinned vertices at the end of the next step (#pinned x 3, in setPinned's order).
   void setPinTargets(const MatrixX3dR& targets);
   const std::vector<int>& pinned() const { return pinned_; }
+
+  /// One tracking window: vertices and weights (normalized to sum to 1 when set).
+  struct TrackingWindow {
+    std::vector<int> vertices;
+    std::vector<double> weights;
+  };
+  /// Replaces the tracking windows; their targets start where the windows are now. Throws InputError on an
+  /// out-of-range vertex, a negative or non-finite weight, or a window whose weights sum to zero.
+  void setTracking(std::vector<TrackingWindow> windows);
+  /// Targets of the tracking windows at the end of the next step (#windows x 3, in setTracking's order) [m].
+  void setTrackingTargets(const MatrixX3dR& targets);
+  /// Each window's weighted average of the current positions (#windows x 3) [m].
+  MatrixX3dR trackedAverages() const;
 
   void setWind(const Eigen::Vector3d& wind_m_s) { wind_ = wind_m_s; }
   void setPlanes(std::vector<PlaneCollider> planes) { planes_ = std::move(planes); }
@@ -119,6 +137,7 @@ class ClothSolver {
   void solveStretch(double h, int begin, int end);
   void solveBending(double h, int begin, int end);
   void solveCollisions(double u);
+  void solveTracking(double u);
   void updateStats() const;
 
   ClothMaterial material_;
@@ -142,6 +161,8 @@ class ClothSolver {
   };
   std::vector<Tether> tethers_;
   MatrixX3dR pin_from_, pin_to_;
+  std::vector<TrackingWindow> tracking_;
+  MatrixX3dR track_from_, track_to_;
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
   std::vector<PlaneCollider> planes_;
   std::vector<SphereCollider> spheres_;

@@ -42,6 +42,7 @@ void withOneCoreBusy(bool busy, F&& f) {
 Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);
 Command addTrainMlp(CLI::App& app);
+Command addTrainSr(CLI::App& app);
 Command addEvalGcn(CLI::App& app);
 /// Registers `stream` on gp's `bench` subcommand.
 Command addBenchStream(CLI::App& bench);

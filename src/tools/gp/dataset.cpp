@@ -10,14 +10,20 @@
 #include "garment_prediction/core/atomic_file.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/learn/sr_dataset.h"
 #include "garment_prediction/core/mesh_io.h"
 #include "garment_prediction/core/progress.h"
 
 namespace gp::cli {
+
+/// gp dataset --scene (dataset_sr.cpp).
+void runSrDataset(const std::string& scene_name, const std::string& out, SrDatasetConfig config);
+
 namespace {
 
 struct DatasetOptions {
-  std::string garment, out;
+  std::string garment, scene, out;
+  SrDatasetConfig sr;
   GarmentDatasetConfig config;
   std::vector<std::string> only;
 };
@@ -85,9 +91,20 @@ void runDataset(const DatasetOptions& o) {
 Command addDataset(CLI::App& app) {
   auto o = std::make_shared<DatasetOptions>();
   auto* cmd = app.add_subcommand("dataset",
-                                 "Physics sequences of a garment over the training/validation plan (resumable: existing "
-                                 "sequences are kept), then the garment's multi-precision division");
-  cmd->add_option("--garment", o->garment, "garment scene: long_sleeves | short_sleeves | trousers")->required();
+                                 "Physics sequences over a training/validation plan (resumable: existing sequences are "
+                                 "kept): a garment's, then its multi-precision division (--garment); or a grid scene's "
+                                 "coarse and fine pairs for super-resolution (--scene)");
+  auto* garment = cmd->add_option("--garment", o->garment, "garment scene: long_sleeves | short_sleeves | trousers");
+  auto* scene = cmd->add_option("--scene", o->scene, "grid scene: flag | cloth_ball | ball_through_cloth");
+  garment->excludes(scene);
+  cmd->add_option("--coarse-grid", o->sr.coarse_grid, "--scene: coarse N x N")->capture_default_str();
+  cmd->add_option("--fine-grid", o->sr.fine_grid, "--scene: fine N x N")->capture_default_str();
+  cmd->add_option("--coarse-substeps", o->sr.coarse_substeps, "--scene: the real-time coarse run's substeps")
+      ->capture_default_str();
+  cmd->add_option("--fine-substeps", o->sr.fine_substeps, "--scene: the fine truth's substeps")->capture_default_str();
+  cmd->add_option("--sequences", o->sr.sequences, "--scene: plan entries")->capture_default_str();
+  cmd->add_option("--validation", o->sr.validation, "--scene: of them held out")->capture_default_str();
+  cmd->add_option("--sr-frames", o->sr.frames, "--scene: frames per sequence (30 Hz)")->capture_default_str();
   cmd->add_option("--out", o->out, "dataset directory")->required();
   cmd->add_option("--frames", o->config.motion_frames, "frames per sequence after the ramp (30 Hz)")
       ->capture_default_str()->check(CLI::PositiveNumber);
@@ -98,7 +115,15 @@ Command addDataset(CLI::App& app) {
   cmd->add_option("--low-fraction", o->config.division.low_fraction, "share of vertices labelled low")
       ->capture_default_str();
   cmd->add_option("--only", o->only, "simulate only these plan entries (no division)");
-  return {cmd, [o] { runDataset(*o); }};
+  return {cmd, [o] {
+            if (!o->scene.empty()) {
+              runSrDataset(o->scene, o->out, o->sr);
+            } else if (!o->garment.empty()) {
+              runDataset(*o);
+            } else {
+              throw InputError("gp dataset: give --garment or --scene");
+            }
+          }};
 }
 
 }  // namespace gp::cli
