@@ -101,12 +101,12 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
 add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp
-  src/core/learn/sr_model.cpp src/core/learn/sr_trainer.cpp)
+  src/core/learn/sr_model.cpp src/core/learn/sr_predictor.cpp src/core/learn/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
 add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
-  src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
+  src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/eval_sr.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
 target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -129,6 +129,9 @@ foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequen
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
+# The one node that runs LibTorch (convolutions through oneDNN): the others do not load it.
+add_executable(cloth_sr_node src/nodes/cloth_sr_node.cpp src/ros/cloth_sr_node.cpp)
+target_link_libraries(cloth_sr_node garment_prediction_ros garment_prediction_learn)
 
 # Debian's rosrun ignores executables below <package>/build/, where this package builds (build/devel): when the
 # build tree is inside the source tree, link the executables from <package>/.rosrun/ so rosrun finds them.
@@ -143,14 +146,15 @@ if(devel_in_source EQUAL 0)
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mesh_monitor> ${rosrun_dir}/mesh_monitor
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sim_node> ${rosrun_dir}/cloth_sim_node
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:sequence_player> ${rosrun_dir}/sequence_player
-    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player)
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sr_node> ${rosrun_dir}/cloth_sr_node
+    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node)
 endif()
 
 install(TARGETS garment_prediction_core garment_prediction_learn garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player
+install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

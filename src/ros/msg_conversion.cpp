@@ -41,6 +41,29 @@ void fillMeshMsg(const gp::MatrixX3fR& V, const std::vector<uint32_t>& triangles
   if (msg.triangles.size() != triangles.size()) msg.triangles = triangles;
 }
 
+std::string meshFromMsg(const garment_prediction::TriangleMesh& msg, gp::MatrixX3fR& V, gp::MatrixX3iR& F) {
+  if (msg.vertices.empty()) return "the mesh has no vertices";
+  if (msg.triangles.empty() || msg.triangles.size() % 3 != 0) {
+    return "the triangle list has " + std::to_string(msg.triangles.size()) + " indices, not a positive multiple of 3";
+  }
+  const size_t n = msg.vertices.size();
+  V.resize(static_cast<Eigen::Index>(n), 3);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& p = msg.vertices[i];
+    V.row(i) = gp::rosToSmpl<float>(Eigen::Vector3f(p.x, p.y, p.z)).transpose();
+  }
+  const size_t nf = msg.triangles.size() / 3;
+  if (static_cast<size_t>(F.rows()) != nf) F.resize(static_cast<Eigen::Index>(nf), 3);
+  for (size_t f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = msg.triangles[3 * f + k];
+      if (v >= n) return "triangle " + std::to_string(f) + " names vertex " + std::to_string(v) + " of " + std::to_string(n);
+      F(f, k) = static_cast<int>(v);
+    }
+  }
+  return "";
+}
+
 void fillTriangleMarker(const gp::MatrixX3fR& V, const gp::MatrixX3iR& F, const std_msgs::Header& header,
                         const std::string& ns, int id, const std_msgs::ColorRGBA& color,
                         visualization_msgs::Marker& marker) {

@@ -85,6 +85,23 @@ ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh) {
   return c;
 }
 
+ClothSrNodeConfig clothSrNodeConfigFromParams(const ros::NodeHandle& pnh) {
+  ClothSrNodeConfig c;
+  get(pnh, "model", c.model_path);
+  requireNonEmpty(pnh, "model", c.model_path);
+  get(pnh, "threads", c.predictor.threads);
+  if (c.predictor.threads < 1) throw gp::InputError("parameter threads must be >= 1");
+  getPositive(pnh, "max_gap_s", c.predictor.max_gap_s, false);
+  get(pnh, "smoothing_iterations", c.predictor.smoothing.iterations);
+  if (c.predictor.smoothing.iterations < 0) throw gp::InputError("parameter smoothing_iterations must be >= 0");
+  getPositive(pnh, "smoothing_sigma_m", c.predictor.smoothing.range_sigma_m, false);
+  getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
+  get(pnh, "cloth_rgba", c.cloth_rgba);
+  get(pnh, "display_offset_m", c.display_offset_m);
+  if (c.display_offset_m.size() != 3) throw gp::InputError("parameter display_offset_m must have 3 values");
+  return c;
+}
+
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh) {
   PosePublisherConfig c;
   get(pnh, "motion", c.motion);

@@ -21,4 +21,10 @@ Eigen::Matrix<T, 3, 1> smplToRos(const Eigen::Matrix<T, 3, 1>& p_smpl) {
   return {p_smpl.z(), p_smpl.x(), p_smpl.y()};
 }
 
+/// The inverse: a point or direction from ROS's frame to SMPL's, (x, y, z)_smpl = (y, z, x)_ros.
+template <typename T>
+Eigen::Matrix<T, 3, 1> rosToSmpl(const Eigen::Matrix<T, 3, 1>& p_ros) {
+  return {p_ros.y(), p_ros.z(), p_ros.x()};
+}
+
 }  // namespace gp

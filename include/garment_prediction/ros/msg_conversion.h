@@ -29,6 +29,11 @@ std::vector<uint32_t> flattenTriangles(const gp::MatrixX3iR& F);
 void fillMeshMsg(const gp::MatrixX3fR& V_smpl, const std::vector<uint32_t>& triangles, const std_msgs::Header& header,
                  garment_prediction::TriangleMesh& msg);
 
+/// A mesh message (ROS frame) as core vertices in SMPL's frame and faces. Returns "" on success, else what is wrong
+/// (no vertices, a triangle list not a multiple of 3 or an index out of range); V and F are then unspecified.
+/// Non-finite coordinates are not checked here (the consumer decides what to do with them).
+std::string meshFromMsg(const garment_prediction::TriangleMesh& msg, gp::MatrixX3fR& V_smpl, gp::MatrixX3iR& F);
+
 /// Fills a TRIANGLE_LIST marker (one point per face corner, ROS frame) with a fixed ns/id and colour.
 void fillTriangleMarker(const gp::MatrixX3fR& V_smpl, const gp::MatrixX3iR& F, const std_msgs::Header& header,
                         const std::string& ns, int id, const std_msgs::ColorRGBA& color,

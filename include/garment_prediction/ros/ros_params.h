@@ -5,6 +5,7 @@
 #include <ros/node_handle.h>
 
 #include "garment_prediction/ros/cloth_sim_node.h"
+#include "garment_prediction/ros/cloth_sr_node.h"
 #include "garment_prediction/ros/garment_node.h"
 #include "garment_prediction/ros/mesh_monitor.h"
 #include "garment_prediction/ros/pose_publisher.h"
@@ -14,6 +15,7 @@ namespace gp_ros {
 
 GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh);
 ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh);
+ClothSrNodeConfig clothSrNodeConfigFromParams(const ros::NodeHandle& pnh);
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh);
 MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh);
 SequencePlayerConfig sequencePlayerConfigFromParams(const ros::NodeHandle& pnh);

@@ -44,6 +44,11 @@ Command addTrainGcn(CLI::App& app);
 Command addTrainMlp(CLI::App& app);
 Command addTrainSr(CLI::App& app);
 Command addEvalGcn(CLI::App& app);
+/// gp eval on an SR dataset (eval_sr.cpp): true if `dir`'s plan is an SR plan.
+bool isSrDataset(const std::string& dir);
+/// models: the shipped one first (rows sr, sr_smoothed), then extras (rows sr_<file stem>).
+void runEvalSr(const std::string& dataset, const std::vector<std::string>& models, int threads, bool busy_core,
+               int fine_frames, const std::string& out);
 /// Registers `stream` on gp's `bench` subcommand.
 Command addBenchStream(CLI::App& bench);
 

@@ -31,6 +31,7 @@ struct EvalOptions {
   bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
+  int fine_frames = 40;    ///< SR datasets: fine frames timed
 };
 
 struct Errors {
@@ -309,7 +310,9 @@ void runEval(const EvalOptions& o) {
 
 Command addEvalGcn(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  auto* cmd = app.add_subcommand("eval", "Every garment method against physics on a dataset's validation sequences");
+  auto* cmd = app.add_subcommand("eval", "Every method against physics on a dataset's validation sequences: a garment dataset's "
+                                 "(skinning, GCNs, MLP, physics) or an SR dataset's (coarse physics, Loop, bicubic, SR "
+                                 "models)");
   cmd->add_option("--dataset", o->dataset, "dataset directory (gp dataset)")->required();
   cmd->add_option("--model", o->model, "GCN model on the multi-precision mesh");
   cmd->add_option("--model-single-precision", o->model_sp, "GCN model on the original mesh");
@@ -328,7 +331,17 @@ Command addEvalGcn(CLI::App& app) {
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
   cmd->add_option("--fast-substeps", o->fast_substeps, "physics_fast substeps")->capture_default_str();
   cmd->add_option("--out", o->out, "benchmark CSV");
-  return {cmd, [o] { runEval(*o); }};
+  cmd->add_option("--fine-frames", o->fine_frames, "SR datasets: fine frames timed")->capture_default_str();
+  return {cmd, [o] {
+            if (isSrDataset(o->dataset)) {
+              if (o->model.empty()) throw InputError("gp eval: an SR dataset needs --model (an SR model)");
+              std::vector<std::string> models{o->model};
+              models.insert(models.end(), o->extra_models.begin(), o->extra_models.end());
+              runEvalSr(o->dataset, models, o->threads, o->busy_core, o->fine_frames, o->out);
+            } else {
+              runEval(*o);
+            }
+          }};
 }
 
 }  // namespace gp::cli

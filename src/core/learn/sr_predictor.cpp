@@ -1,0 +1,115 @@
+#include "garment_prediction/core/learn/sr_predictor.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "garment_prediction/core/cloth_scene.h"
+#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/learn/square_parameterization.h"
+
+namespace gp {
+
+namespace {
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+SrPredictor::SrPredictor(SrModel model, const SrPredictorConfig& config) : model_(std::move(model)), config_(config) {
+  if (!(config_.max_gap_s > 0)) throw InputError("sr predictor: max_gap_s must be positive");
+  if (config_.threads < 1) throw InputError("sr predictor: threads must be at least 1");
+  fine_F_ = imageFaces(model_.fineSide());
+}
+
+void SrPredictor::rebuildSampler(const MatrixX3fR& V, const MatrixX3iR& F) {
+  const int n = model_.coarseSide();
+  const TriangleMesh grid = makeGrid(n, n, 1.0, 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                     Eigen::Vector3d::UnitY());
+  if (V.rows() == n * n && F.rows() == grid.F.rows() && F == grid.F) {
+    sampler_ = makeImageSampler(gridUv(n, n), F, n);
+    stretch_ = 1.0;
+  } else {
+    const TriangleMesh mesh{V.cast<double>(), F};
+    ParameterizationReport report;
+    const MatrixX2dR uv = squareParameterization(mesh, ParameterizationMethod::kIterativeAuthalic, &report);
+    sampler_ = makeImageSampler(uv, F, n);
+    stretch_ = report.l2_stretch;
+  }
+}
+
+SrPredictor::Outcome SrPredictor::push(const MatrixX3fR& V, const MatrixX3iR& F, double stamp_s, std::string* reason,
+                                       bool predict) {
+  auto say = [reason](const std::string& why) {
+    if (reason) *reason = why;
+  };
+  if (!V.allFinite()) {
+    say("non-finite coarse positions");
+    return Outcome::kRejected;
+  }
+  if (!std::isfinite(stamp_s)) {
+    say("non-finite stamp");
+    return Outcome::kRejected;
+  }
+  bool restarted = false;
+  const uint64_t topo = topologyHash(TriangleMesh{MatrixX3dR(), F}) ^ static_cast<uint64_t>(V.rows());
+  if (V.rows() != num_vertices_ || topo != topology_) {
+    if (F.rows() == 0 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows()) {
+      say("faces index outside the " + std::to_string(V.rows()) + " vertices");
+      return Outcome::kRejected;
+    }
+    const bool first = num_vertices_ < 0;
+    try {
+      rebuildSampler(V, F);
+    } catch (const InputError& e) {
+      say(std::string("coarse mesh unusable: ") + e.what());
+      return Outcome::kRejected;
+    }
+    if (!first) say("the coarse mesh changed (" + std::to_string(num_vertices_) + " -> " + std::to_string(V.rows()) + " vertices)");
+    num_vertices_ = static_cast<int>(V.rows());
+    topology_ = topo;
+    window_.clear();
+    restarted = !first;
+  } else if (!window_.empty()) {
+    const double dt = stamp_s - window_.back().stamp_s;
+    if (dt <= 0) {
+      say("stamp went backwards or repeated (" + std::to_string(dt) + " s)");
+      window_.clear();
+      restarted = true;
+    } else if (dt > config_.max_gap_s) {
+      say("gap of " + std::to_string(dt) + " s in the stream");
+      window_.clear();
+      restarted = true;
+    }
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  Frame frame;
+  frame.stamp_s = stamp_s;
+  sampleImage(sampler_, V, frame.image);
+  window_.push_back(std::move(frame));
+  while (static_cast<int>(window_.size()) > model_.config().frames) window_.pop_front();
+  const double sampling_ms = msSince(t0);
+  if (static_cast<int>(window_.size()) < model_.config().frames) return restarted ? Outcome::kRestarted : Outcome::kFilling;
+  if (!predict) return Outcome::kWindowed;
+
+  std::vector<const std::vector<float>*> images;
+  for (const Frame& f : window_) images.push_back(&f.image);
+  t0 = std::chrono::steady_clock::now();
+  model_.predict(images, fine_image_, config_.threads);
+  timings_.prediction_ms = msSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  MatrixX3fR out = imageVertices(fine_image_, model_.fineSide());
+  if (!out.allFinite()) {
+    say("the network produced non-finite positions (last good mesh kept)");
+    return Outcome::kRejected;
+  }
+  smoothPreservingFeatures(out, fine_F_, config_.smoothing);
+  fine_V_.swap(out);
+  timings_.reconstruction_ms = msSince(t0);
+  timings_.sampling_ms = sampling_ms;
+  fine_stamp_s_ = window_[model_.referenceFrame()].stamp_s;
+  has_output_ = true;
+  return Outcome::kPredicted;
+}
+
+}  // namespace gp
