@@ -171,11 +171,13 @@ if(CATKIN_ENABLE_TESTING)
     test/test_motion.cpp
     test/test_multiprecision.cpp
     test/test_sim.cpp
+    test/test_sr.cpp
     test/test_stream.cpp
     test/test_main.cpp
     src/tools/malloc_count.cpp)
-  target_link_libraries(test_core garment_prediction_learn)
-  target_include_directories(test_core PRIVATE src/tools)
+  target_link_libraries(test_core garment_prediction_learn ${TORCH_LIBRARIES})
+  # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr_network.h).
+  target_include_directories(test_core PRIVATE src/tools src/core/learn)
   target_compile_definitions(test_core PRIVATE
     GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
     GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")

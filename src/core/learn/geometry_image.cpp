@@ -5,6 +5,8 @@
 #include <limits>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "garment_prediction/core/error.h"
 
 namespace gp {
@@ -136,11 +138,9 @@ MatrixX3fR imageVertices(const std::vector<float>& image, int n) {
   return V;
 }
 
-void smoothPreservingFeatures(MatrixX3fR& V, const MatrixX3iR& F, const FeatureSmoothingConfig& config) {
-  if (config.iterations <= 0) return;
-  const int nv = static_cast<int>(V.rows());
+FeatureSmoother::FeatureSmoother(const MatrixX3iR& F, int nv) : F_(F) {
+  if (F.rows() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv)) throw InputError("smoothing: a face index is out of range");
   // 1-ring neighbours and boundary flags from the faces (an edge seen once is on the boundary).
-  std::vector<std::vector<int>> ring(nv);
   std::vector<std::pair<int, int>> edges;
   edges.reserve(3 * F.rows());
   for (int f = 0; f < F.rows(); ++f) {
@@ -150,33 +150,50 @@ void smoothPreservingFeatures(MatrixX3fR& V, const MatrixX3iR& F, const FeatureS
     }
   }
   std::sort(edges.begin(), edges.end());
-  std::vector<bool> boundary(nv, false);
+  std::vector<std::vector<int>> ring(nv);
+  boundary_.assign(nv, 0);
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
     ring[edges[i].first].push_back(edges[i].second);
     ring[edges[i].second].push_back(edges[i].first);
-    if (j - i == 1) boundary[edges[i].first] = boundary[edges[i].second] = true;
+    if (j - i == 1) boundary_[edges[i].first] = boundary_[edges[i].second] = 1;
     i = j;
   }
-  const double inv_2s2 = 1.0 / (2.0 * config.range_sigma_m * config.range_sigma_m);
+  ring_begin_.assign(1, 0);
+  for (const auto& r : ring) {
+    ring_.insert(ring_.end(), r.begin(), r.end());
+    ring_begin_.push_back(static_cast<int>(ring_.size()));
+  }
+}
+
+void FeatureSmoother::apply(MatrixX3fR& V, const FeatureSmoothingConfig& config) {
+  const int nv = static_cast<int>(boundary_.size());
+  if (V.rows() != nv) throw InputError("smoothing: the mesh has " + std::to_string(V.rows()) + " vertices, not " + std::to_string(nv));
+  const float inv_2s2 = static_cast<float>(1.0 / (2.0 * config.range_sigma_m * config.range_sigma_m));
   for (int it = 0; it < config.iterations; ++it) {
-    TriangleMesh m{V.cast<double>(), F};
-    const MatrixX3dR N = vertexNormals(m);
-    MatrixX3fR out = V;
+    // Area-weighted normals (the unnormalized face normals summed).
+    N_.setZero(nv, 3);
+    for (int f = 0; f < F_.rows(); ++f) {
+      const Eigen::RowVector3f a = V.row(F_(f, 0)), b = V.row(F_(f, 1)), c = V.row(F_(f, 2));
+      const Eigen::RowVector3f n = (b - a).cross(c - a);
+      for (int k = 0; k < 3; ++k) N_.row(F_(f, k)) += n;
+    }
+    out_ = V;
     for (int i = 0; i < nv; ++i) {
-      if (boundary[i] || ring[i].empty() || N.row(i).squaredNorm() < 0.5) continue;
-      const Eigen::Vector3d p = m.V.row(i), nrm = N.row(i);
-      double sum = 0.0, wsum = 0.0;
-      for (int j : ring[i]) {
-        const double h = nrm.dot(m.V.row(j).transpose() - p);
-        const double w = std::exp(-h * h * inv_2s2);
+      const float len = N_.row(i).norm();
+      if (boundary_[i] || ring_begin_[i] == ring_begin_[i + 1] || !(len > 0)) continue;
+      const Eigen::RowVector3f nrm = N_.row(i) / len, p = V.row(i);
+      float sum = 0.0f, wsum = 0.0f;
+      for (int k = ring_begin_[i]; k < ring_begin_[i + 1]; ++k) {
+        const float h = nrm.dot(V.row(ring_[k]) - p);
+        const float w = std::exp(-h * h * inv_2s2);
         sum += w * h;
         wsum += w;
       }
-      if (wsum > 0) out.row(i) = (p + (sum / wsum) * nrm).cast<float>().transpose();
+      if (wsum > 0) out_.row(i) = p + (sum / wsum) * nrm;
     }
-    V.swap(out);
+    V.swap(out_);
   }
 }
 

@@ -1,6 +1,8 @@
 #include "garment_prediction/core/learn/square_parameterization.h"
 
 #include <cmath>
+#include <iostream>
+#include <sstream>
 
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Simple_cartesian.h>
@@ -44,8 +46,18 @@ MatrixX2dR squareParameterization(const TriangleMesh& mesh, ParameterizationMeth
   using Border = SMP::Square_border_arc_length_parameterizer_3<Mesh>;
   SMP::Error_code err;
   if (method == ParameterizationMethod::kIterativeAuthalic) {
+    // CGAL 5.5's iterative authalic parameterizer prints every iteration to std::cout (DEBUG_L0 is hard-coded to
+    // 1): silence it for the call. It keeps the iteration of least area distortion, so more iterations never hurt.
     SMP::Iterative_authalic_parameterizer_3<Mesh, Border> p{Border()};
-    err = p.parameterize(sm, bhd, uv_map, static_cast<unsigned>(iterations));
+    std::ostringstream sink;
+    std::streambuf* cout_buf = std::cout.rdbuf(sink.rdbuf());
+    try {
+      err = p.parameterize(sm, bhd, uv_map, static_cast<unsigned>(iterations));
+    } catch (...) {
+      std::cout.rdbuf(cout_buf);
+      throw;
+    }
+    std::cout.rdbuf(cout_buf);
   } else {
     err = SMP::parameterize(sm, SMP::Discrete_conformal_map_parameterizer_3<Mesh, Border>(), bhd, uv_map);
   }

@@ -120,8 +120,9 @@ torch::Tensor SrNetImpl::forward(const torch::Tensor& frames) {
   const torch::Tensor g = F::leaky_relu(gather(torch::cat(outs, 1)), F::LeakyReLUFuncOptions().negative_slope(config.leaky_slope));
   const torch::Tensor residual = F::pixel_shuffle(to_subpixels(g), config.scale) * config.residual_scale_m;
   // Pixel (r, c) of an image sits at uv = c / (n - 1): corners aligned.
-  const torch::Tensor base = F::interpolate(
-      reference, F::InterpolateFuncOptions().size(std::vector<int64_t>{N, N}).mode(torch::kBicubic).align_corners(true));
+  auto options = F::InterpolateFuncOptions().size(std::vector<int64_t>{N, N}).align_corners(true);
+  const torch::Tensor base = config.bicubic_base ? F::interpolate(reference, options.mode(torch::kBicubic))
+                                                 : F::interpolate(reference, options.mode(torch::kBilinear));
   return base + residual;
 }
 
@@ -190,6 +191,7 @@ void SrModel::save(const std::string& path) const {
   out.setAttribute("scale", config_.scale);
   out.setAttribute("msfe", config_.msfe ? 1.0 : 0.0);
   out.setAttribute("causal", config_.causal ? 1.0 : 0.0);
+  out.setAttribute("bicubic_base", config_.bicubic_base ? 1.0 : 0.0);
   out.setAttribute("attention_reduction", config_.attention_reduction);
   out.setAttribute("leaky_slope", config_.leaky_slope);
   out.setAttribute("position_scale_m", config_.position_scale_m);
@@ -218,6 +220,7 @@ SrModel SrModel::load(const std::string& path) {
   c.scale = static_cast<int>(number("scale"));
   c.msfe = number("msfe") != 0.0;
   c.causal = number("causal") != 0.0;
+  c.bicubic_base = !in.attribute("bicubic_base").empty() ? number("bicubic_base") != 0.0 : true;  // older files: bicubic
   c.attention_reduction = static_cast<int>(number("attention_reduction"));
   c.leaky_slope = static_cast<float>(number("leaky_slope"));
   c.position_scale_m = number("position_scale_m");

@@ -16,10 +16,16 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-SrPredictor::SrPredictor(SrModel model, const SrPredictorConfig& config) : model_(std::move(model)), config_(config) {
+SrPredictor::SrPredictor(SrModel model, const SrPredictorConfig& config)
+    : model_(std::move(model)),
+      config_(config),
+      smoother_(imageFaces(model_.fineSide()), model_.fineSide() * model_.fineSide()),
+      fine_F_(imageFaces(model_.fineSide())) {
   if (!(config_.max_gap_s > 0)) throw InputError("sr predictor: max_gap_s must be positive");
   if (config_.threads < 1) throw InputError("sr predictor: threads must be at least 1");
-  fine_F_ = imageFaces(model_.fineSide());
+  if (config_.smoothing.iterations < 0 || !(config_.smoothing.range_sigma_m > 0)) {
+    throw InputError("sr predictor: smoothing needs iterations >= 0 and a positive sigma");
+  }
 }
 
 void SrPredictor::rebuildSampler(const MatrixX3fR& V, const MatrixX3iR& F) {
@@ -103,7 +109,7 @@ SrPredictor::Outcome SrPredictor::push(const MatrixX3fR& V, const MatrixX3iR& F,
     say("the network produced non-finite positions (last good mesh kept)");
     return Outcome::kRejected;
   }
-  smoothPreservingFeatures(out, fine_F_, config_.smoothing);
+  smoother_.apply(out, config_.smoothing);
   fine_V_.swap(out);
   timings_.reconstruction_ms = msSince(t0);
   timings_.sampling_ms = sampling_ms;

@@ -244,7 +244,8 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
   std::printf("%-28s %8s %9s %9s %9s %9s %8s %8s %8s %8s %8s\n", "method", "vertices", "ms/frame", "mean mm", "max mm",
               "busy ms", "sim", "sample", "predict", "recon", "speedup");
   for (const Row& r : rows) {
-    const double speedup = r.total() > 0 ? fine_ms / r.total() : 0.0;
+    // Against the fine simulation one would run instead (free, truth quality); tracking is the datasets' cost only.
+    const double speedup = r.total() > 0 ? free_ms / r.total() : 0.0;
     char line[512];
     std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.2f\n", r.method.c_str(),
                   data.scene.c_str(), r.vertices, r.total(), r.err.mean_mm, r.err.max_mm, r.busy_ms, r.sim_ms,

@@ -71,7 +71,7 @@ void runTrainSr(TrainSrOptions o) {
   model.notes["command"] = "gp train-sr --dataset " + o.dataset + " --out " + o.out + " --seed " +
                            std::to_string(o.config.seed) + " --window " + std::to_string(c.frames) + " --features " +
                            std::to_string(c.features) + " --blocks " + std::to_string(c.blocks) +
-                           (c.msfe ? "" : " --plain-dilated") + (c.causal ? " --causal" : "") + " --epochs " +
+                           (c.msfe ? "" : " --plain-dilated") + (c.causal ? " --causal" : "") + (c.bicubic_base ? " --bicubic-base" : "") + " --epochs " +
                            std::to_string(o.config.epochs) + " --iterations " +
                            std::to_string(o.config.iterations_per_epoch);
   model.save(o.out);
@@ -97,6 +97,7 @@ Command addTrainSr(CLI::App& app) {
   cmd->add_option("--blocks", c.model.blocks, "MSFE blocks")->capture_default_str();
   cmd->add_flag("!--plain-dilated", c.model.msfe, "plain dilated convolutions instead of MSFE (the ablation)");
   cmd->add_flag("--causal", c.model.causal, "predict the newest frame of the window (no lag)");
+  cmd->add_flag("--bicubic-base", c.model.bicubic_base, "residual over bicubic instead of bilinear upsampling");
   cmd->add_option("--epochs", c.epochs, "epochs")->capture_default_str();
   cmd->add_option("--iterations", c.iterations_per_epoch, "iterations per epoch")->capture_default_str();
   cmd->add_option("--batch", c.batch, "windows per minibatch")->capture_default_str();

@@ -53,7 +53,18 @@ struct FeatureSmoothingConfig {
 /// feature preservation" without formulas; we implement the bilateral filter of Fleishman, Drori and Cohen-Or 2003
 /// on the 1-ring): each interior vertex moves along its normal by the average height of its neighbours above its
 /// tangent plane, weighted by exp(-h^2 / 2 sigma^2), so small noise is removed and large heights (folds) are kept;
-/// boundary vertices stay. In place on V (#V x 3 [m]) with faces F.
-void smoothPreservingFeatures(MatrixX3fR& V, const MatrixX3iR& F, const FeatureSmoothingConfig& config);
+/// boundary vertices stay. The 1-rings are found once per topology.
+class FeatureSmoother {
+ public:
+  FeatureSmoother(const MatrixX3iR& F, int num_vertices);
+  /// In place on V (#V x 3 [m]). Throws InputError if V has another vertex count.
+  void apply(MatrixX3fR& V, const FeatureSmoothingConfig& config);
+
+ private:
+  MatrixX3iR F_;
+  std::vector<int> ring_begin_, ring_;  ///< 1-ring neighbours (CSR)
+  std::vector<char> boundary_;
+  MatrixX3fR out_, N_;
+};
 
 }  // namespace gp

@@ -11,7 +11,9 @@
 //     groups, one kept and one fused (1x1) with the next branch; the three fused by a 1x1 convolution, CBAM channel
 //     attention (eq. 15), and a local residual. Ablation: three plain dilated convolutions and the residual.
 //   Reconstruction: every block's output concatenated, 1x1, a 3x3 convolution to 3 s^2 channels and sub-pixel
-//     upsampling (pixel shuffle), added to the bicubic upsampling of the reference frame (global residual).
+//     upsampling (pixel shuffle), added to the upsampled reference frame (global residual): bilinear by default,
+//     since the fine truth tracks the coarse surface linearly interpolated (sr_dataset.h), which bicubic
+//     interpolation misses by more than the coarse mesh itself does (docs/bench/sr_flag.csv); bicubic as an option.
 // Leaky ReLU after every convolution but the last ones of a path. Positions enter relative to the reference frame's
 // mean over the image, divided by position_scale_m; the residual leaves multiplied by residual_scale_m.
 //
@@ -35,6 +37,7 @@ struct SrModelConfig {
   int scale = 4;               ///< sub-pixel factor: fine side = scale x coarse side
   bool msfe = true;            ///< false: plain dilated convolutions (the ablation)
   bool causal = false;         ///< predict the newest frame of the window instead of the centre
+  bool bicubic_base = false;   ///< the global residual over bicubic instead of bilinear upsampling
   int attention_reduction = 4; ///< r of the channel attention
   float leaky_slope = 0.1f;
   double position_scale_m = 0.5;    ///< input positions [m] / this

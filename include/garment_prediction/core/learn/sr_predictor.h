@@ -63,6 +63,7 @@ class SrPredictor {
   SrModel model_;
   SrPredictorConfig config_;
   GeometryImageSampler sampler_;
+  FeatureSmoother smoother_;
   uint64_t topology_ = 0;
   int num_vertices_ = -1;
   double stretch_ = 1.0;
