@@ -191,6 +191,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/garment_physics.test DEPENDENCIES test_garment_node cloth_sim_node)
   add_rostest(test/garment_node_gcn.test DEPENDENCIES test_garment_node garment_node)
   add_rostest(test/cloth_sim.test DEPENDENCIES test_garment_node cloth_sim_node)
+  add_rostest(test/cloth_sr.test DEPENDENCIES test_garment_node cloth_sim_node cloth_sr_node)
+  add_rostest(test/cloth_sr_node.test DEPENDENCIES test_garment_node cloth_sr_node)
   # A small multi-precision file for the sequence player's rostest, made by the tools it tests.
   set(mp_fixture ${CMAKE_BINARY_DIR}/test_data/flag10_mp.h5)
   add_custom_command(OUTPUT ${mp_fixture}

@@ -1,7 +1,9 @@
 // rostests of garment_node: validation (GarmentNode.*, the test publishes the poses) and the whole pipeline
 // from the CMU file (Pipeline.*).
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -15,6 +17,7 @@
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/body_model.h"
+#include "garment_prediction/core/cloth_scene.h"
 #include "garment_prediction/core/garment_skinner.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/mesh_io.h"
@@ -77,13 +80,14 @@ double maxDifference(const garment_prediction::TriangleMesh& msg, const gp::Matr
 
 /// The numeric values of garment_node's latest diagnostics report (its counts are since the node started).
 struct DiagnosticsInbox {
+  std::string node = "garment_node";  ///< the reports of this node only
   std::mutex mutex;
   std::map<std::string, double> latest;
   int reports = 0;
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const auto& status : msg->status) {
-      if (status.name.find("garment_node") == std::string::npos) continue;
+      if (status.name.find(node) == std::string::npos) continue;
       ++reports;
       for (const auto& kv : status.values) {
         try {
@@ -392,6 +396,118 @@ TEST(ClothSim, FlagStreamsOnTheLowResTopic) {
   }
   EXPECT_GT(moved, 0.001);
   EXPECT_NEAR(top, 2.0, 0.05);
+}
+
+TEST(ClothSr, EveryCoarseFrameGetsItsFineFlagWithItsStamp) {
+  // cloth_sr.launch as shipped (flag, 32 x 32 coarse at 5 substeps, the shipped model): the fine stream runs at the
+  // coarse rate because every coarse frame, once the window is full, gives the fine mesh (128 x 128) of the frame
+  // two before it, with that frame's stamp. Checked without a clock: every coarse stamp this test saw gets its fine
+  // mesh (the node's queue holds 2 s, so a loaded machine delays meshes but loses none).
+  ros::NodeHandle nh;
+  MeshInbox coarse, fine;
+  ros::Subscriber cs = nh.subscribe("cloth/lowres_mesh", 400, &MeshInbox::onMesh, &coarse);
+  ros::Subscriber fs = nh.subscribe("cloth/mesh", 400, &MeshInbox::onMesh, &fine);
+  ASSERT_TRUE(waitFor([&] { return fine.size() >= 5 && coarse.size() >= 10; }, 60.0)) << "no fine meshes";
+  waitFor([] { return false; }, 3.0);
+  std::vector<ros::Time> wanted;
+  {
+    // From the third fine mesh this test received on (the first may be the latched one, and meshes published
+    // before its connection existed never reach it) to the newest coarse frame but two (not yet centred).
+    std::lock_guard<std::mutex> lock(coarse.mutex);
+    std::lock_guard<std::mutex> lock2(fine.mutex);
+    const ros::Time first = fine.meshes[2]->header.stamp;
+    for (size_t i = 0; i + 2 < coarse.meshes.size(); ++i) {
+      if (coarse.meshes[i]->header.stamp >= first) wanted.push_back(coarse.meshes[i]->header.stamp);
+    }
+  }
+  ASSERT_GE(wanted.size(), 60u) << "the simulation does not stream at 30 Hz";
+  auto missing = [&] {
+    std::lock_guard<std::mutex> lock(fine.mutex);
+    std::set<ros::Time> have;
+    for (const auto& m : fine.meshes) have.insert(m->header.stamp);
+    size_t n = 0;
+    for (const ros::Time& t : wanted) n += have.count(t) == 0;
+    return n;
+  };
+  const bool complete = waitFor([&] { return missing() == 0; }, 20.0);
+  EXPECT_TRUE(complete) << missing() << " of " << wanted.size() << " coarse frames without a fine mesh";
+  if (!complete) {
+    std::lock_guard<std::mutex> lock(fine.mutex);
+    std::set<ros::Time> have;
+    for (const auto& m : fine.meshes) have.insert(m->header.stamp);
+    for (size_t i = 0; i < wanted.size(); ++i) {
+      if (!have.count(wanted[i])) std::printf("missing: coarse frame %zu (stamp %.3f)\n", i, wanted[i].toSec());
+    }
+  }
+  std::lock_guard<std::mutex> lock(fine.mutex);
+  for (const auto& m : fine.meshes) {
+    ASSERT_EQ(m->vertices.size(), 128u * 128u);
+    ASSERT_EQ(m->triangles.size(), 3u * 2u * 127u * 127u);
+    for (const auto& v : m->vertices) ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+  }
+  // The flag hangs from its pole, whose top is at 2 m (ROS z up).
+  double top = -1e9;
+  for (const auto& v : fine.meshes.back()->vertices) top = std::max(top, double(v.z));
+  EXPECT_NEAR(top, 2.0, 0.05);
+}
+
+/// A flat 32 x 32 coarse flag in ROS's frame, rippled by `phase`.
+garment_prediction::TriangleMesh coarseSheet(double stamp_s, double phase) {
+  const int n = 32;
+  const gp::TriangleMesh grid = gp::makeGrid(n, n, 1.5, 1.0, Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d::UnitY());
+  gp::MatrixX3fR V = grid.V.cast<float>();
+  for (int i = 0; i < V.rows(); ++i) V(i, 2) = static_cast<float>(0.05 * std::sin(4.0 * V(i, 0) + phase));
+  garment_prediction::TriangleMesh msg;
+  std_msgs::Header h;
+  h.stamp = ros::Time(stamp_s);
+  h.frame_id = "world";
+  gp_ros::fillMeshMsg(V, gp_ros::flattenTriangles(grid.F), h, msg);
+  return msg;
+}
+
+TEST(ClothSr, BadCoarseMeshesAreRejectedAndGapsRestartTheWindow) {
+  // The test is the coarse stream. Five frames fill the window; a NaN frame and a mesh whose triangles name missing
+  // vertices are rejected (no output, the window intact, the node alive); a gap of one second restarts the window
+  // (four frames without output); every output carries the stamp of its window's centre.
+  ros::NodeHandle nh;
+  ros::Publisher pub = nh.advertise<garment_prediction::TriangleMesh>("cloth/lowres_mesh", 100);
+  MeshInbox fine;
+  ros::Subscriber fs = nh.subscribe("cloth/mesh", 100, &MeshInbox::onMesh, &fine);
+  DiagnosticsInbox diagnostics;
+  diagnostics.node = "cloth_sr_node";
+  ros::Subscriber ds = nh.subscribe("/diagnostics", 20, &DiagnosticsInbox::onDiagnostics, &diagnostics);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && fs.getNumPublishers() > 0; }, 30.0));
+  const double t0 = 1000.0, dt = 1.0 / 30.0;
+  int k = 0;
+  auto send = [&](const garment_prediction::TriangleMesh& m, size_t expect_fine) {
+    pub.publish(m);
+    waitFor([&] { return fine.size() >= expect_fine; }, 10.0);
+    waitFor([] { return false; }, 0.03);
+  };
+  for (; k < 5; ++k) send(coarseSheet(t0 + k * dt, 0.1 * k), k < 4 ? 0 : 1);
+  ASSERT_EQ(fine.size(), 1u);
+  EXPECT_EQ(fine.last()->header.stamp, ros::Time(t0 + 2 * dt));
+  garment_prediction::TriangleMesh nan = coarseSheet(t0 + k * dt, 0.1 * k);
+  nan.vertices[100].y = std::numeric_limits<float>::quiet_NaN();
+  send(nan, 2);
+  garment_prediction::TriangleMesh broken = coarseSheet(t0 + k * dt, 0.1 * k);
+  broken.triangles[7] = 5000;
+  send(broken, 2);
+  EXPECT_EQ(fine.size(), 1u) << "a rejected frame produced output";
+  send(coarseSheet(t0 + k * dt, 0.1 * k), 2);  // the window continues: frames 1-4 and this one
+  ++k;
+  ASSERT_EQ(fine.size(), 2u);
+  EXPECT_EQ(fine.last()->header.stamp, ros::Time(t0 + 3 * dt));
+  // A gap: four frames refill the window, the fifth predicts.
+  const double t1 = t0 + 10.0;
+  for (int j = 0; j < 5; ++j) send(coarseSheet(t1 + j * dt, 0.1 * j), j < 4 ? 2 : 3);
+  ASSERT_EQ(fine.size(), 3u);
+  EXPECT_EQ(fine.last()->header.stamp, ros::Time(t1 + 2 * dt));
+  ASSERT_TRUE(waitFor([&] { return diagnostics.get("window restarts") >= 1; }, 10.0));
+  EXPECT_EQ(diagnostics.get("coarse meshes rejected"), 2);
+  EXPECT_EQ(diagnostics.get("coarse meshes received"), 13);
+  EXPECT_EQ(fine.last()->vertices.size(), 128u * 128u);
 }
 
 TEST(SequencePlayer, PublishesTheRegionLabels) {

@@ -16,7 +16,9 @@ ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config
   cloth_color_ = makeColor(config_.cloth_rgba);
   body_color_ = makeColor(config_.body_rgba);
   const std::string ns = garment_ ? "garment/" : "cloth/";
-  mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>(ns + (garment_ ? "mesh" : "lowres_mesh"), 4, true);
+  // A second of frames per subscriber: a subscriber that falls behind for a moment (cloth_sr_node on a loaded
+  // machine) gets every frame late rather than a window with holes.
+  mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>(ns + (garment_ ? "mesh" : "lowres_mesh"), 30, true);
   marker_pub_ = nh.advertise<visualization_msgs::Marker>(ns + (garment_ ? "marker" : "lowres_marker"), 2, true);
   if (garment_) body_marker_pub_ = nh.advertise<visualization_msgs::Marker>("garment/body_marker", 2, true);
   if (garment_ && config_.drive_from_topic) {

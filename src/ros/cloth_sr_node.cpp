@@ -11,9 +11,11 @@ ClothSrNode::ClothSrNode(ros::NodeHandle& nh, const ClothSrNodeConfig& config)
   predictor_ = std::make_unique<gp::SrPredictor>(gp::SrModel::load(config_.model_path), config_.predictor);
   triangles_ = flattenTriangles(predictor_->fineFaces());
   color_ = makeColor(config_.cloth_rgba);
-  mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>("cloth/mesh", 4, true);
+  mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>("cloth/mesh", 30, true);
   marker_pub_ = nh.advertise<visualization_msgs::Marker>("cloth/marker", 2, true);
-  sub_ = nh.subscribe("cloth/lowres_mesh", 8, &ClothSrNode::onMesh, this, ros::TransportHints().tcpNoDelay());
+  // Two seconds of a 30 Hz stream: a loaded machine delays fine meshes rather than dropping coarse frames, which
+  // would leave holes in the window.
+  sub_ = nh.subscribe("cloth/lowres_mesh", 60, &ClothSrNode::onMesh, this, ros::TransportHints().tcpNoDelay());
   diagnostics_.setHardwareID("cloth_sr_node");
   diagnostics_.add("super-resolution", this, &ClothSrNode::diagnose);
   diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.update(); });
