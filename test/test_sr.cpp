@@ -69,7 +69,12 @@ TEST(GeometryImage, AuthalicParameterizationHasNoFlipsAndSamplesTheSurface) {
   EXPECT_EQ(report.flipped_faces, 0);
   EXPECT_GE(report.l2_stretch, 1.0 - 1e-9);  // Sander's L2 stretch is at least 1
   EXPECT_LT(report.l2_stretch, 1.2);
-  std::printf("authalic: L2 stretch %.4f, max %.3f\n", report.l2_stretch, report.max_stretch);
+  gp::ParameterizationReport conformal;
+  gp::squareParameterization(m, gp::ParameterizationMethod::kDiscreteConformal, &conformal);
+  EXPECT_EQ(conformal.flipped_faces, 0);
+  std::printf("square parameterization of the curved patch: iterative authalic L2 stretch %.4f (max %.3f), discrete "
+              "conformal %.4f (max %.3f)\n", report.l2_stretch, report.max_stretch, conformal.l2_stretch,
+              conformal.max_stretch);
   const gp::GeometryImageSampler s = gp::makeImageSampler(uv, m.F, 64);
   std::vector<float> image;
   gp::sampleImage(s, m.V.cast<float>(), image);
