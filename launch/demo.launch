@@ -1,14 +1,20 @@
 <launch>
   <!-- The package's demo: the garment on a body driven by CMU motion capture, by the subgraph GCN unless
-       model:=skinning or model:=physics. (The cloth super-resolution half joins here when cloth_sr_node exists.) -->
+       model:=skinning or model:=physics; with cloth:=flag (or cloth_ball) the free-cloth half runs beside it
+       (cloth_sr.launch: the coarse simulation and its super-resolution; shown by config/cloth.rviz). -->
   <arg name="rviz" default="true"/>
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
+  <arg name="cloth" default="none"/>
   <include file="$(find garment_prediction)/launch/garment.launch">
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="motion" value="$(arg motion)"/>
     <arg name="garment" value="$(arg garment)"/>
     <arg name="model" value="$(arg model)"/>
+  </include>
+  <include unless="$(eval cloth == 'none')" file="$(find garment_prediction)/launch/cloth_sr.launch">
+    <arg name="scene" value="$(arg cloth)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
   </include>
 </launch>

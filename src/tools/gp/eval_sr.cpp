@@ -110,7 +110,7 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
   const int T0 = static_cast<int>(val.front()->coarse.size());
   const int fine_frames = std::min(sim_frames, T0);
   std::printf("timing the simulations (%d coarse frames, %d fine frames)...\n", T0, fine_frames);
-  double coarse_ms = 0, fine_ms = 0, free_ms = 0, coarse_busy = 0, fine_busy = 0;
+  double coarse_ms = 0, fine_ms = 0, free_ms = 0, coarse_busy = 0, fine_busy = 0, free_busy = 0;
   coarse_ms = timeSimulation(coarse_scene, T0, nullptr, dc);
   fine_ms = timeSimulation(fine_scene, fine_frames, &val.front()->coarse, dc);
   free_ms = timeSimulation(fine_scene, fine_frames, nullptr, dc);
@@ -118,6 +118,7 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
     withOneCoreBusy(true, [&] {
       coarse_busy = timeSimulation(coarse_scene, T0, nullptr, dc);
       fine_busy = timeSimulation(fine_scene, fine_frames, &val.front()->coarse, dc);
+      free_busy = timeSimulation(fine_scene, fine_frames, nullptr, dc);
     });
   }
 
@@ -129,6 +130,7 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
   rows.push_back(truth);
   Row free_row{"physics_fine_free", nf * nf};
   free_row.sim_ms = free_ms;
+  free_row.busy_ms = free_busy;
   for (const SrSequenceImages* s : val) {
     const auto [a, b] = evaluated(static_cast<int>(s->fine.size()));
     for (int t = a; t <= b && !s->fine_free.empty(); ++t) free_row.err.add(s->fine_free[t], s->fine[t]);
