@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <tuple>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -43,6 +44,32 @@ const std::string kDefaultJointMap = kDataDir + "/config/cmu_joint_map.yaml";
 const std::string kDefaultBvh = "/usr/share/assimp/models/BVH/01_01.bvh";
 
 }  // namespace
+
+std::string gp::cli::stem(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  const size_t slash = path.find_last_of('/');
+  return dot == std::string::npos || (slash != std::string::npos && dot < slash) ? path : path.substr(0, dot);
+}
+
+std::string gp::cli::lossCsvStart(const std::string& path, const std::string& header, bool resume) {
+  std::ostringstream csv;
+  csv << header << '\n';
+  // A resumed run keeps the rows of the epochs it does not repeat.
+  if (resume && std::filesystem::exists(path)) {
+    std::ifstream old(path);
+    std::string line;
+    std::getline(old, line);
+    while (std::getline(old, line)) csv << line << '\n';
+  }
+  return csv.str();
+}
+
+std::string gp::cli::plotLossCurve(const std::string& csv_path) {
+  const std::string png = stem(csv_path) + ".png";
+  const std::string cmd = "/usr/bin/python3 '" + dataDir() + "/scripts/plot_loss.py' '" + csv_path + "' '" + png + "'";
+  if (std::system(cmd.c_str()) != 0) throw gp::FileError(png + ": plotting failed (needs python3-matplotlib)");
+  return png;
+}
 
 void gp::cli::writeBench(const std::string& out_csv, const std::string& csv) {
   gp::writeFileAtomically(out_csv, [&](std::ostream& out) { out << csv; });

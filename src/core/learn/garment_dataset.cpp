@@ -135,9 +135,7 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
   return c;
 }
 
-ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame) {
-  if (frames < 1) throw InputError("frames must be at least 1");
-  ClothScene scene(config);
+ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene) {
   ClothSequence seq;
   seq.scene = config.name;
   seq.scene_yaml = config.source_yaml;
@@ -146,6 +144,13 @@ ClothSequence simulateScene(const SceneConfig& config, int frames, const Simulat
   seq.substeps = config.solver.substeps;
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
+  return seq;
+}
+
+ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame) {
+  if (frames < 1) throw InputError("frames must be at least 1");
+  ClothScene scene(config);
+  ClothSequence seq = emptySequence(config, scene);
   for (int f = 0; f < frames; ++f) {
     const auto t0 = std::chrono::steady_clock::now();
     scene.step();

@@ -10,6 +10,7 @@
 
 #include <torch/torch.h>
 
+#include "checkpoint.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 
@@ -253,7 +254,6 @@ MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, co
 GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
                   const std::function<void(const GcnEpochReport&)>& on_epoch,
                   const std::function<void(long, long)>& on_progress) {
-  namespace fs = std::filesystem;
   torch::set_num_threads(std::max(1, config.threads));
   torch::manual_seed(config.seed);
   const int n = static_cast<int>(data.garment.V.rows());
@@ -273,20 +273,15 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   int start_epoch = 0;
   double earlier_seconds = 0.0;
-  const std::string ckpt_model = config.checkpoint_dir + "/model.h5", ckpt_opt = config.checkpoint_dir + "/optimizer.pt",
-                    ckpt_state = config.checkpoint_dir + "/state.txt";
+  const Checkpoint ckpt{config.checkpoint_dir};
   if (config.resume) {
-    if (config.checkpoint_dir.empty() || !fs::exists(ckpt_state)) {
-      throw FileError(config.checkpoint_dir + ": no checkpoint to resume from (state.txt missing)");
-    }
-    GcnModel saved = loadGcnModel(ckpt_model);
+    ckpt.requireResumable();
+    GcnModel saved = loadGcnModel(ckpt.model());
     if (topologyHash(saved.garment_rest) != topologyHash(model.garment_rest) || saved.table.node != model.table.node) {
-      throw FileError(ckpt_model + ": the checkpoint is of another garment or subgraph table");
+      throw FileError(ckpt.model() + ": the checkpoint is of another garment or subgraph table");
     }
     model = saved;
-    torch::load(optimizer, ckpt_opt);
-    std::ifstream state(ckpt_state);
-    if (!(state >> start_epoch >> earlier_seconds)) throw FileError(ckpt_state + ": unreadable");
+    ckpt.restore(optimizer, start_epoch, earlier_seconds);
   }
   loadWeights(net, model);
 
@@ -418,14 +413,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     model.notes["train_seconds"] = std::to_string(r.seconds);
     model.notes["seed"] = std::to_string(config.seed);
     if (!config.checkpoint_dir.empty()) {
-      fs::create_directories(config.checkpoint_dir);
-      saveGcnModel(model, ckpt_model);
-      torch::save(optimizer, ckpt_opt + ".tmp");
-      fs::rename(ckpt_opt + ".tmp", ckpt_opt);
-      std::ofstream state(ckpt_state + ".tmp");
-      state << epoch + 1 << ' ' << r.seconds << '\n';
-      state.close();
-      fs::rename(ckpt_state + ".tmp", ckpt_state);
+      ckpt.write([&](const std::string& path) { saveGcnModel(model, path); }, optimizer, epoch + 1, r.seconds);
     }
     if (on_epoch) on_epoch(r);
   }

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/error.h"
+#include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 
 namespace gp {
@@ -160,18 +161,6 @@ SrTracking makeSrTracking(int coarse_grid, int fine_grid) {
 }
 
 namespace {
-
-ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene) {
-  ClothSequence seq;
-  seq.scene = config.name;
-  seq.scene_yaml = config.source_yaml;
-  seq.material = config.material;
-  seq.fps = 1.0 / config.solver.frame_dt_s;
-  seq.substeps = config.solver.substeps;
-  seq.rest.V = scene.solver().positions();
-  seq.rest.F = scene.solver().faces();
-  return seq;
-}
 
 void checkFinite(const ClothScene& scene, const std::string& what, int frame) {
   if (!scene.solver().positions().allFinite()) {

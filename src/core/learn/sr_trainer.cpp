@@ -6,6 +6,7 @@
 #include <fstream>
 #include <random>
 
+#include "checkpoint.h"
 #include "garment_prediction/core/error.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 #include "sr_network.h"
@@ -112,7 +113,6 @@ ImageErrors validate(const SrModel& model, const SrData& data, int stride, int t
 
 SrModel trainSr(const SrData& data, const SrTrainConfig& config, const std::function<void(const SrEpochReport&)>& on_epoch,
                 const std::function<void(long, long)>& on_progress) {
-  namespace fs = std::filesystem;
   const SrModelConfig& mc = config.model;
   const int n = data.config.coarse_grid, N = data.config.fine_grid;
   if (N != n * mc.scale) {
@@ -138,28 +138,23 @@ SrModel trainSr(const SrData& data, const SrTrainConfig& config, const std::func
   }
   if (windows.empty()) throw InputError("train-sr: no training windows in " + data.dir);
 
-  const std::string ckpt_model = config.checkpoint_dir + "/model.h5", ckpt_opt = config.checkpoint_dir + "/optimizer.pt",
-                    ckpt_state = config.checkpoint_dir + "/state.txt";
+  const Checkpoint ckpt{config.checkpoint_dir};
   int start_epoch = 0;
   double earlier_s = 0.0;
   if (config.resume) {
-    if (config.checkpoint_dir.empty() || !fs::exists(ckpt_state)) {
-      throw FileError(config.checkpoint_dir + ": no checkpoint to resume from (state.txt missing)");
-    }
-    SrModel saved = SrModel::load(ckpt_model);
+    ckpt.requireResumable();
+    SrModel saved = SrModel::load(ckpt.model());
     {
       torch::NoGradGuard no_grad;
       auto dst = net->named_parameters();
       for (const auto& item : saved.impl().net->named_parameters()) {
         if (!dst.contains(item.key()) || dst[item.key()].sizes() != item.value().sizes()) {
-          throw FileError(ckpt_model + ": the checkpoint is of another network configuration");
+          throw FileError(ckpt.model() + ": the checkpoint is of another network configuration");
         }
         dst[item.key()].copy_(item.value());
       }
     }
-    torch::load(optimizer, ckpt_opt);
-    std::ifstream state(ckpt_state);
-    state >> start_epoch >> earlier_s;
+    ckpt.restore(optimizer, start_epoch, earlier_s);
   }
 
   const long total = static_cast<long>(config.epochs) * config.iterations_per_epoch;
@@ -206,14 +201,7 @@ SrModel trainSr(const SrData& data, const SrTrainConfig& config, const std::func
     model.notes["validation_error_mm"] = std::to_string(v.mean_mm);
     model.notes["train_seconds"] = std::to_string(static_cast<long>(r.seconds));
     if (!config.checkpoint_dir.empty()) {
-      fs::create_directories(config.checkpoint_dir);
-      model.save(ckpt_model);
-      torch::save(optimizer, ckpt_opt + ".tmp");
-      fs::rename(ckpt_opt + ".tmp", ckpt_opt);
-      std::ofstream state(ckpt_state + ".tmp");
-      state << epoch + 1 << ' ' << r.seconds << '\n';
-      state.close();
-      fs::rename(ckpt_state + ".tmp", ckpt_state);
+      ckpt.write([&](const std::string& path) { model.save(path); }, optimizer, epoch + 1, r.seconds);
     }
     if (on_epoch) on_epoch(r);
   }

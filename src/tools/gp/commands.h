@@ -22,6 +22,15 @@ const std::string& dataDir();
 /// CSV is kept if plotting fails, which is an error naming the plot.
 void writeBench(const std::string& out_csv, const std::string& csv);
 
+/// The path without its extension.
+std::string stem(const std::string& path);
+
+/// The start of a loss-curve CSV: `header` and, when resuming, the rows an earlier run wrote to `path`.
+std::string lossCsvStart(const std::string& path, const std::string& header, bool resume);
+
+/// Plots a loss-curve CSV to <stem>.png (scripts/plot_loss.py) and returns the PNG's path; FileError if it fails.
+std::string plotLossCurve(const std::string& csv_path);
+
 /// Runs `f`, with another thread spinning on one core while it runs when `busy`: a ROS system is never idle, and
 /// OpenMP's busy waiting made the simulator three times slower that way (design.md).
 template <typename F>

@@ -23,11 +23,6 @@ struct TrainSrOptions {
   SrTrainConfig config;
 };
 
-std::string stem(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  return dot == std::string::npos ? path : path.substr(0, dot);
-}
-
 void runTrainSr(TrainSrOptions o) {
   if (o.config.checkpoint_dir.empty()) o.config.checkpoint_dir = stem(o.out) + ".ckpt";
   if (o.loss_csv.empty()) o.loss_csv = stem(o.out) + "_loss.csv";
@@ -41,13 +36,8 @@ void runTrainSr(TrainSrOptions o) {
               data.config.fine_grid, data.config.fine_grid, train, val, data.config.frames,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::ostringstream csv;
-  csv << "epoch,stage,train_loss,validation_error_mm,validation_max_mm,learning_rate,seconds\n";
-  if (o.config.resume && std::filesystem::exists(o.loss_csv)) {
-    std::ifstream old(o.loss_csv);
-    std::string line;
-    std::getline(old, line);
-    while (std::getline(old, line)) csv << line << '\n';
-  }
+  csv << lossCsvStart(o.loss_csv, "epoch,stage,train_loss,validation_error_mm,validation_max_mm,learning_rate,seconds",
+                      o.config.resume);
   std::unique_ptr<Progress> bar;
   SrModel model = trainSr(
       data, o.config,
@@ -77,9 +67,7 @@ void runTrainSr(TrainSrOptions o) {
   model.save(o.out);
   std::printf("wrote %s (%ld parameters, validation error %s mm, %s s of training)\n", o.out.c_str(),
               model.numParameters(), model.notes["validation_error_mm"].c_str(), model.notes["train_seconds"].c_str());
-  const std::string png = stem(o.loss_csv) + ".png";
-  const std::string cmd = "/usr/bin/python3 '" + dataDir() + "/scripts/plot_loss.py' '" + o.loss_csv + "' '" + png + "'";
-  if (std::system(cmd.c_str()) != 0) throw FileError(png + ": plotting failed (needs python3-matplotlib)");
+  const std::string png = plotLossCurve(o.loss_csv);
   std::printf("wrote %s and %s\n", o.loss_csv.c_str(), png.c_str());
 }
 

@@ -54,6 +54,9 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
 /// Called after every simulated frame with the count done, the scene and the step's time [s].
 using SimulationCallback = std::function<void(int frames_done, const ClothScene& scene, double step_s)>;
 
+/// An empty sequence of `scene` (built from `config`): its metadata and rest mesh, no frames yet.
+ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene);
+
 /// Runs `config` for `frames` frames and returns the sequence (poses included for garment scenes). Throws
 /// InputError naming the frame if the simulation blows up.
 ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame = {});
