@@ -19,6 +19,7 @@ NAMES = {
     "sr_flag_sr_single_frame": "ablation: one frame (no SFPF), 1,200 iterations",
     "sr_flag_sr_plain_dilated": "ablation: plain dilated convolutions for MSFE, 1,200 iterations",
     "sr_flag_sr_bicubic_base": "ablation: residual over bicubic, 1,200 iterations",
+    "sr_flag_sr_c16_b1": "SR network, width 16, one MSFE block (the fastest), 1,800 iterations",
 }
 
 
