@@ -447,38 +447,44 @@ TEST(SrPredictor, WindowStampsRestartsAndRejections) {
   gp::SrPredictor p(std::move(model), gp::SrPredictorConfig{});
   const gp::TriangleMesh grid = unitGrid(n);
   const MatrixX3fR V = grid.V.cast<float>();
-  double t = 10.0;
-  for (int k = 0; k < 4; ++k) EXPECT_EQ(p.push(V, grid.F, t += 0.033), gp::SrPredictor::Outcome::kFilling);
+  int64_t t = 10'000'000'000;  // [ns]
+  const int64_t dt = 33'333'333, second = 1'000'000'000;
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(p.push(V, grid.F, t += dt), gp::SrPredictor::Outcome::kFilling);
   EXPECT_FALSE(p.hasOutput());
-  EXPECT_EQ(p.push(V, grid.F, t += 0.033), gp::SrPredictor::Outcome::kPredicted);
-  EXPECT_NEAR(p.fineStamp(), t - 2 * 0.033, 1e-9);  // the centre of five
+  EXPECT_EQ(p.push(V, grid.F, t += dt), gp::SrPredictor::Outcome::kPredicted);
+  EXPECT_EQ(p.fineStampNs(), t - 2 * dt);  // the centre of five, exactly
+  // The ring wraps: each new frame's output is the centre of the newest five (its first slot reused first).
+  for (int k = 0; k < 7; ++k) {
+    ASSERT_EQ(p.push(V, grid.F, t += dt), gp::SrPredictor::Outcome::kPredicted);
+    EXPECT_EQ(p.fineStampNs(), t - 2 * dt);
+  }
   EXPECT_EQ(p.fineVertices().rows(), 32 * 32);
   const MatrixX3fR good = p.fineVertices();
   // NaN: rejected, output kept.
   MatrixX3fR bad = V;
   bad(3, 1) = std::numeric_limits<float>::quiet_NaN();
   std::string why;
-  EXPECT_EQ(p.push(bad, grid.F, t += 0.033, &why), gp::SrPredictor::Outcome::kRejected);
+  EXPECT_EQ(p.push(bad, grid.F, t += dt, &why), gp::SrPredictor::Outcome::kRejected);
   EXPECT_NE(why.find("non-finite"), std::string::npos);
   EXPECT_EQ((p.fineVertices() - good).norm(), 0.0f);
   // A stamp going backwards and a gap restart the window.
-  EXPECT_EQ(p.push(V, grid.F, t - 1.0, &why), gp::SrPredictor::Outcome::kRestarted);
+  EXPECT_EQ(p.push(V, grid.F, t - second, &why), gp::SrPredictor::Outcome::kRestarted);
   EXPECT_NE(why.find("backwards"), std::string::npos);
-  t -= 1.0;
-  EXPECT_EQ(p.push(V, grid.F, t += 1.0, &why), gp::SrPredictor::Outcome::kRestarted);
+  t -= second;
+  EXPECT_EQ(p.push(V, grid.F, t += second, &why), gp::SrPredictor::Outcome::kRestarted);
   EXPECT_NE(why.find("gap"), std::string::npos);
   EXPECT_EQ(p.windowSize(), 1);
   // Another mesh: a 10 x 10 sheet is parameterized and the window restarts.
   const gp::TriangleMesh other = unitGrid(10);
-  EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += 0.033, &why), gp::SrPredictor::Outcome::kRestarted);
+  EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += dt, &why), gp::SrPredictor::Outcome::kRestarted);
   EXPECT_NE(why.find("changed"), std::string::npos);
   EXPECT_LT(std::abs(p.parameterizationStretch() - 1.0), 0.1);
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += 0.033), gp::SrPredictor::Outcome::kFilling);
-  EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += 0.033), gp::SrPredictor::Outcome::kPredicted);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += dt), gp::SrPredictor::Outcome::kFilling);
+  EXPECT_EQ(p.push(other.V.cast<float>(), other.F, t += dt), gp::SrPredictor::Outcome::kPredicted);
   // Faces naming a missing vertex are refused without touching the output.
   gp::MatrixX3iR broken = grid.F;
   broken(0, 0) = 999;
-  EXPECT_EQ(p.push(V, broken, t += 0.033, &why), gp::SrPredictor::Outcome::kRejected);
+  EXPECT_EQ(p.push(V, broken, t += dt, &why), gp::SrPredictor::Outcome::kRejected);
 }
 
 }  // namespace

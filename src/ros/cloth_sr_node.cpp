@@ -38,7 +38,7 @@ void ClothSrNode::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) 
       return;
     }
     const bool wanted = mesh_pub_.getNumSubscribers() > 0 || marker_pub_.getNumSubscribers() > 0;
-    const auto outcome = predictor_->push(V_, F_, msg->header.stamp.toSec(), &why, wanted);
+    const auto outcome = predictor_->push(V_, F_, static_cast<int64_t>(msg->header.stamp.toNSec()), &why, wanted);
     switch (outcome) {
       case gp::SrPredictor::Outcome::kRejected:
         ++stats_.rejected;
@@ -49,14 +49,11 @@ void ClothSrNode::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) 
       case gp::SrPredictor::Outcome::kRestarted:
         ++restarts_;
         last_restart_ = why;
-        stamps_.clear();
         ROS_WARN_THROTTLE(1.0, "cloth_sr_node: window restarted (%ld so far), last good mesh kept: %s", restarts_, why.c_str());
         break;
       default:
         break;
     }
-    stamps_.push_back(msg->header.stamp);
-    while (static_cast<int>(stamps_.size()) > predictor_->model().config().frames) stamps_.pop_front();
     frame_id_ = msg->header.frame_id;
     if (outcome == gp::SrPredictor::Outcome::kFilling || outcome == gp::SrPredictor::Outcome::kRestarted) return;
     if (outcome == gp::SrPredictor::Outcome::kWindowed) {
@@ -64,7 +61,7 @@ void ClothSrNode::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) 
       return;
     }
     std_msgs::Header header;
-    header.stamp = stamps_[predictor_->model().referenceFrame()];
+    header.stamp.fromNSec(static_cast<uint64_t>(predictor_->fineStampNs()));
     header.frame_id = frame_id_;
     if (mesh_pub_.getNumSubscribers() > 0) {
       fillMeshMsg(predictor_->fineVertices(), triangles_, header, mesh_msg_);

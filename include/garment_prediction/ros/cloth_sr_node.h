@@ -8,7 +8,6 @@
 // logged (throttled) and counted on /diagnostics, and the last good fine mesh stays published (latched).
 // With nobody subscribed the window is still kept (sampling is cheap) but nothing is predicted.
 
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,7 +49,6 @@ class ClothSrNode {
   ros::Subscriber sub_;
   diagnostic_updater::Updater diagnostics_;
   ros::Timer diagnostics_timer_;
-  std::deque<ros::Time> stamps_;  ///< the predictor's window, by stamp (exact, for the output header)
   std::string frame_id_;
   gp::MatrixX3fR V_;
   gp::MatrixX3iR F_;

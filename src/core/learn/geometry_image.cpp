@@ -127,14 +127,19 @@ MatrixX3iR imageFaces(int n) {
   return F;
 }
 
-MatrixX3fR imageVertices(const std::vector<float>& image, int n) {
+void imageVertices(const std::vector<float>& image, int n, MatrixX3fR& V) {
   const int m = n * n;
   if (n < 2 || static_cast<int>(image.size()) != 3 * m) {
     throw InputError("geometry image: expected 3 x " + std::to_string(n) + " x " + std::to_string(n) + " values, got " +
                      std::to_string(image.size()));
   }
-  MatrixX3fR V(m, 3);
+  V.resize(m, 3);
   for (int p = 0; p < m; ++p) V.row(p) << image[p], image[m + p], image[2 * m + p];
+}
+
+MatrixX3fR imageVertices(const std::vector<float>& image, int n) {
+  MatrixX3fR V;
+  imageVertices(image, n, V);
   return V;
 }
 

@@ -26,6 +26,8 @@ SrPredictor::SrPredictor(SrModel model, const SrPredictorConfig& config)
   if (config_.smoothing.iterations < 0 || !(config_.smoothing.range_sigma_m > 0)) {
     throw InputError("sr predictor: smoothing needs iterations >= 0 and a positive sigma");
   }
+  window_.resize(model_.config().frames);
+  images_.resize(model_.config().frames);
 }
 
 void SrPredictor::rebuildSampler(const MatrixX3fR& V, const MatrixX3iR& F) {
@@ -44,17 +46,13 @@ void SrPredictor::rebuildSampler(const MatrixX3fR& V, const MatrixX3iR& F) {
   }
 }
 
-SrPredictor::Outcome SrPredictor::push(const MatrixX3fR& V, const MatrixX3iR& F, double stamp_s, std::string* reason,
+SrPredictor::Outcome SrPredictor::push(const MatrixX3fR& V, const MatrixX3iR& F, int64_t stamp_ns, std::string* reason,
                                        bool predict) {
   auto say = [reason](const std::string& why) {
     if (reason) *reason = why;
   };
   if (!V.allFinite()) {
     say("non-finite coarse positions");
-    return Outcome::kRejected;
-  }
-  if (!std::isfinite(stamp_s)) {
-    say("non-finite stamp");
     return Outcome::kRejected;
   }
   bool restarted = false;
@@ -74,46 +72,51 @@ SrPredictor::Outcome SrPredictor::push(const MatrixX3fR& V, const MatrixX3iR& F,
     if (!first) say("the coarse mesh changed (" + std::to_string(num_vertices_) + " -> " + std::to_string(V.rows()) + " vertices)");
     num_vertices_ = static_cast<int>(V.rows());
     topology_ = topo;
-    window_.clear();
+    count_ = 0;
     restarted = !first;
-  } else if (!window_.empty()) {
-    const double dt = stamp_s - window_.back().stamp_s;
+  } else if (count_ > 0) {
+    const double dt = 1e-9 * static_cast<double>(stamp_ns - frameAt(count_ - 1).stamp_ns);
     if (dt <= 0) {
       say("stamp went backwards or repeated (" + std::to_string(dt) + " s)");
-      window_.clear();
+      count_ = 0;
       restarted = true;
     } else if (dt > config_.max_gap_s) {
       say("gap of " + std::to_string(dt) + " s in the stream");
-      window_.clear();
+      count_ = 0;
       restarted = true;
     }
   }
   auto t0 = std::chrono::steady_clock::now();
-  Frame frame;
-  frame.stamp_s = stamp_s;
+  // Into the next slot of the ring; a full ring overwrites its oldest frame.
+  const int size = static_cast<int>(window_.size());
+  if (count_ == 0) head_ = 0;
+  Frame& frame = window_[(head_ + count_) % size];
+  if (count_ < size) {
+    ++count_;
+  } else {
+    head_ = (head_ + 1) % size;
+  }
+  frame.stamp_ns = stamp_ns;
   sampleImage(sampler_, V, frame.image);
-  window_.push_back(std::move(frame));
-  while (static_cast<int>(window_.size()) > model_.config().frames) window_.pop_front();
   const double sampling_ms = msSince(t0);
-  if (static_cast<int>(window_.size()) < model_.config().frames) return restarted ? Outcome::kRestarted : Outcome::kFilling;
+  if (count_ < size) return restarted ? Outcome::kRestarted : Outcome::kFilling;
   if (!predict) return Outcome::kWindowed;
 
-  std::vector<const std::vector<float>*> images;
-  for (const Frame& f : window_) images.push_back(&f.image);
+  for (int k = 0; k < size; ++k) images_[k] = &frameAt(k).image;
   t0 = std::chrono::steady_clock::now();
-  model_.predict(images, fine_image_, config_.threads);
+  model_.predict(images_, fine_image_, config_.threads);
   timings_.prediction_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
-  MatrixX3fR out = imageVertices(fine_image_, model_.fineSide());
-  if (!out.allFinite()) {
+  imageVertices(fine_image_, model_.fineSide(), out_);
+  if (!out_.allFinite()) {
     say("the network produced non-finite positions (last good mesh kept)");
     return Outcome::kRejected;
   }
-  smoother_.apply(out, config_.smoothing);
-  fine_V_.swap(out);
+  smoother_.apply(out_, config_.smoothing);
+  fine_V_.swap(out_);
   timings_.reconstruction_ms = msSince(t0);
   timings_.sampling_ms = sampling_ms;
-  fine_stamp_s_ = window_[model_.referenceFrame()].stamp_s;
+  fine_stamp_ns_ = frameAt(model_.referenceFrame()).stamp_ns;
   has_output_ = true;
   return Outcome::kPredicted;
 }

@@ -203,7 +203,7 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
         const auto [a, b] = evaluated(static_cast<int>(s->fine.size()));
         for (int k = 0; k < static_cast<int>(s->coarse.size()); ++k) {
           const MatrixX3fR C = imageVertices(s->coarse[k], nc);
-          if (predictor.push(C, coarse_grid.F, k / 30.0) != SrPredictor::Outcome::kPredicted) continue;
+          if (predictor.push(C, coarse_grid.F, k * int64_t{33'333'333}) != SrPredictor::Outcome::kPredicted) continue;
           const int t = k - lag;
           if (t < a || t > b) continue;
           sampling.push_back(predictor.timings().sampling_ms);
@@ -230,7 +230,7 @@ void runEvalSr(const std::string& dataset, const std::vector<std::string>& model
           for (int k = 0; k < static_cast<int>(val.front()->coarse.size()); ++k) {
             const MatrixX3fR C = imageVertices(val.front()->coarse[k], nc);
             const auto t0 = Clock::now();
-            if (predictor.push(C, coarse_grid.F, k / 30.0) == SrPredictor::Outcome::kPredicted) ms.push_back(msSince(t0));
+            if (predictor.push(C, coarse_grid.F, k * int64_t{33'333'333}) == SrPredictor::Outcome::kPredicted) ms.push_back(msSince(t0));
           }
         });
         r.busy_ms = coarse_busy + median(ms);

@@ -43,6 +43,8 @@ MatrixX3iR imageFaces(int n);
 
 /// The vertices of an image's mesh (n*n x 3 [m], pixel r * n + c). Throws InputError unless image has 3 n^2 values.
 MatrixX3fR imageVertices(const std::vector<float>& image, int n);
+/// The same into V (resized only when its size differs).
+void imageVertices(const std::vector<float>& image, int n, MatrixX3fR& V);
 
 struct FeatureSmoothingConfig {
   int iterations = 1;            ///< passes, >= 0

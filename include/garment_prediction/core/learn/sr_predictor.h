@@ -10,7 +10,6 @@
 // parameterized onto the square once, on its first frame (square_parameterization.h).
 
 #include <cstdint>
-#include <deque>
 #include <string>
 #include <vector>
 
@@ -42,18 +41,19 @@ class SrPredictor {
 
   SrPredictor(SrModel model, const SrPredictorConfig& config);
 
-  /// Takes one coarse frame: V (#V x 3 [m]) on faces F, stamped stamp_s [s], and predicts unless `predict` is false.
-  /// `reason` (if given) names what a restart or rejection was about.
-  Outcome push(const MatrixX3fR& V, const MatrixX3iR& F, double stamp_s, std::string* reason = nullptr,
+  /// Takes one coarse frame: V (#V x 3 [m]) on faces F, stamped stamp_ns [ns] (integer, so a caller gets its own
+  /// stamp back exactly), and predicts unless `predict` is false. `reason` (if given) names what a restart or
+  /// rejection was about. After the first frames, nothing is allocated here but LibTorch's tensors.
+  Outcome push(const MatrixX3fR& V, const MatrixX3iR& F, int64_t stamp_ns, std::string* reason = nullptr,
                bool predict = true);
 
   bool hasOutput() const { return has_output_; }
   const MatrixX3fR& fineVertices() const { return fine_V_; }  ///< fineSide()^2 x 3 [m]
   const MatrixX3iR& fineFaces() const { return fine_F_; }
-  double fineStamp() const { return fine_stamp_s_; }          ///< the stamp of the frame the output belongs to
+  int64_t fineStampNs() const { return fine_stamp_ns_; }      ///< the stamp of the frame the output belongs to [ns]
   const SrTimings& timings() const { return timings_; }
   const SrModel& model() const { return model_; }
-  int windowSize() const { return static_cast<int>(window_.size()); }
+  int windowSize() const { return count_; }
   /// The stretch of the parameterization in use (1 for a grid mesh).
   double parameterizationStretch() const { return stretch_; }
 
@@ -69,13 +69,18 @@ class SrPredictor {
   double stretch_ = 1.0;
   struct Frame {
     std::vector<float> image;
-    double stamp_s;
+    int64_t stamp_ns = 0;
   };
-  std::deque<Frame> window_;
+  /// The window as a ring of model().config().frames slots, images reused: frame k (0 oldest) is
+  /// window_[(head_ + k) % size].
+  std::vector<Frame> window_;
+  int head_ = 0, count_ = 0;
+  const Frame& frameAt(int k) const { return window_[(head_ + k) % window_.size()]; }
+  std::vector<const std::vector<float>*> images_;
   std::vector<float> fine_image_;
-  MatrixX3fR fine_V_;
+  MatrixX3fR fine_V_, out_;
   MatrixX3iR fine_F_;
-  double fine_stamp_s_ = 0.0;
+  int64_t fine_stamp_ns_ = 0;
   bool has_output_ = false;
   SrTimings timings_;
 };
