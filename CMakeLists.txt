@@ -40,47 +40,47 @@ catkin_package(
 
 # ---- core: no ROS ---------------------------------------------------------------------------------------
 add_library(garment_prediction_core
-  src/core/adaptive_loop.cpp
-  src/core/atomic_file.cpp
-  src/core/body_collider.cpp
-  src/core/body_model.cpp
-  src/core/body_primitive.cpp
-  src/core/bullet_cloth.cpp
-  src/core/cloth_material.cpp
-  src/core/cloth_scene.cpp
-  src/core/cloth_sequence.cpp
-  src/core/cloth_solver.cpp
-  src/core/closest_point.cpp
-  src/core/curvature.cpp
-  src/core/deformation_degree.cpp
-  src/core/primitive_collider.cpp
-  src/core/mesh_collider.cpp
-  src/core/bvh_clip.cpp
-  src/core/garment_binding.cpp
-  src/core/garment_generator.cpp
-  src/core/garment_skinner.cpp
-  src/core/garment_stream.cpp
-  src/core/h5_io.cpp
-  src/core/mannequin.cpp
-  src/core/mesh_io.cpp
-  src/core/mesh_processing.cpp
-  src/core/mesh_topology.cpp
-  src/core/mesh_transfer.cpp
-  src/core/motion.cpp
-  src/core/motion_source.cpp
-  src/core/multiprecision_mesh.cpp
-  src/core/multiprecision_sequence.cpp
-  src/core/pose_gate.cpp
-  src/core/procedural_motion.cpp
-  src/core/region_coarsening.cpp
-  src/core/progress.cpp
-  src/core/retarget.cpp
-  src/core/rotation.cpp
-  src/core/smpl_body.cpp
-  src/core/smpl_joints.cpp
-  src/core/smpl_pose.cpp
-  src/core/sparse_weights.cpp
-  src/core/triangle_mesh.cpp
+  src/core/multiprecision/adaptive_loop.cpp
+  src/core/util/atomic_file.cpp
+  src/core/physics/body_collider.cpp
+  src/core/body/body_model.cpp
+  src/core/body/body_primitive.cpp
+  src/core/physics/bullet_cloth.cpp
+  src/core/physics/cloth_material.cpp
+  src/core/physics/cloth_scene.cpp
+  src/core/physics/cloth_sequence.cpp
+  src/core/physics/cloth_solver.cpp
+  src/core/mesh/closest_point.cpp
+  src/core/mesh/curvature.cpp
+  src/core/multiprecision/deformation_degree.cpp
+  src/core/physics/primitive_collider.cpp
+  src/core/physics/mesh_collider.cpp
+  src/core/motion/bvh_clip.cpp
+  src/core/garment/garment_binding.cpp
+  src/core/garment/garment_generator.cpp
+  src/core/garment/garment_skinner.cpp
+  src/core/garment/garment_stream.cpp
+  src/core/util/h5_io.cpp
+  src/core/body/mannequin.cpp
+  src/core/mesh/mesh_io.cpp
+  src/core/mesh/mesh_processing.cpp
+  src/core/mesh/mesh_topology.cpp
+  src/core/mesh/mesh_transfer.cpp
+  src/core/motion/motion.cpp
+  src/core/motion/motion_source.cpp
+  src/core/multiprecision/multiprecision_mesh.cpp
+  src/core/multiprecision/multiprecision_sequence.cpp
+  src/core/body/pose_gate.cpp
+  src/core/motion/procedural_motion.cpp
+  src/core/multiprecision/region_coarsening.cpp
+  src/core/util/progress.cpp
+  src/core/motion/retarget.cpp
+  src/core/body/rotation.cpp
+  src/core/body/smpl_body.cpp
+  src/core/body/smpl_joints.cpp
+  src/core/body/smpl_pose.cpp
+  src/core/body/sparse_weights.cpp
+  src/core/mesh/triangle_mesh.cpp
   src/core/learn/garment_dataset.cpp
   src/core/learn/gcn_dataset.cpp
   src/core/learn/gcn_features.cpp
@@ -105,7 +105,9 @@ add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/lea
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
-add_executable(gp src/tools/gp.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
+add_executable(gp src/tools/gp.cpp src/tools/gp/make_body.cpp src/tools/gp/make_garment.cpp
+  src/tools/gp/body_info.cpp src/tools/gp/retarget.cpp src/tools/gp/simulate.cpp src/tools/gp/multiprecision.cpp
+  src/tools/gp/bench_skin.cpp src/tools/gp/bench_sim.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
   src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/eval_sr.cpp src/tools/gp/bench_stream.cpp src/tools/malloc_count.cpp)
 target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")

@@ -21,7 +21,7 @@ betas_tolerance: 0.01
 # restart_after_backward: a pose older than the previous one is rejected; this many in a row (a rosbag loop, a
 #   restarted source) start a new stream: the last is accepted and the GCN state restarts. >= 1.
 restart_after_backward: 3
-# body_model: SMPL-format body model, HDF5 (see include/garment_prediction/core/body_model.h). Required.
+# body_model: SMPL-format body model, HDF5 (see include/garment_prediction/core/body/body_model.h). Required.
 # garment: garment mesh in the body's rest pose (OBJ or any format assimp reads). Required.
 # body_id: accept only poses with this body_id; empty accepts every pose.
 body_id: ""

@@ -1,4 +1,4 @@
-# Cloth material presets (SI units). Fields (all optional; defaults in core/cloth_material.h):
+# Cloth material presets (SI units). Fields (all optional; defaults in core/physics/cloth_material.h):
 #   density_kg_m2       areal density [kg/m^2], > 0
 #   stretch_compliance  XPBD edge compliance [m/N] (inverse membrane stiffness), >= 0
 #   bend_stiffness_nm   isometric bending stiffness [N m], >= 0

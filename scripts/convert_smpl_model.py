@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Convert an official SMPL model pickle (basicModel_*.pkl / SMPL_*.pkl) into garment_prediction's HDF5 body
-model format (SMPL's own array names; see include/garment_prediction/core/body_model.h).
+model format (SMPL's own array names; see include/garment_prediction/core/body/body_model.h).
 
 Uses only Debian's python3-numpy and python3-h5py: the chumpy arrays and the scipy sparse J_regressor inside
 SMPL's pickles are unpickled into small stand-in classes, so neither chumpy nor scipy is needed.

@@ -5,11 +5,11 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/body_primitive.h"
-#include "garment_prediction/core/mannequin.h"
-#include "garment_prediction/core/mesh_processing.h"
-#include "garment_prediction/core/rotation.h"
-#include "garment_prediction/core/smpl_body.h"
+#include "garment_prediction/core/body/body_primitive.h"
+#include "garment_prediction/core/body/mannequin.h"
+#include "garment_prediction/core/mesh/mesh_processing.h"
+#include "garment_prediction/core/body/rotation.h"
+#include "garment_prediction/core/body/smpl_body.h"
 #include "test_util.h"
 
 namespace {

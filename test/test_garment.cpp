@@ -6,14 +6,14 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/garment_generator.h"
-#include "garment_prediction/core/garment_skinner.h"
-#include "garment_prediction/core/mannequin.h"
-#include "garment_prediction/core/mesh_processing.h"
-#include "garment_prediction/core/motion_source.h"
-#include "garment_prediction/core/rotation.h"
-#include "garment_prediction/core/smpl_joints.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/garment/garment_generator.h"
+#include "garment_prediction/core/garment/garment_skinner.h"
+#include "garment_prediction/core/body/mannequin.h"
+#include "garment_prediction/core/mesh/mesh_processing.h"
+#include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/body/rotation.h"
+#include "garment_prediction/core/body/smpl_joints.h"
 #include "test_util.h"
 
 namespace {

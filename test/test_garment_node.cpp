@@ -16,13 +16,13 @@
 
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
-#include "garment_prediction/core/body_model.h"
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/garment_skinner.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/garment/garment_skinner.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
-#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
-#include "garment_prediction/core/multiprecision_sequence.h"
+#include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
 
 namespace {
 

@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/atomic_file.h"
-#include "garment_prediction/core/body_model.h"
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/h5_io.h"
-#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/util/atomic_file.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
 #include "test_util.h"
 
 namespace {

@@ -10,14 +10,14 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/body_collider.h"
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/physics/body_collider.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn_trainer.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
-#include "garment_prediction/core/mesh_io.h"
-#include "garment_prediction/core/procedural_motion.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
+#include "garment_prediction/core/motion/procedural_motion.h"
 #include "test_util.h"
 
 namespace {

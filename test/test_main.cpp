@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/body_model.h"
-#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
 #include "test_util.h"
 
 namespace gp_test {

@@ -7,11 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/bvh_clip.h"
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/motion_source.h"
-#include "garment_prediction/core/pose_gate.h"
-#include "garment_prediction/core/rotation.h"
+#include "garment_prediction/core/motion/bvh_clip.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/body/pose_gate.h"
+#include "garment_prediction/core/body/rotation.h"
 #include "test_util.h"
 
 namespace {

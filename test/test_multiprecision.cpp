@@ -10,18 +10,18 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/adaptive_loop.h"
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/curvature.h"
-#include "garment_prediction/core/deformation_degree.h"
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/mesh_processing.h"
-#include "garment_prediction/core/mesh_topology.h"
-#include "garment_prediction/core/h5_io.h"
-#include "garment_prediction/core/multiprecision_mesh.h"
-#include "garment_prediction/core/mesh_transfer.h"
-#include "garment_prediction/core/multiprecision_sequence.h"
-#include "garment_prediction/core/region_coarsening.h"
+#include "garment_prediction/core/multiprecision/adaptive_loop.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/mesh/curvature.h"
+#include "garment_prediction/core/multiprecision/deformation_degree.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/mesh/mesh_processing.h"
+#include "garment_prediction/core/mesh/mesh_topology.h"
+#include "garment_prediction/core/util/h5_io.h"
+#include "garment_prediction/core/multiprecision/multiprecision_mesh.h"
+#include "garment_prediction/core/mesh/mesh_transfer.h"
+#include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
+#include "garment_prediction/core/multiprecision/region_coarsening.h"
 #include "test_util.h"
 
 namespace {

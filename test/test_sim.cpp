@@ -5,16 +5,16 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/bullet_cloth.h"
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/cloth_sequence.h"
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/garment_generator.h"
-#include "garment_prediction/core/mannequin.h"
-#include "garment_prediction/core/mesh_collider.h"
-#include "garment_prediction/core/mesh_io.h"
-#include "garment_prediction/core/smpl_body.h"
-#include "garment_prediction/core/primitive_collider.h"
+#include "garment_prediction/core/physics/bullet_cloth.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/cloth_sequence.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/garment/garment_generator.h"
+#include "garment_prediction/core/body/mannequin.h"
+#include "garment_prediction/core/physics/mesh_collider.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
+#include "garment_prediction/core/body/smpl_body.h"
+#include "garment_prediction/core/physics/primitive_collider.h"
 #include "test_util.h"
 
 namespace {

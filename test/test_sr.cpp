@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/h5_io.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 #include "garment_prediction/core/learn/square_parameterization.h"
 #include "garment_prediction/core/learn/sr_dataset.h"

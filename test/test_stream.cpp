@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/garment_stream.h"
-#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/garment/garment_stream.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
 #include "malloc_count.h"
 #include "test_util.h"
 

@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "garment_prediction/core/smpl_body.h"
-#include "garment_prediction/core/triangle_mesh.h"
+#include "garment_prediction/core/body/smpl_body.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
 
 namespace gp_test {
 

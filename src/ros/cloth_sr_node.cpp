@@ -1,6 +1,6 @@
 #include "garment_prediction/ros/cloth_sr_node.h"
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/ros/msg_conversion.h"
 
 namespace gp_ros {

@@ -1,7 +1,7 @@
 #include "garment_prediction/ros/garment_node.h"
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/mesh_io.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
 
 namespace gp_ros {

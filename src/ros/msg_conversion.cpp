@@ -1,6 +1,6 @@
 #include "garment_prediction/ros/msg_conversion.h"
 
-#include "garment_prediction/core/frames.h"
+#include "garment_prediction/core/body/frames.h"
 
 namespace gp_ros {
 

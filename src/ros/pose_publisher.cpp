@@ -1,7 +1,7 @@
 #include "garment_prediction/ros/pose_publisher.h"
 
 #include "garment_prediction/SmplPose.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/ros/msg_conversion.h"
 
 namespace gp_ros {

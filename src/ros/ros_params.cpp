@@ -1,6 +1,6 @@
 #include "garment_prediction/ros/ros_params.h"
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp_ros {
 

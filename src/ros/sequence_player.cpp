@@ -1,8 +1,8 @@
 #include "garment_prediction/ros/sequence_player.h"
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/h5_io.h"
-#include "garment_prediction/core/multiprecision_sequence.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
+#include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
 #include "garment_prediction/ros/msg_conversion.h"
 
 namespace gp_ros {

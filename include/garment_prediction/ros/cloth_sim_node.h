@@ -14,8 +14,8 @@
 
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/pose_gate.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/body/pose_gate.h"
 #include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {

@@ -10,8 +10,8 @@
 
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/TriangleMesh.h"
-#include "garment_prediction/core/smpl_body.h"
-#include "garment_prediction/core/triangle_mesh.h"
+#include "garment_prediction/core/body/smpl_body.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
 
 namespace gp_ros {
 

@@ -9,9 +9,9 @@
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
 
-#include "garment_prediction/core/motion.h"
-#include "garment_prediction/core/motion_source.h"
-#include "garment_prediction/core/smpl_body.h"
+#include "garment_prediction/core/motion/motion.h"
+#include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/body/smpl_body.h"
 
 namespace gp_ros {
 

@@ -12,7 +12,7 @@
 #include <visualization_msgs/Marker.h>
 
 #include "garment_prediction/TriangleMesh.h"
-#include "garment_prediction/core/cloth_sequence.h"
+#include "garment_prediction/core/physics/cloth_sequence.h"
 
 namespace gp_ros {
 

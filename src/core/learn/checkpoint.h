@@ -10,7 +10,7 @@
 
 #include <torch/torch.h>
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp {
 

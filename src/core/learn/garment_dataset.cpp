@@ -8,7 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp {
 

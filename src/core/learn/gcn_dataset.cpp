@@ -7,8 +7,8 @@
 #include <sstream>
 
 
-#include "garment_prediction/core/body_model.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp {
 

@@ -7,8 +7,8 @@
 
 #include <omp.h>
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/h5_io.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 
 namespace gp {

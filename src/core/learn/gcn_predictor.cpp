@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include "garment_prediction/core/body_collider.h"
+#include "garment_prediction/core/physics/body_collider.h"
 
 namespace gp {
 

@@ -11,7 +11,7 @@
 #include <torch/torch.h>
 
 #include "checkpoint.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 
 namespace gp {

@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp {
 

@@ -9,7 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "garment_prediction/core/error.h"
-#include "garment_prediction/core/h5_io.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
 #include "sr_network.h"
 
 namespace gp {

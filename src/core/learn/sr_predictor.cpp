@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn_model.h"
 #include "garment_prediction/core/learn/square_parameterization.h"
 

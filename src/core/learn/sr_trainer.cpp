@@ -7,7 +7,7 @@
 #include <random>
 
 #include "checkpoint.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 #include "sr_network.h"
 

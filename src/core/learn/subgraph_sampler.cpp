@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/error.h"
 
 namespace gp {
 

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <thread>
 #include <utility>
@@ -11,12 +12,22 @@
 
 #include <CLI/CLI.hpp>
 
+namespace gp {
+class SmplBody;
+}
+
 namespace gp::cli {
 
 using Command = std::pair<CLI::App*, std::function<void()>>;
 
 /// The package's source directory (models/, config/, scripts/).
 const std::string& dataDir();
+/// Defaults shared by several subcommands: the shipped mannequin, the CMU joint map, CMU 01_01.
+std::string defaultBody();
+std::string defaultJointMap();
+std::string defaultBvh();
+/// A body model file opened as a posable body.
+std::unique_ptr<SmplBody> openBody(const std::string& path);
 
 /// Writes a benchmark CSV atomically and its PNG plot (time against error, scripts/plot_bench.py) beside it; the
 /// CSV is kept if plotting fails, which is an error naming the plot.
@@ -48,6 +59,12 @@ void withOneCoreBusy(bool busy, F&& f) {
   if (spinner.joinable()) spinner.join();
 }
 
+Command addMakeBody(CLI::App& app);
+Command addMakeGarment(CLI::App& app);
+Command addBodyInfo(CLI::App& app);
+Command addRetarget(CLI::App& app);
+Command addSimulate(CLI::App& app);
+Command addMultiprecision(CLI::App& app);
 Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);
 Command addTrainMlp(CLI::App& app);
@@ -58,7 +75,9 @@ bool isSrDataset(const std::string& dir);
 /// models: the shipped one first (rows sr, sr_smoothed), then extras (rows sr_<file stem>).
 void runEvalSr(const std::string& dataset, const std::vector<std::string>& models, int threads, bool busy_core,
                int fine_frames, const std::string& out);
-/// Registers `stream` on gp's `bench` subcommand.
+/// Register `skin`, `sim` and `stream` on gp's `bench` subcommand.
+Command addBenchSkin(CLI::App& bench);
+Command addBenchSim(CLI::App& bench);
 Command addBenchStream(CLI::App& bench);
 
 }  // namespace gp::cli

@@ -7,12 +7,12 @@
 #include <sstream>
 
 #include "commands.h"
-#include "garment_prediction/core/atomic_file.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/atomic_file.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/sr_dataset.h"
-#include "garment_prediction/core/mesh_io.h"
-#include "garment_prediction/core/progress.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
+#include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
 

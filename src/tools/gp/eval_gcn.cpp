@@ -11,14 +11,14 @@
 #include <sstream>
 
 #include "commands.h"
-#include "garment_prediction/core/atomic_file.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/atomic_file.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn_dataset.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/mlp_baseline.h"
-#include "garment_prediction/core/mannequin.h"
-#include "garment_prediction/core/primitive_collider.h"
-#include "garment_prediction/core/progress.h"
+#include "garment_prediction/core/body/mannequin.h"
+#include "garment_prediction/core/physics/primitive_collider.h"
+#include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
 namespace {

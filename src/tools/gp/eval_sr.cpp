@@ -11,12 +11,12 @@
 #include <sstream>
 
 #include "commands.h"
-#include "garment_prediction/core/adaptive_loop.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/multiprecision/adaptive_loop.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/sr_predictor.h"
 #include "garment_prediction/core/learn/sr_trainer.h"
-#include "garment_prediction/core/mesh_topology.h"
-#include "garment_prediction/core/progress.h"
+#include "garment_prediction/core/mesh/mesh_topology.h"
+#include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
 namespace {

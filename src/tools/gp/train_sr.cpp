@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "commands.h"
-#include "garment_prediction/core/atomic_file.h"
-#include "garment_prediction/core/error.h"
+#include "garment_prediction/core/util/atomic_file.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/sr_trainer.h"
-#include "garment_prediction/core/progress.h"
+#include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
 namespace {

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/multiprecision_sequence.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
 
 namespace gp {
 

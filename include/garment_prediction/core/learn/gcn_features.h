@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "garment_prediction/core/garment_skinner.h"
+#include "garment_prediction/core/garment/garment_skinner.h"
 
 namespace gp {
 

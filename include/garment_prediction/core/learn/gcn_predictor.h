@@ -6,7 +6,7 @@
 
 #include <memory>
 
-#include "garment_prediction/core/colliders.h"
+#include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/learn/gcn_model.h"
 
 namespace gp {

@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-#include "garment_prediction/core/triangle_mesh.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
 
 namespace gp {
 

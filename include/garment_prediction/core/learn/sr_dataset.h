@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "garment_prediction/core/cloth_scene.h"
-#include "garment_prediction/core/cloth_sequence.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/cloth_sequence.h"
 
 namespace gp {
 

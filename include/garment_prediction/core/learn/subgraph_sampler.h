@@ -20,8 +20,8 @@
 
 #include <Eigen/Core>
 
-#include "garment_prediction/core/smpl_joints.h"
-#include "garment_prediction/core/triangle_mesh.h"
+#include "garment_prediction/core/body/smpl_joints.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
 
 namespace gp {
 

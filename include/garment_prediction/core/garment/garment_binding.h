@@ -1,0 +1,24 @@
+#pragma once
+// Binding a garment to the body (paper eq. 8-9): every garment vertex is attached to its nearest point on the
+// rest body surface, takes that point's skinning weights, and keeps its offset D from it.
+
+#include <Eigen/Core>
+
+#include "garment_prediction/core/body/smpl_body.h"
+#include "garment_prediction/core/body/sparse_weights.h"
+
+namespace gp {
+
+struct GarmentBinding {
+  Eigen::VectorXi body_face;   ///< #G: nearest body triangle
+  MatrixX3dR barycentric;      ///< #G x 3: nearest point's barycentric coordinates on that triangle
+  MatrixX3dR offset_m;         ///< #G x 3: D = garment rest vertex - nearest body point [m], SMPL frame
+  SparseWeights weights;       ///< #G: interpolated body weights (4 largest)
+  double max_distance_m = 0;   ///< largest |D|
+};
+
+/// Binds garment rest vertices G (#G x 3, same frame and pose as the body's rest mesh) to `body`.
+/// Throws InputError if G is empty or not finite.
+GarmentBinding bindGarment(const SmplBody& body, const MatrixX3dR& G_rest);
+
+}  // namespace gp

@@ -1,0 +1,175 @@
+#pragma once
+// The cloth solver: XPBD with small steps (Macklin et al., "Small Steps in Physics Simulation", 2019).
+// Each frame is split into `substeps`; every substep integrates external forces, sweeps the stretch constraints
+// `stretch_iterations` times (lambda accumulated over the sweeps, restarting at zero each substep), every other
+// sweep followed by the collision projection so that support from the body travels through the next sweep, then
+// the bending constraints and the collisions once more. The quality knobs are the substep and sweep counts.
+//
+// Constraints: edge stretch (distance, compliance from the material; shear comes from the triangle edges) and
+// isometric bending (Bergou et al. 2006): for each interior edge, the curvature vector c = sum_i K_i x_i of its
+// four vertices, with K_i the cotangent weights of the rest shape; the constraint C = |c| - |c_rest| with
+// compliance 3 / (A k_bend) keeps the rest curvature's magnitude (exact for flat rest shapes, the standard
+// isometric model; for curved rest shapes, a rotation-invariant reading of it).
+// Forces: gravity, per-triangle aerodynamic drag and lift against the wind, velocity damping.
+// Collisions: planes, spheres and the body, keeping the material's thickness, with Coulomb friction relative
+// to the collider's own motion.
+// Pins: pinned vertices are kinematic; their targets are set per frame (a flag pole, a waistband on the body)
+// and interpolated over the substeps. Long-range attachments (Kim et al. 2012): before every stretch sweep each
+// free vertex is pulled back to within its rest path length of its nearest pin, a limit that is exact for
+// inextensible cloth and carries the pins' support across the whole sheet at once (one sweep alone moves it an
+// edge or so). Two threads: the mesh is split in two halves across the direction support
+// flows in; each half's constraints run in their own thread, those spanning both after them, and per-vertex work
+// is shared. Deterministic: the split and every order depend only on the rest mesh and pins, so the result is
+// bit-identical for any thread count. No allocation in step().
+// Tracking (Kavan et al., "Physics-inspired upsampling for cloth simulation in games", 2011): optional linear
+// constraints sum_k w_k x_k = target, each a low-pass window of vertices asked to sit where a coarse simulation
+// puts the same window; with them a fine run keeps a coarse run's large-scale motion and adds its own folds
+// (the super-resolution datasets, sr_dataset.h). Hard (zero compliance), one Gauss-Seidel sweep per substep after
+// the stretch sweeps, targets interpolated over the substeps like the pins.
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "garment_prediction/core/physics/cloth_material.h"
+#include "garment_prediction/core/physics/colliders.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
+
+namespace gp {
+
+struct SolverConfig {
+  double frame_dt_s = 1.0 / 30.0;                    ///< one step() [s], > 0
+  int substeps = 20;                                 ///< quality knob, >= 1
+  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
+  double air_density_kg_m3 = 1.2;                    ///< for wind forces
+  int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
+  int threads = 2;                                   ///< worker threads, >= 1; results do not depend on it
+  bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
+};
+
+void validateSolverConfig(const SolverConfig& config);
+
+/// What the last step did (for tests and diagnostics).
+struct StepStats {
+  double max_stretch = 0.0;        ///< max over edges of |len / rest - 1| after the step
+  double mean_stretch = 0.0;       ///< mean over edges of |len / rest - 1|
+  double p99_stretch = 0.0;        ///< 99th percentile over edges of |len / rest - 1|
+  double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness), pinched excluded
+  int num_inside = 0;              ///< vertices inside a collider surface after the step, pinched excluded
+  int num_pinched = 0;             ///< vertices caught between two touching body parts (BodyContact::pinched)
+};
+
+class ClothSolver {
+ public:
+  /// Rest mesh (positions = initial state, SMPL-like y-up frame [m]). Throws InputError on a bad mesh or config.
+  ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config);
+  ClothSolver(const ClothSolver&) = delete;
+  ClothSolver& operator=(const ClothSolver&) = delete;
+
+  /// Makes vertices kinematic; their targets start at their current positions.
+  void setPinned(const std::vector<int>& vertices);
+  /// Targets of the pinned vertices at the end of the next step (#pinned x 3, in setPinned's order).
+  void setPinTargets(const MatrixX3dR& targets);
+  const std::vector<int>& pinned() const { return pinned_; }
+
+  /// One tracking window: vertices and weights (normalized to sum to 1 when set).
+  struct TrackingWindow {
+    std::vector<int> vertices;
+    std::vector<double> weights;
+  };
+  /// Replaces the tracking windows; their targets start where the windows are now. Throws InputError on an
+  /// out-of-range vertex, a negative or non-finite weight, or a window whose weights sum to zero.
+  void setTracking(std::vector<TrackingWindow> windows);
+  /// Targets of the tracking windows at the end of the next step (#windows x 3, in setTracking's order) [m].
+  void setTrackingTargets(const MatrixX3dR& targets);
+  /// Each window's weighted average of the current positions (#windows x 3) [m].
+  MatrixX3dR trackedAverages() const;
+
+  void setWind(const Eigen::Vector3d& wind_m_s) { wind_ = wind_m_s; }
+  void setPlanes(std::vector<PlaneCollider> planes) { planes_ = std::move(planes); }
+  void setSpheres(std::vector<SphereCollider> spheres) { spheres_ = std::move(spheres); }
+  /// The body's skinning transforms at fraction u in [0, 1] of the next step.
+  using BodyPoseAt = std::function<std::array<Eigen::Isometry3d, kNumJoints>(double u)>;
+  /// The body collider and its motion over each step.
+  void setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at) {
+    body_ = std::move(body);
+    pose_at_ = std::move(pose_at);
+  }
+
+  /// Advances one frame (config.frame_dt_s).
+  void step();
+  /// Puts the cloth at X (#V x 3) at rest (zero velocity); pinned vertices and their targets move there too.
+  void reset(const MatrixX3dR& X);
+
+  const MatrixX3dR& positions() const { return X_; }
+  const MatrixX3dR& velocities() const { return Vel_; }
+  const MatrixX3iR& faces() const { return F_; }
+  /// Figures of the last step, computed on the first call after it (a body query per vertex and a partial sort
+  /// over the edges: work a real-time loop that never reads them should not pay). Not to be called concurrently
+  /// with step().
+  const StepStats& lastStats() const;
+  /// Kinetic + gravitational potential energy [J]. (XPBD's unconverged constraint residuals make an elastic
+  /// energy 0.5 C^2 / alpha meaningless, so it is left out.)
+  double mechanicalEnergy() const;
+  const SolverConfig& config() const { return config_; }
+  const ClothMaterial& material() const { return material_; }
+
+ private:
+  struct Edge {
+    int a, b;
+    double rest;
+  };
+  struct Bend {
+    std::array<int, 4> v;
+    std::array<double, 4> K;
+    double rest_curvature;
+    double compliance;
+  };
+  void buildConstraints(const TriangleMesh& rest);
+  void buildTethers();
+  void solveTethers();
+  void orderConstraints();
+  void applyForces(double h);
+  Eigen::Vector3d aerodynamicForce(int face) const;
+  /// Runs work(0) and work(1) (the two halves' constraints) on up to two threads.
+  template <typename Work>
+  void inHalves(const Work& work) const;
+  void solveStretch(double h, int begin, int end);
+  void solveBending(double h, int begin, int end);
+  void solveCollisions(double u);
+  void solveTracking(double u);
+  void updateStats() const;
+
+  ClothMaterial material_;
+  SolverConfig config_;
+  MatrixX3iR F_;
+  MatrixX3dR X_, X_prev_, Vel_, P_;
+  Eigen::VectorXd inv_mass_, mass_;
+  std::vector<Edge> edges_;
+  Eigen::VectorXd edge_lambda_;
+  std::vector<Bend> bends_;
+  mutable std::vector<double> strain_;  ///< per edge, for the statistics
+  std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
+  std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
+  MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
+  std::vector<int> pinned_;
+  /// Long-range attachment: a free vertex never farther from its nearest pin than the path between them along
+  /// the rest cloth.
+  struct Tether {
+    int vertex, pin;
+    double max_m;
+  };
+  std::vector<Tether> tethers_;
+  MatrixX3dR pin_from_, pin_to_;
+  std::vector<TrackingWindow> tracking_;
+  MatrixX3dR track_from_, track_to_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
+  std::vector<PlaneCollider> planes_;
+  std::vector<SphereCollider> spheres_;
+  std::shared_ptr<BodyCollider> body_;
+  BodyPoseAt pose_at_;
+  mutable StepStats stats_;
+  mutable bool stats_current_ = true;  ///< stats_ describes X_ (false after a step until lastStats())
+};
+
+}  // namespace gp

@@ -1,0 +1,52 @@
+#pragma once
+// What cloth collides with: planes, spheres, and a body moving with its skeleton. A body collider gives the
+// signed distance [m] of a point (negative inside), the outward normal, and how far the surface under the
+// point moved since the previous pose (for friction). Implementations: the mannequin's analytic round cones
+// (primitive_collider.h) and any skinned body mesh on a CGAL AABB tree (mesh_collider.h).
+
+#include <array>
+
+#include <Eigen/Geometry>
+
+#include "garment_prediction/core/body/smpl_joints.h"
+#include "garment_prediction/core/mesh/triangle_mesh.h"
+
+namespace gp {
+
+struct PlaneCollider {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();  ///< unit, pointing to the free side
+  double offset_m = 0.0;                              ///< plane: normal . x = offset
+};
+
+struct SphereCollider {
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();  ///< current velocity (moving balls)
+  double radius_m = 0.1;
+};
+
+/// One cloth point against the body.
+struct BodyContact {
+  double distance_m = 0.0;                                  ///< signed distance to the surface, < 0 inside
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();        ///< unit, outward
+  Eigen::Vector3d surface_motion_m = Eigen::Vector3d::Zero();  ///< surface displacement since the previous pose
+  /// The point is caught between two body parts that touch (an arm against the torso, a closing elbow), where no
+  /// point is outside both. `normal` then points from the first part to the second and `distance_m` is the signed
+  /// distance to their mid-surface along it: the cloth is held between the parts instead of being pushed through
+  /// one of them.
+  bool pinched = false;
+};
+
+/// A body as a collider, posed by SMPL skinning transforms (world_T_joint * translate(-J_rest)).
+class BodyCollider {
+ public:
+  virtual ~BodyCollider() = default;
+  /// The body's pose for the current substep; the previous pose is kept for surface motion.
+  virtual void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) = 0;
+  /// Chooses, for each cloth point X_i, the parts of the body within `radius_m` it can touch; once per frame, on
+  /// up to `threads` threads (the result does not depend on it).
+  virtual void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1) = 0;
+  /// Contact of point x, which is cloth point i of the last selectCandidates. False if it has no candidate.
+  virtual bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const = 0;
+};
+
+}  // namespace gp

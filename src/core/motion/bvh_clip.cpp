@@ -1,0 +1,102 @@
+#include "garment_prediction/core/motion/bvh_clip.h"
+
+#include <functional>
+#include <map>
+
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+
+#include "garment_prediction/core/util/error.h"
+
+namespace gp {
+
+int BvhClip::jointIndex(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+BvhClip loadBvh(const std::string& path) {
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, 0);
+  if (!scene) throw FileError(path + ": cannot read BVH: " + importer.GetErrorString());
+  if (!scene->mRootNode || scene->mNumAnimations == 0) throw FileError(path + ": no skeleton or no motion in the file");
+  const aiAnimation* anim = scene->mAnimations[0];
+
+  BvhClip clip;
+  // Assimp's BVH importer puts the skeleton root directly under the scene root (or is the scene root).
+  const aiNode* root = scene->mRootNode;
+  std::map<std::string, const aiNodeAnim*> channels;
+  for (unsigned c = 0; c < anim->mNumChannels; ++c) channels[anim->mChannels[c]->mNodeName.C_Str()] = anim->mChannels[c];
+  std::function<void(const aiNode*, int)> visit = [&](const aiNode* node, int parent) {
+    const int index = static_cast<int>(clip.names.size());
+    clip.names.push_back(node->mName.C_Str());
+    clip.parents.push_back(parent);
+    const aiMatrix4x4& m = node->mTransformation;
+    clip.offsets.emplace_back(m.a4, m.b4, m.c4);
+    for (unsigned i = 0; i < node->mNumChildren; ++i) visit(node->mChildren[i], index);
+  };
+  visit(root, -1);
+
+  const int n_frames = static_cast<int>(channels.count(clip.names[0]) ? channels[clip.names[0]]->mNumRotationKeys : 0);
+  if (n_frames <= 0) throw FileError(path + ": the root joint '" + clip.names[0] + "' has no motion channels");
+  if (!(anim->mTicksPerSecond > 0)) throw FileError(path + ": frame time is not positive");
+  clip.fps = anim->mTicksPerSecond;
+
+  clip.local_rotations.assign(n_frames, std::vector<Eigen::Quaterniond>(clip.names.size(), Eigen::Quaterniond::Identity()));
+  clip.root_positions.assign(n_frames, clip.offsets[0]);
+  for (size_t j = 0; j < clip.names.size(); ++j) {
+    const auto it = channels.find(clip.names[j]);
+    if (it == channels.end()) continue;  // end sites carry no channels
+    const aiNodeAnim* ch = it->second;
+    if (static_cast<int>(ch->mNumRotationKeys) != n_frames) {
+      throw FileError(path + ": joint '" + clip.names[j] + "' has " + std::to_string(ch->mNumRotationKeys) +
+                      " frames, the root has " + std::to_string(n_frames));
+    }
+    for (int f = 0; f < n_frames; ++f) {
+      const aiQuaternion& q = ch->mRotationKeys[f].mValue;
+      Eigen::Quaterniond e(q.w, q.x, q.y, q.z);
+      if (!e.coeffs().allFinite() || std::abs(e.norm() - 1.0) > 1e-3) {
+        throw FileError(path + ": joint '" + clip.names[j] + "' has an invalid rotation at frame " + std::to_string(f));
+      }
+      clip.local_rotations[f][j] = e.normalized();
+    }
+    if (j == 0) {
+      if (static_cast<int>(ch->mNumPositionKeys) != n_frames) {
+        throw FileError(path + ": the root has " + std::to_string(ch->mNumPositionKeys) + " position keys for " +
+                        std::to_string(n_frames) + " frames");
+      }
+      for (int f = 0; f < n_frames; ++f) {
+        const aiVector3D& p = ch->mPositionKeys[f].mValue;
+        clip.root_positions[f] = Eigen::Vector3d(p.x, p.y, p.z);
+        if (!clip.root_positions[f].allFinite()) {
+          throw FileError(path + ": root position is not finite at frame " + std::to_string(f));
+        }
+      }
+    }
+  }
+  return clip;
+}
+
+std::vector<Eigen::Vector3d> bvhForwardKinematics(const BvhClip& clip, int frame,
+                                                  std::vector<Eigen::Quaterniond>* global_rotations) {
+  const int n = clip.numJoints();
+  std::vector<Eigen::Vector3d> pos(n);
+  std::vector<Eigen::Quaterniond> rot(n);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Quaterniond local = frame < 0 ? Eigen::Quaterniond::Identity() : clip.local_rotations[frame][j];
+    const int p = clip.parents[j];
+    if (p < 0) {
+      pos[j] = frame < 0 ? Eigen::Vector3d::Zero() : clip.root_positions[frame];
+      rot[j] = local;
+    } else {
+      pos[j] = pos[p] + rot[p] * clip.offsets[j];
+      rot[j] = rot[p] * local;
+    }
+  }
+  if (global_rotations) *global_rotations = rot;
+  return pos;
+}
+
+}  // namespace gp

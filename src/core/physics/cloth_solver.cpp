@@ -1,0 +1,545 @@
+#include "garment_prediction/core/physics/cloth_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+
+#include "garment_prediction/core/util/error.h"
+
+namespace gp {
+
+namespace {
+double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+  const double s = u.cross(v).norm();
+  return s > 1e-20 ? u.dot(v) / s : 0.0;
+}
+constexpr double kCandidateRadius = 0.20;  // body primitives considered per vertex each frame [m]
+constexpr double kMaxSpeed = 10.0;         // [m/s]
+constexpr double kMaxCorrectionSpeed = 3.0;  // largest collision correction per substep over its duration [m/s]
+}  // namespace
+
+void validateSolverConfig(const SolverConfig& c) {
+  if (!(c.frame_dt_s > 0) || !std::isfinite(c.frame_dt_s)) throw InputError("solver: frame_dt_s must be positive");
+  if (c.substeps < 1) throw InputError("solver: substeps must be at least 1");
+  if (c.stretch_iterations < 1) throw InputError("solver: stretch_iterations must be at least 1");
+  if (c.threads < 1) throw InputError("solver: threads must be at least 1");
+  if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
+  if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
+}
+
+ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
+    : material_(material), config_(config) {
+  validateMesh(rest, "cloth rest mesh");
+  validateMaterial(material_);
+  validateSolverConfig(config_);
+  F_ = rest.F;
+  X_ = rest.V;
+  X_prev_ = X_;
+  P_ = X_;
+  Vel_.setZero(X_.rows(), 3);
+  // Lumped masses: a third of each incident triangle.
+  mass_.setZero(X_.rows());
+  for (int f = 0; f < F_.rows(); ++f) {
+    const Eigen::Vector3d a = X_.row(F_(f, 0)), b = X_.row(F_(f, 1)), c = X_.row(F_(f, 2));
+    const double m = material_.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
+    for (int k = 0; k < 3; ++k) mass_[F_(f, k)] += m;
+  }
+  inv_mass_ = mass_.cwiseInverse();
+  // Faces around each vertex (CSR), to gather per-triangle forces without two threads writing one vertex.
+  vertex_face_begin_.assign(X_.rows() + 1, 0);
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F_(f, k) + 1];
+  }
+  for (int v = 0; v < X_.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
+  vertex_faces_.resize(3 * F_.rows());
+  std::vector<int> fill(vertex_face_begin_.begin(), vertex_face_begin_.end() - 1);
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) vertex_faces_[fill[F_(f, k)]++] = f;
+  }
+  face_force_.setZero(F_.rows(), 3);
+  buildConstraints(rest);
+  orderConstraints();
+  strain_.resize(edges_.size());
+}
+
+void ClothSolver::buildConstraints(const TriangleMesh& rest) {
+  // Edges with their (up to two) opposite vertices.
+  std::map<std::pair<int, int>, std::array<int, 2>> opposite;
+  for (int f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = F_(f, k), b = F_(f, (k + 1) % 3), c = F_(f, (k + 2) % 3);
+      auto it = opposite.find({std::min(a, b), std::max(a, b)});
+      if (it == opposite.end()) {
+        opposite[{std::min(a, b), std::max(a, b)}] = {c, -1};
+      } else if (it->second[1] < 0) {
+        it->second[1] = c;
+      } else {
+        throw InputError("cloth rest mesh: edge " + std::to_string(a) + "-" + std::to_string(b) +
+                         " has more than two faces");
+      }
+    }
+  }
+  edges_.clear();
+  bends_.clear();
+  for (const auto& e : opposite) {
+    const int a = e.first.first, b = e.first.second;
+    edges_.push_back({a, b, (rest.V.row(a) - rest.V.row(b)).norm()});
+    if (e.second[1] < 0 || material_.bend_stiffness_nm <= 0) continue;
+    // Isometric bending (Bergou et al. 2006): x0, x1 the edge, x2, x3 the opposite vertices.
+    const Eigen::Vector3d x0 = rest.V.row(a), x1 = rest.V.row(b), x2 = rest.V.row(e.second[0]),
+                          x3 = rest.V.row(e.second[1]);
+    const Eigen::Vector3d e0 = x1 - x0, e1 = x2 - x0, e2 = x3 - x0, e3 = x2 - x1, e4 = x3 - x1;
+    const double c01 = cotangent(e0, e1), c02 = cotangent(e0, e2), c03 = cotangent(-e0, e3), c04 = cotangent(-e0, e4);
+    const double area = 0.5 * (e0.cross(e1).norm() + e0.cross(e2).norm());
+    if (area <= 0) continue;
+    Bend bend;
+    bend.v = {a, b, e.second[0], e.second[1]};
+    bend.K = {c03 + c04, c01 + c02, -c01 - c03, -c02 - c04};
+    bend.rest_curvature = (bend.K[0] * x0 + bend.K[1] * x1 + bend.K[2] * x2 + bend.K[3] * x3).norm();
+    bend.compliance = area / (3.0 * material_.bend_stiffness_nm);
+    bends_.push_back(bend);
+  }
+}
+
+void ClothSolver::orderConstraints() {
+  // Gauss-Seidel propagates support along the order it visits constraints: visit them from where the cloth is
+  // held towards where it hangs, so one sweep carries the load the whole way. Held = pinned vertices (hop
+  // distance from them) or, with no pins, the top of the cloth (cloth on a body hangs from its highest parts).
+  const int n = static_cast<int>(X_.rows());
+  std::vector<double> key(n);
+  if (!pinned_.empty()) {
+    std::vector<std::vector<int>> adj(n);
+    for (const Edge& e : edges_) {
+      adj[e.a].push_back(e.b);
+      adj[e.b].push_back(e.a);
+    }
+    std::vector<int> hops(n, n), queue;
+    for (int v : pinned_) {
+      hops[v] = 0;
+      queue.push_back(v);
+    }
+    for (size_t q = 0; q < queue.size(); ++q) {
+      for (int w : adj[queue[q]]) {
+        if (hops[w] > hops[queue[q]] + 1) {
+          hops[w] = hops[queue[q]] + 1;
+          queue.push_back(w);
+        }
+      }
+    }
+    for (int v = 0; v < n; ++v) key[v] = hops[v];
+  } else {
+    for (int v = 0; v < n; ++v) key[v] = -X_(v, 1);
+  }
+  // Two halves for the two threads, split across the direction support flows in (so each half still sweeps from
+  // where it is held): along the pins' longest extent (a flag's pole: top and bottom halves), or with no pins
+  // along the longest horizontal extent (a garment: left and right). Constraints within one half run in
+  // parallel with the other half's; those spanning both run after, in order. The split depends only on the
+  // rest mesh, so results do not depend on the thread count.
+  int axis = 0;
+  if (!pinned_.empty()) {
+    Eigen::Vector3d lo = X_.row(pinned_[0]).transpose(), hi = lo;
+    for (int v : pinned_) {
+      lo = lo.cwiseMin(X_.row(v).transpose());
+      hi = hi.cwiseMax(X_.row(v).transpose());
+    }
+    (hi - lo).maxCoeff(&axis);
+  } else {
+    const Eigen::Vector3d extent = X_.colwise().maxCoeff() - X_.colwise().minCoeff();
+    axis = extent.z() > extent.x() ? 2 : 0;
+  }
+  std::vector<double> coord(n);
+  for (int v = 0; v < n; ++v) coord[v] = X_(v, axis);
+  std::vector<double> sorted = coord;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double median = sorted[n / 2];
+  std::vector<int> half(n);
+  for (int v = 0; v < n; ++v) half[v] = coord[v] < median ? 0 : 1;
+  auto part = [&](const auto& verts) {
+    int p = half[verts[0]];
+    for (int v : verts) if (half[v] != p) return 2;
+    return p;
+  };
+  auto edge_part = [&](const Edge& e) { return part(std::array<int, 2>{e.a, e.b}); };
+  auto edge_key = [&](const Edge& e) { return std::min(key[e.a], key[e.b]); };
+  std::stable_sort(edges_.begin(), edges_.end(), [&](const Edge& x, const Edge& y) {
+    const int px = edge_part(x), py = edge_part(y);
+    return px != py ? px < py : edge_key(x) < edge_key(y);
+  });
+  auto bend_key = [&](const Bend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
+  std::stable_sort(bends_.begin(), bends_.end(), [&](const Bend& x, const Bend& y) {
+    const int px = part(x.v), py = part(y.v);
+    return px != py ? px < py : bend_key(x) < bend_key(y);
+  });
+  edge_part_begin_.fill(static_cast<int>(edges_.size()));
+  bend_part_begin_.fill(static_cast<int>(bends_.size()));
+  for (int k = static_cast<int>(edges_.size()) - 1; k >= 0; --k) {
+    for (int p = edge_part(edges_[k]); p >= 0; --p) edge_part_begin_[p] = k;
+  }
+  for (int k = static_cast<int>(bends_.size()) - 1; k >= 0; --k) {
+    for (int p = part(bends_[k].v); p >= 0; --p) bend_part_begin_[p] = k;
+  }
+}
+
+void ClothSolver::setPinned(const std::vector<int>& vertices) {
+  for (int v : vertices) {
+    if (v < 0 || v >= X_.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
+  }
+  inv_mass_ = mass_.cwiseInverse();
+  pinned_ = vertices;
+  pin_from_.resize(pinned_.size(), 3);
+  for (size_t k = 0; k < pinned_.size(); ++k) {
+    pin_from_.row(k) = X_.row(pinned_[k]);
+    inv_mass_[pinned_[k]] = 0.0;
+  }
+  pin_to_ = pin_from_;
+  orderConstraints();
+  buildTethers();
+}
+
+void ClothSolver::buildTethers() {
+  // Each free vertex to its nearest pin along the cloth (Dijkstra over the rest edges from all pins at once).
+  const int n = static_cast<int>(X_.rows());
+  std::vector<std::vector<std::pair<int, double>>> adj(n);
+  for (const Edge& e : edges_) {
+    adj[e.a].push_back({e.b, e.rest});
+    adj[e.b].push_back({e.a, e.rest});
+  }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> nearest(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int v : pinned_) {
+    dist[v] = 0.0;
+    nearest[v] = v;
+    queue.push({0.0, v});
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (const auto& [w, len] : adj[v]) {
+      if (d + len < dist[w]) {
+        dist[w] = d + len;
+        nearest[w] = nearest[v];
+        queue.push({dist[w], w});
+      }
+    }
+  }
+  tethers_.clear();
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass_[v] != 0.0 && nearest[v] >= 0) tethers_.push_back({v, nearest[v], dist[v]});
+  }
+}
+
+void ClothSolver::solveTethers() {
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (size_t k = 0; k < tethers_.size(); ++k) {
+    const Tether& t = tethers_[k];
+    const Eigen::Vector3d d = P_.row(t.vertex) - P_.row(t.pin);
+    const double len = d.norm();
+    if (len > t.max_m) P_.row(t.vertex) = P_.row(t.pin) + (t.max_m / len) * d.transpose();
+  }
+}
+
+void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
+  for (size_t w = 0; w < windows.size(); ++w) {
+    TrackingWindow& t = windows[w];
+    const std::string what = "tracking window " + std::to_string(w);
+    if (t.vertices.size() != t.weights.size() || t.vertices.empty()) throw InputError(what + ": vertices and weights differ in number or are empty");
+    double sum = 0.0;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      if (t.vertices[k] < 0 || t.vertices[k] >= X_.rows()) throw InputError(what + ": vertex out of range");
+      if (!(t.weights[k] >= 0) || !std::isfinite(t.weights[k])) throw InputError(what + ": negative or non-finite weight");
+      sum += t.weights[k];
+    }
+    if (!(sum > 0)) throw InputError(what + ": weights sum to zero");
+    for (double& x : t.weights) x /= sum;
+  }
+  tracking_ = std::move(windows);
+  track_from_ = trackedAverages();
+  track_to_ = track_from_;
+}
+
+void ClothSolver::setTrackingTargets(const MatrixX3dR& targets) {
+  if (targets.rows() != static_cast<int>(tracking_.size()) || !targets.allFinite()) {
+    throw InputError("tracking targets: expected " + std::to_string(tracking_.size()) + " finite rows, got " +
+                     std::to_string(targets.rows()));
+  }
+  track_to_ = targets;
+}
+
+MatrixX3dR ClothSolver::trackedAverages() const {
+  MatrixX3dR A = MatrixX3dR::Zero(tracking_.size(), 3);
+  for (size_t w = 0; w < tracking_.size(); ++w) {
+    for (size_t k = 0; k < tracking_[w].vertices.size(); ++k) A.row(w) += tracking_[w].weights[k] * X_.row(tracking_[w].vertices[k]);
+  }
+  return A;
+}
+
+void ClothSolver::solveTracking(double u) {
+  // C = sum_k w_k p_k - target (per axis), grad_k = w_k: the XPBD step with zero compliance moves each vertex by
+  // -w_k m_k^-1 C / sum_j w_j^2 m_j^-1. Pinned vertices (m^-1 = 0) stay.
+  for (size_t w = 0; w < tracking_.size(); ++w) {
+    const TrackingWindow& t = tracking_[w];
+    Eigen::RowVector3d c = -((1.0 - u) * track_from_.row(w) + u * track_to_.row(w));
+    double denom = 0.0;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      c += t.weights[k] * P_.row(t.vertices[k]);
+      denom += t.weights[k] * t.weights[k] * inv_mass_[t.vertices[k]];
+    }
+    if (denom <= 0) continue;
+    for (size_t k = 0; k < t.vertices.size(); ++k) {
+      P_.row(t.vertices[k]) -= (t.weights[k] * inv_mass_[t.vertices[k]] / denom) * c;
+    }
+  }
+}
+
+void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
+  if (targets.rows() != static_cast<int>(pinned_.size()) || !targets.allFinite()) {
+    throw InputError("pin targets: expected " + std::to_string(pinned_.size()) + " finite rows, got " +
+                     std::to_string(targets.rows()));
+  }
+  pin_to_ = targets;
+}
+
+void ClothSolver::applyForces(double h) {
+  const Eigen::Vector3d g = config_.gravity_m_s2;
+  const double damp = std::exp(-material_.damping_per_s * h);
+  const bool aero = config_.air_density_kg_m3 > 0 && (material_.drag > 0 || material_.lift > 0);
+  if (aero) {
+    // Per triangle, from the velocities before this substep's gravity (all triangles see the same state).
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+    for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
+  }
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (int i = 0; i < X_.rows(); ++i) {
+    if (inv_mass_[i] == 0.0) continue;
+    Eigen::Vector3d v = Vel_.row(i).transpose();
+    if (aero) {
+      Eigen::Vector3d force = Eigen::Vector3d::Zero();
+      for (int k = vertex_face_begin_[i]; k < vertex_face_begin_[i + 1]; ++k) {
+        force += face_force_.row(vertex_faces_[k]);
+      }
+      v += (h * inv_mass_[i] / 3.0) * force;
+    }
+    Vel_.row(i) = (damp * (v + h * g)).transpose();
+  }
+}
+
+Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
+  const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
+  const Eigen::Vector3d xa = X_.row(a), xb = X_.row(b), xc = X_.row(c);
+  Eigen::Vector3d n = (xb - xa).cross(xc - xa);
+  const double twice_area = n.norm();
+  if (twice_area < 1e-20) return Eigen::Vector3d::Zero();
+  n /= twice_area;
+  const Eigen::Vector3d v_rel = wind_ - (Vel_.row(a) + Vel_.row(b) + Vel_.row(c)).transpose() / 3.0;
+  const double speed2 = v_rel.squaredNorm();
+  if (speed2 < 1e-12) return Eigen::Vector3d::Zero();
+  const double vn = v_rel.dot(n);
+  const double q = 0.5 * config_.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
+  Eigen::Vector3d force = q * material_.drag * std::abs(vn) * vn * n;
+  // Lift: perpendicular to the relative wind, in the plane of wind and normal, ~ cos(theta) sin(theta).
+  const Eigen::Vector3d across = v_rel.cross(n).cross(v_rel);
+  const double across_norm = across.norm();
+  if (across_norm > 1e-12) {
+    const double speed = std::sqrt(speed2);
+    const double cos_t = std::abs(vn) / speed;
+    const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+    force += q * material_.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
+  }
+  return force;
+}
+
+void ClothSolver::solveStretch(double h, int begin, int end) {
+  const double alpha = material_.stretch_compliance / (h * h);
+  for (int k = begin; k < end; ++k) {
+    const Edge& e = edges_[k];
+    const double wa = inv_mass_[e.a], wb = inv_mass_[e.b];
+    const double w = wa + wb;
+    if (w == 0.0) continue;
+    Eigen::Vector3d d = P_.row(e.a) - P_.row(e.b);
+    const double len = d.norm();
+    if (len < 1e-12) continue;
+    d /= len;
+    const double dlambda = -(len - e.rest + alpha * edge_lambda_[k]) / (w + alpha);
+    edge_lambda_[k] += dlambda;
+    P_.row(e.a) += (wa * dlambda) * d.transpose();
+    P_.row(e.b) -= (wb * dlambda) * d.transpose();
+  }
+}
+
+void ClothSolver::solveBending(double h, int begin, int end) {
+  const double inv_h2 = 1.0 / (h * h);
+  for (int k = begin; k < end; ++k) {
+    const Bend& b = bends_[k];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double wsum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      c += b.K[k] * P_.row(b.v[k]).transpose();
+      wsum += inv_mass_[b.v[k]] * b.K[k] * b.K[k];
+    }
+    const double norm = c.norm();
+    if (wsum == 0.0 || norm < 1e-12) continue;
+    const Eigen::Vector3d n = c / norm;  // dC/dx_k = K_k n
+    const double dlambda = -(norm - b.rest_curvature) / (wsum + b.compliance * inv_h2);
+    for (int k = 0; k < 4; ++k) P_.row(b.v[k]) += (inv_mass_[b.v[k]] * b.K[k] * dlambda) * n.transpose();
+  }
+}
+
+template <typename Work>
+void ClothSolver::inHalves(const Work& work) const {
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (int p = 0; p < 2; ++p) work(p);
+}
+
+void ClothSolver::solveCollisions(double u) {
+  const double thickness = material_.thickness_m;
+  const double mu = material_.friction;
+  const double h = config_.frame_dt_s / config_.substeps;
+  const double max_correction = kMaxCorrectionSpeed * h;  // 5 mm at 20 substeps of 1/30 s
+  auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
+    // A deep penetration (a limb closing on cloth) is resolved over several substeps: one large jump would tear
+    // the cloth's edges and can throw a vertex through to the wrong side.
+    const double depth = std::min(thickness - distance, max_correction);
+    if (depth <= 0.0) return;
+    Eigen::Vector3d p = P_.row(i).transpose() + depth * normal;
+    // Friction: remove (part of) the tangential motion relative to the collider surface.
+    Eigen::Vector3d rel = (p - X_.row(i).transpose()) - surface_motion;
+    rel -= rel.dot(normal) * normal;
+    const double t = rel.norm();
+    if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
+    P_.row(i) = p.transpose();
+  };
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+  for (int i = 0; i < P_.rows(); ++i) {
+    if (inv_mass_[i] == 0.0) continue;
+    const Eigen::Vector3d x = P_.row(i).transpose();
+    for (const PlaneCollider& pl : planes_) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
+    for (const SphereCollider& s : spheres_) {
+      const Eigen::Vector3d c = s.center_m + u * config_.frame_dt_s * s.velocity_m_s;
+      const Eigen::Vector3d r = P_.row(i).transpose() - c;
+      const double len = r.norm();
+      if (len < 1e-12) continue;
+      respond(i, len - s.radius_m, r / len, h * s.velocity_m_s);
+    }
+    BodyContact contact;
+    if (!body_ || !body_->query(i, P_.row(i).transpose(), contact)) continue;
+    if (!contact.pinched) {
+      respond(i, contact.distance_m, contact.normal, contact.surface_motion_m);
+    } else {
+      // Caught between two body parts: onto their mid-surface, with friction against their mean motion.
+      const double t = std::clamp(-contact.distance_m, -max_correction, max_correction);
+      P_.row(i) += t * contact.normal.transpose();
+      const Eigen::Vector3d rel = (P_.row(i) - X_.row(i)).transpose() - contact.surface_motion_m;
+      const Eigen::Vector3d tangential = rel - rel.dot(contact.normal) * contact.normal;
+      const double slide = tangential.norm();
+      if (slide > 1e-15) P_.row(i) -= std::min(1.0, mu * std::abs(t) / slide) * tangential.transpose();
+    }
+  }
+}
+
+void ClothSolver::step() {
+  const int n = config_.substeps;
+  const double h = config_.frame_dt_s / n;
+  if (body_ && pose_at_) {
+    const auto start = pose_at_(0.0);
+    body_->setPose(start);
+    body_->setPose(start);  // twice: no surface motion before the first substep
+    body_->selectCandidates(X_, kCandidateRadius, config_.threads);
+  }
+  for (int s = 1; s <= n; ++s) {
+    const double u = static_cast<double>(s) / n;
+    if (body_ && pose_at_) body_->setPose(pose_at_(u));
+    applyForces(h);
+    P_ = X_ + h * Vel_;
+    for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
+    edge_lambda_.setZero(edges_.size());
+    for (int it = 0; it < config_.stretch_iterations; ++it) {
+      if (config_.long_range_attachments) solveTethers();
+      inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
+      solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
+      // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
+      // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
+      if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
+    }
+    if (!tracking_.empty()) solveTracking(u);
+    inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
+    solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
+    solveCollisions(u);
+    // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
+    // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
+#pragma omp parallel for schedule(static) num_threads(config_.threads)
+    for (int i = 0; i < Vel_.rows(); ++i) {
+      Vel_.row(i) = (P_.row(i) - X_.row(i)) / h;
+      const double speed = Vel_.row(i).norm();
+      if (speed > kMaxSpeed) Vel_.row(i) *= kMaxSpeed / speed;
+    }
+    X_.swap(P_);
+  }
+  for (size_t k = 0; k < pinned_.size(); ++k) Vel_.row(pinned_[k]).setZero();
+  pin_from_ = pin_to_;
+  track_from_ = track_to_;
+  for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
+  stats_current_ = false;
+}
+
+const StepStats& ClothSolver::lastStats() const {
+  if (!stats_current_) updateStats();
+  return stats_;
+}
+
+void ClothSolver::reset(const MatrixX3dR& X) {
+  if (X.rows() != X_.rows() || !X.allFinite()) throw InputError("reset: expected " + std::to_string(X_.rows()) + " finite rows");
+  X_ = X;
+  Vel_.setZero();
+  for (size_t k = 0; k < pinned_.size(); ++k) pin_from_.row(k) = X_.row(pinned_[k]);
+  pin_to_ = pin_from_;
+  if (!tracking_.empty()) {
+    track_from_ = trackedAverages();
+    track_to_ = track_from_;
+  }
+  stats_current_ = false;
+}
+
+void ClothSolver::updateStats() const {
+  stats_ = StepStats();
+  stats_current_ = true;
+  for (size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
+    strain_[k] = strain;
+    stats_.max_stretch = std::max(stats_.max_stretch, strain);
+    stats_.mean_stretch += strain / edges_.size();
+  }
+  if (!strain_.empty()) {
+    const auto p99 = strain_.begin() + (99 * strain_.size()) / 100;
+    std::nth_element(strain_.begin(), p99, strain_.end());
+    stats_.p99_stretch = *p99;
+  }
+  for (int i = 0; i < X_.rows(); ++i) {
+    const Eigen::Vector3d x = X_.row(i).transpose();
+    double depth = -std::numeric_limits<double>::infinity();
+    for (const PlaneCollider& pl : planes_) depth = std::max(depth, -(pl.normal.dot(x) - pl.offset_m));
+    for (const SphereCollider& s : spheres_) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
+    BodyContact contact;
+    if (body_ && body_->query(i, x, contact)) {
+      if (contact.pinched) ++stats_.num_pinched;  // between two parts: not counted as inside the body
+      else depth = std::max(depth, -contact.distance_m);
+    }
+    stats_.max_penetration_m = std::max(stats_.max_penetration_m, depth);
+    if (depth > 0.0) ++stats_.num_inside;
+  }
+}
+
+double ClothSolver::mechanicalEnergy() const {
+  double e = 0.0;
+  for (int i = 0; i < X_.rows(); ++i) {
+    e += mass_[i] * (0.5 * Vel_.row(i).squaredNorm() - config_.gravity_m_s2.dot(X_.row(i).transpose()));
+  }
+  return e;
+}
+
+}  // namespace gp

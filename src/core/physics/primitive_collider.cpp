@@ -1,0 +1,128 @@
+#include "garment_prediction/core/physics/primitive_collider.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gp {
+
+namespace {
+/// Round-cone distance in the primitive's rest frame and its gradient.
+double coneDistance(const BodyPrimitive& q, const Eigen::Vector3d& p, Eigen::Vector3d& grad) {
+  const Eigen::Vector3d ab = q.b_m - q.a_m;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - q.a_m).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const Eigen::Vector3d r = p - (q.a_m + t * ab);
+  const double n = r.norm();
+  grad = n > 1e-12 ? Eigen::Vector3d(r / n) : Eigen::Vector3d::UnitY();
+  return n - (q.ra_m + t * (q.rb_m - q.ra_m));
+}
+
+constexpr double kFacing = -0.5;  // surfaces face each other: normals more than 120 degrees apart
+}  // namespace
+
+PrimitiveBodyCollider::PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m,
+                                             double pinch_gap_m)
+    : primitives_(std::move(primitives)), posed_(primitives_), blend_m_(blend_m), pinch_gap_m_(pinch_gap_m) {
+  for (auto& T : pose_) T.setIdentity();
+  prev_pose_ = pose_;
+  pose_inv_ = pose_;
+}
+
+void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) {
+  prev_pose_ = pose_;
+  pose_ = skinning;
+  for (int j = 0; j < kNumJoints; ++j) pose_inv_[j] = pose_[j].inverse(Eigen::Isometry);
+  // Rigid transforms keep distances: each cone is measured where it stands now, without moving every query
+  // point back to the rest pose.
+  for (size_t k = 0; k < primitives_.size(); ++k) {
+    posed_[k] = primitives_[k];
+    posed_[k].a_m = pose_[primitives_[k].joint] * primitives_[k].a_m;
+    posed_[k].b_m = pose_[primitives_[k].joint] * primitives_[k].b_m;
+  }
+}
+
+void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads) {
+  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), 4);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int i = 0; i < X.rows(); ++i) {
+    Eigen::Vector3d g;
+    std::array<std::pair<double, int>, 4> best;
+    best.fill({std::numeric_limits<double>::infinity(), -1});
+    const Eigen::Vector3d x = X.row(i).transpose();
+    for (size_t k = 0; k < primitives_.size(); ++k) {
+      const double d = coneDistance(posed_[k], x, g);
+      if (d > radius_m || d >= best[3].first) continue;
+      best[3] = {d, static_cast<int>(k)};
+      std::sort(best.begin(), best.end());
+    }
+    for (int k = 0; k < 4; ++k) candidates_(i, k) = best[k].second;
+  }
+}
+
+bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x) const {
+  // Carried back to the rest pose by either part's joint, the point is clear of the other part: the contact was
+  // made by the motion (an arm lowered onto the torso), not built into the body (the torso's blend into the hips).
+  Eigen::Vector3d g;
+  const BodyPrimitive &pa = primitives_[a], &pb = primitives_[b];
+  return coneDistance(pb, pose_inv_[pa.joint] * x, g) > blend_m_ && coneDistance(pa, pose_inv_[pb.joint] * x, g) > blend_m_;
+}
+
+bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
+  if (i >= candidates_.rows() || candidates_(i, 0) < 0) return false;
+  std::array<double, 4> dist;
+  std::array<Eigen::Vector3d, 4> grad;
+  int count = 0;
+  for (; count < 4 && candidates_(i, count) >= 0; ++count) {
+    dist[count] = coneDistance(posed_[candidates_(i, count)], x, grad[count]);
+  }
+  auto motion = [&](int c) {
+    const int j = primitives_[candidates_(i, c)].joint;
+    return Eigen::Vector3d(x - prev_pose_[j] * (pose_inv_[j] * x));
+  };
+  // Pinched: inside one primitive, within the pinch gap of another whose surface faces it, the two apart here
+  // in the rest pose. Of such pairs, the tightest (smallest larger distance) holds the point.
+  int p1 = -1, p2 = -1;
+  double tightest = pinch_gap_m_;
+  for (int a = 0; a < count; ++a) {
+    for (int b = a + 1; b < count; ++b) {
+      const double outer = std::max(dist[a], dist[b]);
+      if (std::min(dist[a], dist[b]) < 0.0 && outer < tightest && grad[a].dot(grad[b]) < kFacing &&
+          apartAtRest(candidates_(i, a), candidates_(i, b), x)) {
+        tightest = outer;
+        p1 = a;
+        p2 = b;
+      }
+    }
+  }
+  if (p1 >= 0) {
+    const Eigen::Vector3d g = grad[p1] - grad[p2];  // d(d1 - d2)/dx
+    const double gn = g.norm();
+    if (gn > 1e-6) {
+      contact.pinched = true;
+      contact.normal = g / gn;
+      contact.distance_m = (dist[p1] - dist[p2]) / gn;
+      contact.surface_motion_m = 0.5 * (motion(p1) + motion(p2));
+      return true;
+    }
+  }
+  // Smooth minimum (as in unionDistance) and its gradient: weights 1 - h/2 on the smaller, h/2 on the other.
+  double d = dist[0];
+  Eigen::Vector3d gd = grad[0];
+  int nearest = 0;
+  for (int c = 1; c < count; ++c) {
+    if (dist[c] < dist[nearest]) nearest = c;
+    const double h = blend_m_ > 0 ? std::max(blend_m_ - std::abs(d - dist[c]), 0.0) / blend_m_ : 0.0;
+    const double w_small = 1.0 - 0.5 * h, w_big = 0.5 * h;
+    gd = d < dist[c] ? Eigen::Vector3d(w_small * gd + w_big * grad[c]) : Eigen::Vector3d(w_small * grad[c] + w_big * gd);
+    d = std::min(d, dist[c]) - h * h * blend_m_ * 0.25;
+  }
+  const double gn = gd.norm();
+  contact.pinched = false;
+  contact.distance_m = d;
+  contact.normal = gn > 1e-12 ? Eigen::Vector3d(gd / gn) : Eigen::Vector3d::UnitY();
+  contact.surface_motion_m = motion(nearest);
+  return true;
+}
+
+}  // namespace gp

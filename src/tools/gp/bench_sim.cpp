@@ -1,0 +1,172 @@
+// gp bench sim: solver time against error on every scene and resolution, with the Bullet peer.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <tuple>
+
+#include "commands.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/garment/garment_generator.h"
+#include "garment_prediction/core/mesh/mesh_io.h"
+#include "garment_prediction/core/mesh/mesh_processing.h"
+#include "garment_prediction/core/physics/bullet_cloth.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/progress.h"
+
+namespace gp::cli {
+namespace {
+
+struct SimRun {
+  std::vector<gp::MatrixX3dR> frames;
+  double ms_per_frame = 0.0;
+  bool finite = true;
+  double max_strain = 0.0;
+};
+
+SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
+  config.solver.substeps = substeps;
+  gp::ClothScene scene(config);
+  SimRun run;
+  double seconds = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    scene.step();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    run.frames.push_back(scene.solver().positions());
+    run.finite = run.finite && scene.solver().positions().allFinite();
+    run.max_strain = std::max(run.max_strain, scene.solver().lastStats().max_stretch);
+  }
+  run.ms_per_frame = 1000.0 * seconds / frames;
+  return run;
+}
+
+/// Mean and max vertex distance [mm] between two runs over all frames.
+std::pair<double, double> runDistanceMm(const SimRun& a, const SimRun& b) {
+  double sum = 0.0, worst = 0.0;
+  long n = 0;
+  for (size_t f = 0; f < a.frames.size(); ++f) {
+    const Eigen::VectorXd d = (a.frames[f] - b.frames[f]).rowwise().norm();
+    sum += d.sum();
+    worst = std::max(worst, d.maxCoeff());
+    n += d.size();
+  }
+  return {1000.0 * sum / n, 1000.0 * worst};
+}
+
+struct BenchSimOptions {
+  std::vector<std::string> scenes{"flag", "cloth_ball", "ball_through_cloth", "long_sleeves", "short_sleeves",
+                                  "trousers"};
+  std::vector<int> resolutions{32, 64, 100, 128};  ///< grid side; garments get about side^2 vertices
+  int frames = 30;
+  int truth_substeps = 80, fast_substeps = 10;                  ///< grid scenes
+  int garment_truth_substeps = 20, garment_fast_substeps = 10;  ///< garment scenes (fast: the lowest that stays on)
+  std::string out;
+};
+
+void benchSim(const BenchSimOptions& o) {
+  const std::vector<int>& resolutions = o.resolutions;
+  const int frames = o.frames;
+  std::ostringstream csv;
+  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
+  std::printf("%-14s %-12s %9s %13s %14s %13s %10s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
+              "max_error_mm", "max_strain");
+  const std::vector<std::string>& scenes = o.scenes;
+  gp::Progress progress("bench sim", static_cast<long>(scenes.size() * resolutions.size()));
+  long done = 0;
+  // Garments are remade per resolution into this file, removed however the bench ends.
+  struct RemovedAtExit {
+    std::string path;
+    ~RemovedAtExit() { std::remove(path.c_str()); }
+  } garment_file{o.out + ".garment.tmp.obj"};
+  const std::string& garment_obj = garment_file.path;
+  for (const std::string& scene : scenes) {
+    for (int r : resolutions) {
+      gp::SceneConfig config = gp::loadScene(dataDir() + "/config/scenes/" + scene + ".yaml", dataDir());
+      config.grid_x = config.grid_y = r;
+      int truth_substeps = o.truth_substeps, fast_substeps = o.fast_substeps;
+      if (config.kind == gp::SceneKind::kGarment) {
+        // The scene's garment remade at about r^2 vertices (same style, body and motion).
+        gp::GarmentConfig garment;
+        garment.style = gp::parseGarmentStyle(scene);
+        garment.target_vertices = r * r;
+        gp::saveObj(gp::makeGarment(gp::loadBodyModel(config.body_model_path), garment), garment_obj);
+        config.garment_path = garment_obj;
+        truth_substeps = o.garment_truth_substeps;
+        fast_substeps = o.garment_fast_substeps;
+      }
+      // Truth quality, and its convergence: the same run with half the step.
+      const SimRun truth = runScene(config, truth_substeps, frames);
+      const SimRun finer = runScene(config, 2 * truth_substeps, frames);
+      const SimRun fast = runScene(config, fast_substeps, frames);
+      const auto conv = runDistanceMm(truth, finer);
+      const auto err = runDistanceMm(fast, truth);
+      std::vector<std::tuple<const char*, const SimRun*, std::pair<double, double>>> rows = {
+          {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}};
+      SimRun bf, bt;
+      if (scene == "flag") {
+        // The peer: Bullet's soft-body cloth at the fast substep count, against Bullet at the truth count.
+        const gp::BulletRun b_fast = gp::runBulletFlag(config, fast_substeps, frames);
+        const gp::BulletRun b_truth = gp::runBulletFlag(config, truth_substeps, frames);
+        bf.frames = b_fast.frames;
+        bf.ms_per_frame = b_fast.ms_per_frame;
+        bf.finite = b_fast.finite;
+        // Bullet reports no strain: measure it on the grid's edges like our solver does.
+        const gp::TriangleMesh grid = gp::makeGrid(config.grid_x, config.grid_y, config.width_m, config.height_m,
+                                                   Eigen::Vector3d(0, 2.0 - config.height_m, 0),
+                                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+        for (const gp::MatrixX3dR& X : bf.frames) {
+          for (int f = 0; f < grid.F.rows(); ++f) {
+            for (int k = 0; k < 3; ++k) {
+              const int a = grid.F(f, k), c = grid.F(f, (k + 1) % 3);
+              const double rest_len = (grid.V.row(a) - grid.V.row(c)).norm();
+              bf.max_strain = std::max(bf.max_strain, std::abs((X.row(a) - X.row(c)).norm() / rest_len - 1.0));
+            }
+          }
+        }
+        bt.frames = b_truth.frames;
+        rows.emplace_back("bullet", &bf, runDistanceMm(bf, bt));
+      }
+      for (const auto& row : rows) {
+        const SimRun& run = *std::get<1>(row);
+        char line[256];
+        const int vertices = static_cast<int>(run.frames.front().rows());
+        std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), vertices,
+                      run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);
+        csv << line;
+        std::printf("\r%-14s %-12s %9d %13.3f %14.3f %13.3f %9.1f%%%s\n", std::get<0>(row), scene.c_str(), vertices,
+                    run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second, 100.0 * run.max_strain,
+                    run.finite ? "" : "  NOT FINITE");
+      }
+      progress.update(++done);
+    }
+  }
+  progress.finish();
+  writeBench(o.out, csv.str());
+  std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
+              "fast: %d substeps (garments %d) against truth; stretch sweeps as in each scene; %d frames at 30 Hz "
+              "from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
+              o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, frames);
+}
+
+}  // namespace
+
+Command addBenchSim(CLI::App& bench) {
+  auto o = std::make_shared<BenchSimOptions>();
+  auto* cmd = bench.add_subcommand("sim", "Solver time against error: flag, cloth ball, every garment");
+  cmd->add_option("--out", o->out, "output CSV")->required();
+  cmd->add_option("--resolutions", o->resolutions, "grid sizes N (N x N vertices; garments about N^2)")
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames, "frames per run")->capture_default_str();
+  cmd->add_option("--scenes", o->scenes, "scene names in config/scenes/")->capture_default_str();
+  cmd->add_option("--truth-substeps", o->truth_substeps, "grid scenes' ground-truth quality")->capture_default_str();
+  cmd->add_option("--fast-substeps", o->fast_substeps, "grid scenes' fast quality")->capture_default_str();
+  cmd->add_option("--garment-truth-substeps", o->garment_truth_substeps, "garments' ground-truth quality")
+      ->capture_default_str();
+  cmd->add_option("--garment-fast-substeps", o->garment_fast_substeps, "garments' fast quality")
+      ->capture_default_str();
+  return {cmd, [o] { benchSim(*o); }};
+}
+
+}  // namespace gp::cli

@@ -1,0 +1,108 @@
+// gp simulate: a scene simulated and written as a sequence, with its strain and contact figures.
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+
+#include "commands.h"
+#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/cloth_sequence.h"
+#include "garment_prediction/core/util/atomic_file.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/progress.h"
+
+namespace gp::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string scene, out, motion, summary_csv;
+  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0;
+};
+
+gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
+  gp::SceneConfig c = gp::loadScene(o.scene, dataDir());
+  if (o.substeps > 0) c.solver.substeps = o.substeps;
+  if (o.stretch_iterations > 0) c.solver.stretch_iterations = o.stretch_iterations;
+  if (o.resolution > 0) c.grid_x = c.grid_y = o.resolution;
+  if (!o.motion.empty()) c.motion = o.motion;
+  return c;
+}
+
+void simulate(const SimulateOptions& o) {
+  if (o.frames < 1) throw gp::InputError("--frames must be at least 1");
+  const gp::SceneConfig config = sceneFromOptions(o);
+  gp::Progress progress("simulate " + config.name, o.frames);
+  // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames,
+  // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
+  double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
+  double max_offset = 0.0;
+  int max_inside = 0, max_pinched = 0;
+  std::optional<Eigen::Vector3d> rest_offset;
+  double thickness_m = 0.0;
+  double stats_seconds = 0.0;
+  auto onFrame = [&](int done, const gp::ClothScene& scene, double step_s) {
+    seconds += step_s;
+    thickness_m = scene.solver().material().thickness_m;
+    // The statistics are computed when first read after a step, outside step()'s time: timed apart.
+    const auto stats_t0 = std::chrono::steady_clock::now();
+    const gp::StepStats& stats = scene.solver().lastStats();
+    stats_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - stats_t0).count();
+    max_stretch = std::max(max_stretch, stats.max_stretch);
+    mean_stretch += stats.mean_stretch / o.frames;
+    p99_stretch += stats.p99_stretch / o.frames;
+    max_penetration = std::max(max_penetration, stats.max_penetration_m);
+    max_inside = std::max(max_inside, stats.num_inside);
+    max_pinched = std::max(max_pinched, stats.num_pinched);
+    if (scene.bodyPose()) {
+      const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
+                                     scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
+      if (!rest_offset) rest_offset = offset;
+      max_offset = std::max(max_offset, (offset - *rest_offset).norm());
+    }
+    progress.update(done);
+  };
+  const gp::ClothSequence seq = gp::simulateScene(config, o.frames, onFrame);
+  progress.finish();
+  gp::saveSequence(seq, o.out);
+  const int n = static_cast<int>(seq.rest.V.rows());
+  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps x %d stretch sweeps)\n"
+              "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
+              "vertices inside, %d pinched between body parts; garment centre moved %.0f mm from the pelvis\n",
+              o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, config.solver.substeps,
+              config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
+              1000.0 * max_penetration,
+              1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+  std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
+              1000.0 * stats_seconds / o.frames);
+  if (!o.summary_csv.empty()) {
+    std::ostringstream row;
+    row << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
+        << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
+        << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
+        << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset;
+    gp::appendCsvRow(o.summary_csv,
+                     "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
+                     "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm",
+                     row.str());
+  }
+}
+
+}  // namespace
+
+Command addSimulate(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto* cmd = app.add_subcommand("simulate", "Simulate a scene and write the sequence (HDF5)");
+  cmd->add_option("--scene", o->scene, "scene file (config/scenes/*.yaml)")->required();
+  cmd->add_option("--frames", o->frames, "frames to simulate")->capture_default_str();
+  cmd->add_option("--out", o->out, "output .h5")->required();
+  cmd->add_option("--substeps", o->substeps, "override the scene's substeps");
+  cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
+  cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
+  cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
+  cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
+  return {cmd, [o] { simulate(*o); }};
+}
+
+}  // namespace gp::cli
