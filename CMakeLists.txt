@@ -167,6 +167,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_core
     test/test_body.cpp
+    test/test_contact.cpp
     test/test_garment.cpp
     test/test_io.cpp
     test/test_learn.cpp

@@ -15,8 +15,9 @@ double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
   const double s = u.cross(v).norm();
   return s > 1e-20 ? u.dot(v) / s : 0.0;
 }
-constexpr double kCandidateRadius = 0.20;  // body primitives considered per vertex each frame [m]
 constexpr double kMaxSpeed = 10.0;         // [m/s]
+// Body parts considered per vertex each frame: those it can reach at the speed limit, plus a margin [m].
+constexpr double kCandidateMargin = 0.05;
 constexpr double kMaxCorrectionSpeed = 3.0;  // largest collision correction per substep over its duration [m/s]
 }  // namespace
 
@@ -45,6 +46,10 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
     const Eigen::Vector3d a = X_.row(F_(f, 0)), b = X_.row(F_(f, 1)), c = X_.row(F_(f, 2));
     const double m = material_.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
     for (int k = 0; k < 3; ++k) mass_[F_(f, k)] += m;
+  }
+  for (int v = 0; v < X_.rows(); ++v) {
+    // Its inverse mass would be infinite, and the vertex NaN within a few steps.
+    if (!(mass_[v] > 0)) throw InputError("cloth rest mesh: vertex " + std::to_string(v) + " is in no face");
   }
   inv_mass_ = mass_.cwiseInverse();
   // Faces around each vertex (CSR), to gather per-triangle forces without two threads writing one vertex.
@@ -448,7 +453,8 @@ void ClothSolver::step() {
     const auto start = pose_at_(0.0);
     body_->setPose(start);
     body_->setPose(start);  // twice: no surface motion before the first substep
-    body_->selectCandidates(X_, kCandidateRadius, config_.threads);
+    const auto end = pose_at_(1.0);
+    body_->selectCandidates(X_, kCandidateMargin + kMaxSpeed * config_.frame_dt_s, config_.threads, &end);
   }
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;

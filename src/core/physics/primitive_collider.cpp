@@ -42,21 +42,31 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
   }
 }
 
-void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads) {
-  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), 4);
+void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads,
+                                             const std::array<Eigen::Isometry3d, kNumJoints>* until) {
+  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), kMaxCandidates);
+  until_.resize(primitives_.size());
+  for (size_t k = 0; k < primitives_.size(); ++k) {
+    until_[k] = posed_[k];
+    if (until) {
+      until_[k].a_m = (*until)[primitives_[k].joint] * primitives_[k].a_m;
+      until_[k].b_m = (*until)[primitives_[k].joint] * primitives_[k].b_m;
+    }
+  }
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int i = 0; i < X.rows(); ++i) {
     Eigen::Vector3d g;
-    std::array<std::pair<double, int>, 4> best;
+    std::array<std::pair<double, int>, kMaxCandidates> best;
     best.fill({std::numeric_limits<double>::infinity(), -1});
     const Eigen::Vector3d x = X.row(i).transpose();
     for (size_t k = 0; k < primitives_.size(); ++k) {
-      const double d = coneDistance(posed_[k], x, g);
-      if (d > radius_m || d >= best[3].first) continue;
-      best[3] = {d, static_cast<int>(k)};
+      double d = coneDistance(posed_[k], x, g);
+      if (until) d = std::min(d, coneDistance(until_[k], x, g));
+      if (d > radius_m || d >= best.back().first) continue;
+      best.back() = {d, static_cast<int>(k)};
       std::sort(best.begin(), best.end());
     }
-    for (int k = 0; k < 4; ++k) candidates_(i, k) = best[k].second;
+    for (int k = 0; k < kMaxCandidates; ++k) candidates_(i, k) = best[k].second;
   }
 }
 
@@ -70,10 +80,10 @@ bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x) 
 
 bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
   if (i >= candidates_.rows() || candidates_(i, 0) < 0) return false;
-  std::array<double, 4> dist;
-  std::array<Eigen::Vector3d, 4> grad;
+  std::array<double, kMaxCandidates> dist;
+  std::array<Eigen::Vector3d, kMaxCandidates> grad;
   int count = 0;
-  for (; count < 4 && candidates_(i, count) >= 0; ++count) {
+  for (; count < kMaxCandidates && candidates_(i, count) >= 0; ++count) {
     dist[count] = coneDistance(posed_[candidates_(i, count)], x, grad[count]);
   }
   auto motion = [&](int c) {

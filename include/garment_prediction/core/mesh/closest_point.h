@@ -6,7 +6,8 @@
 namespace gp {
 
 /// Barycentric coordinates (w_a, w_b, w_c), each >= 0 and summing to 1, of the point of triangle abc closest to p.
-/// Degenerate triangles give a closest point on one of their edges or corners.
+/// Degenerate triangles (coincident corners, collinear corners) give the closest point of their nearest edge; the
+/// result is finite for any finite input.
 Eigen::Vector3d closestPointBarycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                         const Eigen::Vector3d& c);
 

@@ -3,12 +3,14 @@
 // is posed by linear blend skinning; once per frame a CGAL AABB tree of the posed mesh gives every cloth point its
 // closest face, and each substep's query measures the distance to that face as it moves.
 //
-// Sign: from the closest face's normal (the mesh must be closed and oriented outward, as SMPL is). Exact away
-// from concave creases; in a crease the closest face of the two may give the wrong sign for points within about
-// one edge length of the crease line. No pinch detection (there are no body parts to tell apart).
+// Sign: from the angle-weighted pseudo-normal of the closest feature (face, edge or corner; Baerentzen and Aanaes
+// 2005), exact on a closed mesh oriented outward (as SMPL is), at creases too. A face collapsed by skinning (a
+// closed elbow) is measured by its edges and corners; a point whose whole neighbourhood collapsed has no contact
+// that substep rather than a NaN. No pinch detection (there are no body parts to tell apart).
 // selectCandidates rebuilds the tree and so allocates once per frame; setPose and query do not allocate.
 
 #include <memory>
+#include <vector>
 
 #include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/body/sparse_weights.h"
@@ -23,11 +25,18 @@ class MeshBodyCollider : public BodyCollider {
   ~MeshBodyCollider() override;
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
-  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1) override;  ///< one thread
+  /// Builds the tree on one thread, queries it on `threads`; `until` is not used (one closest face per point).
+  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
+                        const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
 
  private:
   struct Tree;  // CGAL, kept out of this header
+  Eigen::Vector3d faceNormal(int f) const;                                 ///< unit, zero without area
+  Eigen::Vector3d vertexPseudoNormal(int v) const;                         ///< angle-weighted, not normalized
+  Eigen::Vector3d pseudoNormal(int f, const Eigen::Vector3d& bc) const;  ///< of the feature bc lies on
+  std::vector<int> vertex_face_begin_, vertex_faces_;  ///< faces around each vertex (CSR)
+  MatrixX3iR across_;  ///< the face across edge k (corner k to k + 1) of each face, -1 on a border
   TriangleMesh rest_;
   SparseWeights weights_;
   MatrixX3dR V_, prev_V_;     ///< posed now and at the previous setPose

@@ -1,6 +1,7 @@
 #pragma once
 // The mannequin as a collider: its round cones rigidly attached to joints. The distance is the smooth union
-// (the blend used to mesh the body) over each point's candidate primitives (at most 4, chosen per frame).
+// (the blend used to mesh the body) over each point's candidate primitives: the kMaxCandidates nearest within the
+// radius, at the start of the frame or at its end (so a part that closes in during the frame is one).
 //
 // Pinches: where two body parts face each other closer than the pinch gap (an arm against the torso, a closed
 // elbow) there is no room for cloth outside both, and pushing it out of one pushes it into the other. A point
@@ -17,12 +18,17 @@ namespace gp {
 
 class PrimitiveBodyCollider : public BodyCollider {
  public:
+  /// The mannequin's torso alone is 9 stacked cones: 4 left 44 of the 10k shirt's vertices without a part 2 cm
+  /// from them.
+  static constexpr int kMaxCandidates = 8;
+
   /// `primitives` already shaped (shapedPrimitives), in the rest pose; blend_m as used to mesh the body;
   /// pinch_gap_m: body parts closer than this hold cloth between them (two cloth layers and their margin).
   PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m, double pinch_gap_m = 0.02);
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
-  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1) override;
+  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
+                        const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
 
   size_t numPrimitives() const { return primitives_.size(); }
@@ -34,7 +40,8 @@ class PrimitiveBodyCollider : public BodyCollider {
   std::vector<BodyPrimitive> posed_;  ///< primitives_ moved to the current pose
   double blend_m_, pinch_gap_m_;
   std::array<Eigen::Isometry3d, kNumJoints> pose_, prev_pose_, pose_inv_;
-  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> candidates_;  ///< -1 = none
+  std::vector<BodyPrimitive> until_;  ///< primitives_ at the `until` pose of the last selectCandidates
+  Eigen::Matrix<int, Eigen::Dynamic, kMaxCandidates, Eigen::RowMajor> candidates_;  ///< nearest first, -1 = none
 };
 
 }  // namespace gp
