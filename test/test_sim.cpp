@@ -295,15 +295,26 @@ TEST(ClothScene, ThreadCountDoesNotChangeAGarmentOnTheBody) {
   // With a body the contacts are solved per half too, and the candidates are chosen on several threads: the scene
   // (mannequin, analytic collider) and a bare solver on the mannequin's mesh (CGAL collider) must not depend on
   // the thread count. A race or a split that reads the other half's contacts shows up as a bit difference.
-  gp::SceneConfig two = coarseShirtScene(), one = two;
+  // The adaptive count (which runs step 2 on one thread, then whichever count was faster, probing the other)
+  // must not either.
+  gp::SceneConfig two = coarseShirtScene(), one = two, adaptive = two;
   two.solver.threads = 2;
+  two.solver.adapt_threads = false;
   one.solver.threads = 1;
-  gp::ClothScene a(two), b(one);
+  adaptive.solver.adapt_threads = true;
+  gp::ClothScene a(two), b(one), c(adaptive);
+  int switches = 0;
   for (int f = 0; f < 40; ++f) {
     a.step();
     b.step();
+    const int before = c.solver().threadsInUse();
+    c.step();
+    switches += c.solver().threadsInUse() != before ? 1 : 0;
+    ASSERT_EQ(a.solver().threadsInUse(), 2);
   }
   EXPECT_EQ(a.solver().positions(), b.solver().positions());
+  EXPECT_EQ(a.solver().positions(), c.solver().positions());
+  EXPECT_GE(switches, 1);
   EXPECT_GT((a.solver().positions() - gp::loadMesh(two.garment_path).V).rowwise().norm().maxCoeff(), 0.01);
 
   auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(two.body_model_path));
@@ -314,6 +325,7 @@ TEST(ClothScene, ThreadCountDoesNotChangeAGarmentOnTheBody) {
     gp::SolverConfig config;
     config.substeps = 10;
     config.threads = threads;
+    config.adapt_threads = false;
     gp::ClothSolver solver(shirt, cotton(), config);
     auto collider = std::make_shared<gp::MeshBodyCollider>(gp::TriangleMesh{body.restVertices(), model->faces},
                                                           body.weights());

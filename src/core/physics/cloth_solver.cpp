@@ -1,6 +1,7 @@
 #include "garment_prediction/core/physics/cloth_solver.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -35,6 +36,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   validateMesh(rest, "cloth rest mesh");
   validateMaterial(material_);
   validateSolverConfig(config_);
+  threads_ = config_.threads;
   F_ = rest.F;
   X_ = rest.V;
   X_prev_ = X_;
@@ -239,7 +241,7 @@ void ClothSolver::buildTethers() {
 }
 
 void ClothSolver::solveTethers() {
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (size_t k = 0; k < tethers_.size(); ++k) {
     const Tether& t = tethers_[k];
     const Eigen::Vector3d d = P_.row(t.vertex) - P_.row(t.pin);
@@ -315,10 +317,10 @@ void ClothSolver::applyForces(double h) {
   const bool aero = config_.air_density_kg_m3 > 0 && (material_.drag > 0 || material_.lift > 0);
   if (aero) {
     // Per triangle, from the velocities before this substep's gravity (all triangles see the same state).
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
   }
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int i = 0; i < X_.rows(); ++i) {
     if (inv_mass_[i] == 0.0) continue;
     Eigen::Vector3d v = Vel_.row(i).transpose();
@@ -396,7 +398,7 @@ void ClothSolver::solveBending(double h, int begin, int end) {
 
 template <typename Work>
 void ClothSolver::inHalves(const Work& work) const {
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int p = 0; p < 2; ++p) work(p);
 }
 
@@ -418,7 +420,7 @@ void ClothSolver::solveCollisions(double u) {
     if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
     P_.row(i) = p.transpose();
   };
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int i = 0; i < P_.rows(); ++i) {
     if (inv_mass_[i] == 0.0) continue;
     const Eigen::Vector3d x = P_.row(i).transpose();
@@ -446,7 +448,24 @@ void ClothSolver::solveCollisions(double u) {
   }
 }
 
+void ClothSolver::chooseThreads(double step_ms) {
+  // A running mean per thread count, the count in use averaged, a probe of the other one taken as it comes (the
+  // load of the machine changes); the probe is every kThreadProbeSteps steps.
+  const int slot = threads_ == 1 ? 0 : 1;
+  step_ms_[slot] = probing_ || step_ms_[slot] < 0 ? step_ms : 0.7 * step_ms_[slot] + 0.3 * step_ms;
+  ++steps_;
+  int next = 0;
+  probing_ = step_ms_[0] < 0;
+  if (!probing_) {
+    const int best = step_ms_[0] < step_ms_[1] ? 0 : 1;
+    probing_ = steps_ % kThreadProbeSteps == 0;
+    next = probing_ ? 1 - best : best;
+  }
+  threads_ = next == 0 ? 1 : config_.threads;
+}
+
 void ClothSolver::step() {
+  const auto t0 = std::chrono::steady_clock::now();
   const int n = config_.substeps;
   const double h = config_.frame_dt_s / n;
   if (body_ && pose_at_) {
@@ -454,7 +473,7 @@ void ClothSolver::step() {
     body_->setPose(start);
     body_->setPose(start);  // twice: no surface motion before the first substep
     const auto end = pose_at_(1.0);
-    body_->selectCandidates(X_, kCandidateMargin + kMaxSpeed * config_.frame_dt_s, config_.threads, &end);
+    body_->selectCandidates(X_, kCandidateMargin + kMaxSpeed * config_.frame_dt_s, threads_, &end);
   }
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;
@@ -477,7 +496,7 @@ void ClothSolver::step() {
     solveCollisions(u);
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
-#pragma omp parallel for schedule(static) num_threads(config_.threads)
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int i = 0; i < Vel_.rows(); ++i) {
       Vel_.row(i) = (P_.row(i) - X_.row(i)) / h;
       const double speed = Vel_.row(i).norm();
@@ -490,6 +509,9 @@ void ClothSolver::step() {
   track_from_ = track_to_;
   for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
   stats_current_ = false;
+  if (config_.adapt_threads && config_.threads > 1) {
+    chooseThreads(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
 }
 
 const StepStats& ClothSolver::lastStats() const {

@@ -18,7 +18,8 @@ namespace {
 
 struct SimulateOptions {
   std::string scene, out, motion, summary_csv;
-  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0;
+  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
+  bool fixed_threads = false;
 };
 
 gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
@@ -26,6 +27,8 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.substeps > 0) c.solver.substeps = o.substeps;
   if (o.stretch_iterations > 0) c.solver.stretch_iterations = o.stretch_iterations;
   if (o.resolution > 0) c.grid_x = c.grid_y = o.resolution;
+  if (o.threads > 0) c.solver.threads = o.threads;
+  if (o.fixed_threads) c.solver.adapt_threads = false;
   if (!o.motion.empty()) c.motion = o.motion;
   return c;
 }
@@ -42,8 +45,10 @@ void simulate(const SimulateOptions& o) {
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
   double stats_seconds = 0.0;
+  int one_thread_frames = 0;
   auto onFrame = [&](int done, const gp::ClothScene& scene, double step_s) {
     seconds += step_s;
+    one_thread_frames += scene.solver().threadsInUse() == 1 ? 1 : 0;
     thickness_m = scene.solver().material().thickness_m;
     // The statistics are computed when first read after a step, outside step()'s time: timed apart.
     const auto stats_t0 = std::chrono::steady_clock::now();
@@ -74,6 +79,8 @@ void simulate(const SimulateOptions& o) {
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+  std::printf("  threads: %d of %d frames on one thread, the others on %d\n", one_thread_frames, o.frames,
+              config.solver.threads);
   std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
               1000.0 * stats_seconds / o.frames);
   if (!o.summary_csv.empty()) {
@@ -101,6 +108,8 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
   cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
+  cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
+  cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
   return {cmd, [o] { simulate(*o); }};
 }

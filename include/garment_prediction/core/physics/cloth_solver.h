@@ -43,7 +43,11 @@ struct SolverConfig {
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
   int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
-  int threads = 2;                                   ///< worker threads, >= 1; results do not depend on it
+  int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
+  /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
+  /// spinning waits made the 10k shirt's step 2.8x slower on two threads, gp bench sim's busy column), trying
+  /// the other count every kThreadProbeSteps steps. Results do not depend on it.
+  bool adapt_threads = true;
   bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
 };
 
@@ -112,6 +116,9 @@ class ClothSolver {
   /// energy 0.5 C^2 / alpha meaningless, so it is left out.)
   double mechanicalEnergy() const;
   const SolverConfig& config() const { return config_; }
+  /// Threads the last step ran on (config.threads, or 1 when adapt_threads found that faster).
+  int threadsInUse() const { return threads_; }
+  static constexpr int kThreadProbeSteps = 30;
   const ClothMaterial& material() const { return material_; }
 
  private:
@@ -168,6 +175,11 @@ class ClothSolver {
   std::vector<SphereCollider> spheres_;
   std::shared_ptr<BodyCollider> body_;
   BodyPoseAt pose_at_;
+  void chooseThreads(double step_ms);
+  int threads_ = 1;                         ///< for this step
+  double step_ms_[2] = {-1.0, -1.0};        ///< running mean step time on one and on config.threads threads
+  long steps_ = 0;
+  bool probing_ = false;                    ///< this step tries the count not in use
   mutable StepStats stats_;
   mutable bool stats_current_ = true;  ///< stats_ describes X_ (false after a step until lastStats())
 };
