@@ -19,12 +19,16 @@ print()
 
 rows = list(csv.DictReader(open(sim_csv)))
 print("| scene | vertices | truth [ms/frame] | truth's change on halving the step [mm, mean] | fast [ms/frame] "
-      "| fast vs truth [mm, mean] | Bullet, fast substeps [ms/frame] | Bullet vs its truth [mm, mean] |")
-print("|---|---|---|---|---|---|---|---|")
+      "| fast, a core busy [ms/frame] | fast vs truth [mm, mean] | Bullet, fast substeps [ms/frame] "
+      "| Bullet vs its truth [mm, mean] |")
+print("|---|---|---|---|---|---|---|---|---|")
 for truth in (r for r in rows if r["method"] == "physics_truth"):
     same = [r for r in rows if r["scene"] == truth["scene"] and r["vertices"] == truth["vertices"]]
     fast = next(r for r in same if r["method"] == "physics_fast")
+    busy = next((r for r in same if r["method"] == "physics_fast_busy"), None)
+    busy_ms = f"{float(busy['ms_per_frame']):.1f}" if busy else "-"
     bullet = next((r for r in same if r["method"] == "bullet"), None)
     b = f"{float(bullet['ms_per_frame']):.1f} | {float(bullet['mean_error_mm']):.0f}" if bullet else "- | -"
     print(f"| {truth['scene']} | {int(truth['vertices']):,} | {float(truth['ms_per_frame']):.1f} "
-          f"| {float(truth['mean_error_mm']):.0f} | {float(fast['ms_per_frame']):.1f} | {float(fast['mean_error_mm']):.0f} | {b} |")
+          f"| {float(truth['mean_error_mm']):.0f} | {float(fast['ms_per_frame']):.1f} | {busy_ms} "
+          f"| {float(fast['mean_error_mm']):.0f} | {b} |")

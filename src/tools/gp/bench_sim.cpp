@@ -13,6 +13,7 @@
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
@@ -23,6 +24,7 @@ struct SimRun {
   double ms_per_frame = 0.0;
   bool finite = true;
   double max_strain = 0.0;
+  int max_inside = 0, max_pinched = 0;  ///< most vertices inside a collider / pinched in any frame
 };
 
 SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
@@ -36,7 +38,10 @@ SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     run.frames.push_back(scene.solver().positions());
     run.finite = run.finite && scene.solver().positions().allFinite();
-    run.max_strain = std::max(run.max_strain, scene.solver().lastStats().max_stretch);
+    const gp::StepStats& stats = scene.solver().lastStats();
+    run.max_strain = std::max(run.max_strain, stats.max_stretch);
+    run.max_inside = std::max(run.max_inside, stats.num_inside);
+    run.max_pinched = std::max(run.max_pinched, stats.num_pinched);
   }
   run.ms_per_frame = 1000.0 * seconds / frames;
   return run;
@@ -70,8 +75,8 @@ void benchSim(const BenchSimOptions& o) {
   const int frames = o.frames;
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
-  std::printf("%-14s %-12s %9s %13s %14s %13s %10s\n", "method", "scene", "vertices", "ms_per_frame", "mean_error_mm",
-              "max_error_mm", "max_strain");
+  std::printf("%-17s %-18s %9s %13s %14s %13s %10s %7s %8s\n", "method", "scene", "vertices", "ms_per_frame",
+              "mean_error_mm", "max_error_mm", "max_strain", "inside", "pinched");
   const std::vector<std::string>& scenes = o.scenes;
   gp::Progress progress("bench sim", static_cast<long>(scenes.size() * resolutions.size()));
   long done = 0;
@@ -100,10 +105,17 @@ void benchSim(const BenchSimOptions& o) {
       const SimRun truth = runScene(config, truth_substeps, frames);
       const SimRun finer = runScene(config, 2 * truth_substeps, frames);
       const SimRun fast = runScene(config, fast_substeps, frames);
+      // The same fast run with another process spinning on one core (a ROS system is never idle): bit-identical
+      // cloth, so its error is the fast run's; only the time differs.
+      SimRun fast_busy;
+      withOneCoreBusy(true, [&] { fast_busy = runScene(config, fast_substeps, frames); });
+      for (int f = 0; f < frames; ++f) {
+        if (fast_busy.frames[f] != fast.frames[f]) throw gp::Error(scene + ": the run with a core busy differs");
+      }
       const auto conv = runDistanceMm(truth, finer);
       const auto err = runDistanceMm(fast, truth);
       std::vector<std::tuple<const char*, const SimRun*, std::pair<double, double>>> rows = {
-          {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}};
+          {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}, {"physics_fast_busy", &fast_busy, err}};
       SimRun bf, bt;
       if (scene == "flag") {
         // The peer: Bullet's soft-body cloth at the fast substep count, against Bullet at the truth count.
@@ -135,9 +147,9 @@ void benchSim(const BenchSimOptions& o) {
         std::snprintf(line, sizeof line, "%s,%s,%d,%.3f,%.3f,%.3f\n", std::get<0>(row), scene.c_str(), vertices,
                       run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second);
         csv << line;
-        std::printf("\r%-14s %-12s %9d %13.3f %14.3f %13.3f %9.1f%%%s\n", std::get<0>(row), scene.c_str(), vertices,
-                    run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second, 100.0 * run.max_strain,
-                    run.finite ? "" : "  NOT FINITE");
+        std::printf("\r%-17s %-18s %9d %13.3f %14.3f %13.3f %9.1f%% %7d %8d%s\n", std::get<0>(row), scene.c_str(),
+                    vertices, run.ms_per_frame, std::get<2>(row).first, std::get<2>(row).second, 100.0 * run.max_strain,
+                    run.max_inside, run.max_pinched, run.finite ? "" : "  NOT FINITE");
       }
       progress.update(++done);
     }
@@ -145,7 +157,7 @@ void benchSim(const BenchSimOptions& o) {
   progress.finish();
   writeBench(o.out, csv.str());
   std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
-              "fast: %d substeps (garments %d) against truth; stretch sweeps as in each scene; %d frames at 30 Hz "
+              "fast: %d substeps (garments %d) against truth (fast_busy: the same with one core busy); stretch sweeps as in each scene; %d frames at 30 Hz "
               "from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
               o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, frames);
 }
