@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Prints the README's simulator tables (markdown) from docs/bench/garment_motions.csv (scripts/garment_motions)
-and docs/bench/sim.csv (gp bench sim). Usage: scripts/bench_tables.py [garment_motions.csv] [sim.csv]"""
+and docs/bench/sim.csv with its sim_statistics.csv (gp bench sim).
+Usage: scripts/bench_tables.py [garment_motions.csv] [sim.csv]"""
 import csv
+import os
 import sys
 
 motions_csv = sys.argv[1] if len(sys.argv) > 1 else "docs/bench/garment_motions.csv"
@@ -32,3 +34,20 @@ for truth in (r for r in rows if r["method"] == "physics_truth"):
     print(f"| {truth['scene']} | {int(truth['vertices']):,} | {float(truth['ms_per_frame']):.1f} "
           f"| {float(truth['mean_error_mm']):.0f} | {float(fast['ms_per_frame']):.1f} | {busy_ms} "
           f"| {float(fast['mean_error_mm']):.0f} | {b} |")
+
+stats_csv = os.path.splitext(sim_csv)[0] + "_statistics.csv"
+if os.path.exists(stats_csv):
+    print()
+    stats = list(csv.DictReader(open(stats_csv)))
+    print("| scene | vertices | mean strain, truth / half step / fast [%] | p99 strain, truth / half step / fast [%] "
+          "| kinetic energy, truth / half step / fast [mJ] | KE change on halving the step |")
+    print("|---|---|---|---|---|---|")
+    for t in (r for r in stats if r["method"] == "physics_truth"):
+        same = {r["method"]: r for r in stats if r["scene"] == t["scene"] and r["vertices"] == t["vertices"]}
+        h, f = same["physics_half_step"], same["physics_fast"]
+        pct = lambda r, k: f"{100 * float(r[k]):.2f}"
+        mj = lambda r: f"{1000 * float(r['kinetic_energy_j']):.0f}"
+        ke_change = 100 * abs(float(t["kinetic_energy_j"]) - float(h["kinetic_energy_j"])) / max(1e-12, float(h["kinetic_energy_j"]))
+        print(f"| {t['scene']} | {int(t['vertices']):,} | {pct(t, 'mean_strain')} / {pct(h, 'mean_strain')} / {pct(f, 'mean_strain')} "
+              f"| {pct(t, 'p99_strain')} / {pct(h, 'p99_strain')} / {pct(f, 'p99_strain')} | {mj(t)} / {mj(h)} / {mj(f)} "
+              f"| {ke_change:.1f} % |")

@@ -562,6 +562,12 @@ void ClothSolver::updateStats() const {
   }
 }
 
+double ClothSolver::kineticEnergy() const {
+  double e = 0.0;
+  for (int i = 0; i < X_.rows(); ++i) e += 0.5 * mass_[i] * Vel_.row(i).squaredNorm();
+  return e;
+}
+
 double ClothSolver::mechanicalEnergy() const {
   double e = 0.0;
   for (int i = 0; i < X_.rows(); ++i) {

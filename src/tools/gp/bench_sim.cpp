@@ -13,6 +13,7 @@
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/progress.h"
 
@@ -25,6 +26,8 @@ struct SimRun {
   bool finite = true;
   double max_strain = 0.0;
   int max_inside = 0, max_pinched = 0;  ///< most vertices inside a collider / pinched in any frame
+  /// Averages over the frames: statistics that should not depend on the step even where the motion is chaotic.
+  double mean_strain = 0.0, p99_strain = 0.0, kinetic_j = 0.0;
 };
 
 SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
@@ -42,6 +45,9 @@ SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
     run.max_strain = std::max(run.max_strain, stats.max_stretch);
     run.max_inside = std::max(run.max_inside, stats.num_inside);
     run.max_pinched = std::max(run.max_pinched, stats.num_pinched);
+    run.mean_strain += stats.mean_stretch / frames;
+    run.p99_strain += stats.p99_stretch / frames;
+    run.kinetic_j += scene.solver().kineticEnergy() / frames;
   }
   run.ms_per_frame = 1000.0 * seconds / frames;
   return run;
@@ -73,8 +79,9 @@ struct BenchSimOptions {
 void benchSim(const BenchSimOptions& o) {
   const std::vector<int>& resolutions = o.resolutions;
   const int frames = o.frames;
-  std::ostringstream csv;
+  std::ostringstream csv, stats_csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
+  stats_csv << "method,scene,vertices,substeps,mean_strain,p99_strain,kinetic_energy_j,max_inside,max_pinched\n";
   std::printf("%-17s %-18s %9s %13s %14s %13s %10s %7s %8s\n", "method", "scene", "vertices", "ms_per_frame",
               "mean_error_mm", "max_error_mm", "max_strain", "inside", "pinched");
   const std::vector<std::string>& scenes = o.scenes;
@@ -140,6 +147,21 @@ void benchSim(const BenchSimOptions& o) {
         bt.frames = b_truth.frames;
         rows.emplace_back("bullet", &bf, runDistanceMm(bf, bt));
       }
+      // Step-independent statistics of truth, the half-step run and fast (pointwise distance means little where
+      // the motion is chaotic: the flag, the falling sheet).
+      for (const auto& [name, run, substeps] : {std::tuple<const char*, const SimRun*, int>{"physics_truth", &truth, truth_substeps},
+                                                {"physics_half_step", &finer, 2 * truth_substeps},
+                                                {"physics_fast", &fast, fast_substeps}}) {
+        char line[256];
+        std::snprintf(line, sizeof line, "%s,%s,%d,%d,%.6f,%.6f,%.6f,%d,%d\n", name, scene.c_str(),
+                      static_cast<int>(run->frames.front().rows()), substeps, run->mean_strain, run->p99_strain,
+                      run->kinetic_j, run->max_inside, run->max_pinched);
+        stats_csv << line;
+      }
+      auto rel = [](double a, double b) { return b != 0.0 ? 100.0 * std::abs(a - b) / std::abs(b) : 0.0; };
+      std::printf("\r  statistics on halving the step: mean strain %.1f %%, p99 strain %.1f %%, kinetic energy %.1f %% "
+                  "(relative change)\n", rel(truth.mean_strain, finer.mean_strain), rel(truth.p99_strain, finer.p99_strain),
+                  rel(truth.kinetic_j, finer.kinetic_j));
       for (const auto& row : rows) {
         const SimRun& run = *std::get<1>(row);
         char line[256];
@@ -156,6 +178,9 @@ void benchSim(const BenchSimOptions& o) {
   }
   progress.finish();
   writeBench(o.out, csv.str());
+  const std::string stats_path = stem(o.out) + "_statistics.csv";
+  gp::writeFileAtomically(stats_path, [&](std::ostream& out) { out << stats_csv.str(); });
+  std::printf("wrote %s\n", stats_path.c_str());
   std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
               "fast: %d substeps (garments %d) against truth (fast_busy: the same with one core busy); stretch sweeps as in each scene; %d frames at 30 Hz "
               "from rest (garments: the ramp from the rest pose into CMU 01_01)\n",

@@ -115,6 +115,8 @@ class ClothSolver {
   /// Kinetic + gravitational potential energy [J]. (XPBD's unconverged constraint residuals make an elastic
   /// energy 0.5 C^2 / alpha meaningless, so it is left out.)
   double mechanicalEnergy() const;
+  /// Kinetic energy alone [J] (a statistic of chaotic scenes that should not depend on the step).
+  double kineticEnergy() const;
   const SolverConfig& config() const { return config_; }
   /// Threads the last step ran on (config.threads, or 1 when adapt_threads found that faster).
   int threadsInUse() const { return threads_; }
