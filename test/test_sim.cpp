@@ -295,7 +295,7 @@ TEST(ClothScene, ThreadCountDoesNotChangeAGarmentOnTheBody) {
   // With a body the contacts are solved per half too, and the candidates are chosen on several threads: the scene
   // (mannequin, analytic collider) and a bare solver on the mannequin's mesh (CGAL collider) must not depend on
   // the thread count. A race or a split that reads the other half's contacts shows up as a bit difference.
-  // The adaptive count (which runs step 2 on one thread, then whichever count was faster, probing the other)
+  // The adaptive count (which runs step 3 on one thread, then whichever count was faster, probing the other)
   // must not either.
   gp::SceneConfig two = coarseShirtScene(), one = two, adaptive = two;
   two.solver.threads = 2;

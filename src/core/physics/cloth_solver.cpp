@@ -449,15 +449,20 @@ void ClothSolver::solveCollisions(double u) {
 }
 
 void ClothSolver::chooseThreads(double step_ms) {
-  // A running mean per thread count, the count in use averaged, a probe of the other one taken as it comes (the
-  // load of the machine changes); the probe is every kThreadProbeSteps steps.
-  const int slot = threads_ == 1 ? 0 : 1;
-  step_ms_[slot] = probing_ || step_ms_[slot] < 0 ? step_ms : 0.7 * step_ms_[slot] + 0.3 * step_ms;
+  // The first step is not timed (first touches of memory, the thread pool starting); the second times the full
+  // count, the third one thread. Then a running mean per count for the count in use, a probe of the other taken
+  // as it comes (the load of the machine changes) every kThreadProbeSteps steps; one thread must be 10 % faster to
+  // be chosen, so timing noise on an idle machine keeps both cores.
   ++steps_;
-  int next = 0;
-  probing_ = step_ms_[0] < 0;
-  if (!probing_) {
-    const int best = step_ms_[0] < step_ms_[1] ? 0 : 1;
+  const int slot = threads_ == 1 ? 0 : 1;
+  if (steps_ > 1) step_ms_[slot] = probing_ || step_ms_[slot] < 0 ? step_ms : 0.7 * step_ms_[slot] + 0.3 * step_ms;
+  int next = 1;
+  probing_ = false;
+  if (steps_ == 2) {
+    next = 0;
+    probing_ = true;
+  } else if (steps_ > 2) {
+    const int best = step_ms_[0] < 0.9 * step_ms_[1] ? 0 : 1;
     probing_ = steps_ % kThreadProbeSteps == 0;
     next = probing_ ? 1 - best : best;
   }
