@@ -219,3 +219,50 @@ TEST(PrimitiveBodyCollider, APartClosingWithinTheFrameIsACandidate) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ClothSolver, StatisticsCountDeepVerticesAndStrainOutsidePinchedRegions) {
+  // Issue 11's contact targets as the solver reports them: a vertex 5 mm inside a ball counts as deep, one 1 mm
+  // inside only as inside; a vertex caught between two body parts is neither, and its stretched edges (100-124 %)
+  // leave the worst strain outside the pinched region (41 %) to the free edges.
+  gp::TriangleMesh rest;
+  rest.V.resize(4, 3);
+  rest.V << 0, 0, 0, 0.1, 0, 0, 0, 0, 0.1, 0.1, 0, 0.1;
+  rest.F.resize(2, 3);
+  rest.F << 0, 2, 1, 1, 2, 3;
+  gp::SolverConfig config;
+  config.adapt_threads = false;
+  gp::ClothSolver solver(rest, gp::ClothMaterial(), config);
+  MatrixX3dR X(4, 3);
+  X << 0, 0.045, 0, 0, 0.245, 0, 0, 0.245, 0.1, 0.1, 0.245, 0.1;
+  solver.reset(X);
+  gp::BodyPrimitive torso, arm;
+  torso.a_m = {-0.2, 0.0, 0.0};
+  torso.b_m = {0.2, 0.0, 0.0};
+  torso.ra_m = torso.rb_m = 0.05;
+  arm = torso;
+  arm.a_m.y() = arm.b_m.y() = 0.40;
+  arm.joint = 1;
+  auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // the arm pressed on the torso over vertex 0
+  body->setPose(pose);
+  body->setPose(pose);
+  body->selectCandidates(X, 0.2);
+  solver.setBody(body, [&](double) { return pose; });
+  gp::SphereCollider deep, shallow;
+  deep.center_m = Eigen::Vector3d(0.1, 0.29, 0.1);  // vertex 3 is 5 mm inside
+  shallow.center_m = Eigen::Vector3d(0.0, 0.294, 0.1);  // vertex 2, 1 mm
+  deep.radius_m = shallow.radius_m = 0.05;
+  solver.setSpheres({deep, shallow});
+  const gp::StepStats& s = solver.lastStats();
+  EXPECT_EQ(s.num_pinched, 1);
+  EXPECT_EQ(s.num_inside, 2);
+  EXPECT_EQ(s.num_deep, 1);
+  EXPECT_NEAR(s.max_stretch, std::sqrt(0.05) / 0.1 - 1.0, 1e-9);       // edge 0-2, at the pinched vertex
+  EXPECT_NEAR(s.max_stretch_unheld, std::sqrt(2.0) - 1.0, 1e-9);        // edge 1-3, free
+}
+
+}  // namespace

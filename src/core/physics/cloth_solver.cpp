@@ -17,6 +17,7 @@ double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
   return s > 1e-20 ? u.dot(v) / s : 0.0;
 }
 constexpr double kMaxSpeed = 10.0;         // [m/s]
+constexpr double kDeepM = 0.002;  // StepStats::num_deep counts vertices deeper than this [m]
 // Body parts considered per vertex each frame: those it can reach at the speed limit, plus a margin [m].
 constexpr double kCandidateMargin = 0.05;
 constexpr double kMaxCorrectionSpeed = 3.0;  // largest collision correction per substep over its duration [m/s]
@@ -540,18 +541,7 @@ void ClothSolver::reset(const MatrixX3dR& X) {
 void ClothSolver::updateStats() const {
   stats_ = StepStats();
   stats_current_ = true;
-  for (size_t k = 0; k < edges_.size(); ++k) {
-    const Edge& e = edges_[k];
-    const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
-    strain_[k] = strain;
-    stats_.max_stretch = std::max(stats_.max_stretch, strain);
-    stats_.mean_stretch += strain / edges_.size();
-  }
-  if (!strain_.empty()) {
-    const auto p99 = strain_.begin() + (99 * strain_.size()) / 100;
-    std::nth_element(strain_.begin(), p99, strain_.end());
-    stats_.p99_stretch = *p99;
-  }
+  pinched_.assign(X_.rows(), 0);
   for (int i = 0; i < X_.rows(); ++i) {
     const Eigen::Vector3d x = X_.row(i).transpose();
     double depth = -std::numeric_limits<double>::infinity();
@@ -559,11 +549,29 @@ void ClothSolver::updateStats() const {
     for (const SphereCollider& s : spheres_) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
     BodyContact contact;
     if (body_ && body_->query(i, x, contact)) {
-      if (contact.pinched) ++stats_.num_pinched;  // between two parts: not counted as inside the body
-      else depth = std::max(depth, -contact.distance_m);
+      if (contact.pinched) {
+        ++stats_.num_pinched;  // between two parts: not counted as inside the body
+        pinched_[i] = 1;
+      } else {
+        depth = std::max(depth, -contact.distance_m);
+      }
     }
     stats_.max_penetration_m = std::max(stats_.max_penetration_m, depth);
     if (depth > 0.0) ++stats_.num_inside;
+    if (depth > kDeepM) ++stats_.num_deep;
+  }
+  for (size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
+    strain_[k] = strain;
+    stats_.max_stretch = std::max(stats_.max_stretch, strain);
+    if (!pinched_[e.a] && !pinched_[e.b]) stats_.max_stretch_unheld = std::max(stats_.max_stretch_unheld, strain);
+    stats_.mean_stretch += strain / edges_.size();
+  }
+  if (!strain_.empty()) {
+    const auto p99 = strain_.begin() + (99 * strain_.size()) / 100;
+    std::nth_element(strain_.begin(), p99, strain_.end());
+    stats_.p99_stretch = *p99;
   }
 }
 

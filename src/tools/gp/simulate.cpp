@@ -40,8 +40,8 @@ void simulate(const SimulateOptions& o) {
   // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames,
   // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
   double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
-  double max_offset = 0.0;
-  int max_inside = 0, max_pinched = 0;
+  double max_offset = 0.0, max_stretch_unheld = 0.0;
+  int max_inside = 0, max_pinched = 0, max_deep = 0;
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
   double stats_seconds = 0.0;
@@ -60,6 +60,8 @@ void simulate(const SimulateOptions& o) {
     max_penetration = std::max(max_penetration, stats.max_penetration_m);
     max_inside = std::max(max_inside, stats.num_inside);
     max_pinched = std::max(max_pinched, stats.num_pinched);
+    max_deep = std::max(max_deep, stats.num_deep);
+    max_stretch_unheld = std::max(max_stretch_unheld, stats.max_stretch_unheld);
     if (scene.bodyPose()) {
       const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
                                      scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
@@ -79,6 +81,8 @@ void simulate(const SimulateOptions& o) {
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+  std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside (target 10), worst strain of an "
+              "edge outside the pinched regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
   std::printf("  threads: %d of %d frames on one thread, the others on %d\n", one_thread_frames, o.frames,
               config.solver.threads);
   std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
@@ -88,10 +92,12 @@ void simulate(const SimulateOptions& o) {
     row << config.name << ',' << (config.kind == gp::SceneKind::kGarment ? config.motion : std::string("-")) << ','
         << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
-        << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset;
+        << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
+        << max_deep << ',' << max_stretch_unheld;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
-                     "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm",
+                     "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
+                     "max_strain_unheld",
                      row.str());
   }
 }

@@ -61,6 +61,10 @@ struct StepStats {
   double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness), pinched excluded
   int num_inside = 0;              ///< vertices inside a collider surface after the step, pinched excluded
   int num_pinched = 0;             ///< vertices caught between two touching body parts (BodyContact::pinched)
+  /// Issue 11's contact targets: vertices more than 2 mm inside a collider (pinched excluded), and the largest
+  /// |len / rest - 1| over edges with neither end pinched (outside the held regions).
+  int num_deep = 0;
+  double max_stretch_unheld = 0.0;
 };
 
 class ClothSolver {
@@ -158,6 +162,7 @@ class ClothSolver {
   Eigen::VectorXd edge_lambda_;
   std::vector<Bend> bends_;
   mutable std::vector<double> strain_;  ///< per edge, for the statistics
+  mutable std::vector<char> pinched_;   ///< per vertex, for the statistics
   std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
