@@ -177,21 +177,13 @@ TEST(PrimitiveBodyCollider, APartClosingWithinTheFrameIsACandidate) {
   // An arm 40 cm above the torso at the frame's start comes down onto it by the frame's end, over a cloth point
   // just above the torso. Candidates chosen at the start only (within 20 cm) left the arm out: no pinch, and the
   // arm passed through the cloth unseen. With the frame's end pose the arm is a candidate and the point pinched.
-  gp::BodyPrimitive torso, arm;
-  torso.a_m = {-0.2, 0.0, 0.0};
-  torso.b_m = {0.2, 0.0, 0.0};
-  torso.ra_m = torso.rb_m = 0.05;
-  arm = torso;
-  arm.a_m.y() = arm.b_m.y() = 0.40;
-  arm.joint = 1;
+  const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
   // Eight more parts around the point, 6-16 cm from it, all nearer than the arm at the start (the torso's stacked
   // cones): ranked by their distance at the start, they crowded the arm out of the candidates.
   std::vector<gp::BodyPrimitive> parts = {torso, arm};
   for (int k = 0; k < 8; ++k) {
-    gp::BodyPrimitive p = torso;
-    p.a_m = {-0.2, 0.0, 0.10 + 0.015 * k};
-    p.b_m = {0.2, 0.0, 0.10 + 0.015 * k};
-    p.joint = 2;
+    gp::BodyPrimitive p = gp_test::capsuleAlongX(0.0, 2);
+    p.a_m.z() = p.b_m.z() = 0.10 + 0.015 * k;
     parts.push_back(p);
   }
   gp::PrimitiveBodyCollider collider(parts, 0.0, 0.02);
@@ -237,13 +229,7 @@ TEST(ClothSolver, StatisticsCountDeepVerticesAndStrainOutsidePinchedRegions) {
   MatrixX3dR X(4, 3);
   X << 0, 0.045, 0, 0, 0.245, 0, 0, 0.245, 0.1, 0.1, 0.245, 0.1;
   solver.reset(X);
-  gp::BodyPrimitive torso, arm;
-  torso.a_m = {-0.2, 0.0, 0.0};
-  torso.b_m = {0.2, 0.0, 0.0};
-  torso.ra_m = torso.rb_m = 0.05;
-  arm = torso;
-  arm.a_m.y() = arm.b_m.y() = 0.40;
-  arm.joint = 1;
+  const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
   auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
   std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
   for (auto& T : pose) T.setIdentity();

@@ -150,13 +150,8 @@ TEST(ClothScene, NothingEndsInsideTheBallOrTheFloor) {
 TEST(PrimitiveBodyCollider, CapsuleDistanceAndPinchBetweenFacingParts) {
   // Two capsules along x (radius 5 cm), 30 cm apart at rest; posed 9 cm apart in y they overlap by 1 cm, like an
   // arm pressed on the torso.
-  gp::BodyPrimitive lower, upper;
-  lower.a_m = {-0.2, 0.0, 0.0};
-  lower.b_m = {0.2, 0.0, 0.0};
-  lower.ra_m = lower.rb_m = 0.05;
-  upper = lower;
-  upper.a_m.y() = upper.b_m.y() = 0.30;
-  upper.joint = 1;
+  const gp::BodyPrimitive lower = gp_test::capsuleAlongX(0.0);
+  gp::BodyPrimitive upper = gp_test::capsuleAlongX(0.30, 1);
   gp::PrimitiveBodyCollider collider({lower, upper}, 0.0, 0.02);
   std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
   for (auto& T : pose) T.setIdentity();

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "garment_prediction/core/body/body_primitive.h"
 #include "garment_prediction/core/body/smpl_body.h"
 #include "garment_prediction/core/mesh/triangle_mesh.h"
 
@@ -19,5 +20,15 @@ const gp::TriangleMesh& garment(const std::string& name);
 std::string tmpPath(const std::string& name);
 
 std::string sourcePath(const std::string& relative);
+
+/// A capsule along x from -0.2 to 0.2 m at height y, radius 5 cm, on `joint` (the pinch tests' torso and arm).
+inline gp::BodyPrimitive capsuleAlongX(double y_m, int joint = 0) {
+  gp::BodyPrimitive p;
+  p.a_m = {-0.2, y_m, 0.0};
+  p.b_m = {0.2, y_m, 0.0};
+  p.ra_m = p.rb_m = 0.05;
+  p.joint = joint;
+  return p;
+}
 
 }  // namespace gp_test
