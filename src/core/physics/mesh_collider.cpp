@@ -52,31 +52,13 @@ MeshBodyCollider::MeshBodyCollider(const TriangleMesh& rest, SparseWeights weigh
   V_ = rest_.V;
   prev_V_ = V_;
   tree_->triangles.resize(rest_.F.rows());
-  // Faces around each vertex (CSR) and the face across each edge, for the pseudo-normals.
-  const MatrixX3iR& F = rest_.F;
-  vertex_face_begin_.assign(rest_.V.rows() + 1, 0);
-  for (int f = 0; f < F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F(f, k) + 1];
-  }
-  for (int v = 0; v < rest_.V.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
-  vertex_faces_.resize(3 * F.rows());
-  std::vector<int> fill(vertex_face_begin_.begin(), vertex_face_begin_.end() - 1);
-  for (int f = 0; f < F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) vertex_faces_[fill[F(f, k)]++] = f;
-  }
-  across_.setConstant(F.rows(), 3, -1);
-  for (int f = 0; f < F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      for (int q = vertex_face_begin_[a]; q < vertex_face_begin_[a + 1]; ++q) {
-        const int g = vertex_faces_[q];
-        if (g == f) continue;
-        for (int m = 0; m < 3; ++m) {
-          if (F(g, m) == b && F(g, (m + 1) % 3) == a) across_(f, k) = g;
-        }
-      }
-    }
-  }
+  // Faces around each vertex and the face across each edge, for the pseudo-normals.
+  topology_ = buildTopology(rest_.F, static_cast<int>(rest_.V.rows()));
+}
+
+int MeshBodyCollider::across(int f, int k) const {
+  const int e = topology_.face_edges(f, k);
+  return topology_.edge_faces(e, 0) == f ? topology_.edge_faces(e, 1) : topology_.edge_faces(e, 0);
 }
 
 Eigen::Vector3d MeshBodyCollider::faceNormal(int f) const {
@@ -85,8 +67,8 @@ Eigen::Vector3d MeshBodyCollider::faceNormal(int f) const {
 
 Eigen::Vector3d MeshBodyCollider::vertexPseudoNormal(int v) const {
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (int q = vertex_face_begin_[v]; q < vertex_face_begin_[v + 1]; ++q) {
-    const int f = vertex_faces_[q];
+  for (int q = topology_.vertex_face_start[v]; q < topology_.vertex_face_start[v + 1]; ++q) {
+    const int f = topology_.vertex_faces[q];
     int k = 0;
     while (rest_.F(f, k) != v) ++k;
     const Eigen::Vector3d a = V_.row(v), b = V_.row(rest_.F(f, (k + 1) % 3)), c = V_.row(rest_.F(f, (k + 2) % 3));
@@ -107,7 +89,7 @@ Eigen::Vector3d MeshBodyCollider::pseudoNormal(int f, const Eigen::Vector3d& bc)
     for (int k = 0; k < 3; ++k) {
       if (zeros == 1 && bc[(k + 2) % 3] != 0.0) continue;  // edge k runs from corner k to corner k + 1
       n += faceNormal(f);
-      if (across_(f, k) >= 0) n += faceNormal(across_(f, k));
+      if (across(f, k) >= 0) n += faceNormal(across(f, k));
       if (zeros == 1) break;
     }
   }

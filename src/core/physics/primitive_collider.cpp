@@ -45,12 +45,11 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
 void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads,
                                              const std::array<Eigen::Isometry3d, kNumJoints>* until) {
   if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), kMaxCandidates);
-  until_.resize(primitives_.size());
-  for (size_t k = 0; k < primitives_.size(); ++k) {
-    until_[k] = posed_[k];
-    if (until) {
-      until_[k].a_m = (*until)[primitives_[k].joint] * primitives_[k].a_m;
-      until_[k].b_m = (*until)[primitives_[k].joint] * primitives_[k].b_m;
+  if (until) {
+    until_ = primitives_;
+    for (BodyPrimitive& q : until_) {
+      q.a_m = (*until)[q.joint] * q.a_m;
+      q.b_m = (*until)[q.joint] * q.b_m;
     }
   }
 #pragma omp parallel for schedule(static) num_threads(threads)

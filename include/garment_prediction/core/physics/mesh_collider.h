@@ -10,17 +10,18 @@
 // selectCandidates rebuilds the tree and so allocates once per frame; setPose and query do not allocate.
 
 #include <memory>
-#include <vector>
 
 #include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/body/sparse_weights.h"
+#include "garment_prediction/core/mesh/mesh_topology.h"
 
 namespace gp {
 
 class MeshBodyCollider : public BodyCollider {
  public:
   /// `rest`: the shaped body in its rest pose (SmplBody::restVertices and the model's faces); `weights` its
-  /// skinning weights. Throws InputError on a mesh that fails validateMesh or weights of the wrong size.
+  /// skinning weights. Throws InputError on a mesh that fails validateMesh or is not an oriented 2-manifold
+  /// (buildTopology: the signs need one), or weights of the wrong size.
   MeshBodyCollider(const TriangleMesh& rest, SparseWeights weights);
   ~MeshBodyCollider() override;
 
@@ -35,8 +36,8 @@ class MeshBodyCollider : public BodyCollider {
   Eigen::Vector3d faceNormal(int f) const;                                 ///< unit, zero without area
   Eigen::Vector3d vertexPseudoNormal(int v) const;                         ///< angle-weighted, not normalized
   Eigen::Vector3d pseudoNormal(int f, const Eigen::Vector3d& bc) const;  ///< of the feature bc lies on
-  std::vector<int> vertex_face_begin_, vertex_faces_;  ///< faces around each vertex (CSR)
-  MatrixX3iR across_;  ///< the face across edge k (corner k to k + 1) of each face, -1 on a border
+  int across(int f, int k) const;  ///< the face across edge k (corner k to k + 1) of face f, -1 on a border
+  MeshTopology topology_;
   TriangleMesh rest_;
   SparseWeights weights_;
   MatrixX3dR V_, prev_V_;     ///< posed now and at the previous setPose
