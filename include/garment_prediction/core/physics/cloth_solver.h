@@ -45,8 +45,8 @@ struct SolverConfig {
   int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
-  /// spinning waits made the 10k shirt's step 2.8x slower on two threads, gp bench sim's busy column), trying
-  /// the other count every kThreadProbeSteps steps. Results do not depend on it.
+  /// spinning waits made the 10k shirt's step 4.2x slower on two threads; README, Cloth physics), trying the
+  /// other count every kThreadProbeSteps steps. Results do not depend on it.
   bool adapt_threads = true;
   bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
 };
