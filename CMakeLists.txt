@@ -50,6 +50,7 @@ add_library(garment_prediction_core
   src/core/physics/cloth_scene.cpp
   src/core/physics/cloth_sequence.cpp
   src/core/physics/cloth_solver.cpp
+  src/core/physics/cloth_solver_projective.cpp
   src/core/mesh/closest_point.cpp
   src/core/mesh/curvature.cpp
   src/core/multiprecision/deformation_degree.cpp
@@ -168,6 +169,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/test_body.cpp
     test/test_contact.cpp
+    test/test_projective.cpp
     test/test_garment.cpp
     test/test_io.cpp
     test/test_learn.cpp

@@ -67,6 +67,9 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "fps") fps = v.as<double>();
       else if (key == "substeps") c.solver.substeps = v.as<int>();
       else if (key == "stretch_iterations") c.solver.stretch_iterations = v.as<int>();
+      else if (key == "solver") c.solver.method = parseSolverMethod(v.as<std::string>());
+      else if (key == "chebyshev_rho") c.solver.chebyshev_rho = v.as<double>();
+      else if (key == "contact_stiffness_n_m") c.solver.contact_stiffness_n_m = v.as<double>();
       else if (key == "gravity_m_s2") c.solver.gravity_m_s2 = readVector(v, path, key);
       else if (key == "air_density_kg_m3") c.solver.air_density_kg_m3 = v.as<double>();
       else if (key == "grid") {
@@ -95,6 +98,8 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
     }
   } catch (const YAML::Exception& e) {
     throw FileError(path + ": " + e.what());
+  } catch (const InputError& e) {
+    throw FileError(path + ": " + e.what());
   }
   auto require = [&](bool ok, const std::string& what) {
     if (!ok) throw FileError(path + ": " + what);
@@ -113,6 +118,11 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
           "air_density_kg_m3 must be non-negative");
+  try {
+    validateSolverConfig(c.solver);
+  } catch (const InputError& e) {
+    throw FileError(path + ": " + e.what());
+  }
   if (c.kind == SceneKind::kGarment) {
     require(!c.garment_path.empty() && !c.body_model_path.empty() && !c.motion.empty(),
             "a garment scene needs 'garment', 'body_model' and 'motion'");

@@ -7,6 +7,7 @@
 #include <map>
 #include <queue>
 
+#include "cloth_solver_projective.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
@@ -30,6 +31,10 @@ void validateSolverConfig(const SolverConfig& c) {
   if (c.threads < 1) throw InputError("solver: threads must be at least 1");
   if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
   if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
+  if (!(c.chebyshev_rho >= 0 && c.chebyshev_rho < 1)) throw InputError("solver: chebyshev_rho must be in [0, 1)");
+  if (!(c.contact_stiffness_n_m > 0) || !std::isfinite(c.contact_stiffness_n_m)) {
+    throw InputError("solver: contact_stiffness_n_m must be positive");
+  }
 }
 
 ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
@@ -69,6 +74,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   face_force_.setZero(F_.rows(), 3);
   buildConstraints(rest);
   orderConstraints();
+  buildProjective();
   strain_.resize(edges_.size());
 }
 
@@ -204,6 +210,7 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
   pin_to_ = pin_from_;
   orderConstraints();
   buildTethers();
+  buildProjective();
 }
 
 void ClothSolver::buildTethers() {
@@ -474,6 +481,7 @@ void ClothSolver::step() {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = config_.substeps;
   const double h = config_.frame_dt_s / n;
+  late_contacts_ = 0;
   if (body_ && pose_at_) {
     const auto start = pose_at_(0.0);
     body_->setPose(start);
@@ -487,19 +495,11 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    edge_lambda_.setZero(edges_.size());
-    for (int it = 0; it < config_.stretch_iterations; ++it) {
-      if (config_.long_range_attachments) solveTethers();
-      inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
-      solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
-      // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
-      // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
-      if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
+    if (pd_) {
+      solveProjective(h, u);
+    } else {
+      solveXpbd(h, u);
     }
-    if (!tracking_.empty()) solveTracking(u);
-    inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
-    solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
-    solveCollisions(u);
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -518,6 +518,22 @@ void ClothSolver::step() {
   if (config_.adapt_threads && config_.threads > 1) {
     chooseThreads(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+}
+
+void ClothSolver::solveXpbd(double h, double u) {
+  edge_lambda_.setZero(edges_.size());
+  for (int it = 0; it < config_.stretch_iterations; ++it) {
+    if (config_.long_range_attachments) solveTethers();
+    inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
+    solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
+    // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
+    // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
+    if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
+  }
+  if (!tracking_.empty()) solveTracking(u);
+  inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
+  solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
+  solveCollisions(u);
 }
 
 const StepStats& ClothSolver::lastStats() const {
@@ -541,6 +557,8 @@ void ClothSolver::reset(const MatrixX3dR& X) {
 void ClothSolver::updateStats() const {
   stats_ = StepStats();
   stats_current_ = true;
+  stats_.residual_m = residual_m_;
+  stats_.num_late_contacts = late_contacts_;
   pinched_.assign(X_.rows(), 0);
   for (int i = 0; i < X_.rows(); ++i) {
     const Eigen::Vector3d x = X_.row(i).transpose();

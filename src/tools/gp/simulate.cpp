@@ -17,7 +17,8 @@ namespace gp::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string scene, out, motion, summary_csv;
+  std::string scene, out, motion, summary_csv, method;
+  double chebyshev_rho = -1.0, contact_stiffness = 0.0;
   int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
   bool fixed_threads = false;
 };
@@ -30,6 +31,10 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.threads > 0) c.solver.threads = o.threads;
   if (o.fixed_threads) c.solver.adapt_threads = false;
   if (!o.motion.empty()) c.motion = o.motion;
+  if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
+  if (o.chebyshev_rho >= 0) c.solver.chebyshev_rho = o.chebyshev_rho;
+  if (o.contact_stiffness > 0) c.solver.contact_stiffness_n_m = o.contact_stiffness;
+  gp::validateSolverConfig(c.solver);
   return c;
 }
 
@@ -41,7 +46,8 @@ void simulate(const SimulateOptions& o) {
   // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
   double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
   double max_offset = 0.0, max_stretch_unheld = 0.0;
-  int max_inside = 0, max_pinched = 0, max_deep = 0;
+  int max_inside = 0, max_pinched = 0, max_deep = 0, late_contacts = 0;
+  double max_residual = 0.0;
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
   double stats_seconds = 0.0;
@@ -62,6 +68,8 @@ void simulate(const SimulateOptions& o) {
     max_pinched = std::max(max_pinched, stats.num_pinched);
     max_deep = std::max(max_deep, stats.num_deep);
     max_stretch_unheld = std::max(max_stretch_unheld, stats.max_stretch_unheld);
+    max_residual = std::max(max_residual, stats.residual_m);
+    late_contacts += stats.num_late_contacts;
     if (scene.bodyPose()) {
       const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
                                      scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
@@ -74,15 +82,20 @@ void simulate(const SimulateOptions& o) {
   progress.finish();
   gp::saveSequence(seq, o.out);
   const int n = static_cast<int>(seq.rest.V.rows());
-  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%d substeps x %d stretch sweeps)\n"
+  std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%s, %d substeps x %d iterations)\n"
               "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
               "vertices inside, %d pinched between body parts; garment centre moved %.0f mm from the pelvis\n",
-              o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, config.solver.substeps,
+              o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, gp::solverMethodName(config.solver.method),
+              config.solver.substeps,
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
   std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside (target 10), worst strain of an "
               "edge outside the pinched regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
+  if (config.solver.method == gp::SolverMethod::kProjective) {
+    std::printf("  projective: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "
+                "after a solve they were not in contact for\n", 1000.0 * max_residual, late_contacts);
+  }
   std::printf("  threads: %d of %d frames on one thread, the others on %d\n", one_thread_frames, o.frames,
               config.solver.threads);
   std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
@@ -93,11 +106,12 @@ void simulate(const SimulateOptions& o) {
         << n << ',' << o.frames << ',' << config.solver.substeps << ',' << config.solver.stretch_iterations << ','
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
-        << max_deep << ',' << max_stretch_unheld;
+        << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
+        << 1000.0 * max_residual << ',' << late_contacts;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
-                     "max_strain_unheld",
+                     "max_strain_unheld,method,max_residual_mm,late_contacts",
                      row.str());
   }
 }
@@ -114,6 +128,9 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
   cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
+  cmd->add_option("--method", o->method, "override the scene's solver: xpbd or projective");
+  cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective: Chebyshev spectral radius estimate (0 = off)");
+  cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective: contact penalty [N/m]");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");

@@ -26,9 +26,23 @@
 // puts the same window; with them a fine run keeps a coarse run's large-scale motion and adds its own folds
 // (the super-resolution datasets, sr_dataset.h). Hard (zero compliance), one Gauss-Seidel sweep per substep after
 // the stretch sweeps, targets interpolated over the substeps like the pins.
+//
+// The projective method (SolverMethod::kProjective; Bouaziz et al., "Projective Dynamics", 2014, with Wang's 2015
+// Chebyshev acceleration) solves the same substep as an implicit-Euler minimisation instead: springs on the edges
+// (stiffness 1 / stretch_compliance), the same isometric bending and body contact as quadratic penalties, each
+// local-global iteration projecting every term onto its rest state (local, in parallel) and solving one sparse
+// SPD system for all vertices at once (global, prefactored). The global step carries support across the whole
+// cloth in every iteration, which Gauss-Seidel sweeps carry an edge or so; contact is a term of the same
+// minimisation (vertices within reach of the body at the substep's start), so it does not fight the solve.
+// Friction is part of the contact's projection (the tangential move cut by mu times the normal push); vertices
+// that reach a collider although they were not in contact at the substep's start are pushed out after the solve
+// and counted (StepStats::num_late_contacts). Tracking windows
+// are projected after the solve; long-range attachments are not used (the global step already reaches the pins).
+// It allocates when it refactors (the sparse Cholesky's work space). Measured state: README, Cloth physics.
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "garment_prediction/core/physics/cloth_material.h"
@@ -37,12 +51,20 @@
 
 namespace gp {
 
+enum class SolverMethod { kXpbd, kProjective };
+
 struct SolverConfig {
+  SolverMethod method = SolverMethod::kXpbd;          ///< see the file comment
   double frame_dt_s = 1.0 / 30.0;                    ///< one step() [s], > 0
   int substeps = 20;                                 ///< quality knob, >= 1
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
-  int stretch_iterations = 1;                        ///< stretch sweeps per substep (lambda accumulated), >= 1
+  /// Per substep: XPBD's stretch sweeps (lambda accumulated), or the projective method's local-global iterations.
+  int stretch_iterations = 1;
+  /// Projective: Chebyshev acceleration's estimate of the iteration's spectral radius, in [0, 1); 0 = off.
+  double chebyshev_rho = 0.9;
+  /// Projective: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
+  double contact_stiffness_n_m = 2000.0;
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
   /// spinning waits made the 10k shirt's step 4.2x slower on two threads; README, Cloth physics), trying the
@@ -50,8 +72,6 @@ struct SolverConfig {
   bool adapt_threads = true;
   bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
 };
-
-void validateSolverConfig(const SolverConfig& config);
 
 /// What the last step did (for tests and diagnostics).
 struct StepStats {
@@ -65,12 +85,22 @@ struct StepStats {
   /// |len / rest - 1| over edges with neither end pinched (outside the held regions).
   int num_deep = 0;
   double max_stretch_unheld = 0.0;
+  /// Projective: the largest vertex move in the last iteration of the last substep [m] (how far from converged),
+  /// and vertices pushed out after a solve they were not in contact for, over the step. 0 for XPBD.
+  double residual_m = 0.0;
+  int num_late_contacts = 0;
 };
+
+void validateSolverConfig(const SolverConfig& config);
+/// "xpbd" or "projective"; throws InputError naming the word otherwise.
+SolverMethod parseSolverMethod(const std::string& name);
+const char* solverMethodName(SolverMethod method);
 
 class ClothSolver {
  public:
   /// Rest mesh (positions = initial state, SMPL-like y-up frame [m]). Throws InputError on a bad mesh or config.
   ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config);
+  ~ClothSolver();
   ClothSolver(const ClothSolver&) = delete;
   ClothSolver& operator=(const ClothSolver&) = delete;
 
@@ -150,8 +180,20 @@ class ClothSolver {
   void solveStretch(double h, int begin, int end);
   void solveBending(double h, int begin, int end);
   void solveCollisions(double u);
+  void solveXpbd(double h, double u);
   void solveTracking(double u);
   void updateStats() const;
+  /// Point x of vertex i projected out of every collider by the thickness (p); returns the smallest distance to a
+  /// surface (-inf if pinched between body parts), with that surface's normal and motion over the substep.
+  double contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p, Eigen::Vector3d& normal,
+                           Eigen::Vector3d& motion) const;
+  struct Projective;
+  void buildProjective();
+  void solveProjective(double h, double u);
+
+  std::unique_ptr<Projective> pd_;  ///< the projective method's matrices and buffers
+  double residual_m_ = 0.0;
+  int late_contacts_ = 0;
 
   ClothMaterial material_;
   SolverConfig config_;

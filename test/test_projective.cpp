@@ -1,0 +1,140 @@
+// The projective method of ClothSolver: it solves the implicit step it claims to, contact holds and the result
+// does not depend on the thread count.
+
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/util/error.h"
+
+namespace {
+
+/// A soft sheet (100 N/m edges), no bending, damping or air: the implicit equations are then the test's own.
+gp::ClothMaterial softSheet() {
+  gp::ClothMaterial m;
+  m.stretch_compliance = 1e-2;
+  m.bend_stiffness_nm = 0.0;
+  m.damping_per_s = 0.0;
+  m.friction = 0.0;
+  return m;
+}
+
+gp::TriangleMesh tiltedSheet(int n) {
+  const double tilt = 0.6;  // from vertical, so the sheet swings
+  return gp::makeGrid(n, n, 0.5, 0.5, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(),
+                      Eigen::Vector3d(0.0, -std::cos(tilt), std::sin(tilt)));
+}
+
+gp::SolverConfig projective(int substeps, int iterations) {
+  gp::SolverConfig c;
+  c.method = gp::SolverMethod::kProjective;
+  c.substeps = substeps;
+  c.stretch_iterations = iterations;
+  c.air_density_kg_m3 = 0.0;
+  c.adapt_threads = false;
+  return c;
+}
+
+std::unique_ptr<gp::ClothSolver> pinnedTop(const gp::TriangleMesh& sheet, const gp::ClothMaterial& m,
+                                           const gp::SolverConfig& c, int n) {
+  auto solver = std::make_unique<gp::ClothSolver>(sheet, m, c);
+  std::vector<int> top;
+  for (int i = 0; i < n; ++i) top.push_back(i);
+  solver->setPinned(top);
+  return solver;
+}
+
+TEST(ProjectiveSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
+  // m (x - y) / h^2 + dE/dx = 0 for every free vertex, with y = x_n + h v_n + h^2 g and E the edge springs'
+  // k/2 (|d| - l)^2, evaluated here from the mesh alone. Fails on a wrong sign or weight in the right-hand
+  // side, a pinned neighbour left out of it, or the inertia weighted as BDF2's.
+  const int n = 6;
+  const gp::TriangleMesh sheet = tiltedSheet(n);
+  const gp::ClothMaterial m = softSheet();
+  gp::SolverConfig c = projective(1, 600);
+  c.chebyshev_rho = 0.99;
+  auto solver = pinnedTop(sheet, m, c, n);
+  const double h = c.frame_dt_s, k = 1.0 / m.stretch_compliance;
+  Eigen::VectorXd mass = Eigen::VectorXd::Zero(sheet.V.rows());
+  std::map<std::pair<int, int>, double> rest;
+  for (int f = 0; f < sheet.F.rows(); ++f) {
+    const Eigen::Vector3d a = sheet.V.row(sheet.F(f, 0)), b = sheet.V.row(sheet.F(f, 1)), cc = sheet.V.row(sheet.F(f, 2));
+    for (int j = 0; j < 3; ++j) {
+      mass[sheet.F(f, j)] += m.density_kg_m2 * 0.5 * (b - a).cross(cc - a).norm() / 3.0;
+      const int u = sheet.F(f, j), v = sheet.F(f, (j + 1) % 3);
+      rest[{std::min(u, v), std::max(u, v)}] = (sheet.V.row(u) - sheet.V.row(v)).norm();
+    }
+  }
+  gp::MatrixX3dR x_prev = sheet.V, v_prev = gp::MatrixX3dR::Zero(sheet.V.rows(), 3);
+  for (int step = 0; step < 3; ++step) {
+    solver->step();
+    const gp::MatrixX3dR& x = solver->positions();
+    gp::MatrixX3dR r = gp::MatrixX3dR::Zero(x.rows(), 3);
+    for (int i = 0; i < x.rows(); ++i) {
+      const Eigen::RowVector3d y = x_prev.row(i) + h * v_prev.row(i) + h * h * c.gravity_m_s2.transpose();
+      r.row(i) = mass[i] * (x.row(i) - y) / (h * h);
+    }
+    for (const auto& [e, l] : rest) {
+      const Eigen::RowVector3d d = x.row(e.first) - x.row(e.second);
+      const Eigen::RowVector3d f = k * (d.norm() - l) * d.normalized();
+      r.row(e.first) += f;
+      r.row(e.second) -= f;
+    }
+    double worst = 0.0;
+    for (int i = n; i < x.rows(); ++i) worst = std::max(worst, r.row(i).norm() / (mass[i] * 9.81));
+    EXPECT_LT(worst, 1e-3) << "step " << step << ": largest force residual, in units of the vertex's weight";
+    v_prev = (x - x_prev) / h;
+    x_prev = x;
+  }
+}
+
+TEST(ProjectiveSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
+  // Fails if the contact penalty or the push-out is lost (the sheet falls through the ball), or if a parallel
+  // loop's result depends on how it is split.
+  auto run = [](int threads) {
+    gp::ClothMaterial m;  // cotton's defaults, with friction
+    gp::SolverConfig c = projective(4, 15);
+    c.threads = threads;
+    const gp::TriangleMesh sheet = gp::makeGrid(16, 16, 1.0, 1.0, Eigen::Vector3d(-0.5, 0.6, -0.5),
+                                                Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+    gp::ClothSolver solver(sheet, m, c);
+    gp::SphereCollider ball;
+    ball.center_m = Eigen::Vector3d(0.0, 0.25, 0.0);
+    ball.radius_m = 0.25;
+    solver.setSpheres({ball});
+    double worst_inside_m = 0.0;
+    for (int f = 0; f < 30; ++f) {
+      solver.step();
+      for (int i = 0; i < solver.positions().rows(); ++i) {
+        const double d = (solver.positions().row(i).transpose() - ball.center_m).norm() - ball.radius_m;
+        worst_inside_m = std::max(worst_inside_m, -d);
+      }
+    }
+    EXPECT_LE(worst_inside_m, 0.0) << "threads " << threads;
+    // The sheet came down onto the ball (it fell 10 cm and more in 1 s) and rests on it.
+    EXPECT_LT(solver.positions().col(1).maxCoeff(), 0.55);
+    return solver.positions();
+  };
+  const gp::MatrixX3dR one = run(1), two = run(2);
+  EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {
+  gp::SolverConfig c = projective(1, 1);
+  c.chebyshev_rho = 1.0;
+  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
+  c.chebyshev_rho = 0.5;
+  c.contact_stiffness_n_m = 0.0;
+  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
+  try {
+    gp::parseSolverMethod("vbd");
+    FAIL() << "an unknown method was accepted";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'vbd'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(gp::parseSolverMethod("projective"), gp::SolverMethod::kProjective);
+}
+
+}  // namespace
