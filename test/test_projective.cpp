@@ -8,6 +8,7 @@
 
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
+#include "malloc_count.h"
 
 namespace {
 
@@ -113,12 +114,24 @@ TEST(ProjectiveSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
       }
     }
     EXPECT_LE(worst_inside_m, 0.0) << "threads " << threads;
-    // The sheet came down onto the ball (it fell 10 cm and more in 1 s) and rests on it.
+    // The sheet, which starts 10 cm above the ball's top, came down onto it.
     EXPECT_LT(solver.positions().col(1).maxCoeff(), 0.55);
     return solver.positions();
   };
   const gp::MatrixX3dR one = run(1), two = run(2);
   EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
+  // A hanging sheet with no collider keeps its contact set (empty), so the factor is reused; one thread, so that
+  // every allocation is on the counting thread. Fails on a temporary in the iterations or the solves.
+  const int n = 8;
+  gp::SolverConfig c = projective(2, 10);
+  c.threads = 1;
+  auto solver = pinnedTop(tiltedSheet(n), softSheet(), c, n);
+  solver->step();
+  solver->step();
+  EXPECT_EQ(gp::tools::allocationsOf([&] { solver->step(); }), 0);
 }
 
 TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {

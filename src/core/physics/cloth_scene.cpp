@@ -106,8 +106,6 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   };
   require(std::isfinite(fps) && fps > 0, "fps must be positive");
   c.solver.frame_dt_s = 1.0 / fps;
-  require(c.solver.substeps >= 1, "substeps must be at least 1");
-  require(c.solver.stretch_iterations >= 1, "stretch_iterations must be at least 1");
   require(c.grid_x >= 2 && c.grid_y >= 2, "grid must be at least [2, 2]");
   require(std::isfinite(c.width_m) && c.width_m > 0 && std::isfinite(c.height_m) && c.height_m > 0,
           "size_m must be positive");
@@ -119,7 +117,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
           "air_density_kg_m3 must be non-negative");
   try {
-    validateSolverConfig(c.solver);
+    validateSolverConfig(c.solver);  // substeps, iterations, the projective method's settings
   } catch (const InputError& e) {
     throw FileError(path + ": " + e.what());
   }

@@ -21,7 +21,6 @@ constexpr double kMaxSpeed = 10.0;         // [m/s]
 constexpr double kDeepM = 0.002;  // StepStats::num_deep counts vertices deeper than this [m]
 // Body parts considered per vertex each frame: those it can reach at the speed limit, plus a margin [m].
 constexpr double kCandidateMargin = 0.05;
-constexpr double kMaxCorrectionSpeed = 3.0;  // largest collision correction per substep over its duration [m/s]
 }  // namespace
 
 void validateSolverConfig(const SolverConfig& c) {

@@ -17,9 +17,7 @@ constexpr double kContactReachM = 0.005;
 constexpr int kChebyshevDelay = 2;
 // Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
 constexpr double kMaxEdgeStiffness = 1e7;
-constexpr double kMaxCorrectionSpeed = 3.0;  // as XPBD: a late contact is pushed out by at most this over h [m/s]
 }  // namespace
-
 
 ClothSolver::~ClothSolver() = default;
 
@@ -38,9 +36,8 @@ void ClothSolver::buildProjective() {
   pd_ = std::make_unique<Projective>();
   Projective& pd = *pd_;
   const int n = static_cast<int>(X_.rows());
-  pd.h = config_.frame_dt_s / config_.substeps;
-  pd.inertia = 1.0 / (pd.h * pd.h);
-  const double inv_h2 = pd.inertia;
+  const double h = config_.frame_dt_s / config_.substeps;
+  const double inv_h2 = 1.0 / (h * h);
   pd.row_of.assign(n, -1);
   pd.vertex_of.clear();
   for (int v = 0; v < n; ++v) {
@@ -50,14 +47,14 @@ void ClothSolver::buildProjective() {
     }
   }
   const int rows = static_cast<int>(pd.vertex_of.size());
-  pd.k_edge.assign(edges_.size(), 1.0 / std::max(material_.stretch_compliance, 1.0 / kMaxEdgeStiffness));
+  pd.k_edge = 1.0 / std::max(material_.stretch_compliance, 1.0 / kMaxEdgeStiffness);
   pd.k_bend.resize(bends_.size());
   for (size_t b = 0; b < bends_.size(); ++b) pd.k_bend[b] = 1.0 / bends_[b].compliance;
   std::vector<Eigen::Triplet<double>> t;
   for (int r = 0; r < rows; ++r) t.emplace_back(r, r, mass_[pd.vertex_of[r]] * inv_h2);
   for (size_t k = 0; k < edges_.size(); ++k) {
     const int ra = pd.row_of[edges_[k].a], rb = pd.row_of[edges_[k].b];
-    const double kk = pd.k_edge[k];
+    const double kk = pd.k_edge;
     if (ra >= 0) t.emplace_back(ra, ra, kk);
     if (rb >= 0) t.emplace_back(rb, rb, kk);
     if (ra >= 0 && rb >= 0) {
@@ -65,8 +62,8 @@ void ClothSolver::buildProjective() {
       t.emplace_back(rb, ra, -kk);
     }
   }
-  // Bending by a diagonal D: its couplings reach two rings (in the matrix they tripled the time to factor it on
-  // the 10k shirt, 33 ms against 10), so the matrix holds D = k |K_i| sum_j |K_j| and the right-hand side the
+  // Bending by a diagonal D: its couplings reach two rings (in the matrix they made factorising it about three
+  // times slower on the 10k shirt), so the matrix holds D = k |K_i| sum_j |K_j| and the right-hand side the
   // rest, Q - D at the current iterate: the same fixed point, and the splitting converges because 2D - Q is
   // positive definite (D dominates Q's rows). D = diag(Q) is not enough: a sliver triangle's cotangents make it
   // diverge (measured on the shipped garments).
@@ -91,7 +88,6 @@ void ClothSolver::buildProjective() {
     }
   }
   pd.ldlt.analyzePattern(pd.A);
-  pd.factored = false;
   pd.active.assign(n, 0);
   // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
   auto csr = [n](std::vector<int>& begin, std::vector<std::pair<int, int>>& inc, const auto& each) {
@@ -118,6 +114,8 @@ void ClothSolver::buildProjective() {
   pd.p_contact.setZero(n, 3);
   pd.rhs.setZero(rows, 3);
   pd.solution.setZero(rows, 3);
+  pd.work[0].setZero(rows, 1);
+  pd.work[1].setZero(rows, 2);
 }
 
 double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p,
@@ -159,7 +157,7 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
 void ClothSolver::solveProjective(double h, double u) {
   Projective& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
-  const double inv_h2 = pd.inertia;
+  const double inv_h2 = 1.0 / (h * h);
   const double w_contact = config_.contact_stiffness_n_m;
   const double reach = material_.thickness_m + kContactReachM;
   const double mu = material_.friction;
@@ -172,15 +170,15 @@ void ClothSolver::solveProjective(double h, double u) {
                               contactProjection(i, X_.row(i).transpose(), u, p, n, m));
     pd.active[i] = d < reach;
   }
-  if (!pd.factored || pd.active != pd.factored_active) {
+  if (pd.active != pd.factored_active) {  // also before the first factorisation (factored_active is empty)
     std::copy(pd.A0.valuePtr(), pd.A0.valuePtr() + pd.A0.nonZeros(), pd.A.valuePtr());
     for (int r = 0; r < rows; ++r) {
       if (pd.active[pd.vertex_of[r]]) pd.A.valuePtr()[pd.diagonal[r]] += w_contact;
     }
     pd.ldlt.factorize(pd.A);
     if (pd.ldlt.info() != Eigen::Success) throw InputError("projective solver: the system matrix is not positive definite");
+    pd.inv_d = pd.ldlt.vectorD().cwiseInverse();  // vectorD() returns a copy: once per factorisation
     pd.factored_active = pd.active;
-    pd.factored = true;
   }
   // P_ holds the inertial prediction y (and the pins' targets): the first iterate, and the inertia term's target.
   pd.y = P_;
@@ -214,8 +212,7 @@ void ClothSolver::solveProjective(double h, double u) {
         contactProjection(i, x, u, p, n, m);
         // Coulomb friction in the same target: the tangential move relative to the surface is cut by mu times
         // the normal push, so the penalty's tangential force is at most mu times its normal force (and sticks
-        // below). Applied after the solve instead, from unconverged normal forces, it tore the shirt (157 % strain
-        // against 24 % without friction, 10k shirt, 4 x 20).
+        // below). Applied after the solve instead, from unconverged normal forces, it tore the shirt (README).
         const double push = std::abs((p - x).dot(n));
         if (push > 0.0 && mu > 0.0) {
           Eigen::Vector3d slide = (x - X_.row(i).transpose()) - m;
@@ -232,9 +229,9 @@ void ClothSolver::solveProjective(double h, double u) {
         Eigen::RowVector3d b = mass_[i] * inv_h2 * y.row(i);
         for (int k = pd.edge_begin[i]; k < pd.edge_begin[i + 1]; ++k) {
           const auto [e, sign] = pd.edge_inc[k];
-          b += (sign * pd.k_edge[e]) * pd.p_edge.row(e);
+          b += (sign * pd.k_edge) * pd.p_edge.row(e);
           const int other = sign > 0 ? edges_[e].b : edges_[e].a;
-          if (pd.row_of[other] < 0) b += pd.k_edge[e] * P_.row(other);
+          if (pd.row_of[other] < 0) b += pd.k_edge * P_.row(other);
         }
         for (int k = pd.bend_begin[i]; k < pd.bend_begin[i + 1]; ++k) {
           const auto [bi, slot] = pd.bend_inc[k];
@@ -248,13 +245,16 @@ void ClothSolver::solveProjective(double h, double u) {
       }
     }
     // The three coordinates are independent systems with one matrix: x on one thread, y and z on the other.
+    // The factor's steps one by one, in place in a buffer (SimplicialLDLT::solve allocates a temporary).
 #pragma omp parallel for schedule(static) num_threads(threads_ > 1 ? 2 : 1)
     for (int part = 0; part < 2; ++part) {
-      if (part == 0) {
-        pd.solution.col(0) = pd.ldlt.solve(pd.rhs.col(0));
-      } else {
-        pd.solution.rightCols(2) = pd.ldlt.solve(pd.rhs.rightCols(2));
-      }
+      const int first = part == 0 ? 0 : 1, count = part == 0 ? 1 : 2;
+      Eigen::MatrixXd& w = pd.work[part];
+      w = pd.ldlt.permutationP() * pd.rhs.middleCols(first, count);
+      pd.ldlt.matrixL().solveInPlace(w);
+      w.array().colwise() *= pd.inv_d.array();
+      pd.ldlt.matrixU().solveInPlace(w);
+      pd.solution.middleCols(first, count) = pd.ldlt.permutationPinv() * w;
     }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}.
     if (rho > 0 && it >= kChebyshevDelay) {
@@ -272,7 +272,8 @@ void ClothSolver::solveProjective(double h, double u) {
     residual_m_ = moved;
   }
   if (!tracking_.empty()) solveTracking(u);
-  // Vertices still inside a surface (they came within reach only during the iterations) are pushed out.
+  // Vertices still inside a surface (they came within reach only during the iterations) are pushed out, as fast
+  // as XPBD's contact correction at most.
   const double max_correction = kMaxCorrectionSpeed * h;
   int late = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : late)

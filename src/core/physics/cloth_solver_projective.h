@@ -12,25 +12,28 @@
 
 namespace gp {
 
+/// The largest collision correction per substep over its duration [m/s], for both methods (why: solveCollisions).
+constexpr double kMaxCorrectionSpeed = 3.0;
+
 struct ClothSolver::Projective {
   using SpMat = Eigen::SparseMatrix<double>;
-  double h = 0.0;
-  double inertia = 0.0;  ///< the inertia term's weight per unit mass, 1/h^2 [1/s^2]
-  MatrixX3dR y;          ///< the inertial target
+  MatrixX3dR y;  ///< the inertial target
   std::vector<int> row_of;  ///< per vertex: its row in the system, -1 if pinned
   std::vector<int> vertex_of;  ///< per row: its vertex
   SpMat A0, A;                 ///< without and with this substep's contact penalties
   std::vector<int> diagonal;   ///< per row: the index of its diagonal entry in A's values
   Eigen::SimplicialLDLT<SpMat> ldlt;
-  std::vector<char> active, factored_active;
-  bool factored = false;
-  std::vector<double> k_edge, k_bend;
+  std::vector<char> active, factored_active;  ///< per vertex: in contact this substep, at the last factorisation
+  double k_edge = 0.0;                        ///< spring stiffness of every edge [N/m]
+  std::vector<double> k_bend;
   std::vector<std::array<double, 4>> bend_diagonal;  ///< per bend: its share D of the matrix's diagonal
   MatrixX3dR p_edge, p_bend, p_contact, x_prev;
   /// Per vertex: its edges (index, +1 if it is the edge's first end) and bends (index, slot), CSR.
   std::vector<int> edge_begin, bend_begin;
   std::vector<std::pair<int, int>> edge_inc, bend_inc;
   Eigen::MatrixXd rhs, solution;  ///< rows x 3
+  Eigen::VectorXd inv_d;          ///< 1 / the factor's diagonal D
+  Eigen::MatrixXd work[2];        ///< the two threads' solves in place: x (rows x 1), y and z (rows x 2)
 };
 
 }  // namespace gp
