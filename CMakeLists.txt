@@ -75,6 +75,7 @@ add_library(garment_prediction_core
   src/core/motion/procedural_motion.cpp
   src/core/multiprecision/region_coarsening.cpp
   src/core/util/progress.cpp
+  src/core/motion/joint_map.cpp
   src/core/motion/retarget.cpp
   src/core/body/rotation.cpp
   src/core/body/smpl_body.cpp
@@ -174,6 +175,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_io.cpp
     test/test_learn.cpp
     test/test_motion.cpp
+    test/test_retarget.cpp
     test/test_multiprecision.cpp
     test/test_sim.cpp
     test/test_sr.cpp

@@ -1,7 +1,7 @@
 # smpl_pose_publisher parameters (private namespace).
 # motion: a BVH file, or procedural:walk | procedural:arm_raise | procedural:random. Required (set by launch).
 # body_model: body whose joint positions the tf frames follow (HDF5). Required (set by launch).
-# joint_map: YAML map from SMPL joints to the BVH's joints (config/cmu_joint_map.yaml for the CMU files).
+# joint_map: YAML map from SMPL joints to the BVH's joints (config/joint_maps/cmu.yaml for the CMU files).
 # rate_hz: publish rate [Hz]; 0 = the motion's own frame rate (120 Hz for the CMU files), one message per frame.
 #   Another rate resamples the motion (rotations slerped). Range >= 0.
 rate_hz: 0.0

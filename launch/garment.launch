@@ -24,7 +24,7 @@
     <rosparam command="load" file="$(find garment_prediction)/config/pose_publisher.yaml"/>
     <param name="motion" value="$(arg motion)"/>
     <param name="body_model" value="$(arg body_model)"/>
-    <param name="joint_map" value="$(find garment_prediction)/config/cmu_joint_map.yaml"/>
+    <param name="joint_map" value="$(find garment_prediction)/config/joint_maps/cmu.yaml"/>
     <param name="rate_hz" value="$(arg rate_hz)"/>
     <param name="loop" value="$(arg loop)"/>
   </node>

@@ -183,7 +183,7 @@ TEST(GarmentSkinner, GarmentKeepsItsOffsetFromTheMovingBody) {
   gp::SmplBody body(gp_test::mannequin());
   gp::GarmentSkinner skinner(body, gp_test::garment("long_sleeves"));
   gp::MotionSourceConfig config;
-  config.joint_map_path = gp_test::sourcePath("config/cmu_joint_map.yaml");
+  config.joint_map_path = gp_test::sourcePath("config/joint_maps/cmu.yaml");
   const gp::Motion m = gp::openMotion("/usr/share/assimp/models/BVH/01_01.bvh", body, config);
   const auto& bind = skinner.binding();
   const auto& F = body.model().faces;

@@ -59,7 +59,7 @@ class CmuRetarget : public testing::TestWithParam<std::string> {};
 TEST_P(CmuRetarget, PosesAreFiniteAndBonesTrackTheBvh) {
   gp::SmplBody body(gp_test::mannequin());
   gp::MotionSourceConfig config;
-  config.joint_map_path = gp_test::sourcePath("config/cmu_joint_map.yaml");
+  config.joint_map_path = gp_test::sourcePath("config/joint_maps/cmu.yaml");
   gp::RetargetReport report;
   const gp::Motion m = gp::openMotion(GetParam(), body, config, &report);
   ASSERT_GT(m.frames.size(), 2000u);
@@ -113,7 +113,7 @@ TEST(JointMap, MissingOrUnknownJointsAreNamed) {
   }
   std::ofstream(path) << "joints:\n  tail: Hips\n";
   EXPECT_THROW(gp::loadJointMap(path), gp::FileError);
-  EXPECT_NO_THROW(gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml")));
+  EXPECT_NO_THROW(gp::loadJointMap(gp_test::sourcePath("config/joint_maps/cmu.yaml")));
 }
 
 TEST(Retarget, TheScaleComesFromTheLegBonesBothSkeletonsHave) {
@@ -122,19 +122,19 @@ TEST(Retarget, TheScaleComesFromTheLegBonesBothSkeletonsHave) {
   // whole leg on one joint the scale cannot be found, and the error says so instead of an infinite scale.
   gp::SmplBody body(gp_test::mannequin());
   const gp::BvhClip clip = gp::loadBvh(kCmu01);
-  gp::JointMap map = gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml"));
+  gp::JointMap map = gp::loadJointMap(gp_test::sourcePath("config/joint_maps/cmu.yaml"));
   gp::RetargetReport full, merged;
   gp::retargetBvh(clip, map, body, &full);
   gp::JointMap hips_on_knees = map;
-  hips_on_knees.bvh_joint[1] = map.bvh_joint[4];
-  hips_on_knees.bvh_joint[2] = map.bvh_joint[5];
+  hips_on_knees.skeleton_joint[1] = map.skeleton_joint[4];
+  hips_on_knees.skeleton_joint[2] = map.skeleton_joint[5];
   gp::retargetBvh(clip, hips_on_knees, body, &merged);
   ASSERT_TRUE(std::isfinite(merged.scale_m_per_unit));
   // Same body, same clip: the two scales differ only by how the shins compare with the whole legs on each side.
   EXPECT_NEAR(merged.scale_m_per_unit / full.scale_m_per_unit, 1.0, 0.25);
   gp::JointMap one_place = map;
-  for (const int j : {4, 7}) one_place.bvh_joint[j] = map.bvh_joint[1];  // knee and ankle on the hip
-  for (const int j : {5, 8}) one_place.bvh_joint[j] = map.bvh_joint[2];
+  for (const int j : {4, 7}) one_place.skeleton_joint[j] = map.skeleton_joint[1];  // knee and ankle on the hip
+  for (const int j : {5, 8}) one_place.skeleton_joint[j] = map.skeleton_joint[2];
   try {
     gp::retargetBvh(clip, one_place, body);
     FAIL() << "a map with each leg on one joint gave a scale";
@@ -213,7 +213,7 @@ TEST(Procedural, RandomMotionStaysInsideJointLimits) {
 TEST(Motion, CalibrationStartFrameIsDroppedAndPlaybackIsContinuous) {
   gp::SmplBody body(gp_test::mannequin());
   const gp::BvhClip clip = gp::loadBvh(kCmu01);
-  gp::Motion m = gp::retargetBvh(clip, gp::loadJointMap(gp_test::sourcePath("config/cmu_joint_map.yaml")), body);
+  gp::Motion m = gp::retargetBvh(clip, gp::loadJointMap(gp_test::sourcePath("config/joint_maps/cmu.yaml")), body);
   // CMU 01_01 starts with a calibration frame: from it to the next the left elbow turns ~2.3 rad in 1/120 s.
   EXPECT_GT(gp::jointSpeedRadS(m, 0), 100.0);
   EXPECT_EQ(gp::dropDiscontinuousStart(m), 1);

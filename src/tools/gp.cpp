@@ -27,7 +27,7 @@ const std::string kDataDir = GP_DATA_DIR;
 
 const std::string& gp::cli::dataDir() { return kDataDir; }
 std::string gp::cli::defaultBody() { return kDataDir + "/models/mannequin.h5"; }
-std::string gp::cli::defaultJointMap() { return kDataDir + "/config/cmu_joint_map.yaml"; }
+std::string gp::cli::defaultJointMap() { return kDataDir + "/config/joint_maps/cmu.yaml"; }
 std::string gp::cli::defaultBvh() { return "/usr/share/assimp/models/BVH/01_01.bvh"; }
 
 std::unique_ptr<gp::SmplBody> gp::cli::openBody(const std::string& path) {

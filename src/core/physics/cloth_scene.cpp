@@ -50,7 +50,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   c.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
   c.name = c.name.substr(0, c.name.find_last_of('.'));
   c.materials_path = package_dir + "/config/materials.yaml";
-  c.joint_map_path = package_dir + "/config/cmu_joint_map.yaml";
+  c.joint_map_path = package_dir + "/config/joint_maps/cmu.yaml";
   double fps = 30.0;
   try {
     for (const auto& kv : root) {

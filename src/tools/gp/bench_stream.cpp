@@ -53,7 +53,7 @@ void benchStream(const BenchStreamOptions& o) {
   auto model = std::make_shared<const GcnModel>(loadGcnModel(dataDir() + "/models/" + o.garment + "_gcn.h5"));
   SmplBody shaped(body);
   MotionSourceConfig mc;
-  mc.joint_map_path = dataDir() + "/config/cmu_joint_map.yaml";
+  mc.joint_map_path = dataDir() + "/config/joint_maps/cmu.yaml";
   const Motion motion = openMotion(o.motion, shaped, mc);
   const int n = std::min<int>(o.poses, static_cast<int>(motion.frames.size()));
   std::mt19937 rng(1);

@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "garment_prediction/core/body/smpl_body.h"
+#include "garment_prediction/core/body/smpl_joints.h"
 #include "garment_prediction/core/motion/motion_source.h"
 #include "garment_prediction/core/util/error.h"
 
@@ -24,8 +25,14 @@ void retarget(const std::string& bvh, const std::string& map, const std::string&
               r.dropped_start_frames, r.start_jump_rad_s);
   std::printf("scale %.5f m/unit, BVH rest pose is %.1f deg from the T-pose at most\n", r.scale_m_per_unit,
               r.max_rest_alignment_deg);
-  std::printf("bone direction error: mean %.2e deg, max %.2e deg\n", r.mean_bone_direction_error_deg,
-              r.max_bone_direction_error_deg);
+  const auto& names = gp::smplJointNames();
+  std::printf("bone direction error over the %zu bones both skeletons have: mean %.2e deg, max %.2e deg\n",
+              r.bones.size(), r.mean_bone_direction_error_deg, r.max_bone_direction_error_deg);
+  std::string filled, shared;
+  for (const int j : r.left_out) filled += " " + names[j];
+  for (const int j : r.shared) shared += " " + names[j];
+  std::printf("left out (follow their parent):%s\n", filled.empty() ? " none" : filled.c_str());
+  std::printf("shared (rotation split along the chain):%s\n", shared.empty() ? " none" : shared.c_str());
   std::printf("joint position error (bone lengths differ): mean %.1f mm, max %.1f mm\n",
               1000.0 * r.mean_joint_position_error_m, 1000.0 * r.max_joint_position_error_m);
   if (bad > 0) throw gp::InputError("retargeting produced invalid poses");
