@@ -77,6 +77,7 @@ add_library(garment_prediction_core
   src/core/util/progress.cpp
   src/core/motion/joint_map.cpp
   src/core/motion/retarget.cpp
+  src/core/motion/skeleton_frames.cpp
   src/core/body/rotation.cpp
   src/core/body/smpl_body.cpp
   src/core/body/smpl_joints.cpp
@@ -124,12 +125,13 @@ add_library(garment_prediction_ros
   src/ros/pose_publisher.cpp
   src/ros/rate_stats.cpp
   src/ros/ros_params.cpp
-  src/ros/sequence_player.cpp)
+  src/ros/sequence_player.cpp
+  src/ros/tf_pose_source.cpp)
 target_include_directories(garment_prediction_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_ros PUBLIC garment_prediction_core ${catkin_LIBRARIES})
 add_dependencies(garment_prediction_ros ${PROJECT_NAME}_generate_messages_cpp)
 
-foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player)
+foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player tf_pose_source)
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
@@ -151,14 +153,15 @@ if(devel_in_source EQUAL 0)
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sim_node> ${rosrun_dir}/cloth_sim_node
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:sequence_player> ${rosrun_dir}/sequence_player
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:cloth_sr_node> ${rosrun_dir}/cloth_sr_node
-    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node)
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:tf_pose_source> ${rosrun_dir}/tf_pose_source
+    DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node tf_pose_source)
 endif()
 
 install(TARGETS garment_prediction_core garment_prediction_learn garment_prediction_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node
+install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node tf_pose_source
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -192,9 +195,10 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest_gtest(test_garment_node test/garment_node.test test/test_garment_node.cpp)
   target_link_libraries(test_garment_node garment_prediction_ros ${GTEST_LIBRARIES})
-  add_dependencies(test_garment_node garment_node smpl_pose_publisher cloth_sim_node)
+  add_dependencies(test_garment_node garment_node smpl_pose_publisher cloth_sim_node tf_pose_source)
   target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
+  add_rostest(test/tf_pose_source.test DEPENDENCIES test_garment_node tf_pose_source garment_node)
   add_rostest(test/garment_physics.test DEPENDENCIES test_garment_node cloth_sim_node)
   add_rostest(test/garment_node_gcn.test DEPENDENCIES test_garment_node garment_node)
   add_rostest(test/cloth_sim.test DEPENDENCIES test_garment_node cloth_sim_node)

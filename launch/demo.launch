@@ -4,12 +4,14 @@
        (cloth_sr.launch: the coarse simulation and its super-resolution; shown by config/cloth.rviz). -->
   <arg name="rviz" default="true"/>
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
+  <arg name="joint_map" default="cmu"/>  <!-- cmu | second_life | mixamo or a YAML path (garment.launch) -->
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
   <arg name="cloth" default="none"/>
   <include file="$(find garment_prediction)/launch/garment.launch">
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="motion" value="$(arg motion)"/>
+    <arg name="joint_map" value="$(arg joint_map)"/>
     <arg name="garment" value="$(arg garment)"/>
     <arg name="model" value="$(arg model)"/>
   </include>

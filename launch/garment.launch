@@ -1,14 +1,19 @@
 <launch>
   <!-- A body driven by motion capture (or a procedural motion) wearing a garment, optionally shown in rviz.
        motion:  a BVH file or procedural:walk | procedural:arm_raise | procedural:random
+       joint_map: the BVH's skeleton convention: cmu | second_life | mixamo (config/joint_maps/<name>.yaml), or a
+                path to a YAML joint map (config/joint_maps/cmu.yaml documents the format)
        garment: long_sleeves | short_sleeves | trousers, or a path to an OBJ fitted to the body's rest pose
        model:   the garment predictor: gcn (the subgraph GCN, garment_node with models/<garment>_gcn.h5, or gcn_model),
                 skinning (linear blend skinning of the bound garment, garment_node) or
                 physics (the cloth simulator driven by /smpl_pose, cloth_sim_node with config/scenes/<garment>.yaml);
                 garment_node refuses any other value with an error naming it
        rviz:    start rviz with config/garment.rviz
-       publish_poses: false leaves /smpl_pose to you (a pose estimator, a rosbag, tf_pose_source) -->
+       publish_poses: false leaves /smpl_pose to you (a pose estimator, a rosbag)
+       pose_source: bvh (smpl_pose_publisher plays `motion`) or tf (tf_pose_source reads a live skeleton from tf:
+                the frames named by joint_map with tf_prefix, moving in tf_world_frame; config/tf_pose_source.yaml) -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
+  <arg name="joint_map" default="cmu"/>
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
   <arg name="rviz" default="true"/>
@@ -17,16 +22,31 @@
   <arg name="rate_hz" default="0"/>
   <arg name="loop" default="true"/>
   <arg name="publish_poses" default="true"/>
+  <arg name="pose_source" default="bvh"/>
+  <arg name="tf_prefix" default=""/>
+  <arg name="tf_world_frame" default="world"/>
+  <arg name="tf_rest_pose" default="zero"/>
+  <arg name="joint_map_file" default="$(eval joint_map if joint_map.endswith('.yaml') else find('garment_prediction') + '/config/joint_maps/' + joint_map + '.yaml')"/>
   <arg name="garment_file" default="$(eval garment if garment.endswith('.obj') else find('garment_prediction') + '/models/' + garment + '.obj')"/>
 
-  <node if="$(arg publish_poses)" pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher"
+  <node if="$(eval publish_poses and pose_source == 'bvh')" pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher"
         output="screen" required="true">
     <rosparam command="load" file="$(find garment_prediction)/config/pose_publisher.yaml"/>
     <param name="motion" value="$(arg motion)"/>
     <param name="body_model" value="$(arg body_model)"/>
-    <param name="joint_map" value="$(find garment_prediction)/config/joint_maps/cmu.yaml"/>
+    <param name="joint_map" value="$(arg joint_map_file)"/>
     <param name="rate_hz" value="$(arg rate_hz)"/>
     <param name="loop" value="$(arg loop)"/>
+  </node>
+
+  <node if="$(eval publish_poses and pose_source == 'tf')" pkg="garment_prediction" type="tf_pose_source"
+        name="tf_pose_source" output="screen" required="true">
+    <rosparam command="load" file="$(find garment_prediction)/config/tf_pose_source.yaml"/>
+    <param name="joint_map" value="$(arg joint_map_file)"/>
+    <param name="body_model" value="$(arg body_model)"/>
+    <param name="frame_prefix" value="$(arg tf_prefix)"/>
+    <param name="world_frame" value="$(arg tf_world_frame)"/>
+    <param name="rest_pose" value="$(arg tf_rest_pose)"/>
   </node>
 
   <node unless="$(eval model == 'physics')" pkg="garment_prediction" type="garment_node" name="garment_node"

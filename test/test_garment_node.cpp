@@ -1,5 +1,5 @@
-// rostests of garment_node: validation (GarmentNode.*, the test publishes the poses) and the whole pipeline
-// from the CMU file (Pipeline.*).
+// rostests of garment_node: validation (GarmentNode.*, the test publishes the poses), the whole pipeline
+// from the CMU file (Pipeline.*), and a skeleton read from tf by tf_pose_source (TfPoseSource.*).
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +23,10 @@
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
 #include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
+#include "garment_prediction/core/motion/retarget.h"
+#include "garment_prediction/core/body/rotation.h"
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 namespace {
 
@@ -542,3 +546,109 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "test_garment_node");
   return RUN_ALL_TESTS();
 }
+
+namespace {
+
+geometry_msgs::TransformStamped transformMsg(const std::string& parent, const std::string& child, const ros::Time& stamp,
+                                             const Eigen::Vector3d& t, const Eigen::Quaterniond& q) {
+  geometry_msgs::TransformStamped m;
+  m.header.stamp = stamp;
+  m.header.frame_id = parent;
+  m.child_frame_id = child;
+  m.transform.translation.x = t.x();
+  m.transform.translation.y = t.y();
+  m.transform.translation.z = t.z();
+  m.transform.rotation.w = q.w();
+  m.transform.rotation.x = q.x();
+  m.transform.rotation.y = q.y();
+  m.transform.rotation.z = q.z();
+  return m;
+}
+
+TEST(TfPoseSource, ABvhPlayedOnTfDrivesTheGarmentAsTheBvhDoes) {
+  // CMU 01_01 played on tf as a mocap driver would: every joint a frame actor/<name> under its parent (offset and
+  // rotation), the root under "mocap" (the BVH's y-up world), itself turned 90 degrees under the z-up "world".
+  // tf_pose_source (rest pose: zero rotations, as the BVH's) must give the poses the direct BVH path gives for
+  // the same frames, and garment_node the same skinned shirt. Frame f carries the stamp t0 + f / 120 s.
+  ros::NodeHandle nh;
+  const gp::BvhClip clip = gp::loadBvh("/usr/share/assimp/models/BVH/01_01.bvh");
+  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  const gp::Motion direct = gp::retargetBvh(clip, gp::loadJointMap(source("config/joint_maps/cmu.yaml")), body);
+  const gp::TriangleMesh garment = gp::loadMesh(source("models/long_sleeves.obj"));
+  gp::GarmentSkinner skinner(body, garment);
+
+  std::mutex mutex;
+  std::map<ros::Time, garment_prediction::SmplPose> poses;
+  ros::Subscriber pose_sub = nh.subscribe<garment_prediction::SmplPose>(
+      "smpl_pose", 1000, [&](const garment_prediction::SmplPose::ConstPtr& p) {
+        std::lock_guard<std::mutex> lock(mutex);
+        poses[p->header.stamp] = *p;
+      });
+  MeshInbox meshes;
+  ros::Subscriber mesh_sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &meshes);
+  ASSERT_TRUE(waitFor([&] { return pose_sub.getNumPublishers() > 0 && mesh_sub.getNumPublishers() > 0; }, 30.0));
+
+  tf2_ros::StaticTransformBroadcaster static_tf;
+  static_tf.sendTransform(transformMsg("world", "mocap", ros::Time::now(), Eigen::Vector3d(1.0, 2.0, 0.0),
+                                       Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()))));
+  tf2_ros::TransformBroadcaster tf;
+  const double fps = clip.fps;
+  const int first = 100, frames = 480;
+  const ros::Time t0 = ros::Time::now();
+  for (int k = 0; k < frames; ++k) {
+    const int f = first + k;
+    const ros::Time stamp = t0 + ros::Duration(k / fps);
+    std::vector<geometry_msgs::TransformStamped> msgs;
+    for (int j = 0; j < clip.numJoints(); ++j) {
+      const int p = clip.parents[j];
+      msgs.push_back(transformMsg(p < 0 ? "mocap" : "actor/" + clip.names[p], "actor/" + clip.names[j], stamp,
+                                  p < 0 ? clip.root_positions[f] : clip.offsets[j], clip.local_rotations[f][j]));
+    }
+    tf.sendTransform(msgs);
+    ros::spinOnce();
+    ros::WallDuration(1.0 / fps).sleep();
+  }
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> lock(mutex); return poses.size() >= 30; }, 10.0))
+      << poses.size() << " poses from tf_pose_source";
+  ros::WallDuration(1.0).sleep();
+  ros::spinOnce();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto frameOf = [&](const ros::Time& stamp) {
+    return first + static_cast<int>(std::lround((stamp - t0).toSec() * fps));
+  };
+  double worst_rad = 0.0, worst_trans_m = 0.0;
+  for (const auto& [stamp, msg] : poses) {
+    const int f = frameOf(stamp);
+    ASSERT_GE(f, first);
+    ASSERT_LT(f, first + frames);
+    const gp::SmplPose got = gp_ros::fromMsg(msg), want = direct.frames[f];
+    for (int j = 0; j < gp::kNumJoints; ++j) {
+      worst_rad = std::max(worst_rad, gp::rotationAngleBetween(gp::axisAngleToMatrix(got.jointAxisAngle(j)),
+                                                               gp::axisAngleToMatrix(want.jointAxisAngle(j))));
+    }
+    worst_trans_m = std::max(worst_trans_m, (got.trans_m - want.trans_m).norm());
+  }
+  std::printf("%zu poses from tf: worst joint rotation %.2e rad, root %.2e m from the direct path\n", poses.size(),
+              worst_rad, worst_trans_m);
+  // The message carries floats: 1e-4 rad and 10 um is their resolution here, not the retargeting's.
+  EXPECT_LT(worst_rad, 1e-4);
+  EXPECT_LT(worst_trans_m, 1e-5);
+  // The poses move (the clip walks): the test would otherwise pass on a frozen skeleton.
+  EXPECT_GT((gp_ros::fromMsg(poses.rbegin()->second).trans_m - gp_ros::fromMsg(poses.begin()->second).trans_m).norm(), 0.2);
+
+  std::lock_guard<std::mutex> lock_meshes(meshes.mutex);
+  int compared = 0;
+  for (const auto& mesh : meshes.meshes) {
+    if (!poses.count(mesh->header.stamp)) continue;
+    gp::MatrixX3fR V;
+    const gp::SmplPose want = direct.frames[frameOf(mesh->header.stamp)];
+    skinner.skin(want, body.skeleton(want), V);
+    EXPECT_LT(maxDifference(*mesh, V), 1e-4) << "mesh at " << mesh->header.stamp;
+    ++compared;
+  }
+  std::printf("%d meshes compared with the shirt skinned on the direct path's poses\n", compared);
+  EXPECT_GE(compared, 20);
+}
+
+}  // namespace

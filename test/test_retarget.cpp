@@ -15,6 +15,7 @@
 #include "garment_prediction/core/body/pose_gate.h"
 #include "garment_prediction/core/body/rotation.h"
 #include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/motion/skeleton_frames.h"
 #include "garment_prediction/core/util/error.h"
 #include "test_util.h"
 
@@ -360,6 +361,69 @@ TEST(Retarget, AMappedJointThatIsNotBelowItsBoneStartIsRefused) {
   } catch (const gp::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("is not below 'LeftUpLeg'"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+/// Frame f of a clip as world transforms per joint (what tf gives), each frame's axes turned by `axes[k]`.
+std::vector<Eigen::Isometry3d> worldFrames(const gp::BvhClip& clip, int f, const std::vector<Eigen::Quaterniond>& axes) {
+  std::vector<Eigen::Quaterniond> R;
+  const std::vector<Eigen::Vector3d> P = gp::bvhForwardKinematics(clip, f, &R);
+  std::vector<Eigen::Isometry3d> T(P.size(), Eigen::Isometry3d::Identity());
+  for (size_t k = 0; k < P.size(); ++k) {
+    T[k].linear() = (R[k] * axes[k]).toRotationMatrix();
+    T[k].translation() = P[k];
+  }
+  return T;
+}
+
+double worstJointDeg(const gp::SmplPose& a, const gp::SmplPose& b) {
+  double worst = 0.0;
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    worst = std::max(worst, gp::rotationAngleBetween(gp::axisAngleToMatrix(a.jointAxisAngle(j)),
+                                                     gp::axisAngleToMatrix(b.jointAxisAngle(j))));
+  }
+  return worst * 180.0 / M_PI;
+}
+
+TEST(SkeletonFrames, EitherRestPoseGivesTheBvhPathsPoses) {
+  // CMU 01_01 as world frames. zero: the rest skeleton from each frame's translation in its parent, as a BVH on
+  // tf has it. first: frames whose axes are turned arbitrarily against their bones (as a pose estimator's are),
+  // calibrated on a snapshot of the rest pose; the zero rule on those frames reads the offsets turned and fails.
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::BvhClip clip = gp::loadBvh("/usr/share/assimp/models/BVH/01_01.bvh");
+  const gp::JointMap map = gp::loadJointMap(gp_test::sourcePath("config/joint_maps/cmu.yaml"));
+  const gp::Motion direct = gp::retargetBvh(clip, map, body);
+  const std::vector<Eigen::Quaterniond> identity(clip.numJoints(), Eigen::Quaterniond::Identity());
+  std::vector<Eigen::Quaterniond> turned(clip.numJoints());
+  for (int k = 0; k < clip.numJoints(); ++k) {
+    turned[k] = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 + 0.1 * k, Eigen::Vector3d(1, k % 3, 2).normalized()));
+  }
+  const auto run = [&](gp::RestPoseSource rest, const std::vector<Eigen::Quaterniond>& axes, int calibration_frame) {
+    gp::SkeletonFrames frames(clip.names, clip.parents, rest);
+    const gp::Retargeter retargeter(frames.calibrate(worldFrames(clip, calibration_frame, axes)), map, body);
+    double worst = 0.0;
+    std::vector<Eigen::Quaterniond> rotations;
+    gp::SmplPose pose;
+    for (const int f : {1, 400, 1200, 2700}) {
+      const std::vector<Eigen::Isometry3d> T = worldFrames(clip, f, axes);
+      frames.rotations(T, rotations);
+      retargeter.retarget(rotations, T[retargeter.rootJoint()].translation(), pose);
+      worst = std::max(worst, worstJointDeg(pose, direct.frames[f]));
+    }
+    return worst;
+  };
+  EXPECT_LT(run(gp::RestPoseSource::kZeroRotations, identity, 500), 1e-4);  // any snapshot gives the offsets
+  EXPECT_LT(run(gp::RestPoseSource::kFirstSnapshot, turned, -1), 1e-4);  // acos resolution: ~1e-6 deg
+  EXPECT_GT(run(gp::RestPoseSource::kZeroRotations, turned, -1), 10.0);
+  EXPECT_GT(run(gp::RestPoseSource::kFirstSnapshot, identity, 500), 10.0);  // calibrated on a pose that is not the rest
+  EXPECT_THROW(gp::parseRestPoseSource("t_pose"), gp::InputError);
+  gp::SkeletonFrames frames(clip.names, clip.parents, gp::RestPoseSource::kZeroRotations);
+  std::vector<Eigen::Isometry3d> bad = worldFrames(clip, 10, identity);
+  bad[5].linear() *= 2.0;  // not rigid
+  EXPECT_THROW(frames.calibrate(bad), gp::InputError);
 }
 
 }  // namespace

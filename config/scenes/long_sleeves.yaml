@@ -7,5 +7,6 @@ stretch_iterations: 4   # stretch sweeps per substep: fine garments need them (s
 garment: models/long_sleeves.obj
 body_model: models/mannequin.h5
 motion: /usr/share/assimp/models/BVH/01_01.bvh
+joint_map: config/joint_maps/cmu.yaml   # SMPL joint -> BVH joint (config/joint_maps/*.yaml), for a BVH motion
 ramp_s: 1.0        # rest pose -> first motion frame, before the motion starts [s]
 pin_band_m: 0.0   # vertices within this of the garment's top follow the skinned body (waistbands) [m]

@@ -22,6 +22,13 @@ garment_prediction::SmplPose toMsg(const gp::SmplPose& pose, const std_msgs::Hea
   return msg;
 }
 
+Eigen::Isometry3d fromMsg(const geometry_msgs::Transform& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z);
+  return T;
+}
+
 std::vector<uint32_t> flattenTriangles(const gp::MatrixX3iR& F) {
   std::vector<uint32_t> out(F.size());
   for (int i = 0; i < F.size(); ++i) out[i] = static_cast<uint32_t>(F.data()[i]);

@@ -127,6 +127,26 @@ PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh) {
   return c;
 }
 
+TfPoseSourceConfig tfPoseSourceConfigFromParams(const ros::NodeHandle& pnh) {
+  TfPoseSourceConfig c;
+  get(pnh, "joint_map", c.joint_map_path);
+  get(pnh, "body_model", c.body_model_path);
+  requireNonEmpty(pnh, "joint_map", c.joint_map_path);
+  requireNonEmpty(pnh, "body_model", c.body_model_path);
+  get(pnh, "frame_prefix", c.frame_prefix);
+  get(pnh, "world_frame", c.world_frame);
+  requireNonEmpty(pnh, "world_frame", c.world_frame);
+  get(pnh, "up_axis", c.up_axis);
+  get(pnh, "rest_pose", c.rest_pose);
+  if (c.rest_pose != "zero" && c.rest_pose != "first") {
+    throw gp::InputError("parameter " + pnh.resolveName("rest_pose") + " = '" + c.rest_pose + "' must be zero or first");
+  }
+  getPositive(pnh, "rate_hz", c.rate_hz, false);
+  get(pnh, "frame_id", c.frame_id);
+  get(pnh, "body_id", c.body_id);
+  return c;
+}
+
 MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
   MeshMonitorConfig c;
   get(pnh, "mesh_topic", c.mesh_topic);

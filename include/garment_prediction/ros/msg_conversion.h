@@ -21,6 +21,9 @@ gp::SmplPose fromMsg(const garment_prediction::SmplPose& msg);
 /// Core pose -> message.
 garment_prediction::SmplPose toMsg(const gp::SmplPose& pose, const std_msgs::Header& header, const std::string& body_id);
 
+/// A tf transform as an isometry (the quaternion normalized; a zero one gives NaN, for the consumer's check).
+Eigen::Isometry3d fromMsg(const geometry_msgs::Transform& t);
+
 /// Triangle indices of F as the message's flat uint32 list.
 std::vector<uint32_t> flattenTriangles(const gp::MatrixX3iR& F);
 

@@ -10,6 +10,7 @@
 #include "garment_prediction/ros/mesh_monitor.h"
 #include "garment_prediction/ros/pose_publisher.h"
 #include "garment_prediction/ros/sequence_player.h"
+#include "garment_prediction/ros/tf_pose_source.h"
 
 namespace gp_ros {
 
@@ -19,5 +20,6 @@ ClothSrNodeConfig clothSrNodeConfigFromParams(const ros::NodeHandle& pnh);
 PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh);
 MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh);
 SequencePlayerConfig sequencePlayerConfigFromParams(const ros::NodeHandle& pnh);
+TfPoseSourceConfig tfPoseSourceConfigFromParams(const ros::NodeHandle& pnh);
 
 }  // namespace gp_ros

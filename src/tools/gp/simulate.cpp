@@ -17,7 +17,7 @@ namespace gp::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string scene, out, motion, summary_csv, method;
+  std::string scene, out, motion, joint_map, summary_csv, method;
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
   int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
   bool fixed_threads = false;
@@ -31,6 +31,7 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.threads > 0) c.solver.threads = o.threads;
   if (o.fixed_threads) c.solver.adapt_threads = false;
   if (!o.motion.empty()) c.motion = o.motion;
+  if (!o.joint_map.empty()) c.joint_map_path = o.joint_map;
   if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
   if (o.chebyshev_rho >= 0) c.solver.chebyshev_rho = o.chebyshev_rho;
   if (o.contact_stiffness > 0) c.solver.contact_stiffness_n_m = o.contact_stiffness;
@@ -134,6 +135,7 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
+  cmd->add_option("--joint-map", o->joint_map, "garment scenes: the BVH's joint map (config/joint_maps/*.yaml)");
   return {cmd, [o] { simulate(*o); }};
 }
 
