@@ -61,6 +61,7 @@ add_library(garment_prediction_core
   src/core/garment/garment_generator.cpp
   src/core/garment/garment_skinner.cpp
   src/core/garment/garment_stream.cpp
+  src/core/util/file_limits.cpp
   src/core/util/h5_io.cpp
   src/core/body/mannequin.cpp
   src/core/mesh/mesh_io.cpp
@@ -75,6 +76,7 @@ add_library(garment_prediction_core
   src/core/motion/procedural_motion.cpp
   src/core/multiprecision/region_coarsening.cpp
   src/core/util/progress.cpp
+  src/core/util/yaml_file.cpp
   src/core/motion/joint_map.cpp
   src/core/motion/retarget.cpp
   src/core/motion/skeleton_frames.cpp
@@ -175,6 +177,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_contact.cpp
     test/test_projective.cpp
     test/test_garment.cpp
+    test/test_hostile_files.cpp
     test/test_io.cpp
     test/test_learn.cpp
     test/test_motion.cpp
@@ -185,7 +188,9 @@ if(CATKIN_ENABLE_TESTING)
     test/test_stream.cpp
     test/test_main.cpp
     src/tools/malloc_count.cpp)
-  target_link_libraries(test_core garment_prediction_learn ${TORCH_LIBRARIES})
+  # test_hostile_files.cpp writes HDF5 files that claim what they do not hold.
+  target_include_directories(test_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(test_core garment_prediction_learn ${TORCH_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
   # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr_network.h).
   target_include_directories(test_core PRIVATE src/tools src/core/learn)
   target_compile_definitions(test_core PRIVATE

@@ -101,7 +101,7 @@ def convert(src, dst):
     parents[(parents < 0) | (parents >= 24)] = -1  # SMPL stores the root's parent as 2^32 - 1
     tmp = dst + ".tmp-%d" % os.getpid()
     try:
-        with h5py.File(tmp, "w") as h5:
+        with h5py.File(tmp, "w", libver=("v108", "latest")) as h5:
             h5["v_template"] = out["v_template"].astype(np.float64)
             h5["f"] = out["f"].astype(np.int32)
             h5["J_regressor"] = out["J_regressor"].astype(np.float64)

@@ -80,7 +80,7 @@ def main():
              "J": ch(J_regressor.dot(v_template)), "bs_type": "lrotmin", "bs_style": "lbs"}
     with open(sys.argv[1], "wb") as out:
         pickle.dump(model, out, protocol=2)
-    with h5py.File(sys.argv[2], "w") as h5:
+    with h5py.File(sys.argv[2], "w", libver=("v108", "latest")) as h5:
         h5["v_template"] = v_template
         h5["f"] = f.astype(np.int32)
         h5["J_regressor"] = J_regressor

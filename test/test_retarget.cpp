@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -118,14 +119,22 @@ Convention minimal() {
   return c;
 }
 
+/// A joint map naming every SMPL joint: the given ones, the rest left out ("~"), then `extra` YAML.
+std::string mapYaml(const std::map<std::string, std::string>& joints, const std::string& extra = "") {
+  std::string yaml = "joints:\n";
+  for (const std::string& j : gp::smplJointNames()) yaml += "  " + j + ": " + (joints.count(j) ? joints.at(j) : "~") + "\n";
+  return yaml + extra;
+}
+
 std::string minimalMap() {
   const std::string path = gp_test::tmpPath("minimal_map.yaml");
-  std::ofstream(path) << "scale_m_per_unit: auto\njoints:\n  pelvis: Hips\n  spine1: Chest\n  spine2: Chest\n"
-                         "  spine3: Chest\n  neck: Neck\n  head: Head\n"
-                         "  left_shoulder: lArm\n  left_elbow: lElbow\n  left_wrist: lWrist\n"
-                         "  right_shoulder: rArm\n  right_elbow: rElbow\n  right_wrist: rWrist\n"
-                         "  left_hip: lHip\n  left_knee: lKnee\n  left_ankle: lAnkle\n"
-                         "  right_hip: rHip\n  right_knee: rKnee\n  right_ankle: rAnkle\n";
+  std::ofstream(path) << "scale_m_per_unit: auto\n"
+                      << mapYaml({{"pelvis", "Hips"}, {"spine1", "Chest"}, {"spine2", "Chest"}, {"spine3", "Chest"},
+                                  {"neck", "Neck"}, {"head", "Head"}, {"left_shoulder", "lArm"},
+                                  {"left_elbow", "lElbow"}, {"left_wrist", "lWrist"}, {"right_shoulder", "rArm"},
+                                  {"right_elbow", "rElbow"}, {"right_wrist", "rWrist"}, {"left_hip", "lHip"},
+                                  {"left_knee", "lKnee"}, {"left_ankle", "lAnkle"}, {"right_hip", "rHip"},
+                                  {"right_knee", "rKnee"}, {"right_ankle", "rAnkle"}});
   return path;
 }
 
@@ -334,19 +343,25 @@ TEST(JointMap, MapsThatCannotWorkAreRefusedByName) {
       EXPECT_NE(std::string(e.what()).find("refused_map.yaml"), std::string::npos) << e.what();
     }
   };
-  const std::string hips = "joints:\n  pelvis: H\n  left_hip: L\n  right_hip: R\n";
-  refused("joints:\n  left_hip: L\n  right_hip: R\n", "'pelvis' must be mapped");
-  refused(hips + "  spine1: C\n  spine3: C\n", "'spine1' and 'spine3' share");      // spine2 between them
-  refused(hips + "  left_collar: C\n  right_collar: C\n", "share");                  // siblings, not a chain
-  refused(hips + "  spine3: C\n  left_collar: C\n", "share");                        // spine3's bone runs to the neck
-  refused(hips + "rest_correction_deg:\n  head: [0, 10, 0]\n", "'head': the joint is left out");
-  refused(hips + "  spine1: C\n  spine2: C\nrest_correction_deg:\n  spine1: [0, 10, 0]\n", "top joint");
-  refused(hips + "up_axis: w\n", "axis");
-  refused(hips + "scale: 2\n", "unknown key 'scale'");
-  refused(hips + "  tail: T\n", "'tail' is not a SMPL joint");
-  refused(hips + "  neck: [a, b]\n", "joints.neck");
-  std::ofstream(path) << hips;  // the smallest map that works
+  using Joints = std::map<std::string, std::string>;
+  const Joints hips = {{"pelvis", "H"}, {"left_hip", "L"}, {"right_hip", "R"}};
+  const auto with = [&](Joints more) {
+    more.insert(hips.begin(), hips.end());
+    return more;
+  };
+  refused("joints:\n  pelvis: Hips\n  left_hip: L\n", "'right_hip' is not mapped");  // a cut or mistyped file
+  refused(mapYaml({{"left_hip", "L"}, {"right_hip", "R"}}), "'pelvis' must be mapped");
+  refused(mapYaml(with({{"spine1", "C"}, {"spine3", "C"}})), "'spine1' and 'spine3' share");  // spine2 between
+  refused(mapYaml(with({{"left_collar", "C"}, {"right_collar", "C"}})), "share");             // siblings
+  refused(mapYaml(with({{"spine3", "C"}, {"left_collar", "C"}})), "share");  // spine3's bone runs to the neck
+  refused(mapYaml(hips, "rest_correction_deg:\n  head: [0, 10, 0]\n"), "'head': the joint is left out");
+  refused(mapYaml(with({{"spine1", "C"}, {"spine2", "C"}}), "rest_correction_deg:\n  spine1: [0, 10, 0]\n"), "top joint");
+  refused(mapYaml(hips, "up_axis: w\n"), "axis");
+  refused(mapYaml(hips, "scale: 2\n"), "unknown key 'scale'");
+  refused(mapYaml(with({{"neck", "[a, b]"}})), "joints.neck");
+  std::ofstream(path) << mapYaml(hips);  // the smallest map that works
   EXPECT_NO_THROW(gp::loadJointMap(path));
+  refused(mapYaml(hips) + "  tail: T\n", "'tail' is not a SMPL joint");
 }
 
 TEST(Retarget, AMappedJointThatIsNotBelowItsBoneStartIsRefused) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/mesh/mesh_processing.h"
+
 #include "garment_prediction/core/physics/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
@@ -43,10 +45,15 @@ std::unique_ptr<gp::ClothSolver> hangingSheet(int n, double tilt_rad, int subste
 gp::SceneConfig coarseShirtScene() {
   gp::SceneConfig config = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), GP_SOURCE_DIR);
   config.garment_path = gp_test::tmpPath("coarse_shirt.obj");
+  // The shipped shirt remeshed to about 800 vertices. Not makeGarment: CGAL's surface mesher orders its work by
+  // object addresses, so the mesh it makes depends on what the process allocated before (three different shirts
+  // after three different earlier tests); isotropic remeshing of a Surface_mesh works on indices.
   static const bool written = [&] {
-    gp::GarmentConfig garment;
-    garment.target_vertices = 800;
-    gp::saveObj(gp::makeGarment(gp::loadBodyModel(config.body_model_path), garment), config.garment_path);
+    const gp::TriangleMesh& shirt = gp_test::garment("long_sleeves");
+    double edge = gp::edgeLengthForVertexCount(gp::surfaceArea(shirt), 800);
+    gp::TriangleMesh coarse = gp::remeshIsotropic(shirt, edge, 5);
+    edge *= std::sqrt(static_cast<double>(coarse.V.rows()) / 800.0);
+    gp::saveObj(gp::remeshIsotropic(shirt, edge, 5), config.garment_path);
     return true;
   }();
   (void)written;
@@ -242,9 +249,10 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
 }
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
-  // A coarse long-sleeve shirt (about 800 vertices) on the mannequin through 10,000 frames (333 s, CMU 01_01
-  // played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.13, worst per-frame
-  // mean strain 4.7 % (-march=native on this machine); the bounds are about 1.3 times that.
+  // A coarse long-sleeve shirt (the shipped one remeshed to 801 vertices) on the mannequin through 10,000 frames
+  // (333 s, CMU 01_01 played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.01,
+  // worst per-frame mean strain 4.9 % (-march=native on this machine), the same alone, after other tests and with a
+  // core busy; the bounds are about 1.2-1.5 times that.
   gp::SceneConfig config = coarseShirtScene();
   config.solver.substeps = 10;
   config.solver.stretch_iterations = 4;

@@ -54,6 +54,8 @@ BodyModel loadBodyModel(const std::string& path) {
   const H5Array vt = in.read("v_template", {0, 3});
   const size_t V = vt.dims[0];
   m.v_template = Eigen::Map<const MatrixX3dR>(vt.values.data(), V, 3);
+  // Checked before the large arrays are read: a file with a broken template costs nothing more.
+  if (!m.v_template.allFinite()) throw FileError(path + ": v_template is not finite");
 
   const H5Array f = in.read("f", {0, 3});
   m.faces.resize(f.dims[0], 3);

@@ -9,6 +9,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/file_limits.h"
+#include "garment_prediction/core/util/yaml_file.h"
 
 namespace gp {
 
@@ -90,7 +92,7 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
   std::vector<DatasetSequenceSpec> plan;
   std::set<std::string> names;
   try {
-    const YAML::Node root = YAML::Load(yaml_text);
+    const YAML::Node root = parseYaml(yaml_text, what);
     if (!root.IsSequence()) throw FileError(what + ": expected a list of sequences");
     for (size_t i = 0; i < root.size(); ++i) {
       const YAML::Node n = root[i];
@@ -119,11 +121,9 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
 }
 
 std::vector<DatasetSequenceSpec> loadPlan(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path + ": missing (make the dataset with gp dataset)");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parsePlan(text.str(), path);
+  std::ifstream probe(path);
+  if (!probe) throw FileError(path + ": missing (make the dataset with gp dataset)");
+  return parsePlan(readTextFile(path, kMaxYamlBytes, "dataset plan"), path);
 }
 
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec) {

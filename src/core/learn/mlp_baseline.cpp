@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/file_limits.h"
 
 namespace gp {
 
@@ -138,13 +139,21 @@ void MlpBaseline::save(const std::string& path) const {
 }
 
 MlpBaseline MlpBaseline::load(const std::string& path) {
+  const size_t bytes = checkedFileSize(path, 1024 * kMiB, "MLP baseline");
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(path);
     torch::Tensor hidden, vertices;
     archive.read("hidden", hidden);
     archive.read("vertices", vertices);
-    auto impl = std::make_unique<Impl>(static_cast<int>(hidden.item<int64_t>()), static_cast<int>(vertices.item<int64_t>()));
+    const int64_t h = hidden.item<int64_t>(), v = vertices.item<int64_t>();
+    // The sizes decide what is allocated before the weights are read: the output layer's weights must be in the file.
+    if (h < 1 || h > 8192 || v < 1 || v > static_cast<int64_t>(kMaxMeshElements) ||
+        static_cast<size_t>(h) * 3 * static_cast<size_t>(v) * sizeof(float) > bytes) {
+      throw FileError(path + ": an MLP of " + std::to_string(h) + " hidden units for " + std::to_string(v) +
+                      " vertices does not fit the file's " + std::to_string(bytes) + " bytes");
+    }
+    auto impl = std::make_unique<Impl>(static_cast<int>(h), static_cast<int>(v));
     impl->net->load(archive);
     return MlpBaseline(std::move(impl));
   } catch (const c10::Error& e) {

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/yaml_file.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/geometry_image.h"
 
@@ -46,10 +47,10 @@ std::string srPlanYaml(const SrDatasetConfig& c, const std::vector<SrSequenceSpe
 }
 
 void loadSrPlan(const std::string& path, SrDatasetConfig& c, std::vector<SrSequenceSpec>& plan) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path + ": missing (make the dataset with gp dataset --scene)");
+  std::ifstream probe(path);
+  if (!probe) throw FileError(path + ": missing (make the dataset with gp dataset --scene)");
+  const YAML::Node root = loadYamlFile(path, "SR dataset plan");
   try {
-    const YAML::Node root = YAML::LoadFile(path);
     c.coarse_grid = root["coarse_grid"].as<int>();
     c.fine_grid = root["fine_grid"].as<int>();
     c.coarse_substeps = root["coarse_substeps"].as<int>();

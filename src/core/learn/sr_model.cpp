@@ -232,6 +232,11 @@ SrModel SrModel::load(const std::string& path) {
     throw FileError(path + ": " + e.what());
   }
   if (side < 4 || side > 4096) throw FileError(path + ": coarse_side out of range");
+  // The network is allocated from these before its weights are read: a file may not ask for more than any
+  // shipped or trainable model uses.
+  if (c.frames > 15 || c.features > 512 || c.blocks > 64 || c.scale > 16) {
+    throw FileError(path + ": frames, features, blocks or scale beyond 15 / 512 / 64 / 16");
+  }
   auto impl = std::make_unique<Impl>(c);
   {
     torch::NoGradGuard no_grad;

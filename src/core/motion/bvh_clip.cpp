@@ -1,5 +1,9 @@
 #include "garment_prediction/core/motion/bvh_clip.h"
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <map>
 
@@ -7,6 +11,7 @@
 #include <assimp/scene.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/file_limits.h"
 
 namespace gp {
 
@@ -17,7 +22,60 @@ int BvhClip::jointIndex(const std::string& name) const {
   return -1;
 }
 
+namespace {
+
+constexpr int kMaxBvhJoints = 1000;
+constexpr int kMaxBvhDepth = 200;
+
+/// assimp's BVH reader recurses once per nesting level and reserves every channel's values for the frame count the
+/// header claims before reading them. The hierarchy is scanned here first: keywords, nesting depth and joint count
+/// bounded, and the claimed frames x channels checked against the bytes left (each value takes at least "0 ").
+void checkBvhHeader(const std::string& path, size_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string tok;
+  if (!(in >> tok) || tok != "HIERARCHY") throw FileError(path + ": not a BVH file (it must start with HIERARCHY)");
+  long channels = 0;
+  int depth = 0, joints = 0;
+  while (in >> tok && tok != "MOTION") {
+    if (tok == "{") {
+      if (++depth > kMaxBvhDepth) throw FileError(path + ": the hierarchy nests deeper than " + std::to_string(kMaxBvhDepth));
+    } else if (tok == "}") {
+      if (--depth < 0) throw FileError(path + ": unbalanced '}' in the hierarchy");
+    } else if (tok == "ROOT" || tok == "JOINT") {
+      if (++joints > kMaxBvhJoints) throw FileError(path + ": more than " + std::to_string(kMaxBvhJoints) + " joints");
+    } else if (tok == "CHANNELS") {
+      long n = -1;
+      if (!(in >> n) || n < 0 || n > 6) throw FileError(path + ": a joint must have 0 to 6 CHANNELS");
+      channels += n;
+    }
+  }
+  if (tok != "MOTION") throw FileError(path + ": no MOTION section (truncated?)");
+  if (depth != 0) throw FileError(path + ": the hierarchy's braces do not balance");
+  std::string frames_key, count, time_key1, time_key2, time;
+  in >> frames_key >> count >> time_key1 >> time_key2 >> time;
+  char* end = nullptr;
+  errno = 0;
+  const long long frames = std::strtoll(count.c_str(), &end, 10);
+  if (frames_key != "Frames:" || count.empty() || *end != '\0' || errno != 0 || frames <= 0) {
+    throw FileError(path + ": 'Frames:' must be followed by a positive frame count, got '" + count + "'");
+  }
+  const double frame_time = std::strtod(time.c_str(), &end);
+  if (time_key1 != "Frame" || time_key2 != "Time:" || *end != '\0' || !std::isfinite(frame_time) || !(frame_time > 0)) {
+    throw FileError(path + ": 'Frame Time:' must be a positive number of seconds, got '" + time + "'");
+  }
+  const std::streamoff at = in.tellg();
+  const size_t left = at < 0 ? 0 : file_bytes - static_cast<size_t>(at);
+  if (channels == 0) throw FileError(path + ": the hierarchy has no channels");
+  if (static_cast<unsigned long long>(frames) > left / (2 * static_cast<size_t>(channels))) {
+    throw FileError(path + ": the header claims " + count + " frames of " + std::to_string(channels) +
+                    " channels, more than the " + std::to_string(left) + " bytes after it can hold");
+  }
+}
+
+}  // namespace
+
 BvhClip loadBvh(const std::string& path) {
+  checkBvhHeader(path, checkedFileSize(path, kMaxBvhBytes, "BVH file"));
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(path, 0);
   if (!scene) throw FileError(path + ": cannot read BVH: " + importer.GetErrorString());

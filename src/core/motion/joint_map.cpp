@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/yaml_file.h"
 
 namespace gp {
 
@@ -61,12 +62,7 @@ void validateJointMap(const JointMap& map) {
 }
 
 JointMap loadJointMap(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path + ": cannot read joint map: " + e.what());
-  }
+  const YAML::Node root = loadYamlFile(path, "joint map");
   JointMap map;
   try {
     if (!root.IsMap()) throw FileError(path + ": a joint map is a YAML map with 'joints'");
@@ -112,6 +108,13 @@ JointMap loadJointMap(const std::string& path) {
           throw FileError(path + ": rest_correction_deg." + smpl + " must be [x, y, z] in degrees");
         }
         for (int k = 0; k < 3; ++k) map.rest_correction_rad[j][k] = kv.second[k].as<double>() * M_PI / 180.0;
+      }
+    }
+    // Leaving a joint out is said explicitly ("left_hand: ~"): a joint missing from the file is a typo or a cut file.
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!joints[smplJointNames()[j]]) {
+        throw FileError(path + ": SMPL joint '" + smplJointNames()[j] + "' is not mapped (name its skeleton joint, or "
+                        "write '" + smplJointNames()[j] + ": ~' to leave it out)");
       }
     }
     validateJointMap(map);

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/yaml_file.h"
 
 namespace gp {
 
@@ -23,12 +24,7 @@ void validateMaterial(const ClothMaterial& m) {
 }
 
 ClothMaterial loadMaterial(const std::string& presets_path, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(presets_path);
-  } catch (const YAML::Exception& e) {
-    throw FileError(presets_path + ": cannot read material presets: " + e.what());
-  }
+  const YAML::Node root = loadYamlFile(presets_path, "material preset file");
   const YAML::Node node = root[name];
   if (!node || !node.IsMap()) throw FileError(presets_path + ": no material preset '" + name + "'");
   ClothMaterial m;

@@ -9,6 +9,8 @@
 
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/file_limits.h"
+#include "garment_prediction/core/util/yaml_file.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/motion_source.h"
 
@@ -31,18 +33,8 @@ Eigen::Vector3d readVector(const YAML::Node& n, const std::string& file, const s
 }  // namespace
 
 SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
-  YAML::Node root;
-  std::string text;
-  try {
-    std::ifstream in(path);
-    if (!in) throw FileError(path + ": cannot open scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path + ": cannot parse scene: " + e.what());
-  }
+  const std::string text = readTextFile(path, kMaxYamlBytes, "scene file");
+  const YAML::Node root = parseYaml(text, path);
   if (!root.IsMap()) throw FileError(path + ": a scene file is a YAML map");
   SceneConfig c;
   c.source_yaml = text;

@@ -2,12 +2,16 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <H5Cpp.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/file_limits.h"
 
 namespace gp {
 
@@ -27,6 +31,19 @@ struct H5Reader::Impl {
 
 H5Reader::H5Reader(const std::string& path) : path_(path) {
   H5::Exception::dontPrint();
+  checkedFileSize(path, std::numeric_limits<size_t>::max(), "HDF5 file");
+  // Superblock version 2 or 3 (HDF5 1.8 format or later): checksummed metadata, so a corrupted file is refused by
+  // the library's checks instead of being parsed (version 0 and 1 metadata crashed the library under fuzzing).
+  {
+    std::ifstream in(path, std::ios::binary);
+    char head[9] = {};
+    in.read(head, sizeof head);
+    if (in && std::string(head, 8) == "\x89HDF\r\n\x1a\n" && static_cast<unsigned char>(head[8]) < 2) {
+      throw FileError(path + ": HDF5 file in the pre-1.8 format (superblock version " +
+                      std::to_string(static_cast<unsigned char>(head[8])) + ", no metadata checksums); rewrite it with "
+                      "'h5repack -L " + path + " NEW' (package hdf5-tools)");
+    }
+  }
   try {
     if (!H5::H5File::isHdf5(path)) throw FileError(path + ": not an HDF5 file");
     impl_ = std::make_unique<Impl>();
@@ -64,8 +81,28 @@ H5Array H5Reader::read(const std::string& name, const std::vector<size_t>& expec
       throw FileError(path_ + ": dataset '" + name + "' has shape " + dimsString(out.dims) + ", expected " +
                       dimsString(expected_dims));
     }
+    // A few bytes of header can claim any shape (unwritten chunks read as zeros): the elements must fit the stated
+    // bound and the bytes stored for them, allowing compression up to deflate's own limit.
     size_t n = 1;
-    for (size_t d : out.dims) n *= d;
+    bool overflow = false;
+    for (size_t d : out.dims) {
+      overflow = overflow || (d != 0 && n > kMaxDatasetElements / d);
+      n *= d;
+    }
+    if (overflow || n > kMaxDatasetElements) {
+      throw FileError(path_ + ": dataset '" + name + "' claims shape " + dimsString(out.dims) + ", more than the " +
+                      std::to_string(kMaxDatasetElements) + " elements a dataset may have");
+    }
+    const size_t stored = ds.getStorageSize();
+    const H5::DSetCreatPropList props = ds.getCreatePlist();
+    const bool compressed = props.getLayout() == H5D_CHUNKED && props.getNfilters() > 0;
+    const size_t element = ds.getDataType().getSize();
+    const bool fits = compressed ? n <= std::max<size_t>(stored, 1) * kMaxElementsPerCompressedByte
+                                 : n * element <= stored || props.getLayout() == H5D_COMPACT;
+    if (n > 0 && !fits) {
+      throw FileError(path_ + ": dataset '" + name + "' claims shape " + dimsString(out.dims) + " but the file stores " +
+                      std::to_string(stored) + " bytes for it");
+    }
     out.values.resize(n);
     if (n > 0) ds.read(out.values.data(), H5::PredType::NATIVE_DOUBLE);
     return out;
@@ -79,6 +116,7 @@ std::string H5Reader::attribute(const std::string& name) const {
     H5::Group root = impl_->file.openGroup("/");
     if (!root.attrExists(name)) return {};
     H5::Attribute attr = root.openAttribute(name);
+    if (attr.getStorageSize() > kMiB) throw FileError(path_ + ": attribute '" + name + "' is larger than 1 MiB");
     std::string value;
     attr.read(attr.getStrType(), value);
     return value;
@@ -96,7 +134,12 @@ H5Writer::H5Writer(const std::string& path)
   H5::Exception::dontPrint();
   try {
     impl_ = std::make_unique<Impl>();
-    impl_->file = H5::H5File(tmp_path_, H5F_ACC_TRUNC);
+    // The 1.8 file format and later checksum the superblock and every object header: readers refuse the older
+    // formats (see H5Reader), because the library parses unchecked metadata unsafely (use-after-free found by
+    // scripts/fuzz in H5Aexists on a corrupted v1 object header).
+    H5::FileAccPropList access;
+    access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    impl_->file = H5::H5File(tmp_path_, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
   } catch (const H5::Exception& e) {
     throw FileError(path + ": cannot create (" + e.getDetailMsg() + ")");
   }

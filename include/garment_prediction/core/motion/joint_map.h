@@ -8,7 +8,7 @@
 //     pelvis: Hips
 //     spine2: Chest
 //     spine3: Chest                     # shared: the chest's rotation is split over spine2 and spine3
-//     left_foot: ~                      # left out (or simply absent): follows its parent
+//     left_foot: ~                      # left out: follows its parent (every SMPL joint must be named)
 //   rest_correction_deg:                # optional, per SMPL joint: axis-angle [deg] in SMPL's T-pose axes
 //     left_wrist: [0, 0, -10]
 //
