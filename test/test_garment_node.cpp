@@ -555,13 +555,7 @@ geometry_msgs::TransformStamped transformMsg(const std::string& parent, const st
   m.header.stamp = stamp;
   m.header.frame_id = parent;
   m.child_frame_id = child;
-  m.transform.translation.x = t.x();
-  m.transform.translation.y = t.y();
-  m.transform.translation.z = t.z();
-  m.transform.rotation.w = q.w();
-  m.transform.rotation.x = q.x();
-  m.transform.rotation.y = q.y();
-  m.transform.rotation.z = q.z();
+  m.transform = gp_ros::toTransformMsg(t, q);
   return m;
 }
 

@@ -22,6 +22,18 @@ garment_prediction::SmplPose toMsg(const gp::SmplPose& pose, const std_msgs::Hea
   return msg;
 }
 
+geometry_msgs::Transform toTransformMsg(const Eigen::Vector3d& translation, const Eigen::Quaterniond& rotation) {
+  geometry_msgs::Transform t;
+  t.translation.x = translation.x();
+  t.translation.y = translation.y();
+  t.translation.z = translation.z();
+  t.rotation.x = rotation.x();
+  t.rotation.y = rotation.y();
+  t.rotation.z = rotation.z();
+  t.rotation.w = rotation.w();
+  return t;
+}
+
 Eigen::Isometry3d fromMsg(const geometry_msgs::Transform& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).normalized().toRotationMatrix();
@@ -105,14 +117,7 @@ std::vector<geometry_msgs::TransformStamped> jointTransforms(const gp::Skeleton&
     t.child_frame_id = prefix + "/" + gp::smplJointNames()[j];
     const Eigen::Vector3d p = gp::smplToRos<double>(skeleton.jointPosition(j));
     // Joint axes expressed in ROS's convention, so a joint frame at rest is aligned with the world frame.
-    const Eigen::Quaterniond q(R * skeleton.world_T_joint[j].linear() * R.transpose());
-    t.transform.translation.x = p.x();
-    t.transform.translation.y = p.y();
-    t.transform.translation.z = p.z();
-    t.transform.rotation.x = q.x();
-    t.transform.rotation.y = q.y();
-    t.transform.rotation.z = q.z();
-    t.transform.rotation.w = q.w();
+    t.transform = toTransformMsg(p, Eigen::Quaterniond(R * skeleton.world_T_joint[j].linear() * R.transpose()));
   }
   return out;
 }

@@ -21,6 +21,9 @@ gp::SmplPose fromMsg(const garment_prediction::SmplPose& msg);
 /// Core pose -> message.
 garment_prediction::SmplPose toMsg(const gp::SmplPose& pose, const std_msgs::Header& header, const std::string& body_id);
 
+/// A translation and rotation as a tf transform (the inverse of fromMsg below).
+geometry_msgs::Transform toTransformMsg(const Eigen::Vector3d& translation, const Eigen::Quaterniond& rotation);
+
 /// A tf transform as an isometry (the quaternion normalized; a zero one gives NaN, for the consumer's check).
 Eigen::Isometry3d fromMsg(const geometry_msgs::Transform& t);
 
