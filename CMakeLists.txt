@@ -51,6 +51,7 @@ add_library(garment_prediction_core
   src/core/physics/cloth_sequence.cpp
   src/core/physics/cloth_solver.cpp
   src/core/physics/cloth_solver_projective.cpp
+  src/core/physics/cloth_solver_vbd.cpp
   src/core/mesh/closest_point.cpp
   src/core/mesh/curvature.cpp
   src/core/multiprecision/deformation_degree.cpp

@@ -580,6 +580,9 @@ TEST(TfPoseSource, ABvhPlayedOnTfDrivesTheGarmentAsTheBvhDoes) {
       });
   MeshInbox meshes;
   ros::Subscriber mesh_sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &meshes);
+  DiagnosticsInbox diagnostics;
+  diagnostics.node = "tf_pose_source";
+  ros::Subscriber diag_sub = nh.subscribe("diagnostics", 100, &DiagnosticsInbox::onDiagnostics, &diagnostics);
   ASSERT_TRUE(waitFor([&] { return pose_sub.getNumPublishers() > 0 && mesh_sub.getNumPublishers() > 0; }, 30.0));
 
   tf2_ros::StaticTransformBroadcaster static_tf;
@@ -604,6 +607,10 @@ TEST(TfPoseSource, ABvhPlayedOnTfDrivesTheGarmentAsTheBvhDoes) {
   }
   ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> lock(mutex); return poses.size() >= 30; }, 10.0))
       << poses.size() << " poses from tf_pose_source";
+  // Its diagnostics: the whole BVH tree read from tf (end sites too), every pose published, none dropped.
+  EXPECT_TRUE(waitFor([&] { return diagnostics.get("poses published") >= 30; }, 5.0));
+  EXPECT_EQ(diagnostics.get("skeleton frames"), clip.numJoints());
+  EXPECT_EQ(diagnostics.get("poses dropped"), 0.0);
   ros::WallDuration(1.0).sleep();
   ros::spinOnce();
 

@@ -1,5 +1,5 @@
-// The projective method of ClothSolver: it solves the implicit step it claims to, contact holds and the result
-// does not depend on the thread count.
+// The implicit methods of ClothSolver (projective dynamics, Vertex Block Descent): each solves the implicit step it
+// claims to, contact holds and the result does not depend on the thread count.
 
 #include <cmath>
 #include <map>
@@ -28,9 +28,9 @@ gp::TriangleMesh tiltedSheet(int n) {
                       Eigen::Vector3d(0.0, -std::cos(tilt), std::sin(tilt)));
 }
 
-gp::SolverConfig projective(int substeps, int iterations) {
+gp::SolverConfig projective(int substeps, int iterations, gp::SolverMethod method = gp::SolverMethod::kProjective) {
   gp::SolverConfig c;
-  c.method = gp::SolverMethod::kProjective;
+  c.method = method;
   c.substeps = substeps;
   c.stretch_iterations = iterations;
   c.air_density_kg_m3 = 0.0;
@@ -47,14 +47,17 @@ std::unique_ptr<gp::ClothSolver> pinnedTop(const gp::TriangleMesh& sheet, const 
   return solver;
 }
 
-TEST(ProjectiveSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
+class ImplicitSolver : public testing::TestWithParam<gp::SolverMethod> {};
+
+TEST_P(ImplicitSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
   // m (x - y) / h^2 + dE/dx = 0 for every free vertex, with y = x_n + h v_n + h^2 g and E the edge springs'
   // k/2 (|d| - l)^2, evaluated here from the mesh alone. Fails on a wrong sign or weight in the right-hand
-  // side, a pinned neighbour left out of it, or the inertia weighted as BDF2's.
+  // side, a pinned neighbour left out of it, or the inertia weighted as BDF2's; for VBD on a wrong spring gradient
+  // or a vertex updated while a neighbour of its colour moves.
   const int n = 6;
   const gp::TriangleMesh sheet = tiltedSheet(n);
   const gp::ClothMaterial m = softSheet();
-  gp::SolverConfig c = projective(1, 600);
+  gp::SolverConfig c = projective(1, 600, GetParam());
   c.chebyshev_rho = 0.99;
   auto solver = pinnedTop(sheet, m, c, n);
   const double h = c.frame_dt_s, k = 1.0 / m.stretch_compliance;
@@ -91,12 +94,12 @@ TEST(ProjectiveSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
   }
 }
 
-TEST(ProjectiveSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
+TEST_P(ImplicitSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
   // Fails if the contact penalty or the push-out is lost (the sheet falls through the ball), or if a parallel
   // loop's result depends on how it is split.
-  auto run = [](int threads) {
+  auto run = [&](int threads) {
     gp::ClothMaterial m;  // cotton's defaults, with friction
-    gp::SolverConfig c = projective(4, 15);
+    gp::SolverConfig c = projective(4, 15, GetParam());
     c.threads = threads;
     const gp::TriangleMesh sheet = gp::makeGrid(16, 16, 1.0, 1.0, Eigen::Vector3d(-0.5, 0.6, -0.5),
                                                 Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
@@ -122,6 +125,9 @@ TEST(ProjectiveSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
   EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
 }
 
+INSTANTIATE_TEST_SUITE_P(Methods, ImplicitSolver, testing::Values(gp::SolverMethod::kProjective, gp::SolverMethod::kVbd),
+                         [](const testing::TestParamInfo<gp::SolverMethod>& i) { return gp::solverMethodName(i.param); });
+
 TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
   // A hanging sheet with no collider keeps its contact set (empty), so the factor is reused; one thread, so that
   // every allocation is on the counting thread. Fails on a temporary in the iterations or the solves.
@@ -142,10 +148,10 @@ TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {
   c.contact_stiffness_n_m = 0.0;
   EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
   try {
-    gp::parseSolverMethod("vbd");
+    gp::parseSolverMethod("newton");
     FAIL() << "an unknown method was accepted";
   } catch (const gp::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("'vbd'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'newton'"), std::string::npos) << e.what();
   }
   EXPECT_EQ(gp::parseSolverMethod("projective"), gp::SolverMethod::kProjective);
 }

@@ -20,12 +20,35 @@ TfPoseSource::TfPoseSource(ros::NodeHandle& nh, const TfPoseSourceConfig& config
   ROS_INFO("tf_pose_source: skeleton '%s%s' in '%s', rest pose '%s', at most %.1f Hz", config_.frame_prefix.c_str(),
            map_.skeleton_joint[0].c_str(), config_.world_frame.c_str(), config_.rest_pose.c_str(), config_.rate_hz);
   timer_ = nh.createSteadyTimer(ros::WallDuration(1.0 / config_.rate_hz), &TfPoseSource::onTick, this);
+  diagnostics_.setHardwareID("tf_pose_source");
+  diagnostics_.add("tf skeleton", this, &TfPoseSource::diagnose);
+  diagnostics_timer_ = nh.createSteadyTimer(ros::WallDuration(1.0), [this](const ros::SteadyTimerEvent&) {
+    diagnostics_.force_update();
+  });
+}
+
+void TfPoseSource::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  if (!retargeter_) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for " + waiting_for_ + " on tf");
+  } else if (stats_.rejected > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped: " + stats_.last_rejection);
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "streaming");
+  }
+  status.add("skeleton frames", frames_ ? frames_->names().size() : 0);
+  status.add("poses published", stats_.published);
+  status.add("poses dropped", stats_.rejected);
+  status.add("pose rate [Hz]", stats_.rateHz());
+  status.add("latency mean [ms]", stats_.meanLatencyMs());
+  status.add("latency max [ms]", stats_.maxLatencyMs());
+  stats_.reset();
 }
 
 bool TfPoseSource::buildSkeleton() {
   // The whole tree below the mapped root, as a BVH has it: the joints between mapped ones matter to the rotations,
   // and a joint's children to its rest alignment.
   const std::string root = config_.frame_prefix + map_.skeleton_joint[0];
+  waiting_for_ = "the root frame '" + root + "'";
   if (!buffer_._frameExists(root)) {
     ROS_WARN_THROTTLE(5.0, "tf_pose_source: waiting for the root frame '%s' on tf", root.c_str());
     return false;
@@ -47,6 +70,7 @@ bool TfPoseSource::buildSkeleton() {
   for (int j = 0; j < gp::kNumJoints; ++j) {
     const std::string f = config_.frame_prefix + map_.skeleton_joint[j];
     if (!map_.mapped(j) || std::find(names.begin(), names.end(), f) != names.end()) continue;
+    waiting_for_ = "frame '" + f + "' below '" + root + "'";
     ROS_WARN_THROTTLE(5.0, "tf_pose_source: waiting for frame '%s' (SMPL %s) below '%s' on tf", f.c_str(),
                       gp::smplJointNames()[j].c_str(), root.c_str());
     return false;
@@ -95,26 +119,29 @@ void TfPoseSource::onTick(const ros::SteadyTimerEvent&) {
   try {
     if (!retargeter_ && !buildSkeleton()) return;
     ros::Time stamp;
-    if (!snapshot(stamp) || (published_ + rejected_ > 0 && stamp <= last_stamp_)) return;
+    if (!snapshot(stamp) || (stats_.published + stats_.rejected > 0 && stamp <= last_stamp_)) return;
+    ++stats_.received;
     last_stamp_ = stamp;
     frames_->rotations(world_T_frame_, rotations_);
     gp::SmplPose pose;
     retargeter_->retarget(rotations_, world_T_frame_[0].translation(), pose);
     const std::string problem = gp::checkPose(pose);
     if (!problem.empty()) {
-      ++rejected_;
+      ++stats_.rejected;
+      stats_.last_rejection = problem;
       ROS_WARN_THROTTLE(5.0, "tf_pose_source: dropped the pose at %.3f: %s (%ld dropped)", stamp.toSec(),
-                        problem.c_str(), rejected_);
+                        problem.c_str(), stats_.rejected);
       return;
     }
     std_msgs::Header header;
     header.stamp = stamp;
     header.frame_id = config_.frame_id;
     pose_pub_.publish(toMsg(pose, header, config_.body_id));
-    ++published_;
+    stats_.onPublished(stamp);
   } catch (const std::exception& e) {
     // A skeleton that cannot be retargeted (bad map, degenerate rest) is reported and retried, not fatal to the rest.
-    ++rejected_;
+    ++stats_.rejected;
+    stats_.last_rejection = e.what();
     ROS_ERROR_THROTTLE(5.0, "tf_pose_source: %s", e.what());
     retargeter_.reset();
     frames_.reset();

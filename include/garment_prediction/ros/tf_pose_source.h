@@ -3,12 +3,15 @@
 // The frames are named by a joint map (joint_map.h) with an optional prefix; the skeleton's tree is read from tf
 // once every mapped frame is there, the rest pose taken as SkeletonFrames says, and each tick retargets the latest
 // instant all frames share and publishes it with that tf stamp. An instant already published is not sent again; a
-// pose that fails the check (not finite, out of range) is dropped and counted, the node keeps running.
+// pose that fails the check (not finite, out of range) is dropped and counted, the node keeps running. /diagnostics
+// reports the skeleton's state (waiting for frames, read), poses published and dropped, rate and latency (tf stamp
+// to publication).
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -17,6 +20,7 @@
 #include "garment_prediction/core/motion/joint_map.h"
 #include "garment_prediction/core/motion/retarget.h"
 #include "garment_prediction/core/motion/skeleton_frames.h"
+#include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {
 
@@ -38,8 +42,8 @@ class TfPoseSource {
   TfPoseSource(const TfPoseSource&) = delete;
   TfPoseSource& operator=(const TfPoseSource&) = delete;
 
-  long published() const { return published_; }
-  long rejected() const { return rejected_; }
+  long published() const { return stats_.published; }
+  long rejected() const { return stats_.rejected; }
 
  private:
   void onTick(const ros::SteadyTimerEvent& event);
@@ -47,6 +51,7 @@ class TfPoseSource {
   bool buildSkeleton();
   /// world_T_frame of every skeleton frame at the latest instant they share; false if not available.
   bool snapshot(ros::Time& stamp);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   TfPoseSourceConfig config_;
   gp::JointMap map_;
@@ -59,9 +64,12 @@ class TfPoseSource {
   std::vector<Eigen::Isometry3d> world_T_frame_;
   std::vector<Eigen::Quaterniond> rotations_;
   ros::Time last_stamp_;
-  long published_ = 0, rejected_ = 0;
+  RateStats stats_;
+  std::string waiting_for_;  ///< what the skeleton still lacks on tf ("" once read)
   ros::Publisher pose_pub_;
   ros::SteadyTimer timer_;
+  diagnostic_updater::Updater diagnostics_;
+  ros::SteadyTimer diagnostics_timer_;
 };
 
 }  // namespace gp_ros

@@ -494,7 +494,9 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (pd_) {
+    if (config_.method == SolverMethod::kVbd) {
+      solveVbd(h, u);
+    } else if (pd_) {
       solveProjective(h, u);
     } else {
       solveXpbd(h, u);

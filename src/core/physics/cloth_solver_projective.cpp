@@ -8,31 +8,23 @@
 
 namespace gp {
 
-namespace {
-// A vertex within this of a collider surface (beyond the thickness) at the substep's start, or predicted to be,
-// takes part in contact: its penalty is in the matrix for that substep [m].
-constexpr double kContactReachM = 0.005;
-// Chebyshev iterations start after this many plain ones (Wang 2015 waits for the error to settle into its
-// slowest modes before extrapolating along them).
-constexpr int kChebyshevDelay = 2;
-// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
-constexpr double kMaxEdgeStiffness = 1e7;
-}  // namespace
-
 ClothSolver::~ClothSolver() = default;
 
 SolverMethod parseSolverMethod(const std::string& name) {
   if (name == "xpbd") return SolverMethod::kXpbd;
   if (name == "projective") return SolverMethod::kProjective;
-  throw InputError("solver: unknown method '" + name + "' (xpbd, projective)");
+  if (name == "vbd") return SolverMethod::kVbd;
+  throw InputError("solver: unknown method '" + name + "' (xpbd, projective, vbd)");
 }
 
-const char* solverMethodName(SolverMethod method) { return method == SolverMethod::kXpbd ? "xpbd" : "projective"; }
+const char* solverMethodName(SolverMethod method) {
+  return method == SolverMethod::kXpbd ? "xpbd" : method == SolverMethod::kProjective ? "projective" : "vbd";
+}
 
 void ClothSolver::buildProjective() {
   // The system matrix depends on the rest mesh, the step and which vertices are free: built here, factored per
   // substep only when the set of vertices in contact changed.
-  if (config_.method != SolverMethod::kProjective) return;
+  if (config_.method == SolverMethod::kXpbd) return;
   pd_ = std::make_unique<Projective>();
   Projective& pd = *pd_;
   const int n = static_cast<int>(X_.rows());
@@ -77,6 +69,10 @@ void ClothSolver::buildProjective() {
       if (ri >= 0) t.emplace_back(ri, ri, pd.bend_diagonal[b][i]);
     }
   }
+  if (config_.method == SolverMethod::kVbd) {
+    buildColouring();
+    t.clear();
+  }
   pd.A0.resize(rows, rows);
   pd.A0.setFromTriplets(t.begin(), t.end());
   pd.A0.makeCompressed();
@@ -87,7 +83,7 @@ void ClothSolver::buildProjective() {
       if (pd.A.innerIndexPtr()[k] == c) pd.diagonal[c] = k;
     }
   }
-  pd.ldlt.analyzePattern(pd.A);
+  if (config_.method == SolverMethod::kProjective) pd.ldlt.analyzePattern(pd.A);
   pd.active.assign(n, 0);
   // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
   auto csr = [n](std::vector<int>& begin, std::vector<std::pair<int, int>>& inc, const auto& each) {
@@ -272,8 +268,12 @@ void ClothSolver::solveProjective(double h, double u) {
     residual_m_ = moved;
   }
   if (!tracking_.empty()) solveTracking(u);
-  // Vertices still inside a surface (they came within reach only during the iterations) are pushed out, as fast
-  // as XPBD's contact correction at most.
+  pushOutLateContacts(h, u);
+}
+
+void ClothSolver::pushOutLateContacts(double h, double u) {
+  Projective& pd = *pd_;
+  const int rows = static_cast<int>(pd.vertex_of.size());
   const double max_correction = kMaxCorrectionSpeed * h;
   int late = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : late)

@@ -1,6 +1,6 @@
 #pragma once
-// Internal to ClothSolver: the projective method's state (kept out of cloth_solver.h, which many files include,
-// with the sparse Cholesky headers it needs).
+// Internal to ClothSolver: the implicit methods' state, projective and VBD (kept out of cloth_solver.h, which many
+// files include, with the sparse Cholesky headers it needs).
 
 #include <array>
 #include <utility>
@@ -12,8 +12,16 @@
 
 namespace gp {
 
-/// The largest collision correction per substep over its duration [m/s], for both methods (why: solveCollisions).
+/// The largest collision correction per substep over its duration [m/s], for every method (why: solveCollisions).
 constexpr double kMaxCorrectionSpeed = 3.0;
+/// A vertex within this of a collider surface (beyond the thickness) at the substep's start, or predicted to be,
+/// takes part in the implicit methods' contact for that substep [m].
+constexpr double kContactReachM = 0.005;
+/// Chebyshev iterations start after this many plain ones (Wang 2015 waits for the error to settle into its
+/// slowest modes before extrapolating along them).
+constexpr int kChebyshevDelay = 2;
+/// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
+constexpr double kMaxEdgeStiffness = 1e7;
 
 struct ClothSolver::Projective {
   using SpMat = Eigen::SparseMatrix<double>;
@@ -34,6 +42,11 @@ struct ClothSolver::Projective {
   Eigen::MatrixXd rhs, solution;  ///< rows x 3
   Eigen::VectorXd inv_d;          ///< 1 / the factor's diagonal D
   Eigen::MatrixXd work[2];        ///< the two threads' solves in place: x (rows x 1), y and z (rows x 2)
+  // VBD only.
+  std::vector<int> colour_begin, colour_vertex;  ///< free vertices grouped by colour (CSR)
+  MatrixX3dR x_iter;                             ///< the iterate at the start of the current iteration
+  MatrixX3dR plane_normal, plane_motion;          ///< per vertex in contact: its plane at the substep's start
+  std::vector<double> plane_offset;               ///< n . x on the plane
 };
 
 }  // namespace gp

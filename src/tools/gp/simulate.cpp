@@ -93,9 +93,10 @@ void simulate(const SimulateOptions& o) {
               1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
   std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside (target 10), worst strain of an "
               "edge outside the pinched regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
-  if (config.solver.method == gp::SolverMethod::kProjective) {
-    std::printf("  projective: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "
-                "after a solve they were not in contact for\n", 1000.0 * max_residual, late_contacts);
+  if (config.solver.method != gp::SolverMethod::kXpbd) {
+    std::printf("  %s: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "
+                "after a solve they were not in contact for\n", gp::solverMethodName(config.solver.method), 1000.0 * max_residual,
+                late_contacts);
   }
   std::printf("  threads: %d of %d frames on one thread, the others on %d\n", one_thread_frames, o.frames,
               config.solver.threads);
@@ -129,9 +130,9 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
   cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
-  cmd->add_option("--method", o->method, "override the scene's solver: xpbd or projective");
-  cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective: Chebyshev spectral radius estimate (0 = off)");
-  cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective: contact penalty [N/m]");
+  cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective or vbd");
+  cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");
+  cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd: contact penalty [N/m]");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");

@@ -39,6 +39,15 @@
 // and counted (StepStats::num_late_contacts). Tracking windows
 // are projected after the solve; long-range attachments are not used (the global step already reaches the pins).
 // It allocates when it refactors (the sparse Cholesky's work space). Measured state: README, Cloth physics.
+//
+// Vertex Block Descent (SolverMethod::kVbd; Chen et al., "Vertex Block Descent", SIGGRAPH 2024) minimises the same
+// implicit-Euler energy (the same springs, bending, contact penalty and friction) one vertex at a time: a 3x3
+// Newton step on each vertex's inertia, incident springs (Hessian projected to be positive), bending (Gauss-Newton)
+// and contact planes taken at the substep's start (penalty Hessian n n^T inside, lagged Coulomb friction as a
+// tangential spring), vertices of one colour of a greedy colouring of the edge and bending stencils in parallel,
+// colours in turn, and Chebyshev acceleration over the iterations. The contact penalty is at least the vertex's own
+// spring stiffness (a local step weighs contact against its springs alone). No factorisation, so a changing
+// contact set costs nothing; information still moves a few rings per iteration. Measured state: README.
 
 #include <functional>
 #include <memory>
@@ -51,7 +60,7 @@
 
 namespace gp {
 
-enum class SolverMethod { kXpbd, kProjective };
+enum class SolverMethod { kXpbd, kProjective, kVbd };
 
 struct SolverConfig {
   SolverMethod method = SolverMethod::kXpbd;          ///< see the file comment
@@ -59,11 +68,12 @@ struct SolverConfig {
   int substeps = 20;                                 ///< quality knob, >= 1
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
-  /// Per substep: XPBD's stretch sweeps (lambda accumulated), or the projective method's local-global iterations.
+  /// Per substep: XPBD's stretch sweeps (lambda accumulated), the projective method's local-global iterations, or
+  /// VBD's sweeps over all colours.
   int stretch_iterations = 1;
-  /// Projective: Chebyshev acceleration's estimate of the iteration's spectral radius, in [0, 1); 0 = off.
+  /// Projective and VBD: Chebyshev acceleration's estimate of the iteration's spectral radius, in [0, 1); 0 = off.
   double chebyshev_rho = 0.9;
-  /// Projective: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
+  /// Projective and VBD: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
   double contact_stiffness_n_m = 2000.0;
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
@@ -190,8 +200,13 @@ class ClothSolver {
   struct Projective;
   void buildProjective();
   void solveProjective(double h, double u);
+  void buildColouring();
+  void solveVbd(double h, double u);
+  /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
+  /// those not in the solve's contact set are counted as late.
+  void pushOutLateContacts(double h, double u);
 
-  std::unique_ptr<Projective> pd_;  ///< the projective method's matrices and buffers
+  std::unique_ptr<Projective> pd_;  ///< the implicit methods' (projective, VBD) matrices and buffers
   double residual_m_ = 0.0;
   int late_contacts_ = 0;
 

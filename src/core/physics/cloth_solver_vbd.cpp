@@ -1,0 +1,175 @@
+// ClothSolver's Vertex Block Descent method (the contract: cloth_solver.h).
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "cloth_solver_projective.h"
+#include "garment_prediction/core/util/error.h"
+
+namespace gp {
+
+namespace {
+/// Tangential slip below which lagged friction acts as a stiff spring instead of a constant force [m per substep]
+/// (IPC's mollifier width): static friction holds without the force flipping sign at zero slip.
+constexpr double kFrictionSlipM = 1e-4;
+}  // namespace
+
+void ClothSolver::buildColouring() {
+  // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
+  // a colour's vertices read only other colours' positions, so they update in parallel, in any order, exactly.
+  Projective& pd = *pd_;
+  const int n = static_cast<int>(X_.rows());
+  std::vector<std::set<int>> neighbours(n);
+  for (const Edge& e : edges_) {
+    neighbours[e.a].insert(e.b);
+    neighbours[e.b].insert(e.a);
+  }
+  for (const Bend& b : bends_) {
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        if (i != j) neighbours[b.v[i]].insert(b.v[j]);
+      }
+    }
+  }
+  std::vector<int> colour(n, -1);
+  int colours = 0;
+  for (int v = 0; v < n; ++v) {
+    std::vector<char> used(neighbours[v].size() + 1, 0);
+    for (const int w : neighbours[v]) {
+      if (colour[w] >= 0 && colour[w] < static_cast<int>(used.size())) used[colour[w]] = 1;
+    }
+    int c = 0;
+    while (used[c]) ++c;
+    colour[v] = c;
+    colours = std::max(colours, c + 1);
+  }
+  pd.colour_begin.assign(colours + 1, 0);
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass_[v] != 0.0) ++pd.colour_begin[colour[v] + 1];
+  }
+  for (int c = 0; c < colours; ++c) pd.colour_begin[c + 1] += pd.colour_begin[c];
+  pd.colour_vertex.resize(pd.colour_begin[colours]);
+  std::vector<int> fill(pd.colour_begin.begin(), pd.colour_begin.end() - 1);
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass_[v] != 0.0) pd.colour_vertex[fill[colour[v]]++] = v;
+  }
+  pd.plane_normal.setZero(n, 3);
+  pd.plane_motion.setZero(n, 3);
+  pd.plane_offset.assign(n, 0.0);
+  pd.x_iter.setZero(n, 3);
+  pd.x_prev.setZero(n, 3);
+}
+
+void ClothSolver::solveVbd(double h, double u) {
+  Projective& pd = *pd_;
+  const int rows = static_cast<int>(pd.vertex_of.size());
+  const double inv_h2 = 1.0 / (h * h);
+  const double kc = config_.contact_stiffness_n_m;
+  const double thickness = material_.thickness_m;
+  const double reach = thickness + kContactReachM;
+  const double mu = material_.friction;
+  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer): linearised once,
+  // as the penalty's set is; pinched vertices are held on the mid-surface for the substep (active = 2).
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int r = 0; r < rows; ++r) {
+    const int i = pd.vertex_of[r];
+    Eigen::Vector3d p, n, m, p2, n2, m2;
+    const Eigen::Vector3d xp = P_.row(i).transpose(), xs = X_.row(i).transpose();
+    double d = contactProjection(i, xp, u, p, n, m);
+    Eigen::Vector3d at = xp;
+    const double d2 = contactProjection(i, xs, u, p2, n2, m2);
+    if (d2 < d) d = d2, n = n2, m = m2, at = xs, p = p2;
+    pd.active[i] = !(d < reach) ? 0 : std::isfinite(d) ? 1 : 2;
+    if (pd.active[i] == 2) P_.row(i) = p.transpose();
+    if (pd.active[i] == 1) {
+      pd.plane_normal.row(i) = n.transpose();
+      pd.plane_motion.row(i) = m.transpose();
+      pd.plane_offset[i] = n.dot(at) - d;
+    }
+  }
+  pd.y = P_;
+  const MatrixX3dR& y = pd.y;
+  pd.x_prev = P_;
+  double omega = 1.0;
+  const double rho = config_.chebyshev_rho;
+  const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
+  for (int it = 0; it < config_.stretch_iterations; ++it) {
+    pd.x_iter = P_;
+    for (int c = 0; c < colours; ++c) {
+#pragma omp parallel for schedule(static) num_threads(threads_)
+      for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
+        const int i = pd.colour_vertex[k];
+        if (pd.active[i] == 2) continue;
+        const Eigen::Vector3d x = P_.row(i).transpose();
+        Eigen::Vector3d g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
+        Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+        for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
+          const auto [edge, sign] = pd.edge_inc[e];
+          const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
+          const Eigen::Vector3d d = x - P_.row(other).transpose();
+          const double len = d.norm();
+          if (len < 1e-12) continue;
+          const Eigen::Vector3d dir = d / len;
+          const double rest = edges_[edge].rest;
+          g += pd.k_edge * (len - rest) * dir;
+          // The spring's Hessian k (dd^T + (1 - l0/l)(I - dd^T)), its compressive part dropped to stay positive.
+          const Eigen::Matrix3d ddt = dir * dir.transpose();
+          H += pd.k_edge * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+        }
+        for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
+          const auto [bi, slot] = pd.bend_inc[b];
+          const Bend& bend = bends_[bi];
+          Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
+          for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P_.row(bend.v[j]).transpose();
+          const double len = curvature.norm();
+          const Eigen::Vector3d target = (len > 1e-12 ? bend.rest_curvature / len : 0.0) * curvature;
+          const double w = pd.k_bend[bi] * bend.K[slot];
+          g += w * (curvature - target);
+          H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
+        }
+        if (pd.active[i] == 1) {
+          const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+          const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
+          if (depth > 0.0) {
+            // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with
+            // the default 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective
+            // method's global solve does not need it).
+            const double k = std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+            const double lambda = k * depth;
+            g -= lambda * n;
+            H += k * n * n.transpose();
+            if (mu > 0.0) {
+              // Lagged Coulomb friction: a tangential spring whose force reaches mu lambda at kFrictionSlipM.
+              Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
+              slide -= slide.dot(n) * n;
+              const double w = mu * lambda / std::max(slide.norm(), kFrictionSlipM);
+              g += w * slide;
+              H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
+            }
+          }
+        }
+        const Eigen::Vector3d dx = -H.ldlt().solve(g);
+        if (dx.allFinite()) P_.row(i) += dx.transpose();
+      }
+    }
+    // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}.
+    if (rho > 0 && it >= kChebyshevDelay) {
+      omega = it == kChebyshevDelay ? 2.0 / (2.0 - rho * rho) : 4.0 / (4.0 - rho * rho * omega);
+    }
+    double moved = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : moved)
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      const Eigen::RowVector3d next = omega * (P_.row(i) - pd.x_prev.row(i)) + pd.x_prev.row(i);
+      moved = std::max(moved, (next - pd.x_iter.row(i)).norm());
+      pd.x_prev.row(i) = pd.x_iter.row(i);
+      P_.row(i) = next;
+    }
+    residual_m_ = moved;
+  }
+  if (!tracking_.empty()) solveTracking(u);
+  pushOutLateContacts(h, u);
+}
+
+}  // namespace gp
