@@ -128,6 +128,26 @@ TEST_P(ImplicitSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
 INSTANTIATE_TEST_SUITE_P(Methods, ImplicitSolver, testing::Values(gp::SolverMethod::kProjective, gp::SolverMethod::kVbd),
                          [](const testing::TestParamInfo<gp::SolverMethod>& i) { return gp::solverMethodName(i.param); });
 
+TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
+  // A 24 x 24 sheet hanging from its top row, 1 substep of 10 sweeps per frame: local sweeps move the pins' support
+  // a few rings each, so the sheet sags and stretches; the aggregates' correction carries it across the sheet in
+  // one solve. Fails if the coarse step is lost, has the wrong sign, or is not summed per aggregate.
+  auto strain = [](bool coarse) {
+    gp::ClothMaterial m = softSheet();
+    m.stretch_compliance = 1e-4;
+    gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
+    c.coarse_correction = coarse;
+    c.chebyshev_rho = 0.0;
+    auto solver = pinnedTop(tiltedSheet(24), m, c, 24);
+    for (int f = 0; f < 30; ++f) solver->step();
+    EXPECT_TRUE(solver->positions().allFinite());
+    return solver->lastStats().mean_stretch;
+  };
+  const double with = strain(true), without = strain(false);
+  std::printf("hanging sheet, mean strain with the coarse correction %.3f %%, without %.3f %%\n", 100 * with, 100 * without);
+  EXPECT_LT(with, 0.5 * without);
+}
+
 TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
   // A hanging sheet with no collider keeps its contact set (empty), so the factor is reused; one thread, so that
   // every allocation is on the counting thread. Fails on a temporary in the iterations or the solves.

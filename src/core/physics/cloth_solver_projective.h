@@ -47,6 +47,15 @@ struct ClothSolver::Projective {
   MatrixX3dR x_iter;                             ///< the iterate at the start of the current iteration
   MatrixX3dR plane_normal, plane_motion;          ///< per vertex in contact: its plane at the substep's start
   std::vector<double> plane_offset;               ///< n . x on the plane
+  // VBD's coarse level: aggregates of free vertices (within two rings of a seed), a piecewise-constant prolongation
+  // and the Galerkin product of an isotropic Hessian (inertia, edge springs, contact), factored per substep.
+  std::vector<int> aggregate_of;  ///< per vertex, -1 if pinned
+  int aggregates = 0;
+  SpMat coarse0, coarse;
+  std::vector<int> coarse_diagonal;  ///< per aggregate: its diagonal entry in coarse's values
+  Eigen::SimplicialLDLT<SpMat> coarse_ldlt;
+  MatrixX3dR gradient;
+  Eigen::MatrixXd coarse_rhs, coarse_step;
 };
 
 }  // namespace gp

@@ -54,6 +54,58 @@ void ClothSolver::buildColouring() {
   for (int v = 0; v < n; ++v) {
     if (inv_mass_[v] != 0.0) pd.colour_vertex[fill[colour[v]]++] = v;
   }
+  // Aggregates for the coarse level: seeds in vertex order, each taking the unassigned free vertices within two
+  // rings of it (about 19 vertices on a regular mesh: ~530 aggregates on the 10k shirt).
+  pd.aggregate_of.assign(n, -1);
+  pd.aggregates = 0;
+  std::vector<std::vector<int>> ring(n);
+  for (const Edge& e : edges_) {
+    ring[e.a].push_back(e.b);
+    ring[e.b].push_back(e.a);
+  }
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass_[v] == 0.0 || pd.aggregate_of[v] >= 0) continue;
+    const int a = pd.aggregates++;
+    pd.aggregate_of[v] = a;
+    std::vector<int> frontier = {v};
+    for (int depth = 0; depth < 2; ++depth) {
+      std::vector<int> next;
+      for (const int u : frontier) {
+        for (const int w : ring[u]) {
+          if (inv_mass_[w] != 0.0 && pd.aggregate_of[w] < 0) pd.aggregate_of[w] = a, next.push_back(w);
+        }
+      }
+      frontier.swap(next);
+    }
+  }
+  const double h = config_.frame_dt_s / config_.substeps;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int v = 0; v < n; ++v) {
+    if (pd.aggregate_of[v] >= 0) t.emplace_back(pd.aggregate_of[v], pd.aggregate_of[v], mass_[v] / (h * h));
+  }
+  for (const Edge& e : edges_) {
+    const int a = pd.aggregate_of[e.a], b = pd.aggregate_of[e.b];
+    if (a >= 0) t.emplace_back(a, a, pd.k_edge);
+    if (b >= 0) t.emplace_back(b, b, pd.k_edge);
+    if (a >= 0 && b >= 0) {
+      t.emplace_back(a, b, -pd.k_edge);
+      t.emplace_back(b, a, -pd.k_edge);
+    }
+  }
+  pd.coarse0.resize(pd.aggregates, pd.aggregates);
+  pd.coarse0.setFromTriplets(t.begin(), t.end());
+  pd.coarse0.makeCompressed();
+  pd.coarse = pd.coarse0;
+  pd.coarse_diagonal.resize(pd.aggregates);
+  for (int c = 0; c < pd.aggregates; ++c) {
+    for (int k = pd.coarse.outerIndexPtr()[c]; k < pd.coarse.outerIndexPtr()[c + 1]; ++k) {
+      if (pd.coarse.innerIndexPtr()[k] == c) pd.coarse_diagonal[c] = k;
+    }
+  }
+  pd.coarse_ldlt.analyzePattern(pd.coarse);
+  pd.gradient.setZero(n, 3);
+  pd.coarse_rhs.setZero(pd.aggregates, 3);
+  pd.coarse_step.setZero(pd.aggregates, 3);
   pd.plane_normal.setZero(n, 3);
   pd.plane_motion.setZero(n, 3);
   pd.plane_offset.assign(n, 0.0);
@@ -88,11 +140,75 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.plane_offset[i] = n.dot(at) - d;
     }
   }
+  // The coarse matrix with this substep's contact stiffness on its diagonal.
+  const bool coarse = config_.coarse_correction && pd.aggregates > 0;
+  if (coarse) {
+    std::copy(pd.coarse0.valuePtr(), pd.coarse0.valuePtr() + pd.coarse0.nonZeros(), pd.coarse.valuePtr());
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      if (pd.active[i] != 1) continue;
+      pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] +=
+          std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+    }
+    pd.coarse_ldlt.factorize(pd.coarse);
+  }
   pd.y = P_;
   const MatrixX3dR& y = pd.y;
   pd.x_prev = P_;
   double omega = 1.0;
   const double rho = config_.chebyshev_rho;
+  // The energy's gradient and (positive) Hessian at vertex i, the other vertices held: inertia, incident springs
+  // and bending, the contact plane's penalty and friction.
+  const auto vertexTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+    const Eigen::Vector3d x = P_.row(i).transpose();
+    g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
+    H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+    for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
+      const auto [edge, sign] = pd.edge_inc[e];
+      const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
+      const Eigen::Vector3d d = x - P_.row(other).transpose();
+      const double len = d.norm();
+      if (len < 1e-12) continue;
+      const Eigen::Vector3d dir = d / len;
+      const double rest = edges_[edge].rest;
+      g += pd.k_edge * (len - rest) * dir;
+      // The spring's Hessian k (dd^T + (1 - l0/l)(I - dd^T)), its compressive part dropped to stay positive.
+      const Eigen::Matrix3d ddt = dir * dir.transpose();
+      H += pd.k_edge * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+    }
+    for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
+      const auto [bi, slot] = pd.bend_inc[b];
+      const Bend& bend = bends_[bi];
+      Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P_.row(bend.v[j]).transpose();
+      const double len = curvature.norm();
+      const Eigen::Vector3d target = (len > 1e-12 ? bend.rest_curvature / len : 0.0) * curvature;
+      const double w = pd.k_bend[bi] * bend.K[slot];
+      g += w * (curvature - target);
+      H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
+    }
+    if (pd.active[i] == 1) {
+      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+      const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
+      if (depth > 0.0) {
+        // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with
+        // the default 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective
+        // method's global solve does not need it).
+        const double k = std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+        const double lambda = k * depth;
+        g -= lambda * n;
+        H += k * n * n.transpose();
+        if (mu > 0.0) {
+          // Lagged Coulomb friction: a tangential spring whose force reaches mu lambda at kFrictionSlipM.
+          Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
+          slide -= slide.dot(n) * n;
+          const double w = mu * lambda / std::max(slide.norm(), kFrictionSlipM);
+          g += w * slide;
+          H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
+        }
+      }
+    }
+  };
   const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
   for (int it = 0; it < config_.stretch_iterations; ++it) {
     pd.x_iter = P_;
@@ -101,60 +217,39 @@ void ClothSolver::solveVbd(double h, double u) {
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
         if (pd.active[i] == 2) continue;
-        const Eigen::Vector3d x = P_.row(i).transpose();
-        Eigen::Vector3d g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
-        Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
-        for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
-          const auto [edge, sign] = pd.edge_inc[e];
-          const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
-          const Eigen::Vector3d d = x - P_.row(other).transpose();
-          const double len = d.norm();
-          if (len < 1e-12) continue;
-          const Eigen::Vector3d dir = d / len;
-          const double rest = edges_[edge].rest;
-          g += pd.k_edge * (len - rest) * dir;
-          // The spring's Hessian k (dd^T + (1 - l0/l)(I - dd^T)), its compressive part dropped to stay positive.
-          const Eigen::Matrix3d ddt = dir * dir.transpose();
-          H += pd.k_edge * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
-        }
-        for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
-          const auto [bi, slot] = pd.bend_inc[b];
-          const Bend& bend = bends_[bi];
-          Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
-          for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P_.row(bend.v[j]).transpose();
-          const double len = curvature.norm();
-          const Eigen::Vector3d target = (len > 1e-12 ? bend.rest_curvature / len : 0.0) * curvature;
-          const double w = pd.k_bend[bi] * bend.K[slot];
-          g += w * (curvature - target);
-          H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
-        }
-        if (pd.active[i] == 1) {
-          const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-          const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
-          if (depth > 0.0) {
-            // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with
-            // the default 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective
-            // method's global solve does not need it).
-            const double k = std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
-            const double lambda = k * depth;
-            g -= lambda * n;
-            H += k * n * n.transpose();
-            if (mu > 0.0) {
-              // Lagged Coulomb friction: a tangential spring whose force reaches mu lambda at kFrictionSlipM.
-              Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
-              slide -= slide.dot(n) * n;
-              const double w = mu * lambda / std::max(slide.norm(), kFrictionSlipM);
-              g += w * slide;
-              H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
-            }
-          }
-        }
+        Eigen::Vector3d g;
+        Eigen::Matrix3d H;
+        vertexTerms(i, g, H);
         const Eigen::Vector3d dx = -H.ldlt().solve(g);
         if (dx.allFinite()) P_.row(i) += dx.transpose();
       }
     }
-    // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}.
-    if (rho > 0 && it >= kChebyshevDelay) {
+    if (coarse) {
+      // Coarse correction: the fine gradient summed per aggregate, one solve with the Galerkin matrix, the step
+      // added to every vertex of the aggregate (the next sweep smooths it). It carries support across the cloth,
+      // which a sweep moves a few rings.
+#pragma omp parallel for schedule(static) num_threads(threads_)
+      for (int r = 0; r < rows; ++r) {
+        const int i = pd.vertex_of[r];
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        Eigen::Matrix3d H;
+        if (pd.active[i] != 2) vertexTerms(i, g, H);
+        pd.gradient.row(i) = g.transpose();
+      }
+      pd.coarse_rhs.setZero();
+      for (int r = 0; r < rows; ++r) {
+        const int i = pd.vertex_of[r];
+        pd.coarse_rhs.row(pd.aggregate_of[i]) -= pd.gradient.row(i);
+      }
+      pd.coarse_step = pd.coarse_ldlt.solve(pd.coarse_rhs);
+      for (int r = 0; r < rows; ++r) {
+        const int i = pd.vertex_of[r];
+        if (pd.active[i] != 2) P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
+      }
+    }
+    // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it
+    // diverged on stiff cloth (a 1e7 N/m sheet thrown 10 cm up off a ball; fine with rho = 0).
+    if (rho > 0 && !coarse && it >= kChebyshevDelay) {
       omega = it == kChebyshevDelay ? 2.0 / (2.0 - rho * rho) : 4.0 / (4.0 - rho * rho * omega);
     }
     double moved = 0.0;

@@ -75,6 +75,9 @@ struct SolverConfig {
   double chebyshev_rho = 0.9;
   /// Projective and VBD: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
   double contact_stiffness_n_m = 2000.0;
+  /// VBD: after each sweep, a correction on aggregates of vertices (two rings around a seed) with the Galerkin
+  /// product of an isotropic Hessian (inertia, springs, contact), factored per substep.
+  bool coarse_correction = true;
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
   /// spinning waits made the 10k shirt's step 4.2x slower on two threads; README, Cloth physics), trying the
