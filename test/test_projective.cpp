@@ -148,6 +148,18 @@ TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
   EXPECT_LT(with, 0.5 * without);
 }
 
+TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
+  // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
+  // Cholesky's work space): the count must not grow with the sweeps.
+  gp::SolverConfig c = projective(1, 2, gp::SolverMethod::kVbd);
+  auto few = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
+  c.stretch_iterations = 20;
+  auto many = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
+  few->step();
+  many->step();
+  EXPECT_EQ(gp::tools::allocationsOf([&] { few->step(); }), gp::tools::allocationsOf([&] { many->step(); }));
+}
+
 TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
   // A hanging sheet with no collider keeps its contact set (empty), so the factor is reused; one thread, so that
   // every allocation is on the counting thread. Fails on a temporary in the iterations or the solves.

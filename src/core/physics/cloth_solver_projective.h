@@ -56,6 +56,7 @@ struct ClothSolver::Projective {
   Eigen::SimplicialLDLT<SpMat> coarse_ldlt;
   MatrixX3dR gradient;
   Eigen::MatrixXd coarse_rhs, coarse_step;
+  Eigen::VectorXd coarse_inv_d;  ///< 1 / the coarse factor's diagonal
 };
 
 }  // namespace gp

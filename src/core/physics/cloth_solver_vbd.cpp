@@ -151,6 +151,8 @@ void ClothSolver::solveVbd(double h, double u) {
           std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
     }
     pd.coarse_ldlt.factorize(pd.coarse);
+    if (pd.coarse_ldlt.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
+    pd.coarse_inv_d = pd.coarse_ldlt.vectorD().cwiseInverse();
   }
   pd.y = P_;
   const MatrixX3dR& y = pd.y;
@@ -241,7 +243,13 @@ void ClothSolver::solveVbd(double h, double u) {
         const int i = pd.vertex_of[r];
         pd.coarse_rhs.row(pd.aggregate_of[i]) -= pd.gradient.row(i);
       }
-      pd.coarse_step = pd.coarse_ldlt.solve(pd.coarse_rhs);
+      // The factor's steps in place (SimplicialLDLT::solve allocates a temporary).
+      pd.coarse_step = pd.coarse_ldlt.permutationP() * pd.coarse_rhs;
+      pd.coarse_ldlt.matrixL().solveInPlace(pd.coarse_step);
+      pd.coarse_step.array().colwise() *= pd.coarse_inv_d.array();
+      pd.coarse_ldlt.matrixU().solveInPlace(pd.coarse_step);
+      pd.coarse_rhs = pd.coarse_ldlt.permutationPinv() * pd.coarse_step;
+      pd.coarse_step.swap(pd.coarse_rhs);
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
         if (pd.active[i] != 2) P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);

@@ -46,8 +46,10 @@
 // and contact planes taken at the substep's start (penalty Hessian n n^T inside, lagged Coulomb friction as a
 // tangential spring), vertices of one colour of a greedy colouring of the edge and bending stencils in parallel,
 // colours in turn, and Chebyshev acceleration over the iterations. The contact penalty is at least the vertex's own
-// spring stiffness (a local step weighs contact against its springs alone). No factorisation, so a changing
-// contact set costs nothing; information still moves a few rings per iteration. Measured state: README.
+// spring stiffness (a local step weighs contact against its springs alone). Local sweeps move information a few
+// rings per iteration, so after each sweep a coarse correction (coarse_correction) solves for one translation per
+// aggregate of vertices with the Galerkin product of an isotropic Hessian, refactored per substep (its only
+// allocation); Chebyshev acceleration only without it. Measured state: README, Cloth physics.
 
 #include <functional>
 #include <memory>
