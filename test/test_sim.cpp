@@ -49,11 +49,7 @@ gp::SceneConfig coarseShirtScene() {
   // object addresses, so the mesh it makes depends on what the process allocated before (three different shirts
   // after three different earlier tests); isotropic remeshing of a Surface_mesh works on indices.
   static const bool written = [&] {
-    const gp::TriangleMesh& shirt = gp_test::garment("long_sleeves");
-    double edge = gp::edgeLengthForVertexCount(gp::surfaceArea(shirt), 800);
-    gp::TriangleMesh coarse = gp::remeshIsotropic(shirt, edge, 5);
-    edge *= std::sqrt(static_cast<double>(coarse.V.rows()) / 800.0);
-    gp::saveObj(gp::remeshIsotropic(shirt, edge, 5), config.garment_path);
+    gp::saveObj(gp::remeshToVertexCount(gp_test::garment("long_sleeves"), 800, 5), config.garment_path);
     return true;
   }();
   (void)written;

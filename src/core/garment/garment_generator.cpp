@@ -101,12 +101,7 @@ TriangleMesh makeGarment(const BodyModel& body, const GarmentConfig& config) {
   TriangleMesh mesh = meshImplicitSurface(f, inside, 1.6, 0.7 * rough_edge, 0.0015);
   for (const Cut& c : cuts) mesh = clipByPlane(mesh, c.n, c.d);
 
-  // Remesh to the target count; one correction of the edge length for what remeshing actually produced.
-  const double area = surfaceArea(mesh);
-  double edge = edgeLengthForVertexCount(area, config.target_vertices);
-  TriangleMesh out = remeshIsotropic(mesh, edge, config.remesh_iterations);
-  edge *= std::sqrt(static_cast<double>(out.V.rows()) / config.target_vertices);
-  out = remeshIsotropic(mesh, edge, config.remesh_iterations);
+  TriangleMesh out = remeshToVertexCount(mesh, config.target_vertices, config.remesh_iterations);
   validateMesh(out, "generated " + garmentStyleName(config.style));
   return out;
 }

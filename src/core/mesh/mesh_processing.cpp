@@ -108,6 +108,13 @@ double edgeLengthForVertexCount(double area_m2, int vertices) {
   return std::sqrt(2.0 * area_m2 / (std::sqrt(3.0) * std::max(vertices, 1)));
 }
 
+TriangleMesh remeshToVertexCount(const TriangleMesh& mesh, int vertices, int iterations) {
+  double edge = edgeLengthForVertexCount(surfaceArea(mesh), vertices);
+  const TriangleMesh first = remeshIsotropic(mesh, edge, iterations);
+  edge *= std::sqrt(static_cast<double>(first.V.rows()) / vertices);
+  return remeshIsotropic(mesh, edge, iterations);
+}
+
 bool isManifoldOriented(const TriangleMesh& mesh) {
   try {
     const Mesh m = toCgal(mesh);

@@ -30,6 +30,11 @@ TriangleMesh remeshIsotropic(const TriangleMesh& mesh, double target_edge_m, int
 /// Edge length [m] at which a mesh of area `area_m2` has about `vertices` vertices (equilateral triangles).
 double edgeLengthForVertexCount(double area_m2, int vertices);
 
+/// Isotropic remeshing to about `vertices` vertices: the edge length from the area, corrected once for what the
+/// first remeshing produced. Depends only on the input mesh (CGAL's Surface_mesh works on indices), unlike
+/// meshImplicitSurface, whose mesher orders its work by object addresses.
+TriangleMesh remeshToVertexCount(const TriangleMesh& mesh, int vertices, int iterations);
+
 /// True if the mesh is a valid, manifold, consistently oriented polygon mesh (CGAL's validity and
 /// orientation checks; boundaries allowed).
 bool isManifoldOriented(const TriangleMesh& mesh);
