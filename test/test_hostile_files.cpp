@@ -282,11 +282,15 @@ TEST(HostileFiles, ModelArchives) {
   expectRefused("mlp zip garbage", writeBytes("mlp_zip.pt", "PK\x03\x04" + garbage(8192, 5)), mlp);
 }
 
-TEST(HostileFiles, Summary) {
-  // Runs last in this file (gtest keeps declaration order): the figures of the refusals above.
-  if (g_outcome.refused == 0) GTEST_SKIP() << "no hostile file ran (filtered)";
-  std::printf("%d hostile files refused; slowest %.1f ms; most bytes requested by one refusal %.1f MB\n",
-              g_outcome.refused, g_outcome.slowest_ms, g_outcome.most_bytes / 1048576.0);
-}
+/// The figures of the refusals above, printed once after all tests (the README's line); nothing to assert here.
+class HostileFilesSummary : public testing::Environment {
+ public:
+  void TearDown() override {
+    if (g_outcome.refused == 0) return;  // filtered out
+    std::printf("%d hostile files refused; slowest %.1f ms; most bytes requested by one refusal %.1f MB\n",
+                g_outcome.refused, g_outcome.slowest_ms, g_outcome.most_bytes / 1048576.0);
+  }
+};
+[[maybe_unused]] testing::Environment* const g_summary = testing::AddGlobalTestEnvironment(new HostileFilesSummary);
 
 }  // namespace

@@ -138,8 +138,10 @@ TfPoseSourceConfig tfPoseSourceConfigFromParams(const ros::NodeHandle& pnh) {
   requireNonEmpty(pnh, "world_frame", c.world_frame);
   get(pnh, "up_axis", c.up_axis);
   get(pnh, "rest_pose", c.rest_pose);
-  if (c.rest_pose != "zero" && c.rest_pose != "first") {
-    throw gp::InputError("parameter " + pnh.resolveName("rest_pose") + " = '" + c.rest_pose + "' must be zero or first");
+  try {
+    gp::parseRestPoseSource(c.rest_pose);
+  } catch (const gp::InputError& e) {
+    throw gp::InputError("parameter " + pnh.resolveName("rest_pose") + ": " + e.what());
   }
   getPositive(pnh, "rate_hz", c.rate_hz, false);
   get(pnh, "frame_id", c.frame_id);

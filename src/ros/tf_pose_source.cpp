@@ -13,7 +13,6 @@ namespace gp_ros {
 TfPoseSource::TfPoseSource(ros::NodeHandle& nh, const TfPoseSourceConfig& config)
     : config_(config), map_(gp::loadJointMap(config.joint_map_path)), listener_(buffer_) {
   if (!config_.up_axis.empty()) map_.up = gp::parseAxis(config_.up_axis);
-  gp::parseRestPoseSource(config_.rest_pose);
   if (!(config_.rate_hz > 0)) throw gp::InputError("rate_hz must be positive");
   body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path)));
   pose_pub_ = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 16);

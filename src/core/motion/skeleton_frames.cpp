@@ -1,6 +1,7 @@
 #include "garment_prediction/core/motion/skeleton_frames.h"
 
 #include <cmath>
+#include <utility>
 
 #include "garment_prediction/core/util/error.h"
 

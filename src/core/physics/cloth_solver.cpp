@@ -73,7 +73,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   face_force_.setZero(F_.rows(), 3);
   buildConstraints(rest);
   orderConstraints();
-  buildProjective();
+  buildImplicit();
   strain_.resize(edges_.size());
 }
 
@@ -209,7 +209,7 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
   pin_to_ = pin_from_;
   orderConstraints();
   buildTethers();
-  buildProjective();
+  buildImplicit();
 }
 
 void ClothSolver::buildTethers() {

@@ -21,12 +21,12 @@ const char* solverMethodName(SolverMethod method) {
   return method == SolverMethod::kXpbd ? "xpbd" : method == SolverMethod::kProjective ? "projective" : "vbd";
 }
 
-void ClothSolver::buildProjective() {
+void ClothSolver::buildImplicit() {
   // The system matrix depends on the rest mesh, the step and which vertices are free: built here, factored per
   // substep only when the set of vertices in contact changed.
   if (config_.method == SolverMethod::kXpbd) return;
-  pd_ = std::make_unique<Projective>();
-  Projective& pd = *pd_;
+  pd_ = std::make_unique<Implicit>();
+  Implicit& pd = *pd_;
   const int n = static_cast<int>(X_.rows());
   const double h = config_.frame_dt_s / config_.substeps;
   const double inv_h2 = 1.0 / (h * h);
@@ -70,19 +70,14 @@ void ClothSolver::buildProjective() {
     }
   }
   if (config_.method == SolverMethod::kVbd) {
-    buildColouring();
+    buildVbd();
     t.clear();
   }
   pd.A0.resize(rows, rows);
   pd.A0.setFromTriplets(t.begin(), t.end());
   pd.A0.makeCompressed();
   pd.A = pd.A0;
-  pd.diagonal.resize(rows);
-  for (int c = 0; c < rows; ++c) {
-    for (int k = pd.A.outerIndexPtr()[c]; k < pd.A.outerIndexPtr()[c + 1]; ++k) {
-      if (pd.A.innerIndexPtr()[k] == c) pd.diagonal[c] = k;
-    }
-  }
+  pd.diagonal = diagonalEntries(pd.A);
   if (config_.method == SolverMethod::kProjective) pd.ldlt.analyzePattern(pd.A);
   pd.active.assign(n, 0);
   // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
@@ -151,7 +146,7 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
 }
 
 void ClothSolver::solveProjective(double h, double u) {
-  Projective& pd = *pd_;
+  Implicit& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const double inv_h2 = 1.0 / (h * h);
   const double w_contact = config_.contact_stiffness_n_m;
@@ -272,7 +267,7 @@ void ClothSolver::solveProjective(double h, double u) {
 }
 
 void ClothSolver::pushOutLateContacts(double h, double u) {
-  Projective& pd = *pd_;
+  Implicit& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const double max_correction = kMaxCorrectionSpeed * h;
   int late = 0;

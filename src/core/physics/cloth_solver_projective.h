@@ -23,7 +23,18 @@ constexpr int kChebyshevDelay = 2;
 /// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
 constexpr double kMaxEdgeStiffness = 1e7;
 
-struct ClothSolver::Projective {
+/// Per column of a compressed sparse matrix: the index of its diagonal entry in the values (for updating it in place).
+inline std::vector<int> diagonalEntries(const Eigen::SparseMatrix<double>& A) {
+  std::vector<int> out(A.cols(), -1);
+  for (int c = 0; c < A.cols(); ++c) {
+    for (int k = A.outerIndexPtr()[c]; k < A.outerIndexPtr()[c + 1]; ++k) {
+      if (A.innerIndexPtr()[k] == c) out[c] = k;
+    }
+  }
+  return out;
+}
+
+struct ClothSolver::Implicit {
   using SpMat = Eigen::SparseMatrix<double>;
   MatrixX3dR y;  ///< the inertial target
   std::vector<int> row_of;  ///< per vertex: its row in the system, -1 if pinned

@@ -15,10 +15,10 @@ namespace {
 constexpr double kFrictionSlipM = 1e-4;
 }  // namespace
 
-void ClothSolver::buildColouring() {
+void ClothSolver::buildVbd() {
   // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
   // a colour's vertices read only other colours' positions, so they update in parallel, in any order, exactly.
-  Projective& pd = *pd_;
+  Implicit& pd = *pd_;
   const int n = static_cast<int>(X_.rows());
   std::vector<std::set<int>> neighbours(n);
   for (const Edge& e : edges_) {
@@ -96,12 +96,7 @@ void ClothSolver::buildColouring() {
   pd.coarse0.setFromTriplets(t.begin(), t.end());
   pd.coarse0.makeCompressed();
   pd.coarse = pd.coarse0;
-  pd.coarse_diagonal.resize(pd.aggregates);
-  for (int c = 0; c < pd.aggregates; ++c) {
-    for (int k = pd.coarse.outerIndexPtr()[c]; k < pd.coarse.outerIndexPtr()[c + 1]; ++k) {
-      if (pd.coarse.innerIndexPtr()[k] == c) pd.coarse_diagonal[c] = k;
-    }
-  }
+  pd.coarse_diagonal = diagonalEntries(pd.coarse);
   pd.coarse_ldlt.analyzePattern(pd.coarse);
   pd.gradient.setZero(n, 3);
   pd.coarse_rhs.setZero(pd.aggregates, 3);
@@ -114,7 +109,7 @@ void ClothSolver::buildColouring() {
 }
 
 void ClothSolver::solveVbd(double h, double u) {
-  Projective& pd = *pd_;
+  Implicit& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const double inv_h2 = 1.0 / (h * h);
   const double kc = config_.contact_stiffness_n_m;
@@ -140,6 +135,12 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.plane_offset[i] = n.dot(at) - d;
     }
   }
+  // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with the default
+  // 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective method's global solve does
+  // not need it).
+  const auto contactStiffness = [&](int i) {
+    return std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+  };
   // The coarse matrix with this substep's contact stiffness on its diagonal.
   const bool coarse = config_.coarse_correction && pd.aggregates > 0;
   if (coarse) {
@@ -147,8 +148,7 @@ void ClothSolver::solveVbd(double h, double u) {
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
       if (pd.active[i] != 1) continue;
-      pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] +=
-          std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+      pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] += contactStiffness(i);
     }
     pd.coarse_ldlt.factorize(pd.coarse);
     if (pd.coarse_ldlt.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
@@ -193,10 +193,7 @@ void ClothSolver::solveVbd(double h, double u) {
       const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
       const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
       if (depth > 0.0) {
-        // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with
-        // the default 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective
-        // method's global solve does not need it).
-        const double k = std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
+        const double k = contactStiffness(i);
         const double lambda = k * depth;
         g -= lambda * n;
         H += k * n * n.transpose();

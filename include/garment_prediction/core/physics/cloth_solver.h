@@ -202,16 +202,16 @@ class ClothSolver {
   /// surface (-inf if pinched between body parts), with that surface's normal and motion over the substep.
   double contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p, Eigen::Vector3d& normal,
                            Eigen::Vector3d& motion) const;
-  struct Projective;
-  void buildProjective();
+  struct Implicit;
+  void buildImplicit();
   void solveProjective(double h, double u);
-  void buildColouring();
+  void buildVbd();
   void solveVbd(double h, double u);
   /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
   /// those not in the solve's contact set are counted as late.
   void pushOutLateContacts(double h, double u);
 
-  std::unique_ptr<Projective> pd_;  ///< the implicit methods' (projective, VBD) matrices and buffers
+  std::unique_ptr<Implicit> pd_;  ///< the implicit methods' (projective, VBD) matrices and buffers
   double residual_m_ = 0.0;
   int late_contacts_ = 0;
 
