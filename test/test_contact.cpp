@@ -173,6 +173,44 @@ TEST(ClothSolver, AVertexInNoFaceIsRefusedByName) {
   }
 }
 
+TEST(PrimitiveBodyCollider, PartsThatMeetOnlyInThePoseAreNotBlended) {
+  // A torso and an arm 40 cm apart at rest, the arm lowered to 2 cm above the torso, blend radius 3.5 cm. The
+  // smooth union over both webbed the gap: a point midway, 1 cm from each surface, read 1.25 mm, so cloth was held
+  // off the body where an arm comes down on it (the body's mesh, made at rest, has no web). Parts joined at rest
+  // (two cones of the torso) still blend, and queryParts gives the two parts as separate surfaces.
+  const double blend = 0.035;
+  const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
+  gp::PrimitiveBodyCollider collider({torso, arm}, blend, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[1].translation() = Eigen::Vector3d(0.0, -0.28, 0.0);  // arm axis at y = 0.12: surfaces 2 cm apart
+  MatrixX3dR X(1, 3);
+  X << 0.0, 0.06, 0.0;
+  collider.setPose(pose);
+  collider.setPose(pose);
+  collider.selectCandidates(X, 0.2);
+  gp::BodyContact c;
+  ASSERT_TRUE(collider.query(0, X.row(0).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_NEAR(c.distance_m, 0.01, 1e-9);
+  std::array<gp::BodyContact, gp::BodyCollider::kMaxParts> parts;
+  ASSERT_EQ(collider.queryParts(0, X.row(0).transpose(), parts), 2);
+  EXPECT_NEAR(parts[0].distance_m, 0.01, 1e-9);
+  EXPECT_NEAR(parts[1].distance_m, 0.01, 1e-9);
+  EXPECT_LT(parts[0].normal.dot(parts[1].normal), -0.99);  // facing each other
+  // Joined at rest: a second torso cone 2 cm above the first, on the same joint. The blend between them stays
+  // (the expression of unionDistance: min - h^2 blend / 4, h = (blend - |d1 - d2|) / blend).
+  const gp::BodyPrimitive upper = gp_test::capsuleAlongX(0.12);
+  gp::PrimitiveBodyCollider joined({torso, upper}, blend, 0.02);
+  for (auto& T : pose) T.setIdentity();
+  joined.setPose(pose);
+  joined.setPose(pose);
+  joined.selectCandidates(X, 0.2);
+  ASSERT_TRUE(joined.query(0, X.row(0).transpose(), c));
+  EXPECT_NEAR(c.distance_m, 0.01 - blend / 4, 1e-9);
+  EXPECT_EQ(joined.queryParts(0, X.row(0).transpose(), parts), 1);
+}
+
 TEST(PrimitiveBodyCollider, APartClosingWithinTheFrameIsACandidate) {
   // An arm 40 cm above the torso at the frame's start comes down onto it by the frame's end, over a cloth point
   // just above the torso. Candidates chosen at the start only (within 20 cm) left the arm out: no pinch, and the

@@ -145,6 +145,27 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
   return nearest;
 }
 
+bool ClothSolver::nearestSurface(int i, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n,
+                                 Eigen::Vector3d& m, double& o) const {
+  const double h = config_.frame_dt_s / config_.substeps;
+  d = std::numeric_limits<double>::infinity();
+  auto add = [&](double dist, const Eigen::Vector3d& normal, const Eigen::Vector3d& motion) {
+    if (dist < d) d = dist, n = normal, m = motion, o = normal.dot(x) - dist;
+  };
+  for (const PlaneCollider& pl : planes_) add(pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
+  for (const SphereCollider& s : spheres_) {
+    const Eigen::Vector3d r = x - (s.center_m + u * config_.frame_dt_s * s.velocity_m_s);
+    const double len = r.norm();
+    if (len > 1e-12) add(len - s.radius_m, r / len, h * s.velocity_m_s);
+  }
+  if (body_) {
+    std::array<BodyContact, BodyCollider::kMaxParts> parts;
+    const int found = body_->queryParts(i, x, parts);
+    for (int k = 0; k < found; ++k) add(parts[k].distance_m, parts[k].normal, parts[k].surface_motion_m);
+  }
+  return std::isfinite(d);
+}
+
 void ClothSolver::solveProjective(double h, double u) {
   Implicit& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());

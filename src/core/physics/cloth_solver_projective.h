@@ -56,8 +56,8 @@ struct ClothSolver::Implicit {
   // VBD only.
   std::vector<int> colour_begin, colour_vertex;  ///< free vertices grouped by colour (CSR)
   MatrixX3dR x_iter;                             ///< the iterate at the start of the current iteration
-  MatrixX3dR plane_normal, plane_motion;          ///< per vertex in contact: its plane at the substep's start
-  std::vector<double> plane_offset;               ///< n . x on the plane
+  MatrixX3dR plane_normal, plane_motion;  ///< per vertex in contact: its nearest surface, at the substep's start
+  std::vector<double> plane_offset;       ///< n . x on the plane
   // VBD's coarse level: aggregates of free vertices (within two rings of a seed), a piecewise-constant prolongation
   // and the Galerkin product of an isotropic Hessian (inertia, edge springs, contact), factored per substep.
   std::vector<int> aggregate_of;  ///< per vertex, -1 if pinned

@@ -116,23 +116,22 @@ void ClothSolver::solveVbd(double h, double u) {
   const double thickness = material_.thickness_m;
   const double reach = thickness + kContactReachM;
   const double mu = material_.friction;
-  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer): linearised once,
-  // as the penalty's set is; pinched vertices are held on the mid-surface for the substep (active = 2).
+  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer), linearised once,
+  // as the penalty's set is. Each body part is a surface of its own, and cloth between two is not held: held (as
+  // XPBD holds it) a shirt tore, 48 % mean strain over 60 frames; against both surfaces at once, squeezed out
+  // faster (README).
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
-    Eigen::Vector3d p, n, m, p2, n2, m2;
-    const Eigen::Vector3d xp = P_.row(i).transpose(), xs = X_.row(i).transpose();
-    double d = contactProjection(i, xp, u, p, n, m);
-    Eigen::Vector3d at = xp;
-    const double d2 = contactProjection(i, xs, u, p2, n2, m2);
-    if (d2 < d) d = d2, n = n2, m = m2, at = xs, p = p2;
-    pd.active[i] = !(d < reach) ? 0 : std::isfinite(d) ? 1 : 2;
-    if (pd.active[i] == 2) P_.row(i) = p.transpose();
-    if (pd.active[i] == 1) {
+    Eigen::Vector3d n, m, n2, m2;
+    double d, o, d2, o2;
+    nearestSurface(i, P_.row(i).transpose(), u, d, n, m, o);  // d = inf if there is none
+    if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && d2 < d) d = d2, n = n2, m = m2, o = o2;
+    pd.active[i] = d < reach;
+    if (pd.active[i]) {
       pd.plane_normal.row(i) = n.transpose();
       pd.plane_motion.row(i) = m.transpose();
-      pd.plane_offset[i] = n.dot(at) - d;
+      pd.plane_offset[i] = o;
     }
   }
   // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with the default
@@ -147,8 +146,7 @@ void ClothSolver::solveVbd(double h, double u) {
     std::copy(pd.coarse0.valuePtr(), pd.coarse0.valuePtr() + pd.coarse0.nonZeros(), pd.coarse.valuePtr());
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
-      if (pd.active[i] != 1) continue;
-      pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] += contactStiffness(i);
+      if (pd.active[i]) pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] += contactStiffness(i);
     }
     pd.coarse_ldlt.factorize(pd.coarse);
     if (pd.coarse_ldlt.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
@@ -189,7 +187,7 @@ void ClothSolver::solveVbd(double h, double u) {
       g += w * (curvature - target);
       H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
     }
-    if (pd.active[i] == 1) {
+    if (pd.active[i]) {
       const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
       const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
       if (depth > 0.0) {
@@ -215,7 +213,6 @@ void ClothSolver::solveVbd(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
-        if (pd.active[i] == 2) continue;
         Eigen::Vector3d g;
         Eigen::Matrix3d H;
         vertexTerms(i, g, H);
@@ -232,7 +229,7 @@ void ClothSolver::solveVbd(double h, double u) {
         const int i = pd.vertex_of[r];
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
         Eigen::Matrix3d H;
-        if (pd.active[i] != 2) vertexTerms(i, g, H);
+        vertexTerms(i, g, H);
         pd.gradient.row(i) = g.transpose();
       }
       pd.coarse_rhs.setZero();
@@ -249,7 +246,7 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.coarse_step.swap(pd.coarse_rhs);
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        if (pd.active[i] != 2) P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
+        P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
       }
     }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it

@@ -1,6 +1,7 @@
 #include "garment_prediction/core/physics/primitive_collider.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -44,8 +45,9 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
 
 void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads,
                                              const std::array<Eigen::Isometry3d, kNumJoints>* until) {
-  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), kMaxCandidates);
+  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), kMaxCandidates), apart_.resize(X.rows());
   if (until) {
+    for (int j = 0; j < kNumJoints; ++j) until_inv_[j] = (*until)[j].inverse(Eigen::Isometry);
     until_ = primitives_;
     for (BodyPrimitive& q : until_) {
       q.a_m = (*until)[q.joint] * q.a_m;
@@ -66,25 +68,70 @@ void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_
       std::sort(best.begin(), best.end());
     }
     for (int k = 0; k < kMaxCandidates; ++k) candidates_(i, k) = best[k].second;
+    // Which candidates are apart at rest, once per frame (per query, at two cone distances a pair, it made the
+    // shirt's XPBD step 1.7x slower): apart as posed at the frame's start or at its end (an arm that comes down
+    // onto the torso during the frame is near the point only at the end, and only there tells the two apart).
+    uint64_t apart = 0;
+    for (int a = 0; a < kMaxCandidates && best[a].second >= 0; ++a) {
+      for (int b = a + 1; b < kMaxCandidates && best[b].second >= 0; ++b) {
+        const int pa = best[a].second, pb = best[b].second;
+        if (apartAtRest(pa, pb, x, pose_inv_) || (until && apartAtRest(pa, pb, x, until_inv_))) apart |= (uint64_t{1} << (a * kMaxCandidates + b)) | (uint64_t{1} << (b * kMaxCandidates + a));
+      }
+    }
+    apart_[i] = apart;
   }
 }
 
-bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x) const {
+bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x,
+                                        const std::array<Eigen::Isometry3d, kNumJoints>& inv) const {
   // Carried back to the rest pose by either part's joint, the point is clear of the other part: the contact was
   // made by the motion (an arm lowered onto the torso), not built into the body (the torso's blend into the hips).
   Eigen::Vector3d g;
   const BodyPrimitive &pa = primitives_[a], &pb = primitives_[b];
-  return coneDistance(pb, pose_inv_[pa.joint] * x, g) > blend_m_ && coneDistance(pa, pose_inv_[pb.joint] * x, g) > blend_m_;
+  return coneDistance(pb, inv[pa.joint] * x, g) > blend_m_ && coneDistance(pa, inv[pb.joint] * x, g) > blend_m_;
 }
 
-bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
-  if (i >= candidates_.rows() || candidates_(i, 0) < 0) return false;
-  std::array<double, kMaxCandidates> dist;
-  std::array<Eigen::Vector3d, kMaxCandidates> grad;
+int PrimitiveBodyCollider::candidateDistances(int i, const Eigen::Vector3d& x, std::array<double, kMaxCandidates>& dist,
+                                              std::array<Eigen::Vector3d, kMaxCandidates>& grad) const {
+  if (i >= candidates_.rows()) return 0;
   int count = 0;
   for (; count < kMaxCandidates && candidates_(i, count) >= 0; ++count) {
     dist[count] = coneDistance(posed_[candidates_(i, count)], x, grad[count]);
   }
+  return count;
+}
+
+void PrimitiveBodyCollider::smoothUnion(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
+                                        const std::array<Eigen::Vector3d, kMaxCandidates>& grad,
+                                        const std::array<char, kMaxCandidates>& use, int count,
+                                        BodyContact& contact) const {
+  // Smooth minimum (as in unionDistance) and its gradient: weights 1 - h/2 on the smaller, h/2 on the other.
+  int first = 0;
+  while (!use[first]) ++first;
+  double d = dist[first];
+  Eigen::Vector3d gd = grad[first];
+  int nearest = first;
+  for (int c = first + 1; c < count; ++c) {
+    if (!use[c]) continue;
+    if (dist[c] < dist[nearest]) nearest = c;
+    const double h = blend_m_ > 0 ? std::max(blend_m_ - std::abs(d - dist[c]), 0.0) / blend_m_ : 0.0;
+    const double w_small = 1.0 - 0.5 * h, w_big = 0.5 * h;
+    gd = d < dist[c] ? Eigen::Vector3d(w_small * gd + w_big * grad[c]) : Eigen::Vector3d(w_small * grad[c] + w_big * gd);
+    d = std::min(d, dist[c]) - h * h * blend_m_ * 0.25;
+  }
+  const double gn = gd.norm();
+  const int j = primitives_[candidates_(i, nearest)].joint;
+  contact.pinched = false;
+  contact.distance_m = d;
+  contact.normal = gn > 1e-12 ? Eigen::Vector3d(gd / gn) : Eigen::Vector3d::UnitY();
+  contact.surface_motion_m = x - prev_pose_[j] * (pose_inv_[j] * x);
+}
+
+bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
+  std::array<double, kMaxCandidates> dist;
+  std::array<Eigen::Vector3d, kMaxCandidates> grad;
+  const int count = candidateDistances(i, x, dist, grad);
+  if (count == 0) return false;
   auto motion = [&](int c) {
     const int j = primitives_[candidates_(i, c)].joint;
     return Eigen::Vector3d(x - prev_pose_[j] * (pose_inv_[j] * x));
@@ -97,7 +144,7 @@ bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& 
     for (int b = a + 1; b < count; ++b) {
       const double outer = std::max(dist[a], dist[b]);
       if (std::min(dist[a], dist[b]) < 0.0 && outer < tightest && grad[a].dot(grad[b]) < kFacing &&
-          apartAtRest(candidates_(i, a), candidates_(i, b), x)) {
+          apart(i, a, b)) {
         tightest = outer;
         p1 = a;
         p2 = b;
@@ -115,23 +162,39 @@ bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& 
       return true;
     }
   }
-  // Smooth minimum (as in unionDistance) and its gradient: weights 1 - h/2 on the smaller, h/2 on the other.
-  double d = dist[0];
-  Eigen::Vector3d gd = grad[0];
-  int nearest = 0;
-  for (int c = 1; c < count; ++c) {
-    if (dist[c] < dist[nearest]) nearest = c;
-    const double h = blend_m_ > 0 ? std::max(blend_m_ - std::abs(d - dist[c]), 0.0) / blend_m_ : 0.0;
-    const double w_small = 1.0 - 0.5 * h, w_big = 0.5 * h;
-    gd = d < dist[c] ? Eigen::Vector3d(w_small * gd + w_big * grad[c]) : Eigen::Vector3d(w_small * grad[c] + w_big * gd);
-    d = std::min(d, dist[c]) - h * h * blend_m_ * 0.25;
-  }
-  const double gn = gd.norm();
-  contact.pinched = false;
-  contact.distance_m = d;
-  contact.normal = gn > 1e-12 ? Eigen::Vector3d(gd / gn) : Eigen::Vector3d::UnitY();
-  contact.surface_motion_m = motion(nearest);
+  // Not pinched: the nearer of the body parts (no blend between parts apart at rest: the body's mesh, made in the
+  // rest pose, has none where an arm comes down on the torso).
+  std::array<BodyContact, kMaxParts> parts;
+  const int found = partsOf(i, x, dist, grad, count, parts);
+  contact = found == 2 && parts[1].distance_m < parts[0].distance_m ? parts[1] : parts[0];
   return true;
+}
+
+int PrimitiveBodyCollider::queryParts(int i, const Eigen::Vector3d& x, std::array<BodyContact, kMaxParts>& parts) const {
+  std::array<double, kMaxCandidates> dist;
+  std::array<Eigen::Vector3d, kMaxCandidates> grad;
+  const int count = candidateDistances(i, x, dist, grad);
+  return count == 0 ? 0 : partsOf(i, x, dist, grad, count, parts);
+}
+
+int PrimitiveBodyCollider::partsOf(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
+                                   const std::array<Eigen::Vector3d, kMaxCandidates>& grad, int count,
+                                   std::array<BodyContact, kMaxParts>& parts) const {
+  const int nearest = static_cast<int>(std::min_element(dist.begin(), dist.begin() + count) - dist.begin());
+  std::array<char, kMaxCandidates> near_part, other_part;
+  near_part.fill(0);
+  other_part.fill(0);
+  bool other = false;
+  for (int c = 0; c < count; ++c) {
+    const bool separate = apart(i, nearest, c);
+    near_part[c] = !separate;
+    other_part[c] = separate;
+    other = other || separate;
+  }
+  smoothUnion(i, x, dist, grad, near_part, count, parts[0]);
+  if (!other) return 1;
+  smoothUnion(i, x, dist, grad, other_part, count, parts[1]);
+  return 2;
 }
 
 }  // namespace gp

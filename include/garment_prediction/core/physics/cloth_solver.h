@@ -202,6 +202,12 @@ class ClothSolver {
   /// surface (-inf if pinched between body parts), with that surface's normal and motion over the substep.
   double contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p, Eigen::Vector3d& normal,
                            Eigen::Vector3d& motion) const;
+  /// The nearest surface to point x of vertex i, every collider's on its own and the body's parts apart from each
+  /// other (BodyCollider::queryParts; never pinched): signed distance d, unit normal n, the surface's motion over
+  /// the substep m, and the plane's offset o (n . y - o is the distance of a point y near x, to first order).
+  /// False if there is none.
+  bool nearestSurface(int i, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n, Eigen::Vector3d& m,
+                      double& o) const;
   struct Implicit;
   void buildImplicit();
   void solveProjective(double h, double u);

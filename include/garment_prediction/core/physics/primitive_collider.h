@@ -9,6 +9,7 @@
 // apart), where the two parts are apart in the rest pose (so the body's own blends, torso into hips, are not
 // pinches), is reported as pinched (BodyContact::pinched) with the mid-surface between them, where d_1 = d_2.
 
+#include <cstdint>
 #include <vector>
 
 #include "garment_prediction/core/body/body_primitive.h"
@@ -21,6 +22,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   /// The mannequin's torso alone is 9 stacked cones: 4 left 44 of the 10k shirt's vertices without a part 2 cm
   /// from them.
   static constexpr int kMaxCandidates = 8;
+  static_assert(kMaxCandidates * kMaxCandidates <= 64, "apart_ holds a pair per bit");
 
   /// `primitives` already shaped (shapedPrimitives), in the rest pose; blend_m as used to mesh the body;
   /// pinch_gap_m: body parts closer than this hold cloth between them (two cloth layers and their margin).
@@ -30,18 +32,36 @@ class PrimitiveBodyCollider : public BodyCollider {
   void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
                         const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
+  /// The smooth union of the candidates that are not apart at rest from the nearest one, then that of the others.
+  int queryParts(int i, const Eigen::Vector3d& x, std::array<BodyContact, kMaxParts>& parts) const override;
 
   size_t numPrimitives() const { return primitives_.size(); }
 
  private:
-  bool apartAtRest(int a, int b, const Eigen::Vector3d& x) const;
+  /// x carried back to the rest pose by either part's joint (inv: the pose's inverse) is clear of the other part.
+  bool apartAtRest(int a, int b, const Eigen::Vector3d& x, const std::array<Eigen::Isometry3d, kNumJoints>& inv) const;
+  /// Point i's candidates a and b (slots) apart at rest, as of the last selectCandidates.
+  bool apart(int i, int a, int b) const { return (apart_[i] >> (a * kMaxCandidates + b)) & 1; }
+  /// Distances and gradients of point i's candidates at x; returns their count.
+  int candidateDistances(int i, const Eigen::Vector3d& x, std::array<double, kMaxCandidates>& dist,
+                         std::array<Eigen::Vector3d, kMaxCandidates>& grad) const;
+  /// queryParts from the candidates' distances.
+  int partsOf(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
+              const std::array<Eigen::Vector3d, kMaxCandidates>& grad, int count,
+              std::array<BodyContact, kMaxParts>& parts) const;
+  /// The smooth union of the candidates c of point i with use[c], as a contact at x.
+  void smoothUnion(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
+                   const std::array<Eigen::Vector3d, kMaxCandidates>& grad, const std::array<char, kMaxCandidates>& use,
+                   int count, BodyContact& contact) const;
 
   std::vector<BodyPrimitive> primitives_;
   std::vector<BodyPrimitive> posed_;  ///< primitives_ moved to the current pose
   double blend_m_, pinch_gap_m_;
   std::array<Eigen::Isometry3d, kNumJoints> pose_, prev_pose_, pose_inv_;
   std::vector<BodyPrimitive> until_;  ///< primitives_ at the `until` pose of the last selectCandidates
+  std::array<Eigen::Isometry3d, kNumJoints> until_inv_;  ///< that pose's inverse
   Eigen::Matrix<int, Eigen::Dynamic, kMaxCandidates, Eigen::RowMajor> candidates_;  ///< nearest first, -1 = none
+  std::vector<uint64_t> apart_;  ///< per point: bit a * kMaxCandidates + b set if its candidates a, b are apart at rest
 };
 
 }  // namespace gp
