@@ -24,32 +24,41 @@ print()
 rows = list(csv.DictReader(open(sim_csv)))
 print("| scene | vertices | truth [ms/frame] | truth's change on halving the step [mm, mean] | fast [ms/frame] "
       "| fast, a core busy [ms/frame] | fast vs truth [mm, mean] | Bullet, fast substeps [ms/frame] "
-      "| Bullet vs its truth [mm, mean] |")
-print("|---|---|---|---|---|---|---|---|---|")
+      "| Bullet vs its truth [mm, mean] | VBD [ms/frame] | VBD, a core busy [ms/frame] "
+      "| VBD's change on halving its step [mm, mean] | VBD vs truth [mm, mean] |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for truth in (r for r in rows if r["method"] == "physics_truth"):
-    same = [r for r in rows if r["scene"] == truth["scene"] and r["vertices"] == truth["vertices"]]
-    fast = next(r for r in same if r["method"] == "physics_fast")
-    busy = next((r for r in same if r["method"] == "physics_fast_busy"), None)
+    same = {r["method"]: r for r in rows if r["scene"] == truth["scene"] and r["vertices"] == truth["vertices"]}
+    fast = same["physics_fast"]
+    busy = same.get("physics_fast_busy")
     busy_ms = f"{float(busy['ms_per_frame']):.1f}" if busy else "-"
-    bullet = next((r for r in same if r["method"] == "bullet"), None)
+    bullet = same.get("bullet")
     b = f"{float(bullet['ms_per_frame']):.1f} | {float(bullet['mean_error_mm']):.0f}" if bullet else "- | -"
+    vbd, vbd_busy, vbd_truth = same.get("vbd"), same.get("vbd_busy"), same.get("vbd_vs_truth")
+    v = (f"{float(vbd['ms_per_frame']):.1f} | {float(vbd_busy['ms_per_frame']):.1f} | {float(vbd['mean_error_mm']):.0f} "
+         f"| {float(vbd_truth['mean_error_mm']):.0f}") if vbd else "- | - | - | -"
     print(f"| {truth['scene']} | {int(truth['vertices']):,} | {float(truth['ms_per_frame']):.1f} "
           f"| {float(truth['mean_error_mm']):.0f} | {float(fast['ms_per_frame']):.1f} | {busy_ms} "
-          f"| {float(fast['mean_error_mm']):.0f} | {b} |")
+          f"| {float(fast['mean_error_mm']):.0f} | {b} | {v} |")
 
 stats_csv = os.path.splitext(sim_csv)[0] + "_statistics.csv"
 if os.path.exists(stats_csv):
     print()
     stats = list(csv.DictReader(open(stats_csv)))
-    print("| scene | vertices | mean strain, truth / half step / fast [%] | p99 strain, truth / half step / fast [%] "
-          "| kinetic energy, truth / half step / fast [mJ] | KE change on halving the step |")
-    print("|---|---|---|---|---|---|")
+    print("| scene | vertices | mean strain, truth / half step / fast / VBD / VBD half step [%] "
+          "| p99 strain, truth / half step / fast / VBD [%] | kinetic energy, truth / half step / fast / VBD [mJ] "
+          "| KE change on halving the step | most > 2 mm inside, truth / fast / VBD | VBD's residual [mm] |")
+    print("|---|---|---|---|---|---|---|---|")
     for t in (r for r in stats if r["method"] == "physics_truth"):
         same = {r["method"]: r for r in stats if r["scene"] == t["scene"] and r["vertices"] == t["vertices"]}
         h, f = same["physics_half_step"], same["physics_fast"]
-        pct = lambda r, k: f"{100 * float(r[k]):.2f}"
-        mj = lambda r: f"{1000 * float(r['kinetic_energy_j']):.0f}"
+        v, vh = same.get("vbd"), same.get("vbd_half_step")
+        pct = lambda r, k: f"{100 * float(r[k]):.2f}" if r else "-"
+        mj = lambda r: f"{1000 * float(r['kinetic_energy_j']):.0f}" if r else "-"
+        deep = lambda r: r.get("max_deeper_2mm", "-") if r else "-"
         ke_change = 100 * abs(float(t["kinetic_energy_j"]) - float(h["kinetic_energy_j"])) / max(1e-12, float(h["kinetic_energy_j"]))
-        print(f"| {t['scene']} | {int(t['vertices']):,} | {pct(t, 'mean_strain')} / {pct(h, 'mean_strain')} / {pct(f, 'mean_strain')} "
-              f"| {pct(t, 'p99_strain')} / {pct(h, 'p99_strain')} / {pct(f, 'p99_strain')} | {mj(t)} / {mj(h)} / {mj(f)} "
-              f"| {ke_change:.1f} % |")
+        residual = f"{float(v['max_residual_mm']):.2f}" if v and "max_residual_mm" in v else "-"
+        print(f"| {t['scene']} | {int(t['vertices']):,} "
+              f"| {pct(t, 'mean_strain')} / {pct(h, 'mean_strain')} / {pct(f, 'mean_strain')} / {pct(v, 'mean_strain')} / {pct(vh, 'mean_strain')} "
+              f"| {pct(t, 'p99_strain')} / {pct(h, 'p99_strain')} / {pct(f, 'p99_strain')} / {pct(v, 'p99_strain')} "
+              f"| {mj(t)} / {mj(h)} / {mj(f)} / {mj(v)} | {ke_change:.1f} % | {deep(t)} / {deep(f)} / {deep(v)} | {residual} |")

@@ -246,8 +246,8 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
   // A coarse long-sleeve shirt (the shipped one remeshed to 801 vertices) on the mannequin through 10,000 frames
-  // (333 s, CMU 01_01 played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 1.01,
-  // worst per-frame mean strain 4.9 % (-march=native on this machine), the same alone, after other tests and with a
+  // (333 s, CMU 01_01 played back and forth) at 10 substeps x 4 stretch sweeps. Measured: worst edge strain 0.94,
+  // worst per-frame mean strain 4.2 % (-march=native on this machine), the same alone, after other tests and with a
   // core busy; the bounds are about 1.2-1.5 times that.
   gp::SceneConfig config = coarseShirtScene();
   config.solver.substeps = 10;

@@ -7,8 +7,6 @@
 #include <tuple>
 
 #include "commands.h"
-#include "garment_prediction/core/body/body_model.h"
-#include "garment_prediction/core/garment/garment_generator.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/bullet_cloth.h"
@@ -26,12 +24,23 @@ struct SimRun {
   bool finite = true;
   double max_strain = 0.0;
   int max_inside = 0, max_pinched = 0;  ///< most vertices inside a collider / pinched in any frame
+  int max_deep = 0;                     ///< most vertices deeper than 2 mm inside in any frame (StepStats::num_deep)
+  double max_residual_m = 0.0;          ///< largest move in a substep's last iteration (implicit methods)
   /// Averages over the frames: statistics that should not depend on the step even where the motion is chaotic.
   double mean_strain = 0.0, p99_strain = 0.0, kinetic_j = 0.0;
 };
 
-SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
-  config.solver.substeps = substeps;
+/// A solver setting: method, substeps per frame and iterations (stretch sweeps) per substep.
+struct Quality {
+  gp::SolverMethod method = gp::SolverMethod::kXpbd;
+  int substeps = 0;
+  int iterations = 0;  ///< 0: the scene's
+};
+
+SimRun runScene(gp::SceneConfig config, const Quality& q, int frames) {
+  config.solver.method = q.method;
+  config.solver.substeps = q.substeps;
+  if (q.iterations > 0) config.solver.stretch_iterations = q.iterations;
   gp::ClothScene scene(config);
   SimRun run;
   double seconds = 0.0;
@@ -45,6 +54,8 @@ SimRun runScene(gp::SceneConfig config, int substeps, int frames) {
     run.max_strain = std::max(run.max_strain, stats.max_stretch);
     run.max_inside = std::max(run.max_inside, stats.num_inside);
     run.max_pinched = std::max(run.max_pinched, stats.num_pinched);
+    run.max_deep = std::max(run.max_deep, stats.num_deep);
+    run.max_residual_m = std::max(run.max_residual_m, stats.residual_m);
     run.mean_strain += stats.mean_stretch / frames;
     run.p99_strain += stats.p99_stretch / frames;
     run.kinetic_j += scene.solver().kineticEnergy() / frames;
@@ -73,6 +84,9 @@ struct BenchSimOptions {
   int frames = 30;
   int truth_substeps = 80, fast_substeps = 10;                  ///< grid scenes
   int garment_truth_substeps = 20, garment_fast_substeps = 10;  ///< garment scenes (fast: the lowest that stays on)
+  /// Vertex Block Descent beside XPBD, at its own quality (0 substeps: left out); its error column is the change
+  /// when its step is halved, and the statistics have its runs.
+  int vbd_substeps = 4, vbd_iterations = 20;
   std::string out;
 };
 
@@ -81,7 +95,8 @@ void benchSim(const BenchSimOptions& o) {
   const int frames = o.frames;
   std::ostringstream csv, stats_csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
-  stats_csv << "method,scene,vertices,substeps,mean_strain,p99_strain,kinetic_energy_j,max_inside,max_pinched\n";
+  stats_csv << "method,scene,vertices,substeps,iterations,mean_strain,p99_strain,kinetic_energy_j,max_inside,max_pinched,"
+               "max_deeper_2mm,max_residual_mm\n";
   std::printf("%-17s %-18s %9s %13s %14s %13s %10s %7s %8s\n", "method", "scene", "vertices", "ms_per_frame",
               "mean_error_mm", "max_error_mm", "max_strain", "inside", "pinched");
   const std::vector<std::string>& scenes = o.scenes;
@@ -99,23 +114,23 @@ void benchSim(const BenchSimOptions& o) {
       config.grid_x = config.grid_y = r;
       int truth_substeps = o.truth_substeps, fast_substeps = o.fast_substeps;
       if (config.kind == gp::SceneKind::kGarment) {
-        // The scene's garment remade at about r^2 vertices (same style, body and motion).
-        gp::GarmentConfig garment;
-        garment.style = gp::parseGarmentStyle(scene);
-        garment.target_vertices = r * r;
-        gp::saveObj(gp::makeGarment(gp::loadBodyModel(config.body_model_path), garment), garment_obj);
+        // The scene's garment remeshed to about r^2 vertices (remeshToVertexCount depends only on its input; the
+        // generator's mesher did not, so the bench's garments changed from run to run).
+        gp::saveObj(gp::remeshToVertexCount(gp::loadMesh(config.garment_path), r * r, 5), garment_obj);
         config.garment_path = garment_obj;
         truth_substeps = o.garment_truth_substeps;
         fast_substeps = o.garment_fast_substeps;
       }
       // Truth quality, and its convergence: the same run with half the step.
-      const SimRun truth = runScene(config, truth_substeps, frames);
-      const SimRun finer = runScene(config, 2 * truth_substeps, frames);
-      const SimRun fast = runScene(config, fast_substeps, frames);
+      const Quality truth_q{gp::SolverMethod::kXpbd, truth_substeps}, finer_q{gp::SolverMethod::kXpbd, 2 * truth_substeps},
+          fast_q{gp::SolverMethod::kXpbd, fast_substeps};
+      const SimRun truth = runScene(config, truth_q, frames);
+      const SimRun finer = runScene(config, finer_q, frames);
+      const SimRun fast = runScene(config, fast_q, frames);
       // The same fast run with another process spinning on one core (a ROS system is never idle): bit-identical
       // cloth, so its error is the fast run's; only the time differs.
       SimRun fast_busy;
-      withOneCoreBusy(true, [&] { fast_busy = runScene(config, fast_substeps, frames); });
+      withOneCoreBusy(true, [&] { fast_busy = runScene(config, fast_q, frames); });
       for (int f = 0; f < frames; ++f) {
         if (fast_busy.frames[f] != fast.frames[f]) throw gp::Error(scene + ": the run with a core busy differs");
       }
@@ -123,6 +138,22 @@ void benchSim(const BenchSimOptions& o) {
       const auto err = runDistanceMm(fast, truth);
       std::vector<std::tuple<const char*, const SimRun*, std::pair<double, double>>> rows = {
           {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}, {"physics_fast_busy", &fast_busy, err}};
+      std::vector<std::tuple<const char*, const SimRun*, Quality>> stat_rows = {
+          {"physics_truth", &truth, truth_q}, {"physics_half_step", &finer, finer_q}, {"physics_fast", &fast, fast_q}};
+      SimRun vbd, vbd_finer, vbd_busy;
+      if (o.vbd_substeps > 0) {
+        const Quality q{gp::SolverMethod::kVbd, o.vbd_substeps, o.vbd_iterations},
+            finer_vbd{gp::SolverMethod::kVbd, 2 * o.vbd_substeps, o.vbd_iterations};
+        vbd = runScene(config, q, frames);
+        vbd_finer = runScene(config, finer_vbd, frames);
+        withOneCoreBusy(true, [&] { vbd_busy = runScene(config, q, frames); });
+        const auto vbd_conv = runDistanceMm(vbd, vbd_finer);
+        rows.emplace_back("vbd", &vbd, vbd_conv);
+        rows.emplace_back("vbd_busy", &vbd_busy, vbd_conv);
+        rows.emplace_back("vbd_vs_truth", &vbd, runDistanceMm(vbd, truth));
+        stat_rows.emplace_back("vbd", &vbd, q);
+        stat_rows.emplace_back("vbd_half_step", &vbd_finer, finer_vbd);
+      }
       SimRun bf, bt;
       if (scene == "flag") {
         // The peer: Bullet's soft-body cloth at the fast substep count, against Bullet at the truth count.
@@ -149,13 +180,13 @@ void benchSim(const BenchSimOptions& o) {
       }
       // Step-independent statistics of truth, the half-step run and fast (pointwise distance means little where
       // the motion is chaotic: the flag, the falling sheet).
-      for (const auto& [name, run, substeps] : {std::tuple<const char*, const SimRun*, int>{"physics_truth", &truth, truth_substeps},
-                                                {"physics_half_step", &finer, 2 * truth_substeps},
-                                                {"physics_fast", &fast, fast_substeps}}) {
-        char line[256];
-        std::snprintf(line, sizeof line, "%s,%s,%d,%d,%.6f,%.6f,%.6f,%d,%d\n", name, scene.c_str(),
-                      static_cast<int>(run->frames.front().rows()), substeps, run->mean_strain, run->p99_strain,
-                      run->kinetic_j, run->max_inside, run->max_pinched);
+      for (const auto& [name, run, q] : stat_rows) {
+        char line[320];
+        std::snprintf(line, sizeof line, "%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.3f\n", name, scene.c_str(),
+                      static_cast<int>(run->frames.front().rows()), q.substeps,
+                      q.iterations > 0 ? q.iterations : config.solver.stretch_iterations, run->mean_strain,
+                      run->p99_strain, run->kinetic_j, run->max_inside, run->max_pinched, run->max_deep,
+                      1000.0 * run->max_residual_m);
         stats_csv << line;
       }
       auto rel = [](double a, double b) { return b != 0.0 ? 100.0 * std::abs(a - b) / std::abs(b) : 0.0; };
@@ -182,9 +213,11 @@ void benchSim(const BenchSimOptions& o) {
   gp::writeFileAtomically(stats_path, [&](std::ostream& out) { out << stats_csv.str(); });
   std::printf("wrote %s\n", stats_path.c_str());
   std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
-              "fast: %d substeps (garments %d) against truth (fast_busy: the same with one core busy); stretch sweeps as in each scene; %d frames at 30 Hz "
-              "from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
-              o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, frames);
+              "fast: %d substeps (garments %d) against truth (fast_busy: the same with one core busy); stretch sweeps as in each scene; "
+              "vbd: %d substeps x %d iterations, its error the change on halving its step (vbd_vs_truth: against XPBD's truth); "
+              "%d frames at 30 Hz from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
+              o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, o.vbd_substeps,
+              o.vbd_iterations, frames);
 }
 
 }  // namespace
@@ -202,6 +235,10 @@ Command addBenchSim(CLI::App& bench) {
   cmd->add_option("--garment-truth-substeps", o->garment_truth_substeps, "garments' ground-truth quality")
       ->capture_default_str();
   cmd->add_option("--garment-fast-substeps", o->garment_fast_substeps, "garments' fast quality")
+      ->capture_default_str();
+  cmd->add_option("--vbd-substeps", o->vbd_substeps, "Vertex Block Descent's substeps (0: no VBD rows)")
+      ->capture_default_str();
+  cmd->add_option("--vbd-iterations", o->vbd_iterations, "Vertex Block Descent's iterations per substep")
       ->capture_default_str();
   return {cmd, [o] { benchSim(*o); }};
 }
