@@ -1,8 +1,8 @@
 #include "garment_prediction/core/physics/primitive_collider.h"
 
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace gp {

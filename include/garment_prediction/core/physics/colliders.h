@@ -52,11 +52,10 @@ class BodyCollider {
   virtual bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const = 0;
   /// At most this many parts per point from queryParts.
   static constexpr int kMaxParts = 2;
-  /// Contact of point x with each body part near it, nearest first, never pinched: the part it is nearest and,
-  /// for a body made of parts, the nearest part that is apart from that one in the rest pose (the torso under an
-  /// arm, the other leg), each as a surface of its own. A solver that keeps both surfaces holds cloth caught
-  /// between them where they squeeze it, and lets it go where they part. Returns how many parts (0: no candidate).
-  /// By default query's contact alone.
+  /// Contact of point x with each body part near it, never pinched: the part it is nearest and, for a body made of
+  /// parts, the parts apart from that one in the rest pose (the torso under a lowered arm, the other leg), each as
+  /// a surface of its own, so a solver can tell which surface it touches in a closing gap. Returns how many parts
+  /// (0: no candidate). By default query's contact alone.
   virtual int queryParts(int i, const Eigen::Vector3d& x, std::array<BodyContact, kMaxParts>& parts) const {
     return query(i, x, parts[0]) ? 1 : 0;
   }

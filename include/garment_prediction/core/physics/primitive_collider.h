@@ -1,7 +1,9 @@
 #pragma once
 // The mannequin as a collider: its round cones rigidly attached to joints. The distance is the smooth union
 // (the blend used to mesh the body) over each point's candidate primitives: the kMaxCandidates nearest within the
-// radius, at the start of the frame or at its end (so a part that closes in during the frame is one).
+// radius, at the start of the frame or at its end (so a part that closes in during the frame is one). Only parts
+// that meet at rest are blended: an arm lowered onto the torso stays two surfaces (their union webbed the gap up to
+// blend / 4 deep, which the body's mesh, made at rest, does not have), and the distance is the nearer one's.
 //
 // Pinches: where two body parts face each other closer than the pinch gap (an arm against the torso, a closed
 // elbow) there is no room for cloth outside both, and pushing it out of one pushes it into the other. A point
