@@ -121,15 +121,22 @@ void checkDeclaredCounts(const std::string& path, size_t file_bytes) {
         count = headerCount(n, path, name + " elements");
         per_element = 0;
       } else if (key == "property") {
-        std::string type;
+        // Every type checked, in ASCII files too: assimp loops forever on an ASCII property of an unknown type
+        // ("property floa 4", found by scripts/fuzz).
+        std::string type, name;
         s >> type;
+        size_t bytes = 0;
         if (type == "list") {
-          std::string count_type;
-          s >> count_type;
-          per_element += ascii ? 2 : typeBytes(count_type);
+          std::string count_type, item_type;
+          s >> count_type >> item_type >> name;
+          bytes = typeBytes(count_type);
+          typeBytes(item_type);
         } else {
-          per_element += ascii ? 2 : typeBytes(type);
+          s >> name;
+          bytes = typeBytes(type);
         }
+        if (name.empty()) throw FileError(path + ": PLY header line " + std::to_string(lines + 2) + ": a property without a name");
+        per_element += ascii ? 2 : bytes;
       } else if (key == "end_header") {
         ended = true;
         break;
