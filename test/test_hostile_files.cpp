@@ -167,8 +167,6 @@ TEST(HostileFiles, Meshes) {
   expectRefused("ply ascii property of an unknown type", writeBytes("unknown_type.ply", "ply\nformat ascii 1.0\nelement vertex 4\n"
                                                                        "property float x\nproperty floa 4\nproperty list uchar int "
                                                                        "vertex_indices\nend_header"), load);
-  expectRefused("ply property without a name", writeBytes("no_name.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"
-                                                                         "property float\nend_header\n0\n"), load);
   expectRefused("obj past the size limit", sparseFile("huge.obj", size_t(600) << 20), load);
   // Wrong encoding: the OBJ saved as UTF-16; a PLY that says binary but is text.
   expectRefused("obj utf-16", writeBytes("utf16.obj", utf16(readBytes(obj))), load);

@@ -433,11 +433,9 @@ void ClothSolver::solveCollisions(double u) {
     const Eigen::Vector3d x = P_.row(i).transpose();
     for (const PlaneCollider& pl : planes_) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
     for (const SphereCollider& s : spheres_) {
-      const Eigen::Vector3d c = s.center_m + u * config_.frame_dt_s * s.velocity_m_s;
-      const Eigen::Vector3d r = P_.row(i).transpose() - c;
-      const double len = r.norm();
-      if (len < 1e-12) continue;
-      respond(i, len - s.radius_m, r / len, h * s.velocity_m_s);
+      double d;
+      Eigen::Vector3d n, m;
+      if (sphereContact(s, P_.row(i).transpose(), u, d, n, m)) respond(i, d, n, m);
     }
     BodyContact contact;
     if (!body_ || !body_->query(i, P_.row(i).transpose(), contact)) continue;
@@ -519,6 +517,17 @@ void ClothSolver::step() {
   if (config_.adapt_threads && config_.threads > 1) {
     chooseThreads(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+}
+
+bool ClothSolver::sphereContact(const SphereCollider& s, const Eigen::Vector3d& x, double u, double& d,
+                                Eigen::Vector3d& n, Eigen::Vector3d& m) const {
+  const Eigen::Vector3d r = x - (s.center_m + u * config_.frame_dt_s * s.velocity_m_s);
+  const double len = r.norm();
+  if (len < 1e-12) return false;
+  d = len - s.radius_m;
+  n = r / len;
+  m = (config_.frame_dt_s / config_.substeps) * s.velocity_m_s;
+  return true;
 }
 
 void ClothSolver::solveXpbd(double h, double u) {

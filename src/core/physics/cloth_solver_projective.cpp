@@ -114,7 +114,6 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
   // Every collider in turn, as the XPBD response does; returns the smallest distance to a surface (-inf for a
   // pinched vertex, which is always held) and leaves p on the free side, thickness away.
   const double thickness = material_.thickness_m;
-  const double h = config_.frame_dt_s / config_.substeps;
   double nearest = std::numeric_limits<double>::infinity();
   p = x;
   auto push = [&](double d, const Eigen::Vector3d& n, const Eigen::Vector3d& m) {
@@ -127,9 +126,9 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
   };
   for (const PlaneCollider& pl : planes_) push(pl.normal.dot(p) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
   for (const SphereCollider& s : spheres_) {
-    const Eigen::Vector3d r = p - (s.center_m + u * config_.frame_dt_s * s.velocity_m_s);
-    const double len = r.norm();
-    if (len > 1e-12) push(len - s.radius_m, r / len, h * s.velocity_m_s);
+    double d;
+    Eigen::Vector3d n, m;
+    if (sphereContact(s, p, u, d, n, m)) push(d, n, m);
   }
   BodyContact contact;
   if (body_ && body_->query(i, p, contact)) {
@@ -147,16 +146,15 @@ double ClothSolver::contactProjection(int i, const Eigen::Vector3d& x, double u,
 
 bool ClothSolver::nearestSurface(int i, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n,
                                  Eigen::Vector3d& m, double& o) const {
-  const double h = config_.frame_dt_s / config_.substeps;
   d = std::numeric_limits<double>::infinity();
   auto add = [&](double dist, const Eigen::Vector3d& normal, const Eigen::Vector3d& motion) {
     if (dist < d) d = dist, n = normal, m = motion, o = normal.dot(x) - dist;
   };
   for (const PlaneCollider& pl : planes_) add(pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
   for (const SphereCollider& s : spheres_) {
-    const Eigen::Vector3d r = x - (s.center_m + u * config_.frame_dt_s * s.velocity_m_s);
-    const double len = r.norm();
-    if (len > 1e-12) add(len - s.radius_m, r / len, h * s.velocity_m_s);
+    double dist;
+    Eigen::Vector3d normal, motion;
+    if (sphereContact(s, x, u, dist, normal, motion)) add(dist, normal, motion);
   }
   if (body_) {
     std::array<BodyContact, BodyCollider::kMaxParts> parts;

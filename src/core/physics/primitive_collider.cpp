@@ -75,7 +75,9 @@ void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_
     for (int a = 0; a < kMaxCandidates && best[a].second >= 0; ++a) {
       for (int b = a + 1; b < kMaxCandidates && best[b].second >= 0; ++b) {
         const int pa = best[a].second, pb = best[b].second;
-        if (apartAtRest(pa, pb, x, pose_inv_) || (until && apartAtRest(pa, pb, x, until_inv_))) apart |= (uint64_t{1} << (a * kMaxCandidates + b)) | (uint64_t{1} << (b * kMaxCandidates + a));
+        if (apartAtRest(pa, pb, x, pose_inv_) || (until && apartAtRest(pa, pb, x, until_inv_))) {
+          apart |= (uint64_t{1} << (a * kMaxCandidates + b)) | (uint64_t{1} << (b * kMaxCandidates + a));
+        }
       }
     }
     apart_[i] = apart;
@@ -101,18 +103,23 @@ int PrimitiveBodyCollider::candidateDistances(int i, const Eigen::Vector3d& x, s
   return count;
 }
 
+Eigen::Vector3d PrimitiveBodyCollider::surfaceMotion(int i, int c, const Eigen::Vector3d& x) const {
+  const int j = primitives_[candidates_(i, c)].joint;
+  return x - prev_pose_[j] * (pose_inv_[j] * x);
+}
+
 void PrimitiveBodyCollider::smoothUnion(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
                                         const std::array<Eigen::Vector3d, kMaxCandidates>& grad,
-                                        const std::array<char, kMaxCandidates>& use, int count,
+                                        const std::array<char, kMaxCandidates>& group, char which, int count,
                                         BodyContact& contact) const {
   // Smooth minimum (as in unionDistance) and its gradient: weights 1 - h/2 on the smaller, h/2 on the other.
   int first = 0;
-  while (!use[first]) ++first;
+  while (group[first] != which) ++first;
   double d = dist[first];
   Eigen::Vector3d gd = grad[first];
   int nearest = first;
   for (int c = first + 1; c < count; ++c) {
-    if (!use[c]) continue;
+    if (group[c] != which) continue;
     if (dist[c] < dist[nearest]) nearest = c;
     const double h = blend_m_ > 0 ? std::max(blend_m_ - std::abs(d - dist[c]), 0.0) / blend_m_ : 0.0;
     const double w_small = 1.0 - 0.5 * h, w_big = 0.5 * h;
@@ -120,11 +127,10 @@ void PrimitiveBodyCollider::smoothUnion(int i, const Eigen::Vector3d& x, const s
     d = std::min(d, dist[c]) - h * h * blend_m_ * 0.25;
   }
   const double gn = gd.norm();
-  const int j = primitives_[candidates_(i, nearest)].joint;
   contact.pinched = false;
   contact.distance_m = d;
   contact.normal = gn > 1e-12 ? Eigen::Vector3d(gd / gn) : Eigen::Vector3d::UnitY();
-  contact.surface_motion_m = x - prev_pose_[j] * (pose_inv_[j] * x);
+  contact.surface_motion_m = surfaceMotion(i, nearest, x);
 }
 
 bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
@@ -132,10 +138,6 @@ bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& 
   std::array<Eigen::Vector3d, kMaxCandidates> grad;
   const int count = candidateDistances(i, x, dist, grad);
   if (count == 0) return false;
-  auto motion = [&](int c) {
-    const int j = primitives_[candidates_(i, c)].joint;
-    return Eigen::Vector3d(x - prev_pose_[j] * (pose_inv_[j] * x));
-  };
   // Pinched: inside one primitive, within the pinch gap of another whose surface faces it, the two apart here
   // in the rest pose. Of such pairs, the tightest (smallest larger distance) holds the point.
   int p1 = -1, p2 = -1;
@@ -158,7 +160,7 @@ bool PrimitiveBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& 
       contact.pinched = true;
       contact.normal = g / gn;
       contact.distance_m = (dist[p1] - dist[p2]) / gn;
-      contact.surface_motion_m = 0.5 * (motion(p1) + motion(p2));
+      contact.surface_motion_m = 0.5 * (surfaceMotion(i, p1, x) + surfaceMotion(i, p2, x));
       return true;
     }
   }
@@ -181,19 +183,12 @@ int PrimitiveBodyCollider::partsOf(int i, const Eigen::Vector3d& x, const std::a
                                    const std::array<Eigen::Vector3d, kMaxCandidates>& grad, int count,
                                    std::array<BodyContact, kMaxParts>& parts) const {
   const int nearest = static_cast<int>(std::min_element(dist.begin(), dist.begin() + count) - dist.begin());
-  std::array<char, kMaxCandidates> near_part, other_part;
-  near_part.fill(0);
-  other_part.fill(0);
+  std::array<char, kMaxCandidates> separate;  // per candidate: apart at rest from the nearest
   bool other = false;
-  for (int c = 0; c < count; ++c) {
-    const bool separate = apart(i, nearest, c);
-    near_part[c] = !separate;
-    other_part[c] = separate;
-    other = other || separate;
-  }
-  smoothUnion(i, x, dist, grad, near_part, count, parts[0]);
+  for (int c = 0; c < count; ++c) other = (separate[c] = apart(i, nearest, c)) || other;
+  smoothUnion(i, x, dist, grad, separate, 0, count, parts[0]);
   if (!other) return 1;
-  smoothUnion(i, x, dist, grad, other_part, count, parts[1]);
+  smoothUnion(i, x, dist, grad, separate, 1, count, parts[1]);
   return 2;
 }
 

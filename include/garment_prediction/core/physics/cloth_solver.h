@@ -202,6 +202,10 @@ class ClothSolver {
   /// surface (-inf if pinched between body parts), with that surface's normal and motion over the substep.
   double contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p, Eigen::Vector3d& normal,
                            Eigen::Vector3d& motion) const;
+  /// Point x against sphere s where it is at substep end u: signed distance d, outward normal n, the surface's
+  /// motion over the substep m. False at the centre (no direction).
+  bool sphereContact(const SphereCollider& s, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n,
+                     Eigen::Vector3d& m) const;
   /// The nearest surface to point x of vertex i, every collider's on its own and the body's parts apart from each
   /// other (BodyCollider::queryParts; never pinched): signed distance d, unit normal n, the surface's motion over
   /// the substep m, and the plane's offset o (n . y - o is the distance of a point y near x, to first order).

@@ -51,10 +51,12 @@ class PrimitiveBodyCollider : public BodyCollider {
   int partsOf(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
               const std::array<Eigen::Vector3d, kMaxCandidates>& grad, int count,
               std::array<BodyContact, kMaxParts>& parts) const;
-  /// The smooth union of the candidates c of point i with use[c], as a contact at x.
+  /// The smooth union of the candidates c of point i with group[c] == which, as a contact at x.
   void smoothUnion(int i, const Eigen::Vector3d& x, const std::array<double, kMaxCandidates>& dist,
-                   const std::array<Eigen::Vector3d, kMaxCandidates>& grad, const std::array<char, kMaxCandidates>& use,
-                   int count, BodyContact& contact) const;
+                   const std::array<Eigen::Vector3d, kMaxCandidates>& grad, const std::array<char, kMaxCandidates>& group,
+                   char which, int count, BodyContact& contact) const;
+  /// How far the surface of point i's candidate c moved under x since the previous pose.
+  Eigen::Vector3d surfaceMotion(int i, int c, const Eigen::Vector3d& x) const;
 
   std::vector<BodyPrimitive> primitives_;
   std::vector<BodyPrimitive> posed_;  ///< primitives_ moved to the current pose
