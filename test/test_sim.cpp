@@ -290,6 +290,45 @@ TEST(ClothScene, SameInputGivesBitIdenticalOutput) {
   EXPECT_GT((a.solver().positions().col(0).maxCoeff()), 0.5);  // the flag actually flies
 }
 
+TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
+  // Sequence files store sceneToYaml of the run's scene. The overrides gp simulate and gp dataset apply (motion,
+  // body shape, the procedural motion's parameters, solver and settings) must come back from it, or a rerun from
+  // the file simulates something else: the file's text was stored before, naming CMU 01_01 for a run of 01_03.
+  gp::SceneConfig garment = coarseShirtScene();
+  garment.motion = "procedural:random";
+  garment.procedural.seed = 7;
+  garment.procedural.intensity = 0.8;
+  garment.procedural.cycle_s = 0.9;
+  gp::Betas betas = gp::Betas::Zero();
+  betas[0] = 1.0;
+  betas[1] = -0.5;
+  garment.betas = betas;
+  garment.solver.substeps = 3;
+  garment.solver.stretch_iterations = 2;
+  garment.ramp_s = 0.1;
+  gp::SceneConfig flag = gp::loadScene(gp_test::sourcePath("config/scenes/flag.yaml"), GP_SOURCE_DIR);
+  flag.grid_x = 9;
+  flag.grid_y = 7;
+  flag.seed = 3;
+  flag.wind_mean_m_s = Eigen::Vector3d(4.0, 1.0, 2.0);
+  flag.solver.method = gp::SolverMethod::kVbd;
+  flag.solver.chebyshev_rho = 0.7;
+  flag.solver.coarse_correction = false;
+  flag.solver.frame_dt_s = 1.0 / 24.0;
+  for (const gp::SceneConfig& config : {garment, flag}) {
+    const std::string path = gp_test::tmpPath("scene_" + config.name + "_recorded.yaml");
+    std::ofstream(path) << gp::sceneToYaml(config);
+    const gp::SceneConfig reread = gp::loadScene(path, "/nonexistent");  // every path in it is absolute
+    gp::ClothScene a(config), b(reread);
+    for (int f = 0; f < 12; ++f) {
+      a.step();
+      b.step();
+    }
+    EXPECT_EQ(a.solver().positions(), b.solver().positions()) << config.name << ":\n" << gp::sceneToYaml(config);
+    EXPECT_EQ(gp::sceneToYaml(reread), gp::sceneToYaml(config));
+  }
+}
+
 TEST(ClothScene, ThreadCountDoesNotChangeAGarmentOnTheBody) {
   // With a body the contacts are solved per half too, and the candidates are chosen on several threads: the scene
   // (mannequin, analytic collider) and a bare solver on the mannequin's mesh (CGAL collider) must not depend on

@@ -138,7 +138,7 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
 ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene) {
   ClothSequence seq;
   seq.scene = config.name;
-  seq.scene_yaml = config.source_yaml;
+  seq.scene_yaml = sceneToYaml(config);
   seq.material = config.material;
   seq.fps = 1.0 / config.solver.frame_dt_s;
   seq.substeps = config.solver.substeps;

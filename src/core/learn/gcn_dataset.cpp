@@ -34,7 +34,8 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
     d.rest_relative = restRelativeToPelvis(skinner);
   }
   for (const DatasetSequenceSpec& spec : plan) {
-    if (options.validation_only && !spec.validation) continue;
+    if (options.split == GcnDatasetOptions::Split::kValidation && !spec.validation) continue;
+    if (options.split == GcnDatasetOptions::Split::kTraining && spec.validation) continue;
     d.sequences.push_back(loadGcnSequence(dir + "/" + spec.name + ".h5", spec, d, division));
   }
   if (d.sequences.empty()) throw FileError(dir + ": no sequences to load");

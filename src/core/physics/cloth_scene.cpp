@@ -30,14 +30,99 @@ Eigen::Vector3d readVector(const YAML::Node& n, const std::string& file, const s
   return v;
 }
 
+void readProcedural(const YAML::Node& n, const std::string& file, ProceduralConfig& p) {
+  if (!n.IsMap()) throw FileError(file + ": 'procedural' must be a map");
+  for (const auto& kv : n) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "fps") p.fps = v.as<double>();
+    else if (key == "duration_s") p.duration_s = v.as<double>();
+    else if (key == "cycle_s") p.cycle_s = v.as<double>();
+    else if (key == "intensity") p.intensity = v.as<double>();
+    else if (key == "seed") p.seed = v.as<unsigned>();
+    else if (key == "random_max_hz") p.random_max_hz = v.as<double>();
+    else throw FileError(file + ": unknown key 'procedural." + key + "'");
+  }
+  for (const double x : {p.fps, p.duration_s, p.cycle_s, p.random_max_hz}) {
+    if (!std::isfinite(x) || x <= 0) throw FileError(file + ": 'procedural' fps, durations and rates must be positive");
+  }
+  if (!std::isfinite(p.intensity) || p.intensity < 0) throw FileError(file + ": 'procedural.intensity' must be >= 0");
+}
+
+const char* sceneKindName(SceneKind k) {
+  switch (k) {
+    case SceneKind::kGarment: return "garment";
+    case SceneKind::kFlag: return "flag";
+    case SceneKind::kClothBall: return "cloth_ball";
+    case SceneKind::kBallThroughCloth: return "ball_through_cloth";
+  }
+  return "?";
+}
+
+void emitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+}
+
 }  // namespace
+
+std::string sceneToYaml(const SceneConfig& c) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);  // every double reads back to the same bits
+  out << YAML::BeginMap;
+  out << YAML::Key << "kind" << YAML::Value << sceneKindName(c.kind);
+  out << YAML::Key << "material" << YAML::Value << c.material;
+  out << YAML::Key << "materials" << YAML::Value << c.materials_path;
+  out << YAML::Key << "fps" << YAML::Value << 1.0 / c.solver.frame_dt_s;
+  out << YAML::Key << "solver" << YAML::Value << solverMethodName(c.solver.method);
+  out << YAML::Key << "substeps" << YAML::Value << c.solver.substeps;
+  out << YAML::Key << "stretch_iterations" << YAML::Value << c.solver.stretch_iterations;
+  out << YAML::Key << "chebyshev_rho" << YAML::Value << c.solver.chebyshev_rho;
+  out << YAML::Key << "contact_stiffness_n_m" << YAML::Value << c.solver.contact_stiffness_n_m;
+  out << YAML::Key << "coarse_correction" << YAML::Value << c.solver.coarse_correction;
+  out << YAML::Key << "long_range_attachments" << YAML::Value << c.solver.long_range_attachments;
+  emitVector(out, "gravity_m_s2", c.solver.gravity_m_s2);
+  out << YAML::Key << "air_density_kg_m3" << YAML::Value << c.solver.air_density_kg_m3;
+  if (c.kind == SceneKind::kGarment) {
+    out << YAML::Key << "garment" << YAML::Value << c.garment_path;
+    out << YAML::Key << "body_model" << YAML::Value << c.body_model_path;
+    out << YAML::Key << "motion" << YAML::Value << c.motion;
+    out << YAML::Key << "joint_map" << YAML::Value << c.joint_map_path;
+    out << YAML::Key << "ramp_s" << YAML::Value << c.ramp_s;
+    out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
+    if (c.betas) {
+      out << YAML::Key << "betas" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int k = 0; k < kNumBetas; ++k) out << (*c.betas)[k];
+      out << YAML::EndSeq;
+    }
+    const ProceduralConfig& p = c.procedural;
+    out << YAML::Key << "procedural" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "fps" << YAML::Value << p.fps << YAML::Key << "duration_s" << YAML::Value << p.duration_s;
+    out << YAML::Key << "cycle_s" << YAML::Value << p.cycle_s << YAML::Key << "intensity" << YAML::Value << p.intensity;
+    out << YAML::Key << "seed" << YAML::Value << p.seed << YAML::Key << "random_max_hz" << YAML::Value
+        << p.random_max_hz;
+    out << YAML::EndMap;
+  } else {
+    out << YAML::Key << "grid" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.grid_x << c.grid_y << YAML::EndSeq;
+    out << YAML::Key << "size_m" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.width_m << c.height_m
+        << YAML::EndSeq;
+    emitVector(out, "wind_mean_m_s", c.wind_mean_m_s);
+    out << YAML::Key << "gust_amplitude_m_s" << YAML::Value << c.gust_amplitude_m_s;
+    out << YAML::Key << "gust_period_s" << YAML::Value << c.gust_period_s;
+    out << YAML::Key << "seed" << YAML::Value << c.seed;
+    out << YAML::Key << "ball_radius_m" << YAML::Value << c.ball_radius_m;
+    emitVector(out, "ball_center_m", c.ball_center_m);
+    emitVector(out, "ball_velocity_m_s", c.ball_velocity_m_s);
+    out << YAML::Key << "drop_height_m" << YAML::Value << c.drop_height_m;
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
 
 SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   const std::string text = readTextFile(path, kMaxYamlBytes, "scene file");
   const YAML::Node root = parseYaml(text, path);
   if (!root.IsMap()) throw FileError(path + ": a scene file is a YAML map");
   SceneConfig c;
-  c.source_yaml = text;
   const size_t slash = path.find_last_of('/');
   c.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
   c.name = c.name.substr(0, c.name.find_last_of('.'));
@@ -62,6 +147,9 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "solver") c.solver.method = parseSolverMethod(v.as<std::string>());
       else if (key == "chebyshev_rho") c.solver.chebyshev_rho = v.as<double>();
       else if (key == "contact_stiffness_n_m") c.solver.contact_stiffness_n_m = v.as<double>();
+      else if (key == "coarse_correction") c.solver.coarse_correction = v.as<bool>();
+      else if (key == "long_range_attachments") c.solver.long_range_attachments = v.as<bool>();
+      else if (key == "materials") c.materials_path = resolve(v.as<std::string>(), package_dir);
       else if (key == "gravity_m_s2") c.solver.gravity_m_s2 = readVector(v, path, key);
       else if (key == "air_density_kg_m3") c.solver.air_density_kg_m3 = v.as<double>();
       else if (key == "grid") {
@@ -86,6 +174,13 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "joint_map") c.joint_map_path = resolve(v.as<std::string>(), package_dir);
       else if (key == "ramp_s") c.ramp_s = v.as<double>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
+      else if (key == "betas") {
+        if (!v.IsSequence() || v.size() != kNumBetas) throw FileError(path + ": 'betas' must be a list of 10 numbers");
+        Betas b;
+        for (int k = 0; k < kNumBetas; ++k) b[k] = v[k].as<double>();
+        if (!b.allFinite()) throw FileError(path + ": 'betas' is not finite");
+        c.betas = b;
+      } else if (key == "procedural") readProcedural(v, path, c.procedural);
       else throw FileError(path + ": unknown key '" + key + "'");
     }
   } catch (const YAML::Exception& e) {

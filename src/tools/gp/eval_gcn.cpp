@@ -31,6 +31,7 @@ struct EvalOptions {
   bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
+  bool training = false;   ///< the training sequences instead (how far the models fit what they learned from)
   int fine_frames = 40;    ///< SR datasets: fine frames timed
 };
 
@@ -135,9 +136,9 @@ struct Row {
 void runEval(const EvalOptions& o) {
   GcnDatasetOptions dopt;
   dopt.body_model_path = o.body;
-  dopt.validation_only = true;
+  dopt.split = o.training ? GcnDatasetOptions::Split::kTraining : GcnDatasetOptions::Split::kValidation;
   dopt.multiprecision = false;
-  std::fprintf(stderr, "loading the validation sequences of %s...\n", o.dataset.c_str());
+  std::fprintf(stderr, "loading the %s sequences of %s...\n", o.training ? "training" : "validation", o.dataset.c_str());
   GcnDataset original = loadGcnDataset(o.dataset, dopt);
   dopt.multiprecision = true;
   GcnDataset mp = loadGcnDataset(o.dataset, dopt);
@@ -329,6 +330,8 @@ Command addEvalGcn(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--busy-core", o->busy_core, "also time each method with another thread spinning on one core");
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
+  cmd->add_flag("--training", o->training, "garment datasets: on the training sequences instead (the fit, not the "
+                "generalization)");
   cmd->add_option("--fast-substeps", o->fast_substeps, "physics_fast substeps")->capture_default_str();
   cmd->add_option("--out", o->out, "benchmark CSV");
   cmd->add_option("--fine-frames", o->fine_frames, "SR datasets: fine frames timed")->capture_default_str();

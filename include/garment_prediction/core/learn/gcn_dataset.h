@@ -36,7 +36,8 @@ struct GcnDataset {
 
 struct GcnDatasetOptions {
   bool multiprecision = true;        ///< false: the original garment (single-precision baseline)
-  bool validation_only = false;      ///< load only the validation sequences
+  /// Which of the plan's sequences to load.
+  enum class Split { kAll, kTraining, kValidation } split = Split::kAll;
   std::string body_model_path;       ///< the mannequin
 };
 

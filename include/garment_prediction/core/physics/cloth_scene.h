@@ -23,7 +23,6 @@ struct SceneConfig {
   std::string material = "cotton";   ///< preset in materials_path
   std::string materials_path;        ///< config/materials.yaml
   SolverConfig solver;               ///< frame_dt_s from fps, substeps
-  std::string source_yaml;           ///< the scene file's text (stored with datasets)
 
   // Grid scenes (flag, cloth_ball, ball_through_cloth).
   int grid_x = 32, grid_y = 32;      ///< vertices along width and height, >= 2
@@ -53,6 +52,12 @@ struct SceneConfig {
 /// Reads a scene file; relative paths in it are resolved against `package_dir`. Throws FileError naming the file
 /// and the key (unknown kind, missing field, negative or non-finite values, zero dt).
 SceneConfig loadScene(const std::string& path, const std::string& package_dir);
+
+/// The scene file of `config` as it is, overrides included (motion, body shape, the procedural motion's
+/// parameters, the solver and its settings; paths absolute): loadScene reads it back into a scene that simulates
+/// the same bits. Sequence files store it (cloth_sequence.h), so a run can be repeated from its file alone.
+/// Thread counts are left out: results do not depend on them.
+std::string sceneToYaml(const SceneConfig& config);
 
 /// A grid of nx x ny vertices spanning width x height in the plane spanned by u and v from `origin`,
 /// triangulated with alternating diagonals.

@@ -6,7 +6,8 @@
 //   faces          F x 3      int32
 //   positions      T x V x 3  float32  per-frame vertex positions [m]
 //   poses          T x 85     float64  garment scenes only: betas (10), pose (72, axis-angle [rad]), trans (3) [m]
-//   attributes: scene, scene_yaml, material, fps, substeps, package_version
+//   attributes: scene, scene_yaml (the run's scene with every override: sceneToYaml, cloth_scene.h), material,
+//               fps, substeps, package_version
 
 #include <string>
 #include <vector>
