@@ -70,7 +70,15 @@ void gp::cli::writeBench(const std::string& out_csv, const std::string& csv) {
   std::printf("wrote %s\n", png.c_str());
 }
 
+namespace {
+std::string g_command_line;
+}
+
+const std::string& gp::cli::commandLine() { return g_command_line; }
+
 int main(int argc, char** argv) {
+  g_command_line = "gp";
+  for (int i = 1; i < argc; ++i) g_command_line += std::string(" ") + argv[i];
   CLI::App app{"gp: garment_prediction's command-line tool"};
   app.require_subcommand(1);
   auto* bench = app.add_subcommand("bench", "Benchmarks (time against error), CSV output");

@@ -33,6 +33,9 @@ std::unique_ptr<SmplBody> openBody(const std::string& path);
 /// CSV is kept if plotting fails, which is an error naming the plot.
 void writeBench(const std::string& out_csv, const std::string& csv);
 
+/// The command line gp was run with ("gp <subcommand> <options>"), for the provenance notes of what it writes.
+const std::string& commandLine();
+
 /// The path without its extension.
 std::string stem(const std::string& path);
 

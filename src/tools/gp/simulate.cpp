@@ -45,7 +45,8 @@ void simulate(const SimulateOptions& o) {
   const gp::SceneConfig config = sceneFromOptions(o);
   gp::Progress progress("simulate " + config.name, o.frames);
   // Per-run figures: the worst of each step's statistics, mean and 99th-percentile strain averaged over frames,
-  // and (garments) how far the garment's centre strayed from the pelvis (a garment that slid off the body shows).
+  // and (garments) how far the garment's centre strayed from the pelvis, in the pelvis's frame (a garment that slid
+  // off the body shows).
   double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
   double max_offset = 0.0, max_stretch_unheld = 0.0;
   int max_inside = 0, max_pinched = 0, max_deep = 0, late_contacts = 0;
@@ -73,8 +74,11 @@ void simulate(const SimulateOptions& o) {
     max_residual = std::max(max_residual, stats.residual_m);
     late_contacts += stats.num_late_contacts;
     if (scene.bodyPose()) {
-      const Eigen::Vector3d offset = scene.solver().positions().colwise().mean().transpose() -
-                                     scene.body()->skeleton(*scene.bodyPose()).jointPosition(0);
+      // In the pelvis's frame: the world offset also turned with the body (a shirt whose centre sits 5 cm in front
+      // of the pelvis read 10 cm of drift when the body turned round).
+      const gp::Skeleton skeleton = scene.body()->skeleton(*scene.bodyPose());
+      const Eigen::Vector3d offset = skeleton.world_T_joint[0].linear().transpose() *
+                                     (scene.solver().positions().colwise().mean().transpose() - skeleton.jointPosition(0));
       if (!rest_offset) rest_offset = offset;
       max_offset = std::max(max_offset, (offset - *rest_offset).norm());
     }
@@ -86,7 +90,7 @@ void simulate(const SimulateOptions& o) {
   const int n = static_cast<int>(seq.rest.V.rows());
   std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%s, %d substeps x %d iterations)\n"
               "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
-              "vertices inside, %d pinched between body parts; garment centre moved %.0f mm from the pelvis\n",
+              "vertices inside, %d pinched between body parts; garment centre moved %.0f mm in the pelvis's frame\n",
               o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, gp::solverMethodName(config.solver.method),
               config.solver.substeps,
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,

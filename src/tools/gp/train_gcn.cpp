@@ -62,8 +62,7 @@ void runTrainGcn(TrainGcnOptions o) {
       });
   if (bar) bar->finish();
   model.notes["dataset"] = o.dataset;
-  model.notes["command"] = "gp train-gcn --dataset " + o.dataset + " --out " + o.out + " --seed " +
-                           std::to_string(o.config.seed) + (o.single_precision ? " --single-precision" : "");
+  model.notes["command"] = commandLine();
   saveGcnModel(model, o.out);
   std::printf("wrote %s (validation rollout error %s mm, %s s of training)\n", o.out.c_str(),
               model.notes["validation_error_mm"].c_str(), model.notes["train_seconds"].c_str());

@@ -57,13 +57,7 @@ void runTrainSr(TrainSrOptions o) {
         bar->update(done);
       });
   if (bar) bar->finish();
-  const SrModelConfig& c = o.config.model;
-  model.notes["command"] = "gp train-sr --dataset " + o.dataset + " --out " + o.out + " --seed " +
-                           std::to_string(o.config.seed) + " --window " + std::to_string(c.frames) + " --features " +
-                           std::to_string(c.features) + " --blocks " + std::to_string(c.blocks) +
-                           (c.msfe ? "" : " --plain-dilated") + (c.causal ? " --causal" : "") + (c.bicubic_base ? " --bicubic-base" : "") + " --epochs " +
-                           std::to_string(o.config.epochs) + " --iterations " +
-                           std::to_string(o.config.iterations_per_epoch);
+  model.notes["command"] = commandLine();
   model.save(o.out);
   std::printf("wrote %s (%ld parameters, validation error %s mm, %s s of training)\n", o.out.c_str(),
               model.numParameters(), model.notes["validation_error_mm"].c_str(), model.notes["train_seconds"].c_str());
