@@ -402,6 +402,11 @@ TEST(ClothScene, InvalidScenesAndMaterialsAreRejectedByName) {
   expect("kind: flag\ncolour: red\n", "unknown key 'colour'");
   expect("kind: garment\n", "needs 'garment'");
   expect("kind: flag\nmaterial: velvet\n", "no material preset 'velvet'");
+  // The keys sceneToYaml writes beyond the shipped scenes' (the run's overrides).
+  expect("kind: flag\nbetas: [1, 2, 3]\n", "'betas' must be a list of 10 numbers");
+  expect("kind: flag\nprocedural: {seed: 1, tempo: 2}\n", "unknown key 'procedural.tempo'");
+  expect("kind: flag\nprocedural: {cycle_s: 0}\n", "'procedural' fps, durations and rates must be positive");
+  expect("kind: flag\nprocedural: {intensity: -1}\n", "'procedural.intensity' must be >= 0");
 
   gp::ClothMaterial m = cotton();
   m.density_kg_m2 = -1.0;

@@ -1,9 +1,11 @@
 #include "garment_prediction/core/physics/cloth_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include <yaml-cpp/yaml.h>
 
@@ -49,12 +51,15 @@ void readProcedural(const YAML::Node& n, const std::string& file, ProceduralConf
   if (!std::isfinite(p.intensity) || p.intensity < 0) throw FileError(file + ": 'procedural.intensity' must be >= 0");
 }
 
+// The scene files' names of the kinds, read by loadScene and written by sceneToYaml.
+constexpr std::pair<SceneKind, const char*> kSceneKinds[] = {{SceneKind::kGarment, "garment"},
+                                                            {SceneKind::kFlag, "flag"},
+                                                            {SceneKind::kClothBall, "cloth_ball"},
+                                                            {SceneKind::kBallThroughCloth, "ball_through_cloth"}};
+
 const char* sceneKindName(SceneKind k) {
-  switch (k) {
-    case SceneKind::kGarment: return "garment";
-    case SceneKind::kFlag: return "flag";
-    case SceneKind::kClothBall: return "cloth_ball";
-    case SceneKind::kBallThroughCloth: return "ball_through_cloth";
+  for (const auto& [kind, name] : kSceneKinds) {
+    if (kind == k) return name;
   }
   return "?";
 }
@@ -135,11 +140,12 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       const YAML::Node& v = kv.second;
       if (key == "kind") {
         const std::string k = v.as<std::string>();
-        if (k == "garment") c.kind = SceneKind::kGarment;
-        else if (k == "flag") c.kind = SceneKind::kFlag;
-        else if (k == "cloth_ball") c.kind = SceneKind::kClothBall;
-        else if (k == "ball_through_cloth") c.kind = SceneKind::kBallThroughCloth;
-        else throw FileError(path + ": unknown kind '" + k + "' (garment, flag, cloth_ball, ball_through_cloth)");
+        const auto* found = std::find_if(std::begin(kSceneKinds), std::end(kSceneKinds),
+                                         [&](const auto& kind) { return k == kind.second; });
+        if (found == std::end(kSceneKinds)) {
+          throw FileError(path + ": unknown kind '" + k + "' (garment, flag, cloth_ball, ball_through_cloth)");
+        }
+        c.kind = found->first;
       } else if (key == "material") c.material = v.as<std::string>();
       else if (key == "fps") fps = v.as<double>();
       else if (key == "substeps") c.solver.substeps = v.as<int>();
