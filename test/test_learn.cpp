@@ -189,6 +189,8 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
   c.latent = 16;
   c.decoder_hidden = 20;
   c.sampler.size_p = p;
+  c.shape_input = true;
+  c.vertex_embedding = 4;
   gp::GcnModel m = gp::initGcnModel(c, mesh, gp::sampleSubgraphs(graphOf(mesh), c.sampler), seed);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.5f, 2.0f);
@@ -199,6 +201,10 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
   for (int i = 0; i < gp::kGcnJointFeatures; ++i) {
     m.joint_mean[i] = u(rng) - 1.0f;
     m.joint_scale[i] = u(rng);
+  }
+  for (int i = 0; i < gp::kGcnShapeFeatures; ++i) {
+    m.shape_mean[i] = u(rng) - 1.0f;
+    m.shape_scale[i] = u(rng);
   }
   m.output_scale = Eigen::Vector3f(0.01f, 0.02f, 0.005f);
   // The decoder's last layer starts small; make it count so differences show.
@@ -215,11 +221,12 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   const int n = static_cast<int>(mesh.V.rows());
   const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
   const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
-  const MatrixX3fR torch_out = gp::gcnForwardTorch(m, Xg, Xj);
+  const MatrixXfR Xs = MatrixXfR::Random(1, gp::kGcnShapeFeatures);
+  const MatrixX3fR torch_out = gp::gcnForwardTorch(m, Xg, Xj, Xs);
   for (int threads : {1, 2}) {
     gp::GcnWorkspace ws(m);
     MatrixX3fR fused(n, 3);
-    gp::gcnForward(m, Xg.data(), Xj.data(), ws, fused.data(), threads);
+    gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, fused.data(), threads);
     const float scale = torch_out.cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 1e-3f);
     EXPECT_LT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, scale / 0.01f)) << threads << " threads";
@@ -229,8 +236,23 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   no_agg.decoder[0].W.middleCols(gp::kGcnGarmentFeatures + m.config.latent, m.config.latent).setZero();
   gp::GcnWorkspace ws(no_agg);
   MatrixX3fR fused(n, 3);
-  gp::gcnForward(no_agg, Xg.data(), Xj.data(), ws, fused.data(), 1);
+  gp::gcnForward(no_agg, Xg.data(), Xj.data(), Xs.data(), ws, fused.data(), 1);
   EXPECT_GT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-4f);
+  // Another body shape changes the output in both paths alike: the betas reach the pose code.
+  const MatrixXfR Xs2 = Xs.array() + 3.0f;
+  const MatrixX3fR torch_out2 = gp::gcnForwardTorch(m, Xg, Xj, Xs2);
+  gp::GcnWorkspace ws2(m);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs2.data(), ws2, fused.data(), 1);
+  EXPECT_GT((torch_out2 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
+  EXPECT_LT((fused - torch_out2).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out2.cwiseAbs().maxCoeff() / 0.01f));
+  // And so do other vertex embeddings.
+  gp::GcnModel other = m;
+  other.vertex_embedding.array() += 0.5f;
+  const MatrixX3fR torch_out3 = gp::gcnForwardTorch(other, Xg, Xj, Xs);
+  gp::GcnWorkspace ws3(other);
+  gp::gcnForward(other, Xg.data(), Xj.data(), Xs.data(), ws3, fused.data(), 1);
+  EXPECT_GT((torch_out3 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
+  EXPECT_LT((fused - torch_out3).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out3.cwiseAbs().maxCoeff() / 0.01f));
 }
 
 TEST(SubgraphAggregation, BackwardIsTheTransposeOfForward) {
@@ -291,6 +313,36 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
   return d;
 }
 
+TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::GcnDataset data = syntheticDataset(mesh);
+  // Two training bodies that differ in beta 0 only (the syntheticDataset skins one body; the features read
+  // BodyFrame::betas).
+  gp::GcnDataset two = data;
+  two.sequences.insert(two.sequences.begin(), data.sequences[0]);
+  for (int s = 0; s < 2; ++s) {
+    for (auto& f : two.sequences[s].body) f.betas.setZero(), f.betas[0] = s == 0 ? 1.0f : -1.0f;
+  }
+  gp::GcnModel m = randomModel(mesh, 16, 4);
+  gp::fitNormalization(two, m);
+  EXPECT_NEAR(m.shape_mean[0], 0.0f, 1e-6f);
+  EXPECT_NEAR(m.shape_scale[0], 1.0f, 1e-4f);
+  for (int k = 1; k < gp::kGcnShapeFeatures; ++k) EXPECT_EQ(m.shape_scale[k], 0.0f) << "beta " << k;
+  const int n = static_cast<int>(mesh.V.rows());
+  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  Eigen::Matrix<float, gp::kGcnShapeFeatures, 1> betas = Eigen::Matrix<float, gp::kGcnShapeFeatures, 1>::Zero();
+  gp::GcnWorkspace ws(m);
+  MatrixX3fR a(n, 3), b(n, 3);
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, a.data(), 1);
+  betas[3] = 2.0f;  // a beta no training body had: no untrained weight sees it
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, b.data(), 1);
+  EXPECT_EQ(a, b);
+  betas[0] = 3.0f;  // the one they had does matter
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, b.data(), 1);
+  EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-3f * a.cwiseAbs().maxCoeff());
+}
+
 TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   const gp::TriangleMesh mesh = chestSheet(8);
   const gp::GcnDataset data = syntheticDataset(mesh);
@@ -302,6 +354,7 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   c.model.pose_code = 0;  // the law is local; a pose code would only memorize the one training motion
   c.model.delta_output = true;  // the law has memory: the model must see and integrate its state
   c.model.state_input = true;
+  c.model.vertex_embedding = 2;
   c.epochs = 8;
   c.iterations_per_epoch = 60;
   c.frames_per_batch = 4;
@@ -327,6 +380,11 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   // Two runs with the same seed train the same model.
   const gp::GcnModel again = gp::trainGcn(data, c);
   EXPECT_EQ(again.decoder.back().W, m.decoder.back().W);
+  EXPECT_EQ(again.vertex_embedding, m.vertex_embedding);
+  // The embeddings were trained (and copied back), not left at their initial values.
+  const gp::GcnModel init = gp::initGcnModel(c.model, mesh, gp::sampleSubgraphs(graphOf(mesh), c.model.sampler), c.seed);
+  ASSERT_EQ(init.vertex_embedding.rows(), m.vertex_embedding.rows());
+  EXPECT_GT((m.vertex_embedding - init.vertex_embedding).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
 TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {
@@ -339,14 +397,15 @@ TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {
   const int n = static_cast<int>(mesh.V.rows());
   MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
   const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  const Eigen::VectorXf Xs = Eigen::VectorXf::Zero(gp::kGcnShapeFeatures);
   gp::GcnWorkspace ws(m);
   MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), ws, a.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, a.data(), 1);
   Xg.leftCols(6) = MatrixXfR::Random(n, 6);  // another state
-  gp::gcnForward(m, Xg.data(), Xj.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, b.data(), 1);
   EXPECT_EQ(a, b);
   Xg.col(6).array() += 1.0f;  // another body velocity does matter
-  gp::gcnForward(m, Xg.data(), Xj.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, b.data(), 1);
   EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-4f);
   // A stateless model that integrates its output is refused.
   m.config.delta_output = true;
@@ -367,10 +426,12 @@ TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {
   const int n = static_cast<int>(mesh.V.rows());
   const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
   const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
   gp::GcnWorkspace wa(m), wb(back);
   MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), wa, a.data(), 1);
-  gp::gcnForward(back, Xg.data(), Xj.data(), wb, b.data(), 1);
+  ASSERT_TRUE(back.config.shape_input);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), wa, a.data(), 1);
+  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), wb, b.data(), 1);
   EXPECT_EQ(a, b);
   // Truncated, empty and foreign files are refused with the path in the message.
   std::ifstream in(path, std::ios::binary);

@@ -83,7 +83,7 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
     garmentFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps,
                     Xg.data(), 0, n);
     jointFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], data.fps, Xj.data());
-    gcnForward(model, Xg.data(), Xj.data(), ws, dr.data(), threads);
+    gcnForward(model, Xg.data(), Xj.data(), seq.body[t + 1].betas.data(), ws, dr.data(), threads);
     r_prev = r_cur;
     advanceState(model, r_prev, dr, r_cur);
     positionsFromResidual(seq.body[t + 1], r_cur, X);

@@ -36,6 +36,7 @@ void makeBodyFrame(GarmentSkinner& skinner, const SmplPose& pose, BodyFrame& out
   }
   for (int j = 0; j < kNumJoints; ++j) out.joints_m.row(j) = s.jointPosition(j).transpose().cast<float>();
   out.pelvis_rotation = s.world_T_joint[0].linear().cast<float>();
+  out.betas = skinner.body().betas().cast<float>();
 }
 
 void residualFromPositions(const BodyFrame& frame, const MatrixX3fR& X_m, MatrixX3fR& r_out) {

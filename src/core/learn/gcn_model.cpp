@@ -27,8 +27,8 @@ DenseLayer randomLayer(int in, int out, float gain, std::mt19937& rng) {
 std::vector<int> stackWidths(const GcnModelConfig& c, const std::string& stack) {
   if (stack == "garment_encoder") return {kGcnGarmentFeatures, c.encoder_hidden, c.latent};
   if (stack == "joint_encoder") return {kGcnJointFeatures, c.encoder_hidden, c.latent};
-  if (stack == "pose_encoder") return c.pose_code > 0 ? std::vector<int>{kNumJoints * kGcnJointFeatures, 64, c.pose_code} : std::vector<int>{0};
-  return {kGcnGarmentFeatures + 2 * c.latent + c.pose_code, c.decoder_hidden, c.decoder_hidden, 3};
+  if (stack == "pose_encoder") return c.pose_code > 0 ? std::vector<int>{gcnPoseInputs(c), 64, c.pose_code} : std::vector<int>{0};
+  return {kGcnGarmentFeatures + 2 * c.latent + c.pose_code + c.vertex_embedding, c.decoder_hidden, c.decoder_hidden, 3};
 }
 
 const char* const kStacks[] = {"garment_encoder", "joint_encoder", "pose_encoder", "decoder"};
@@ -99,10 +99,15 @@ GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_
       stackOf(m, stack).push_back(randomLayer(w[k], w[k + 1], gain, rng));
     }
   }
+  // After the layers, so a model without embeddings draws the weights it always did.
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  m.vertex_embedding = MatrixXfR::NullaryExpr(garment_rest.V.rows(), config.vertex_embedding, [&] { return u(rng); });
   m.garment_mean = Eigen::VectorXf::Zero(kGcnGarmentFeatures);
   m.garment_scale = Eigen::VectorXf::Ones(kGcnGarmentFeatures);
   m.joint_mean = Eigen::VectorXf::Zero(kGcnJointFeatures);
   m.joint_scale = Eigen::VectorXf::Ones(kGcnJointFeatures);
+  m.shape_mean = Eigen::VectorXf::Zero(kGcnShapeFeatures);
+  m.shape_scale = Eigen::VectorXf::Ones(kGcnShapeFeatures);
   m.table = std::move(table);
   m.garment_rest = garment_rest;
   validateGcnModel(m);
@@ -136,12 +141,13 @@ void checkModelFitsGarment(const GcnModel& model, const TriangleMesh& garment, c
 
 void validateGcnModel(const GcnModel& m) {
   const GcnModelConfig& c = m.config;
-  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.pose_code < 0) {
+  if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.pose_code < 0 || c.vertex_embedding < 0) {
     throw InputError("model widths must be positive");
   }
   if (!c.state_input && c.delta_output) {
     throw InputError("a model without its state must predict r(t+1), not its change (state_input off, delta_output on)");
   }
+  if (c.shape_input && c.pose_code == 0) throw InputError("shape_input needs a pose code (pose_code > 0)");
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
     const auto& layers = stackOf(m, stack);
@@ -161,11 +167,18 @@ void validateGcnModel(const GcnModel& m) {
     }
   }
   if (m.garment_mean.size() != kGcnGarmentFeatures || m.garment_scale.size() != kGcnGarmentFeatures ||
-      m.joint_mean.size() != kGcnJointFeatures || m.joint_scale.size() != kGcnJointFeatures) {
+      m.joint_mean.size() != kGcnJointFeatures || m.joint_scale.size() != kGcnJointFeatures ||
+      m.shape_mean.size() != kGcnShapeFeatures || m.shape_scale.size() != kGcnShapeFeatures) {
     throw InputError("normalization vectors do not match the feature counts");
   }
   validateMesh(m.garment_rest, "model garment");
   const int n = static_cast<int>(m.garment_rest.V.rows());
+  if (m.vertex_embedding.rows() != n || m.vertex_embedding.cols() != c.vertex_embedding) {
+    throw InputError("vertex embedding is " + std::to_string(m.vertex_embedding.rows()) + " x " +
+                     std::to_string(m.vertex_embedding.cols()) + ", expected " + std::to_string(n) + " x " +
+                     std::to_string(c.vertex_embedding));
+  }
+  if (!m.vertex_embedding.allFinite()) throw InputError("vertex embedding has non-finite values");
   if (m.table.rows != n) {
     throw InputError("subgraph table has " + std::to_string(m.table.rows) + " rows for " + std::to_string(n) +
                      " garment vertices");
@@ -190,6 +203,8 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.setAttribute("pose_code", std::to_string(c.pose_code));
   out.setAttribute("delta_output", c.delta_output ? "1" : "0");
   out.setAttribute("state_input", c.state_input ? "1" : "0");
+  out.setAttribute("shape_input", c.shape_input ? "1" : "0");
+  out.setAttribute("vertex_embedding", std::to_string(c.vertex_embedding));
   std::ostringstream slope;
   slope.precision(9);
   slope << c.leaky_slope;
@@ -210,6 +225,13 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.writeFloats("joint_mean", m.joint_mean.data(), {kGcnJointFeatures});
   out.writeFloats("joint_scale", m.joint_scale.data(), {kGcnJointFeatures});
   out.writeFloats("output_scale", m.output_scale.data(), {3});
+  if (c.vertex_embedding > 0) {
+    out.writeFloats("vertex_embedding", m.vertex_embedding.data(), {n, static_cast<size_t>(c.vertex_embedding)});
+  }
+  if (c.shape_input) {
+    out.writeFloats("shape_mean", m.shape_mean.data(), {kGcnShapeFeatures});
+    out.writeFloats("shape_scale", m.shape_scale.data(), {kGcnShapeFeatures});
+  }
   for (const char* stack : kStacks) {
     const auto& layers = stackOf(m, stack);
     for (size_t k = 0; k < layers.size(); ++k) {
@@ -246,6 +268,8 @@ GcnModel loadGcnModel(const std::string& path) {
   c.pose_code = readInt(in, "pose_code");
   c.delta_output = readInt(in, "delta_output") != 0;
   c.state_input = readInt(in, "state_input") != 0;
+  c.shape_input = !in.attribute("shape_input").empty() && readInt(in, "shape_input") != 0;
+  c.vertex_embedding = in.attribute("vertex_embedding").empty() ? 0 : readInt(in, "vertex_embedding");
   c.leaky_slope = static_cast<float>(readNumber(in, "leaky_slope"));
   c.sampler.size_p = readInt(in, "sampler_p");
   c.sampler.alpha = readNumber(in, "sampler_alpha");
@@ -253,7 +277,8 @@ GcnModel loadGcnModel(const std::string& path) {
   c.sampler.max_hops = readInt(in, "sampler_max_hops");
   const int max_width = 4096;
   if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.encoder_hidden > max_width ||
-      c.latent > max_width || c.decoder_hidden > max_width || c.pose_code < 0 || c.pose_code > max_width || c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
+      c.latent > max_width || c.decoder_hidden > max_width || c.pose_code < 0 || c.pose_code > max_width || c.vertex_embedding < 0 || c.vertex_embedding > max_width ||
+      c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
     throw FileError(path + ": widths or subgraph size out of range");
   }
   const H5Array V = in.read("garment_vertices", {0, 3});
@@ -274,6 +299,15 @@ GcnModel loadGcnModel(const std::string& path) {
   m.joint_mean = readVector(in, "joint_mean", kGcnJointFeatures);
   m.joint_scale = readVector(in, "joint_scale", kGcnJointFeatures);
   m.output_scale = readVector(in, "output_scale", 3);
+  if (c.vertex_embedding > 0) {
+    const H5Array E = in.read("vertex_embedding", {n, static_cast<size_t>(c.vertex_embedding)});
+    m.vertex_embedding = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+                             E.values.data(), n, c.vertex_embedding).cast<float>();
+  } else {
+    m.vertex_embedding.resize(n, 0);
+  }
+  m.shape_mean = c.shape_input ? readVector(in, "shape_mean", kGcnShapeFeatures) : Eigen::VectorXf::Zero(kGcnShapeFeatures);
+  m.shape_scale = c.shape_input ? readVector(in, "shape_scale", kGcnShapeFeatures) : Eigen::VectorXf::Ones(kGcnShapeFeatures);
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
     for (size_t k = 0; k + 1 < w.size(); ++k) {
@@ -316,14 +350,14 @@ GcnWorkspace::GcnWorkspace(const GcnModel& model) {
   garment_in = foldNormalization(model.garment_encoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
   joint_in = foldNormalization(model.joint_encoder[0], kGcnJointFeatures, model.joint_mean, model.joint_scale);
   decoder_in_x = foldNormalization(model.decoder[0], kGcnGarmentFeatures, model.garment_mean, model.garment_scale);
-  joints_normalized.resize(kNumJoints * kGcnJointFeatures);
+  pose_input.resize(gcnPoseInputs(model.config));
   pose_hidden.resize(model.config.pose_code > 0 ? model.pose_encoder[0].b.size() : 0);
   pose_code.resize(model.config.pose_code);
   decoder_bias = decoder_in_x.b;
 }
 
-void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, GcnWorkspace& ws,
-                float* delta_r, int threads) {
+void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, const float* X_shape,
+                GcnWorkspace& ws, float* delta_r, int threads) {
   const int n = model.table.rows, c = model.config.latent, p = model.table.width;
   const float slope = model.config.leaky_slope;
   const Eigen::Map<const MatrixXfR> Xg(X_garment, n, kGcnGarmentFeatures);
@@ -334,16 +368,22 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
   const DenseLayer& dec0 = model.decoder[0];
   const auto W_code = dec0.W.middleCols(kGcnGarmentFeatures, c);
   const auto W_agg = dec0.W.middleCols(kGcnGarmentFeatures + c, c);
+  const int E = model.config.vertex_embedding;
+  const auto W_emb = dec0.W.rightCols(E);
   // The pose code, once per frame, enters the decoder as a bias shared by every vertex.
   ws.decoder_bias = ws.decoder_in_x.b;
   if (model.config.pose_code > 0) {
     for (int j = 0; j < kNumJoints; ++j) {
-      ws.joints_normalized.segment<kGcnJointFeatures>(j * kGcnJointFeatures) =
+      ws.pose_input.segment<kGcnJointFeatures>(j * kGcnJointFeatures) =
           (Xj.row(j).transpose() - model.joint_mean).cwiseProduct(model.joint_scale);
+    }
+    if (model.config.shape_input) {
+      ws.pose_input.tail<kGcnShapeFeatures>() =
+          (Eigen::Map<const Eigen::Matrix<float, kGcnShapeFeatures, 1>>(X_shape) - model.shape_mean).cwiseProduct(model.shape_scale);
     }
     // Bias first, then the product added in place: "W * x + b" in one expression makes Eigen allocate a temporary.
     ws.pose_hidden = model.pose_encoder[0].b;
-    ws.pose_hidden.noalias() += model.pose_encoder[0].W * ws.joints_normalized;
+    ws.pose_hidden.noalias() += model.pose_encoder[0].W * ws.pose_input;
     ws.pose_hidden = ws.pose_hidden.cwiseMax(slope * ws.pose_hidden);
     ws.pose_code = model.pose_encoder[1].b;
     ws.pose_code.noalias() += model.pose_encoder[1].W * ws.pose_hidden;
@@ -369,11 +409,12 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
       const int r0 = b * kBlock, len = std::min(kBlock, n - r0);
       // g: the weighted sum over each vertex's subgraph.
       aggregateSubgraphs(ws.code.data(), c, table_node, table_weight, p, r0, r0 + len, ws.aggregate.data());
-      // c: the decoder on [own input, own code, aggregate].
+      // c: the decoder on [own input, own code, aggregate, pose code, embedding].
       auto H0 = ws.dec_hidden0.middleRows(r0, len);
       H0.noalias() = Xg.middleRows(r0, len) * ws.decoder_in_x.W.transpose();
       H0.noalias() += ws.code.middleRows(r0, len) * W_code.transpose();
       H0.noalias() += ws.aggregate.middleRows(r0, len) * W_agg.transpose();
+      if (E > 0) H0.noalias() += model.vertex_embedding.middleRows(r0, len) * W_emb.transpose();
       H0.rowwise() += ws.decoder_bias.transpose();
       H0 = H0.cwiseMax(slope * H0);
       dense(H0, model.decoder[1], ws.dec_hidden1.middleRows(r0, len), true, slope);

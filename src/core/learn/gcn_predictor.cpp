@@ -42,7 +42,8 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
   garmentFeatures(frames_[0], frames_[1], frames_[2], r_cur_, r_prev_, rest_relative_, model_->fps, X_garment_.data(),
                   0, n);
   jointFeatures(frames_[0], frames_[1], frames_[2], model_->fps, X_joint_.data());
-  gcnForward(*model_, X_garment_.data(), X_joint_.data(), workspace_, delta_r_.data(), config_.threads);
+  gcnForward(*model_, X_garment_.data(), X_joint_.data(), frames_[2].betas.data(), workspace_, delta_r_.data(),
+             config_.threads);
   r_prev_.swap(r_cur_);
   advanceState(*model_, r_prev_, delta_r_, r_cur_);
   const float limit2 = static_cast<float>(config_.max_residual_m * config_.max_residual_m);

@@ -63,16 +63,18 @@ torch::Tensor leaky(const torch::Tensor& x, float slope) { return torch::leaky_r
 
 /// The network of gcn_model.h in LibTorch, on normalized inputs and outputs.
 struct GcnNetImpl : torch::nn::Module {
-  explicit GcnNetImpl(const GcnModelConfig& c) : config(c) {
+  GcnNetImpl(const GcnModelConfig& c, int64_t vertices) : config(c) {
     ge0 = register_module("ge0", torch::nn::Linear(kGcnGarmentFeatures, c.encoder_hidden));
     ge1 = register_module("ge1", torch::nn::Linear(c.encoder_hidden, c.latent));
     je0 = register_module("je0", torch::nn::Linear(kGcnJointFeatures, c.encoder_hidden));
     je1 = register_module("je1", torch::nn::Linear(c.encoder_hidden, c.latent));
     if (c.pose_code > 0) {
-      pe0 = register_module("pe0", torch::nn::Linear(kNumJoints * kGcnJointFeatures, 64));
+      pe0 = register_module("pe0", torch::nn::Linear(gcnPoseInputs(c), 64));
       pe1 = register_module("pe1", torch::nn::Linear(64, c.pose_code));
     }
-    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent + c.pose_code, c.decoder_hidden));
+    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent + c.pose_code + c.vertex_embedding,
+                                                 c.decoder_hidden));
+    if (c.vertex_embedding > 0) embedding = register_parameter("embedding", torch::zeros({vertices, c.vertex_embedding}));
     d1 = register_module("d1", torch::nn::Linear(c.decoder_hidden, c.decoder_hidden));
     d2 = register_module("d2", torch::nn::Linear(c.decoder_hidden, 3));
   }
@@ -85,21 +87,28 @@ struct GcnNetImpl : torch::nn::Module {
     return torch::cat({g, j}, 1).view({-1, config.latent});
   }
 
-  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12); empty without.
-  torch::Tensor poseCode(const torch::Tensor& Xj, int64_t frames) {
+  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12) and shape features
+  /// (frames x 10, read with shape_input); empty without a pose code.
+  torch::Tensor poseCode(const torch::Tensor& Xj, const torch::Tensor& Xs, int64_t frames) {
     if (config.pose_code == 0) return torch::Tensor();
-    return pe1(leaky(pe0(Xj.reshape({frames, kNumJoints * kGcnJointFeatures})), config.leaky_slope));
+    torch::Tensor in = Xj.reshape({frames, kNumJoints * kGcnJointFeatures});
+    if (config.shape_input) in = torch::cat({in, Xs}, 1);
+    return pe1(leaky(pe0(in), config.leaky_slope));
   }
 
-  /// `pose` holds each row's frame's pose code (rows x G), or is undefined without.
+  /// `pose` holds each row's frame's pose code (rows x G), or is undefined without; `vertex` each row's garment
+  /// vertex (its embedding's row).
   torch::Tensor decode(const torch::Tensor& x, const torch::Tensor& code, const torch::Tensor& aggregate,
-                       const torch::Tensor& pose) {
+                       const torch::Tensor& pose, const torch::Tensor& vertex) {
     const float s = config.leaky_slope;
-    const torch::Tensor in = pose.defined() ? torch::cat({x, code, aggregate, pose}, 1) : torch::cat({x, code, aggregate}, 1);
-    return d2(leaky(d1(leaky(d0(in), s)), s));
+    std::vector<torch::Tensor> in = {x, code, aggregate};
+    if (pose.defined()) in.push_back(pose);
+    if (config.vertex_embedding > 0) in.push_back(embedding.index_select(0, vertex));
+    return d2(leaky(d1(leaky(d0(torch::cat(in, 1)), s)), s));
   }
 
   GcnModelConfig config;
+  torch::Tensor embedding;  ///< N x E, or undefined
   torch::nn::Linear ge0{nullptr}, ge1{nullptr}, je0{nullptr}, je1{nullptr}, pe0{nullptr}, pe1{nullptr}, d0{nullptr},
       d1{nullptr}, d2{nullptr};
 };
@@ -123,6 +132,10 @@ void loadWeights(GcnNet& net, const GcnModel& model) {
     (*lin)->weight.copy_(torch::from_blob(dense->W.data(), {dense->W.rows(), dense->W.cols()}));
     (*lin)->bias.copy_(torch::from_blob(dense->b.data(), {dense->b.size()}));
   }
+  if (net->embedding.defined()) {
+    const MatrixXfR& E = model.vertex_embedding;
+    net->embedding.copy_(torch::from_blob(const_cast<float*>(E.data()), {E.rows(), E.cols()}));
+  }
 }
 
 void storeWeights(GcnNet& net, GcnModel& model) {
@@ -130,6 +143,10 @@ void storeWeights(GcnNet& net, GcnModel& model) {
     const torch::Tensor W = (*lin)->weight.detach().contiguous(), b = (*lin)->bias.detach().contiguous();
     dense->W = Eigen::Map<const MatrixXfR>(W.data_ptr<float>(), W.size(0), W.size(1));
     dense->b = Eigen::Map<const Eigen::VectorXf>(b.data_ptr<float>(), b.size(0));
+  }
+  if (net->embedding.defined()) {
+    const torch::Tensor E = net->embedding.detach().contiguous();
+    model.vertex_embedding = Eigen::Map<const MatrixXfR>(E.data_ptr<float>(), E.size(0), E.size(1));
   }
 }
 
@@ -144,7 +161,7 @@ struct Sample {
 
 /// Everything one step reads, for F frames, with the (noisy) state given.
 struct StepInputs {
-  MatrixXfR Xg, Xj;     ///< F N x 18, F 24 x 12 (raw)
+  MatrixXfR Xg, Xj, Xs;  ///< F N x 18, F 24 x 12, F x 10 (raw)
   MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t) (or r(t+1)), normalized by the output scale
 };
 
@@ -154,6 +171,7 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
   const int n = static_cast<int>(model.garment_rest.V.rows()), F = static_cast<int>(samples.size());
   in.Xg.resize(static_cast<Eigen::Index>(F) * n, kGcnGarmentFeatures);
   in.Xj.resize(static_cast<Eigen::Index>(F) * kNumJoints, kGcnJointFeatures);
+  in.Xs.resize(F, kGcnShapeFeatures);
   in.target.resize(static_cast<Eigen::Index>(F) * n, 3);
   for (int f = 0; f < F; ++f) {
     const GcnSequence& s = data.sequences[samples[f].seq];
@@ -162,6 +180,7 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
                     in.Xg.data() + static_cast<size_t>(f) * n * kGcnGarmentFeatures, 0, n);
     jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps,
                   in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
+    in.Xs.row(f) = s.body[t + 1].betas.transpose();
     const MatrixX3fR target = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - *r_cur[f]) : s.residual[t + 1];
     in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) = target * model.output_scale.cwiseInverse().asDiagonal();
   }
@@ -194,8 +213,9 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   const int n = static_cast<int>(model.garment_rest.V.rows());
   Eigen::VectorXd gs = Eigen::VectorXd::Zero(kGcnGarmentFeatures), gss = gs;
   Eigen::VectorXd js = Eigen::VectorXd::Zero(kGcnJointFeatures), jss = js;
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(kGcnShapeFeatures), sss = ss;
   Eigen::Vector3d os = Eigen::Vector3d::Zero();
-  long gn = 0, jn = 0;
+  long gn = 0, jn = 0, sn = 0;
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
   for (const GcnSequence& s : data.sequences) {
     if (s.spec.validation) continue;
@@ -208,6 +228,10 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
       gss += G.array().square().matrix().colwise().sum().transpose();
       js += J.colwise().sum().transpose();
       jss += J.array().square().matrix().colwise().sum().transpose();
+      const Eigen::VectorXd B = s.body[t + 1].betas.cast<double>();
+      ss += B;
+      sss += B.cwiseProduct(B);
+      ++sn;
       const MatrixX3fR out = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - s.residual[t]) : s.residual[t + 1];
       os += out.cast<double>().array().square().matrix().colwise().sum().transpose();
       gn += n;
@@ -225,6 +249,13 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   model.garment_scale = scale(gs, gss, gn).cast<float>();
   model.joint_mean = (js / jn).cast<float>();
   model.joint_scale = scale(js, jss, jn).cast<float>();
+  model.shape_mean = (ss / sn).cast<float>();
+  model.shape_scale = scale(ss, sss, sn).cast<float>();
+  for (int k = 0; k < kGcnShapeFeatures; ++k) {
+    // A beta the training bodies never varied would reach the network unnormalized and untrained on another body.
+    const double mean = ss[k] / sn;
+    if (sss[k] / sn - mean * mean <= 1e-12) model.shape_scale[k] = 0.0f;
+  }
   model.output_scale = (os / gn).cwiseSqrt().cwiseMax(1e-5).cast<float>();
   if (!model.config.state_input) {
     // Channels 0-5 are r(t) and r(t) - r(t-1): a zero scale removes them from every layer.
@@ -233,9 +264,10 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   }
 }
 
-MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint) {
+MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint,
+                           const MatrixXfR& X_shape) {
   torch::NoGradGuard no_grad;
-  GcnNet net(model.config);
+  GcnNet net(model.config, model.garment_rest.V.rows());
   loadWeights(net, model);
   const int n = static_cast<int>(model.garment_rest.V.rows()), p = model.table.width;
   const torch::Tensor xg = normalized(X_garment, model.garment_mean, model.garment_scale);
@@ -244,9 +276,11 @@ MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, co
   const torch::Tensor weight = torch::from_blob(const_cast<float*>(model.table.weight.data()), {n, p});
   const torch::Tensor code = net->encode(xg, xj, 1);
   const torch::Tensor agg = SubgraphAggregate::apply(code, node, weight);
-  const torch::Tensor pose = net->poseCode(xj, 1);
+  const torch::Tensor xs = normalized(X_shape, model.shape_mean, model.shape_scale);
+  const torch::Tensor pose = net->poseCode(xj, xs, 1);
   const torch::Tensor out =
-      net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose).contiguous();
+      net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose,
+                  torch::arange(n, torch::kLong)).contiguous();
   MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(out.data_ptr<float>(), n, 3);
   return dr * model.output_scale.asDiagonal();
 }
@@ -269,7 +303,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   model.source_topology_hash = topologyHash(source);
   fitNormalization(data, model);
 
-  GcnNet net(config.model);
+  GcnNet net(config.model, n);
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   int start_epoch = 0;
   double earlier_seconds = 0.0;
@@ -294,6 +328,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   const int p = model.table.width;
   const torch::Tensor full_node = torch::from_blob(model.table.node.data(), {n, p}, torch::kInt32).clone();
   const torch::Tensor full_weight = torch::from_blob(model.table.weight.data(), {n, p}).clone();
+  const torch::Tensor all_vertices = torch::arange(n, torch::kLong);
 
   const int total_epochs = config.epochs + config.rollout_epochs;
   const long total_iterations = static_cast<long>(config.epochs) * config.iterations_per_epoch +
@@ -331,7 +366,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
         }
         buildStep(data, model, samples, rc, rp, in);
         std::vector<int32_t> nodes(static_cast<size_t>(F) * B * p), self(static_cast<size_t>(F) * B),
-            self_code(static_cast<size_t>(F) * B);
+            self_code(static_cast<size_t>(F) * B), self_vertex(static_cast<size_t>(F) * B);
         std::vector<float> weights(nodes.size());
         std::vector<int> order(n);
         std::iota(order.begin(), order.end(), 0);
@@ -341,6 +376,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
             const int v = order[b], row = f * B + b;
             self[row] = f * n + v;
             self_code[row] = f * (n + kNumJoints) + v;
+            self_vertex[row] = v;
             for (int k = 0; k < p; ++k) {
               nodes[static_cast<size_t>(row) * p + k] = f * (n + kNumJoints) + model.table.node[static_cast<size_t>(v) * p + k];
               weights[static_cast<size_t>(row) * p + k] = model.table.weight[static_cast<size_t>(v) * p + k];
@@ -356,10 +392,11 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
         const torch::Tensor agg = SubgraphAggregate::apply(code, node_t, weight_t);
         const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor pose = net->poseCode(xj, F);
+        const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale), F);
         const torch::Tensor frame_of_row = torch::arange(F, torch::kLong).repeat_interleave(B);
+        const torch::Tensor self_vertex_t = torch::from_blob(self_vertex.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg,
-                                               pose.defined() ? pose.index_select(0, frame_of_row) : pose);
+                                               pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
         const torch::Tensor target =
             torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
         loss = (pred - target).square().sum(1).mean();
@@ -382,9 +419,9 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
           const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
           const torch::Tensor code = net->encode(xg, xj, 1);
           const torch::Tensor agg = SubgraphAggregate::apply(code, full_node, full_weight);
-          const torch::Tensor pose = net->poseCode(xj, 1);
-          const torch::Tensor pred =
-              net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose);
+          const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale), 1);
+          const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
+                                                 pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
           const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
           losses.push_back((pred - target).square().sum(1).mean());
           const torch::Tensor step = pred.detach().contiguous();

@@ -98,6 +98,11 @@ Command addTrainGcn(CLI::App& app) {
                "predict r(t+1) itself (--absolute, default) or its change (--delta)");
   cmd->add_flag("--state,!--no-state", c.model.state_input,
                 "the network sees its own state r(t), r(t-1) (--state) or not (--no-state, default; needs --absolute)");
+  cmd->add_flag("--shape,!--no-shape", c.model.shape_input,
+                "the body's betas join the pose code's input (--shape) or not (--no-shape)")
+      ->capture_default_str();
+  cmd->add_option("--embedding", c.model.vertex_embedding, "learned code per garment vertex, channels (0: none)")
+      ->capture_default_str();
   cmd->add_option("--pose-code", c.model.pose_code, "width of the per-frame pose code (0: none)")->capture_default_str();
   cmd->add_option("--p", c.model.sampler.size_p, "subgraph size p")->capture_default_str();
   cmd->add_option("--alpha", c.model.sampler.alpha, "garment decay alpha")->capture_default_str();

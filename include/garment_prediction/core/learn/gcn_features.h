@@ -19,6 +19,9 @@ constexpr int kGcnGarmentFeatures = 18;
 /// Joint features, in the pelvis frame at t+1: position relative to the pelvis [m], velocity t -> t+1 and
 /// t-1 -> t [m/s], gravity direction.
 constexpr int kGcnJointFeatures = 12;
+/// Body shape features, once per frame: the skinned body's betas [unitless] (the pose code's input beside the
+/// joints when a model has shape_input).
+constexpr int kGcnShapeFeatures = kNumBetas;
 
 using MatrixXfR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using MatrixX9fR = Eigen::Matrix<float, Eigen::Dynamic, 9, Eigen::RowMajor>;
@@ -30,6 +33,7 @@ struct BodyFrame {
   MatrixX9fR rotation;         ///< N x 9 per-vertex frames R_i, row-major 3 x 3 (columns: the frame's axes)
   JointsF joints_m;            ///< 24 x 3 joint positions [m]
   Eigen::Matrix3f pelvis_rotation;
+  Eigen::Matrix<float, kGcnShapeFeatures, 1> betas;  ///< the shape the skinner's body has [unitless]
 };
 
 /// Fills `out` for `pose` (resizes only on the first call). The skinner's body must have the pose's shape.

@@ -2,16 +2,18 @@
 // The subgraph GCN's weights, its file, and its fused forward pass (paper eq. 12): per node an encoder (garment
 // vertices and joints have their own), the aggregation g over each vertex's sampled subgraph (a weighted sum over
 // the fixed-width table of subgraph_sampler.h), and the update c, a decoder of [own input, own code, aggregate,
-// pose code] that outputs the change of the residual r (gcn_features.h) from t to t+1.
+// pose code, own learned embedding] that outputs the change of the residual r (gcn_features.h) from t to t+1.
 // The pose code is our addition to the paper: all 24 joints' features through a small MLP, once per frame, given to
-// every vertex. A subgraph of p nodes (the paper's 145; the shipped models use 64) spans a few rings of the mesh and a
+// every vertex; with shape_input the body's betas join its input, so one model dresses several bodies (a single
+// shape-0 model beat the two-shape one by 12 mm on shape 0 without them: README). A subgraph of p nodes (the paper's 145; the shipped models use 64) spans a few rings of the mesh and a
 // few joints; a shirt slides as a
 // whole with the pose (physics shows 10 cm of it), which a static per-pose peer (TailorNet's MLP) captures from the
 // whole pose and the local subgraph alone did not (measured: README). It costs one 288 -> 64 -> G MLP per frame.
 //
 // File (HDF5, written by gp train-gcn): version, garment name, topology hash, the garment it predicts on
 // (garment_vertices, garment_faces, body rest frame [m]), the subgraph table (table_node, table_weight), the
-// normalization (garment_mean, garment_scale, joint_mean, joint_scale, output_scale), and each dense layer as
+// normalization (garment_mean, garment_scale, joint_mean, joint_scale, output_scale; shape_mean, shape_scale with
+// shape_input), and each dense layer as
 // <stack>_<k>_weight (out x in) and <stack>_<k>_bias; attributes: config and training notes.
 
 #include <cstdint>
@@ -39,6 +41,13 @@ struct GcnModelConfig {
   /// false: the network never sees its state r(t), r(t-1) (their normalization scale is 0): a per-frame model of
   /// pose and body motion (skinned velocities included), stable by construction (with delta_output false).
   bool state_input = false;
+  /// true: the body's betas (kGcnShapeFeatures) join the 24 joints' features in the pose code's input (needs
+  /// pose_code > 0). Files without the attribute predate it: off.
+  bool shape_input = false;
+  /// E: a learned code per garment vertex, given to the decoder beside its inputs (0: none). The node-adaptive
+  /// embeddings of spatio-temporal GCNs (AGCRN, Graph WaveNet): what a vertex's rest position and subgraph do not
+  /// say of how it hangs. Files without the attribute predate it: 0.
+  int vertex_embedding = 0;
   float leaky_slope = 0.1f; ///< Leaky ReLU after every layer but a stack's last
   SamplerConfig sampler;    ///< p, alpha, beta
 };
@@ -52,10 +61,13 @@ struct GcnModel {
   GcnModelConfig config;
   std::vector<DenseLayer> garment_encoder;  ///< kGcnGarmentFeatures -> hidden -> latent
   std::vector<DenseLayer> joint_encoder;    ///< kGcnJointFeatures -> hidden -> latent
-  std::vector<DenseLayer> pose_encoder;     ///< 24 kGcnJointFeatures -> 64 -> pose_code (empty if pose_code is 0)
-  std::vector<DenseLayer> decoder;          ///< kGcnGarmentFeatures + 2 latent + pose_code -> hidden -> hidden -> 3
+  std::vector<DenseLayer> pose_encoder;     ///< 24 kGcnJointFeatures (+ kGcnShapeFeatures) -> 64 -> pose_code
+                                            ///< (empty if pose_code is 0)
+  std::vector<DenseLayer> decoder;          ///< kGcnGarmentFeatures + 2 latent + pose_code + E -> hidden -> hidden -> 3
+  MatrixXfR vertex_embedding;               ///< N x E (config.vertex_embedding)
   Eigen::VectorXf garment_mean, garment_scale;  ///< input normalization: (x - mean) * scale
   Eigen::VectorXf joint_mean, joint_scale;
+  Eigen::VectorXf shape_mean, shape_scale;  ///< kGcnShapeFeatures each; a scale of 0 drops a beta never varied
   Eigen::Vector3f output_scale = Eigen::Vector3f::Ones();  ///< output [m] = decoder output * output_scale
   SubgraphTable table;
   TriangleMesh garment_rest;  ///< the mesh the model predicts on, body rest pose [m]
@@ -65,6 +77,11 @@ struct GcnModel {
   double fps = 30.0;          ///< frame rate it was trained at [Hz]
   std::map<std::string, std::string> notes;  ///< training provenance (seed, dataset, error), stored as attributes
 };
+
+/// Width of the pose encoder's input: the 24 joints' features, plus the betas with shape_input.
+inline int gcnPoseInputs(const GcnModelConfig& c) {
+  return kNumJoints * kGcnJointFeatures + (c.shape_input ? kGcnShapeFeatures : 0);
+}
 
 /// Fresh weights (uniform +-1/sqrt(in), seeded), identity normalization, for `garment_rest` and `table`.
 GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_rest, SubgraphTable table,
@@ -104,13 +121,14 @@ struct GcnWorkspace {
   MatrixXfR dec_hidden0, dec_hidden1;  ///< N x decoder hidden
   // Layers with the input normalization folded in.
   DenseLayer garment_in, joint_in, decoder_in_x;
-  Eigen::VectorXf joints_normalized, pose_hidden, pose_code, decoder_bias;  ///< per frame
+  Eigen::VectorXf pose_input, pose_hidden, pose_code, decoder_bias;  ///< per frame
 };
 
-/// The fused forward pass: X_garment (N x kGcnGarmentFeatures, raw, row-major), X_joint (24 x kGcnJointFeatures)
-/// -> the output (N x 3) [m]: delta r, or r(t+1) (config.delta_output), on `threads` threads (OpenMP, rows split
-/// in blocks). Allocates nothing.
-void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, GcnWorkspace& ws,
-                float* delta_r, int threads);
+/// The fused forward pass: X_garment (N x kGcnGarmentFeatures, raw, row-major), X_joint (24 x kGcnJointFeatures),
+/// X_shape (kGcnShapeFeatures: the betas at t+1, BodyFrame::betas; read only with config.shape_input) -> the output
+/// (N x 3) [m]: delta r, or r(t+1) (config.delta_output), on `threads` threads (OpenMP, rows split in blocks).
+/// Allocates nothing.
+void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, const float* X_shape,
+                GcnWorkspace& ws, float* delta_r, int threads);
 
 }  // namespace gp
