@@ -352,6 +352,7 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   c.model.decoder_hidden = 16;
   c.model.sampler.size_p = 16;
   c.model.pose_code = 0;  // the law is local; a pose code would only memorize the one training motion
+  c.model.shape_input = false;  // one body
   c.model.delta_output = true;  // the law has memory: the model must see and integrate its state
   c.model.state_input = true;
   c.model.vertex_embedding = 2;
@@ -385,6 +386,40 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   const gp::GcnModel init = gp::initGcnModel(c.model, mesh, gp::sampleSubgraphs(graphOf(mesh), c.model.sampler), c.seed);
   ASSERT_EQ(init.vertex_embedding.rows(), m.vertex_embedding.rows());
   EXPECT_GT((m.vertex_embedding - init.vertex_embedding).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  const gp::GcnDataset data = syntheticDataset(mesh);
+  gp::GcnTrainConfig c;
+  c.model.encoder_hidden = 8;
+  c.model.latent = 8;
+  c.model.decoder_hidden = 8;
+  c.model.sampler.size_p = 16;
+  c.model.shape_input = false;
+  c.model.pose_code = 0;
+  c.epochs = 3;
+  c.iterations_per_epoch = 30;
+  c.frames_per_batch = 2;
+  c.vertices_per_frame = 32;
+  c.threads = 1;
+  const gp::GcnModel last = gp::trainGcn(data, c);
+  // An average that forgets at once is the last iterate: the average follows the weights.
+  c.weight_average = 1e-9;
+  const gp::GcnModel nearly_last = gp::trainGcn(data, c);
+  EXPECT_LT((nearly_last.decoder[0].W - last.decoder[0].W).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((nearly_last.vertex_embedding - last.vertex_embedding).cwiseAbs().maxCoeff(), 1e-6f);
+  // A long average is another model, and the one the last report validated.
+  c.weight_average = 0.95;
+  std::vector<gp::GcnEpochReport> reports;
+  const gp::GcnModel averaged = gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
+  EXPECT_GT((averaged.decoder[0].W - last.decoder[0].W).cwiseAbs().maxCoeff(), 1e-4f);
+  std::vector<MatrixX3fR> X;
+  gp::rolloutGcn(averaged, data, data.sequences[1], 1, X);
+  EXPECT_NEAR(reports.back().validation_error_mm, 1000.0 * gp::meanVertexDistance(X, data.sequences[1].physics, 1), 1e-9);
+  gp::rolloutGcn(last, data, data.sequences[1], 1, X);
+  EXPECT_GT(std::abs(reports.back().validation_error_mm - 1000.0 * gp::meanVertexDistance(X, data.sequences[1].physics, 1)),
+            1e-6);
 }
 
 TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {

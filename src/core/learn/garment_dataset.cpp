@@ -50,6 +50,13 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       {"random1", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 1), false},
       {"random2", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 2), false},
       {"random3", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 3), false},
+      // Six more random motions: the GCN overfits the first three (README, The subgraph GCN).
+      {"random4", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 4), false},
+      {"random5", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 5), false},
+      {"random6", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 6), false},
+      {"random7", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 7), false},
+      {"random8", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 8), false},
+      {"random9", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 9), false},
       {"cmu01_01", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false},
       {"cmu01_03", config.cmu_dir + "/01_03.bvh", ProceduralConfig(), true},
       {"random101", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 101), true},

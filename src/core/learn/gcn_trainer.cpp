@@ -318,6 +318,14 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     ckpt.restore(optimizer, start_epoch, earlier_seconds);
   }
   loadWeights(net, model);
+  // The running average lives in a second network; the checkpoint keeps it beside the last iterate.
+  const bool averaging = config.weight_average > 0.0;
+  const std::string average_path = ckpt.dir + "/average.h5";
+  GcnNet average(config.model, n);
+  if (averaging) {
+    loadWeights(average, config.resume && std::filesystem::exists(average_path) ? loadGcnModel(average_path) : model);
+  }
+  const std::vector<torch::Tensor> params = net->parameters(), average_params = average->parameters();
 
   std::vector<Sample> pool;
   for (size_t s = 0; s < data.sequences.size(); ++s) {
@@ -434,26 +442,44 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
       loss.backward();
       torch::nn::utils::clip_grad_norm_(net->parameters(), config.grad_clip);
       optimizer.step();
+      if (averaging) {
+        torch::NoGradGuard no_grad;
+        const double k = static_cast<double>(iterations_done);
+        const double decay = std::min(config.weight_average, (1.0 + k) / (10.0 + k));
+        for (size_t i = 0; i < params.size(); ++i) average_params[i].mul_(decay).add_(params[i].detach(), 1.0 - decay);
+      }
       loss_sum += loss.item<double>();
-      if (on_progress) on_progress(++iterations_done, total_iterations);
+      ++iterations_done;
+      if (on_progress) on_progress(iterations_done, total_iterations);
     }
     storeWeights(net, model);
+    GcnModel averaged;
+    if (averaging) {
+      averaged = model;
+      storeWeights(average, averaged);
+    }
+    const GcnModel& reported = averaging ? averaged : model;
     GcnEpochReport r;
     r.epoch = epoch + 1;
     r.stage = rollout ? "rollout" : "one_step";
     r.train_loss = loss_sum / iterations;
-    r.validation_error_mm = validationErrorMm(model, data, config.threads, false);
-    r.validation_one_step_mm = validationErrorMm(model, data, config.threads, true);
+    r.validation_error_mm = validationErrorMm(reported, data, config.threads, false);
+    r.validation_one_step_mm = validationErrorMm(reported, data, config.threads, true);
     r.learning_rate = lr;
     r.seconds = earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     model.notes["validation_error_mm"] = std::to_string(r.validation_error_mm);
     model.notes["train_seconds"] = std::to_string(r.seconds);
     model.notes["seed"] = std::to_string(config.seed);
     if (!config.checkpoint_dir.empty()) {
+      if (averaging) {
+        averaged.notes = model.notes;
+        saveGcnModel(averaged, average_path);
+      }
       ckpt.write([&](const std::string& path) { saveGcnModel(model, path); }, optimizer, epoch + 1, r.seconds);
     }
     if (on_epoch) on_epoch(r);
   }
+  if (averaging) storeWeights(average, model);
   return model;
 }
 

@@ -38,7 +38,7 @@ struct GarmentDatasetConfig {
 Betas datasetBodyShape(int index);
 
 /// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
-/// (three seeds) and CMU 01_01; validation on CMU 01_03 and two random seeds never trained on; every motion on both
+/// (nine seeds) and CMU 01_01; validation on CMU 01_03 and two random seeds never trained on; every motion on both
 /// body shapes.
 std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
 

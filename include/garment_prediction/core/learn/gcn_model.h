@@ -43,11 +43,11 @@ struct GcnModelConfig {
   bool state_input = false;
   /// true: the body's betas (kGcnShapeFeatures) join the 24 joints' features in the pose code's input (needs
   /// pose_code > 0). Files without the attribute predate it: off.
-  bool shape_input = false;
+  bool shape_input = true;
   /// E: a learned code per garment vertex, given to the decoder beside its inputs (0: none). The node-adaptive
   /// embeddings of spatio-temporal GCNs (AGCRN, Graph WaveNet): what a vertex's rest position and subgraph do not
   /// say of how it hangs. Files without the attribute predate it: 0.
-  int vertex_embedding = 0;
+  int vertex_embedding = 8;
   float leaky_slope = 0.1f; ///< Leaky ReLU after every layer but a stack's last
   SamplerConfig sampler;    ///< p, alpha, beta
 };

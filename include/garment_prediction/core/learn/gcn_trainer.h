@@ -7,6 +7,8 @@
 //   2. rollout: full frames unrolled over K steps from a physics state, each step fed the model's own detached
 //      output, K rising with a curriculum (HOOD: 1 + iteration / rollout_ramp, at most rollout_max_steps),
 //      gradients clipped.
+// With weight_average, the model validated and returned is a running average of the weights over the last few
+// hundred iterations, which smooths the epoch-to-epoch noise of one minibatch's last steps.
 // The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis). Validation runs the
 // fused pass (gcn_model.h) over whole validation sequences from the physics' first frame and reports the mean vertex
 // error against physics [mm] every epoch.
@@ -34,6 +36,9 @@ struct GcnTrainConfig {
   int rollout_ramp = 100;             ///< iterations per added unrolled step
   double rollout_learning_rate = 5e-4;
   double grad_clip = 1.0;             ///< global gradient norm limit
+  /// Decay of the running average of the weights (Polyak; the warm-up min(decay, (1 + k) / (10 + k)) at iteration
+  /// k): the model validated and returned is the average, training continues from the last iterate. 0: no average.
+  double weight_average = 0.0;
   int threads = 2;                    ///< LibTorch intra-op threads
   std::string checkpoint_dir;         ///< checkpoint after every epoch here (empty: none)
   bool resume = false;                ///< continue from checkpoint_dir
