@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <queue>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -420,6 +422,20 @@ TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
   gp::rolloutGcn(last, data, data.sequences[1], 1, X);
   EXPECT_GT(std::abs(reports.back().validation_error_mm - 1000.0 * gp::meanVertexDistance(X, data.sequences[1].physics, 1)),
             1e-6);
+  // A run stopped after its second epoch and resumed from its checkpoint ends with the same average.
+  c.checkpoint_dir = gp_test::tmpPath("gcn_average_ckpt");
+  std::filesystem::remove_all(c.checkpoint_dir);
+  try {
+    gp::trainGcn(data, c, [](const gp::GcnEpochReport& r) {
+      if (r.epoch == 2) throw std::runtime_error("stop");
+    });
+    FAIL() << "the run was not stopped";
+  } catch (const std::runtime_error&) {
+  }
+  c.resume = true;
+  const gp::GcnModel resumed = gp::trainGcn(data, c);
+  EXPECT_EQ(resumed.decoder[0].W, averaged.decoder[0].W);
+  EXPECT_EQ(resumed.vertex_embedding, averaged.vertex_embedding);
 }
 
 TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {

@@ -473,6 +473,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     if (!config.checkpoint_dir.empty()) {
       if (averaging) {
         averaged.notes = model.notes;
+        std::filesystem::create_directories(ckpt.dir);
         saveGcnModel(averaged, average_path);
       }
       ckpt.write([&](const std::string& path) { saveGcnModel(model, path); }, optimizer, epoch + 1, r.seconds);
