@@ -405,6 +405,7 @@ TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
   c.frames_per_batch = 2;
   c.vertices_per_frame = 32;
   c.threads = 1;
+  c.weight_average = 0.0;
   const gp::GcnModel last = gp::trainGcn(data, c);
   // An average that forgets at once is the last iterate: the average follows the weights.
   c.weight_average = 1e-9;

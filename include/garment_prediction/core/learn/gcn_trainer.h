@@ -38,7 +38,9 @@ struct GcnTrainConfig {
   double grad_clip = 1.0;             ///< global gradient norm limit
   /// Decay of the running average of the weights (Polyak; the warm-up min(decay, (1 + k) / (10 + k)) at iteration
   /// k): the model validated and returned is the average, training continues from the last iterate. 0: no average.
-  double weight_average = 0.0;
+  /// 0.995 (about the last 200 iterations), long sleeves: 2-6 mm lower validation error than the last iterate over
+  /// epochs 1-4, the same after the sixth (52.0 against 52.1 mm, README): a steadier model at every epoch.
+  double weight_average = 0.995;
   int threads = 2;                    ///< LibTorch intra-op threads
   std::string checkpoint_dir;         ///< checkpoint after every epoch here (empty: none)
   bool resume = false;                ///< continue from checkpoint_dir
