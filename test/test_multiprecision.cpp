@@ -532,6 +532,22 @@ TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
   EXPECT_EQ(W_mp.rows(), mp.mesh.V.rows());
   EXPECT_GE(W_mp.minCoeff(), 0.0);
   EXPECT_LT((W_mp.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
+  // Shares of the original carried by each multi-precision vertex (the GCN's loss weights): they add up to the
+  // shirt's vertex count; a vertex of the coarsened parts carries more than one original vertex on average, one of
+  // the refined parts less (a share of 1 everywhere, a count of rows per source, would tell them apart neither).
+  const Eigen::VectorXd share = mp.original_from_mp.sourceShares();
+  ASSERT_EQ(share.size(), mp.mesh.V.rows());
+  EXPECT_NEAR(share.sum(), static_cast<double>(shirt.V.rows()), 1e-6);
+  double low = 0, high = 0;
+  int n_low = 0, n_high = 0;
+  for (int i = 0; i < share.size(); ++i) {
+    if (mp.labels[i] == gp::Region::kLow) low += share[i], ++n_low;
+    if (mp.labels[i] == gp::Region::kHigh) high += share[i], ++n_high;
+  }
+  ASSERT_GT(n_low, 0);
+  ASSERT_GT(n_high, 0);
+  EXPECT_GT(low / n_low, 1.2);
+  EXPECT_LT(high / n_high, 0.8);
 }
 
 TEST(MeshTransfer, ClosestPointsKeepToTheirOwnLayer) {

@@ -24,8 +24,11 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
   if (options.multiprecision) {
     d.garment.V = division.sequence.frames.front().cast<double>();
     d.garment.F = division.sequence.rest.F;
+    const Eigen::VectorXd share = division.original_from_mp.sourceShares();
+    d.original_share = (share * (share.size() / share.sum())).cast<float>();
   } else {
     d.garment = division.original;
+    d.original_share = Eigen::VectorXf::Ones(d.garment.V.rows());
   }
   d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
   SmplBody rest_body(d.body_model);

@@ -337,6 +337,10 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   const torch::Tensor full_node = torch::from_blob(model.table.node.data(), {n, p}, torch::kInt32).clone();
   const torch::Tensor full_weight = torch::from_blob(model.table.weight.data(), {n, p}).clone();
   const torch::Tensor all_vertices = torch::arange(n, torch::kLong);
+  const torch::Tensor share = [&] {
+    if (!config.original_share_loss || data.original_share.size() != n) return torch::ones({n});
+    return torch::from_blob(const_cast<float*>(data.original_share.data()), {n}).clone();
+  }();
 
   const int total_epochs = config.epochs + config.rollout_epochs;
   const long total_iterations = static_cast<long>(config.epochs) * config.iterations_per_epoch +
@@ -407,7 +411,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
                                                pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
         const torch::Tensor target =
             torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
-        loss = (pred - target).square().sum(1).mean();
+        loss = ((pred - target).square().sum(1) * share.index_select(0, self_vertex_t)).mean();
       } else {
         // Stage 2: one sequence window unrolled on whole frames, each step fed the model's detached output.
         const int global_it = (epoch - config.epochs) * config.rollout_iterations_per_epoch + it;
@@ -431,7 +435,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
           const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
                                                  pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
           const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
-          losses.push_back((pred - target).square().sum(1).mean());
+          losses.push_back(((pred - target).square().sum(1) * share).mean());
           const torch::Tensor step = pred.detach().contiguous();
           const MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(step.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
           r_prev = r_cur;

@@ -22,6 +22,12 @@ void MeshTransfer::addRow(const std::vector<std::pair<int, double>>& entries) {
   row_start.push_back(static_cast<int>(index.size()));
 }
 
+Eigen::VectorXd MeshTransfer::sourceShares() const {
+  Eigen::VectorXd share = Eigen::VectorXd::Zero(num_sources);
+  for (size_t k = 0; k < index.size(); ++k) share[index[k]] += weight[k];
+  return share;
+}
+
 void MeshTransfer::checkSources(long source_rows) const {
   if (source_rows != num_sources) {
     throw InputError("mesh transfer: the input has " + std::to_string(source_rows) + " rows, the map reads " +

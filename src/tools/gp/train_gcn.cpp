@@ -109,6 +109,9 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_option("--beta", c.model.sampler.beta, "hop decay beta")->capture_default_str();
   cmd->add_option("--average", c.weight_average, "decay of the weights' running average, the model kept (0: none)")
       ->capture_default_str();
+  cmd->add_flag("--share-loss,!--no-share-loss", c.original_share_loss,
+                "weigh each vertex's loss by its share of the original garment (--share-loss) or not")
+      ->capture_default_str();
   cmd->add_option("--threads", c.threads, "LibTorch threads")->capture_default_str();
   cmd->add_option("--checkpoint-dir", c.checkpoint_dir, "checkpoints (default: <out>.ckpt)");
   cmd->add_flag("--resume", c.resume, "continue from the checkpoint");

@@ -32,6 +32,11 @@ struct GcnDataset {
   std::shared_ptr<const BodyModel> body_model;
   std::vector<GcnSequence> sequences;
   MatrixX3fR rest_relative;          ///< garment rest positions relative to the rest pelvis (zero shape) [m]
+  /// Per vertex of the model's mesh, its share of the original garment's vertices (the division's
+  /// MeshTransfer::sourceShares, scaled to mean 1; ones on the original mesh): the multi-precision mesh has more
+  /// vertices where the cloth folds, so an unweighted loss over it is not the error gp eval measures on the
+  /// original garment.
+  Eigen::VectorXf original_share;
 };
 
 struct GcnDatasetOptions {

@@ -9,7 +9,8 @@
 //      gradients clipped.
 // With weight_average, the model validated and returned is a running average of the weights over the last few
 // hundred iterations, which smooths the epoch-to-epoch noise of one minibatch's last steps.
-// The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis). Validation runs the
+// The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis), each vertex weighed
+// by its share of the original garment (original_share_loss). Validation runs the
 // fused pass (gcn_model.h) over whole validation sequences from the physics' first frame and reports the mean vertex
 // error against physics [mm] every epoch.
 
@@ -36,6 +37,10 @@ struct GcnTrainConfig {
   int rollout_ramp = 100;             ///< iterations per added unrolled step
   double rollout_learning_rate = 5e-4;
   double grad_clip = 1.0;             ///< global gradient norm limit
+  /// true: each vertex's loss weighs its share of the original garment (GcnDataset::original_share), the error
+  /// gp eval measures; false: every vertex of the model's mesh alike (the paper's eq. 14). Long sleeves: 47.0
+  /// against 48.4 mm on the original garment, 53.6 against 53.1 mm where it folds (README).
+  bool original_share_loss = true;
   /// Decay of the running average of the weights (Polyak; the warm-up min(decay, (1 + k) / (10 + k)) at iteration
   /// k): the model validated and returned is the average, training continues from the last iterate. 0: no average.
   /// 0.995 (about the last 200 iterations), long sleeves: 2-6 mm lower validation error than the last iterate over

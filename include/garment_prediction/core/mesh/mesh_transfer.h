@@ -30,6 +30,10 @@ struct MeshTransfer {
 
   /// Throws InputError unless `source_rows` == num_sources.
   void checkSources(long source_rows) const;
+
+  /// Per source vertex, the sum of its weights over all rows (num_sources): how many target points it carries. The
+  /// shares sum to rows() (every row sums to 1).
+  Eigen::VectorXd sourceShares() const;
 };
 
 /// Throws InputError naming the row unless every index is in [0, num_sources), every weight finite and every row's
