@@ -277,8 +277,8 @@ GcnModel loadGcnModel(const std::string& path) {
   c.sampler.max_hops = readInt(in, "sampler_max_hops");
   const int max_width = 4096;
   if (c.encoder_hidden < 1 || c.latent < 1 || c.decoder_hidden < 1 || c.encoder_hidden > max_width ||
-      c.latent > max_width || c.decoder_hidden > max_width || c.pose_code < 0 || c.pose_code > max_width || c.vertex_embedding < 0 || c.vertex_embedding > max_width ||
-      c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
+      c.latent > max_width || c.decoder_hidden > max_width || c.pose_code < 0 || c.pose_code > max_width ||
+      c.vertex_embedding < 0 || c.vertex_embedding > max_width || c.sampler.size_p < 1 || c.sampler.size_p > 100000) {
     throw FileError(path + ": widths or subgraph size out of range");
   }
   const H5Array V = in.read("garment_vertices", {0, 3});

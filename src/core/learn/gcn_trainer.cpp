@@ -239,23 +239,20 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
     }
   }
   if (gn == 0) throw InputError("no training frames to normalize with");
-  auto scale = [](const Eigen::VectorXd& sum, const Eigen::VectorXd& sq, long count) {
+  // `constant`: the scale of a feature that never varied (1 keeps gravity of a joint that never turns from blowing
+  // up; 0 drops it).
+  auto scale = [](const Eigen::VectorXd& sum, const Eigen::VectorXd& sq, long count, double constant) {
     const Eigen::VectorXd mean = sum / count;
     const Eigen::VectorXd var = (sq / count - mean.cwiseProduct(mean)).cwiseMax(0.0);
-    // Constant features (gravity of a joint that never turns) keep scale 1 instead of blowing up.
-    return Eigen::VectorXd(var.unaryExpr([](double v) { return v > 1e-12 ? 1.0 / std::sqrt(v) : 1.0; }));
+    return Eigen::VectorXd(var.unaryExpr([&](double v) { return v > 1e-12 ? 1.0 / std::sqrt(v) : constant; }));
   };
   model.garment_mean = (gs / gn).cast<float>();
-  model.garment_scale = scale(gs, gss, gn).cast<float>();
+  model.garment_scale = scale(gs, gss, gn, 1.0).cast<float>();
   model.joint_mean = (js / jn).cast<float>();
-  model.joint_scale = scale(js, jss, jn).cast<float>();
+  model.joint_scale = scale(js, jss, jn, 1.0).cast<float>();
   model.shape_mean = (ss / sn).cast<float>();
-  model.shape_scale = scale(ss, sss, sn).cast<float>();
-  for (int k = 0; k < kGcnShapeFeatures; ++k) {
-    // A beta the training bodies never varied would reach the network unnormalized and untrained on another body.
-    const double mean = ss[k] / sn;
-    if (sss[k] / sn - mean * mean <= 1e-12) model.shape_scale[k] = 0.0f;
-  }
+  // A beta the training bodies never varied would reach untrained weights on another body: dropped.
+  model.shape_scale = scale(ss, sss, sn, 0.0).cast<float>();
   model.output_scale = (os / gn).cwiseSqrt().cwiseMax(1e-5).cast<float>();
   if (!model.config.state_input) {
     // Channels 0-5 are r(t) and r(t) - r(t-1): a zero scale removes them from every layer.

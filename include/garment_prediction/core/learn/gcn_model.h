@@ -5,10 +5,10 @@
 // pose code, own learned embedding] that outputs the change of the residual r (gcn_features.h) from t to t+1.
 // The pose code is our addition to the paper: all 24 joints' features through a small MLP, once per frame, given to
 // every vertex; with shape_input the body's betas join its input, so one model dresses several bodies (a single
-// shape-0 model beat the two-shape one by 12 mm on shape 0 without them: README). A subgraph of p nodes (the paper's 145; the shipped models use 64) spans a few rings of the mesh and a
-// few joints; a shirt slides as a
-// whole with the pose (physics shows 10 cm of it), which a static per-pose peer (TailorNet's MLP) captures from the
-// whole pose and the local subgraph alone did not (measured: README). It costs one 288 -> 64 -> G MLP per frame.
+// shape-0 model beat the two-shape one by 12 mm on shape 0 without them: README). A subgraph of p nodes (the
+// paper's 145; the shipped models use 64) spans a few rings of the mesh and a few joints; a shirt slides as a whole
+// with the pose (physics shows 10 cm of it), which a static per-pose peer (TailorNet's MLP) captures from the whole
+// pose and the local subgraph alone did not (measured: README). It costs one 298 -> 64 -> G MLP per frame.
 //
 // File (HDF5, written by gp train-gcn): version, garment name, topology hash, the garment it predicts on
 // (garment_vertices, garment_faces, body rest frame [m]), the subgraph table (table_node, table_weight), the
