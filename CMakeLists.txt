@@ -92,6 +92,7 @@ add_library(garment_prediction_core
   src/core/learn/gcn_features.cpp
   src/core/learn/gcn_model.cpp
   src/core/learn/gcn_predictor.cpp
+  src/core/learn/packed_dense.cpp
   src/core/learn/geometry_image.cpp
   src/core/learn/square_parameterization.cpp
   src/core/learn/sr_dataset.cpp

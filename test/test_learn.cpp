@@ -17,6 +17,7 @@
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn_trainer.h"
+#include "garment_prediction/core/learn/packed_dense.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
@@ -255,6 +256,47 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   gp::gcnForward(other, Xg.data(), Xj.data(), Xs.data(), ws3, fused.data(), 1);
   EXPECT_GT((torch_out3 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
   EXPECT_LT((fused - torch_out3).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out3.cwiseAbs().maxCoeff() / 0.01f));
+  // Features of scale 0 (a model without state, a beta never varied) are skipped by the fused pass: the columns it
+  // reads must still be the right ones (here the state's six and one joint feature in the middle of the rows).
+  gp::GcnModel stateless = m;
+  stateless.garment_scale.head(6).setZero();
+  stateless.joint_scale[4] = 0.0f;
+  const MatrixX3fR torch_out4 = gp::gcnForwardTorch(stateless, Xg, Xj, Xs);
+  gp::GcnWorkspace ws4(stateless);
+  EXPECT_EQ(ws4.garment_columns.size(), static_cast<size_t>(gp::kGcnGarmentFeatures - 6));
+  gp::gcnForward(stateless, Xg.data(), Xj.data(), Xs.data(), ws4, fused.data(), 2);
+  EXPECT_GT((torch_out4 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
+  EXPECT_LT((fused - torch_out4).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out4.cwiseAbs().maxCoeff() / 0.01f));
+}
+
+TEST(PackedDense, MatchesTheLayerOnRunsOfColumnsWithRowBiasAndPadding) {
+  // 13 outputs (padded to 16, a tile of two vectors), inputs from two runs, one of them picked columns; every row
+  // count from 0 to 9 (the register tiles' remainders); a narrow output buffer and a padded one.
+  const MatrixXfR W = MatrixXfR::Random(13, 7);
+  const Eigen::VectorXf b = Eigen::VectorXf::Random(13), scale = Eigen::VectorXf::Random(13);
+  const MatrixXfR A = MatrixXfR::Random(9, 5), B = MatrixXfR::Random(9, 3);
+  const std::vector<int> picked = {4, 0, 2};  // A's columns 4, 0, 2 then B's 0..2 meet W's 0..5 in this order
+  const gp::PackedDense l = gp::packDense(W, b, {3, 0, 5, 1, 2, 6}, scale);
+  ASSERT_EQ(l.padded, 16);
+  const MatrixXfR row_bias = MatrixXfR::Random(9, 16);
+  const gp::DenseInput in[2] = {{A.data(), 5, 3, picked.data()}, {B.data(), 3, 3}};
+  for (int rows = 0; rows <= 9; ++rows) {
+    MatrixXfR Y_narrow = MatrixXfR::Constant(9, 13, 7.0f), Y_padded = MatrixXfR::Constant(9, 16, 7.0f);
+    gp::denseForward(l, in, 2, 0, rows, nullptr, row_bias.data(), Y_narrow.data(), 13, true, 0.1f);
+    gp::denseForward(l, in, 2, 0, rows, nullptr, nullptr, Y_padded.data(), 16, false, 0.1f);
+    for (int r = 0; r < 9; ++r) {
+      Eigen::VectorXf x(7);  // by W's column: what the runs put there; column 4 is never read
+      x << A(r, 0), B(r, 0), B(r, 1), A(r, 4), 0.0f, A(r, 2), B(r, 2);
+      const Eigen::VectorXf y = (W * x + b).cwiseProduct(scale);
+      const Eigen::VectorXf biased = y + row_bias.row(r).head(13).transpose();
+      const Eigen::VectorXf activated = biased.cwiseMax(0.1f * biased);
+      for (int o = 0; o < 13; ++o) {
+        EXPECT_NEAR(Y_narrow(r, o), r < rows ? activated[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
+        EXPECT_NEAR(Y_padded(r, o), r < rows ? y[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
+      }
+      for (int o = 13; o < 16; ++o) EXPECT_EQ(Y_padded(r, o), r < rows ? 0.0f : 7.0f);
+    }
+  }
 }
 
 TEST(SubgraphAggregation, BackwardIsTheTransposeOfForward) {

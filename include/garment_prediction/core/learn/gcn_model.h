@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "garment_prediction/core/learn/gcn_features.h"
+#include "garment_prediction/core/learn/packed_dense.h"
 #include "garment_prediction/core/learn/subgraph_sampler.h"
 
 namespace gp {
@@ -112,16 +113,23 @@ void saveGcnModel(const GcnModel& model, const std::string& path);
 /// Reads and validates; throws FileError naming the file and what is wrong (version, shapes, table, hash).
 GcnModel loadGcnModel(const std::string& path);
 
-/// Scratch for the fused pass, sized once for a model (no allocation per call).
+/// The fused pass's layers and scratch, made once for a model (no allocation per call). The layers are packed
+/// (packed_dense.h) with the input normalization and the output scale folded in; garment and joint features whose
+/// scale is 0 (never varied in training, or the state of a model without state_input) are not read; the vertex
+/// embedding's part of the decoder is a constant per row, computed here.
 struct GcnWorkspace {
   explicit GcnWorkspace(const GcnModel& model);
-  MatrixXfR hidden;      ///< (N + 24) x max hidden width
-  MatrixXfR code;        ///< (N + 24) x latent: encoder outputs, garment rows then joints
-  MatrixXfR aggregate;   ///< N x latent
-  MatrixXfR dec_hidden0, dec_hidden1;  ///< N x decoder hidden
-  // Layers with the input normalization folded in.
-  DenseLayer garment_in, joint_in, decoder_in_x;
-  Eigen::VectorXf pose_input, pose_hidden, pose_code, decoder_bias;  ///< per frame
+  std::vector<int> garment_columns, joint_columns;  ///< the feature columns read
+  PackedDense garment_in, garment_out, joint_in, joint_out;  ///< the encoders
+  PackedDense decoder_in, decoder_mid, decoder_out;  ///< [own input, own code, aggregate] -> ... -> 3 [m]
+  MatrixXfR embedding_bias;  ///< N x decoder_in.padded: each row's embedding through the decoder's first layer
+  MatrixXfR hidden;          ///< (N + 24) x garment_in.padded
+  MatrixXfR code;            ///< (N + 24) x latent: encoder outputs, garment rows then joints
+  MatrixXfR aggregate;       ///< N x latent
+  MatrixXfR dec_hidden0, dec_hidden1;  ///< N x decoder padded width
+  MatrixXfR pose_W;          ///< the decoder's first-layer columns of the pose code
+  Eigen::VectorXf pose_input, pose_hidden, pose_code, pose_term;  ///< per frame
+  std::vector<float> decoder_bias;  ///< per frame: decoder_in's bias plus the pose code's term (padded)
 };
 
 /// The fused forward pass: X_garment (N x kGcnGarmentFeatures, raw, row-major), X_joint (24 x kGcnJointFeatures),
