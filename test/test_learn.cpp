@@ -15,6 +15,7 @@
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn_trainer.h"
 #include "garment_prediction/core/learn/packed_dense.h"
@@ -216,6 +217,49 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
     for (auto& l : *stack) l.b = Eigen::VectorXf::Random(l.b.size()) * 0.3f;
   }
   return m;
+}
+
+TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
+  const gp::GarmentDatasetConfig config;
+  const std::vector<gp::DatasetSequenceSpec> plan = gp::defaultDatasetPlan(config);
+  const std::vector<gp::DatasetSequenceSpec> back = gp::parsePlan(gp::planYaml(plan), "plan");
+  ASSERT_EQ(back.size(), plan.size());
+  for (size_t i = 0; i < plan.size(); ++i) {
+    EXPECT_EQ(back[i].name, plan[i].name);
+    EXPECT_EQ(back[i].motion, plan[i].motion);
+    EXPECT_EQ(back[i].motion_start_s, plan[i].motion_start_s) << plan[i].name;
+    EXPECT_EQ(back[i].validation, plan[i].validation);
+    EXPECT_EQ(back[i].betas, plan[i].betas);
+    EXPECT_EQ(back[i].procedural.seed, plan[i].procedural.seed);
+  }
+  // Split by sequence: no validation motion (file or seed, and window) is trained on; windows of one capture do
+  // not overlap.
+  const double window_s = config.motion_frames / 30.0;
+  int windows = 0;
+  for (const gp::DatasetSequenceSpec& v : plan) {
+    for (const gp::DatasetSequenceSpec& t : plan) {
+      if (v.validation == t.validation || v.motion != t.motion) continue;
+      if (v.motion.rfind("procedural:", 0) == 0) {
+        EXPECT_NE(v.procedural.seed, t.procedural.seed) << v.name << " is trained on as " << t.name;
+      } else {
+        EXPECT_GE(std::abs(v.motion_start_s - t.motion_start_s), window_s) << v.name << " overlaps " << t.name;
+      }
+    }
+    if (v.validation || v.motion.rfind("procedural:", 0) == 0) continue;
+    for (const gp::DatasetSequenceSpec& t : plan) {
+      if (&t == &v || t.validation || t.motion != v.motion || t.betas != v.betas) continue;
+      EXPECT_GE(std::abs(v.motion_start_s - t.motion_start_s), window_s) << v.name << " overlaps " << t.name;
+    }
+    if (v.motion_start_s > 0) ++windows;
+  }
+  EXPECT_EQ(windows, 4);  // CMU 01_01 from 7 and 14 s, both shapes
+  try {
+    gp::parsePlan("- {name: a, motion: x.bvh, split: training, betas: [0,0,0,0,0,0,0,0,0,0], motion_start_s: -2}\n",
+                  "bad plan");
+    ADD_FAILURE() << "a negative start was accepted";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("motion_start_s"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GcnModel, FusedPassMatchesLibTorch) {

@@ -306,6 +306,7 @@ TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
   garment.solver.substeps = 3;
   garment.solver.stretch_iterations = 2;
   garment.ramp_s = 0.1;
+  garment.motion_start_s = 0.4;
   gp::SceneConfig flag = gp::loadScene(gp_test::sourcePath("config/scenes/flag.yaml"), GP_SOURCE_DIR);
   flag.grid_x = 9;
   flag.grid_y = 7;
@@ -326,6 +327,35 @@ TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
     }
     EXPECT_EQ(a.solver().positions(), b.solver().positions()) << config.name << ":\n" << gp::sceneToYaml(config);
     EXPECT_EQ(gp::sceneToYaml(reread), gp::sceneToYaml(config));
+  }
+}
+
+TEST(ClothScene, MotionStartPlaysTheMotionFromThatTime) {
+  // A later window of one capture: after the ramp, the scene started 0.5 s into the motion poses the body as the
+  // scene started at 0 does 0.5 s (15 frames) later; a start past the motion's end is refused by name.
+  gp::SceneConfig from0 = coarseShirtScene();
+  from0.motion = "procedural:random";
+  from0.procedural.seed = 3;
+  from0.ramp_s = 0.1;
+  gp::SceneConfig later = from0;
+  later.motion_start_s = 0.5;
+  gp::ClothScene a(from0), b(later);
+  const int ramp_frames = 3, shift = 15;
+  for (int f = 0; f < ramp_frames + shift + 4; ++f) a.step();
+  for (int f = 0; f < ramp_frames + 4; ++f) b.step();
+  ASSERT_EQ(a.frame() - b.frame(), shift);
+  EXPECT_LT((a.bodyPose()->pose_rad - b.bodyPose()->pose_rad).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((a.bodyPose()->trans_m - b.bodyPose()->trans_m).norm(), 1e-9);
+  gp::ClothScene c(from0);  // the offset is what moved it: unshifted frames differ
+  for (int f = 0; f < ramp_frames + 4; ++f) c.step();
+  EXPECT_GT((c.bodyPose()->pose_rad - b.bodyPose()->pose_rad).cwiseAbs().maxCoeff(), 1e-3);
+  gp::SceneConfig past = from0;
+  past.motion_start_s = 1000.0;
+  try {
+    gp::ClothScene d(past);
+    ADD_FAILURE() << "a start past the motion's end was accepted";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("motion_start_s"), std::string::npos) << e.what();
   }
 }
 
@@ -404,6 +434,7 @@ TEST(ClothScene, InvalidScenesAndMaterialsAreRejectedByName) {
   expect("kind: flag\nmaterial: velvet\n", "no material preset 'velvet'");
   // The keys sceneToYaml writes beyond the shipped scenes' (the run's overrides).
   expect("kind: flag\nbetas: [1, 2, 3]\n", "'betas' must be a list of 10 numbers");
+  expect("kind: flag\nmotion_start_s: -1\n", "motion_start_s must be non-negative");
   expect("kind: flag\nprocedural: {seed: 1, tempo: 2}\n", "unknown key 'procedural.tempo'");
   expect("kind: flag\nprocedural: {cycle_s: 0}\n", "'procedural' fps, durations and rates must be positive");
   expect("kind: flag\nprocedural: {intensity: -1}\n", "'procedural.intensity' must be >= 0");

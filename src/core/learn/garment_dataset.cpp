@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -32,6 +33,7 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     std::string name, spec;
     ProceduralConfig procedural;
     bool validation;
+    double start_s = 0.0;
   };
   auto procedural = [](ProceduralKind kind, double cycle_s, double intensity, unsigned seed) {
     ProceduralConfig p;
@@ -58,6 +60,10 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       {"random8", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 8), false},
       {"random9", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 9), false},
       {"cmu01_01", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false},
+      // The capture's later windows (it is 22.9 s long; a sequence plays motion_frames at 30 Hz from its start):
+      // real motion is what the validation capture is, and the first window alone left 16 s of it unused.
+      {"cmu01_01_b", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 7.0},
+      {"cmu01_01_c", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 14.0},
       {"cmu01_03", config.cmu_dir + "/01_03.bvh", ProceduralConfig(), true},
       {"random101", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 101), true},
       {"random102", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 102), true},
@@ -71,6 +77,7 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       s.procedural = m.procedural;
       s.betas = datasetBodyShape(shape);
       s.validation = m.validation;
+      s.motion_start_s = m.start_s;
       plan.push_back(s);
     }
   }
@@ -84,6 +91,7 @@ std::string planYaml(const std::vector<DatasetSequenceSpec>& plan) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key << "motion" << YAML::Value
         << s.motion << YAML::Key << "split" << YAML::Value << (s.validation ? "validation" : "training");
     out << YAML::Key << "betas" << YAML::Value << YAML::Flow << std::vector<double>(s.betas.data(), s.betas.data() + kNumBetas);
+    if (s.motion_start_s != 0.0) out << YAML::Key << "motion_start_s" << YAML::Value << s.motion_start_s;
     if (s.motion.rfind("procedural:", 0) == 0) {
       out << YAML::Key << "cycle_s" << YAML::Value << s.procedural.cycle_s << YAML::Key << "intensity" << YAML::Value
           << s.procedural.intensity << YAML::Key << "seed" << YAML::Value << s.procedural.seed << YAML::Key
@@ -118,6 +126,10 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
       if (n["intensity"]) s.procedural.intensity = n["intensity"].as<double>();
       if (n["seed"]) s.procedural.seed = n["seed"].as<unsigned>();
       if (n["duration_s"]) s.procedural.duration_s = n["duration_s"].as<double>();
+      if (n["motion_start_s"]) s.motion_start_s = n["motion_start_s"].as<double>();
+      if (!std::isfinite(s.motion_start_s) || s.motion_start_s < 0) {
+        throw FileError(what + ": entry " + s.name + ": motion_start_s must be non-negative");
+      }
       if (!names.insert(s.name).second) throw FileError(what + ": sequence name '" + s.name + "' appears twice");
       plan.push_back(s);
     }
@@ -138,6 +150,7 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
   SceneConfig c = base;
   c.motion = spec.motion;
   c.procedural = spec.procedural;
+  c.motion_start_s = spec.motion_start_s;
   c.betas = spec.betas;
   return c;
 }

@@ -93,6 +93,7 @@ std::string sceneToYaml(const SceneConfig& c) {
     out << YAML::Key << "motion" << YAML::Value << c.motion;
     out << YAML::Key << "joint_map" << YAML::Value << c.joint_map_path;
     out << YAML::Key << "ramp_s" << YAML::Value << c.ramp_s;
+    out << YAML::Key << "motion_start_s" << YAML::Value << c.motion_start_s;
     out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
     if (c.betas) {
       out << YAML::Key << "betas" << YAML::Value << YAML::Flow << YAML::BeginSeq;
@@ -179,6 +180,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "motion") c.motion = resolve(v.as<std::string>(), package_dir);
       else if (key == "joint_map") c.joint_map_path = resolve(v.as<std::string>(), package_dir);
       else if (key == "ramp_s") c.ramp_s = v.as<double>();
+      else if (key == "motion_start_s") c.motion_start_s = v.as<double>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
       else if (key == "betas") {
         if (!v.IsSequence() || v.size() != kNumBetas) throw FileError(path + ": 'betas' must be a list of 10 numbers");
@@ -206,6 +208,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.gust_period_s) && c.gust_period_s > 0, "gust_period_s must be positive");
   require(std::isfinite(c.ball_radius_m) && c.ball_radius_m > 0, "ball_radius_m must be positive");
   require(std::isfinite(c.ramp_s) && c.ramp_s >= 0, "ramp_s must be non-negative");
+  require(std::isfinite(c.motion_start_s) && c.motion_start_s >= 0, "motion_start_s must be non-negative");
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
           "air_density_kg_m3 must be non-negative");
@@ -299,6 +302,14 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       source.procedural = config_.procedural;
       motion_ = openMotion(config_.motion, *body_, source);
       if (motion_.frames.empty()) throw InputError(config_.motion + ": the motion has no frames");
+      if (config_.motion_start_s > 0) {
+        const long first = std::lround(config_.motion_start_s * motion_.fps);
+        if (first >= static_cast<long>(motion_.frames.size())) {
+          throw InputError(config_.motion + ": motion_start_s " + std::to_string(config_.motion_start_s) +
+                           " s is past the motion's end (" + std::to_string(motion_.durationS()) + " s)");
+        }
+        motion_.frames.erase(motion_.frames.begin(), motion_.frames.begin() + first);
+      }
       if (config_.betas) {
         for (SmplPose& p : motion_.frames) p.betas = *config_.betas;
       }

@@ -22,6 +22,7 @@ struct DatasetSequenceSpec {
   std::string name;              ///< file stem, unique in the plan
   std::string motion;            ///< BVH path or procedural:<kind>
   ProceduralConfig procedural;   ///< for procedural motions (seed, intensity, cycle)
+  double motion_start_s = 0.0;   ///< where in the motion the sequence starts (SceneConfig::motion_start_s) [s]
   Betas betas = Betas::Zero();   ///< body shape of the whole sequence
   bool validation = false;       ///< split by sequence: never trained on
 };
@@ -38,7 +39,7 @@ struct GarmentDatasetConfig {
 Betas datasetBodyShape(int index);
 
 /// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
-/// (nine seeds) and CMU 01_01; validation on CMU 01_03 and two random seeds never trained on; every motion on both
+/// (nine seeds) and three windows of CMU 01_01 (from 0, 7 and 14 s); validation on CMU 01_03 and two random seeds never trained on; every motion on both
 /// body shapes.
 std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
 

@@ -46,6 +46,9 @@ struct SceneConfig {
   ProceduralConfig procedural;       ///< parameters of a "procedural:<kind>" motion (kind from the name)
   std::optional<Betas> betas;        ///< body shape for every frame; unset: the motion's own
   double ramp_s = 1.0;               ///< from the rest pose to the motion's first frame, then the motion [s]
+  /// Where in the motion the scene starts (its first frame is the motion's frame nearest this time) [s]: later
+  /// windows of one capture. Must be before the motion's end.
+  double motion_start_s = 0.0;
   double pin_band_m = 0.0;           ///< pin garment vertices within this of the garment's top (waistbands) [m]
 };
 
