@@ -369,6 +369,7 @@ TEST(SubgraphAggregation, BackwardIsTheTransposeOfForward) {
 gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
   gp::GcnDataset d;
   d.garment = mesh;
+  d.multiprecision = false;  // its own mesh: validated against its own physics
   d.garment_name = "sheet";
   d.body_model = gp_test::mannequin();
   d.fps = 30.0;
@@ -399,6 +400,28 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
     d.sequences.push_back(std::move(seq));
   }
   return d;
+}
+
+TEST(GcnDataset, TheValidationErrorIsOnTheOriginalGarmentThroughTheDivision) {
+  // Three multi-precision vertices, two original ones (the second halfway between the last two): the error is the
+  // original garment's against its own physics, not the multi-precision mesh's against the carried physics.
+  gp::GcnDataset data;
+  data.multiprecision = true;
+  data.original_from_mp.num_sources = 3;
+  data.original_from_mp.addRow({{0, 1.0}});
+  data.original_from_mp.addRow({{1, 0.5}, {2, 0.5}});
+  gp::GcnSequence seq;
+  seq.spec.name = "validation";
+  MatrixX3fR X(3, 3), original(2, 3);
+  X << 0, 0, 0, 1, 0, 0, 3, 0, 0;
+  original << 0, 0, 0, 2, 0, 1;  // carried back, X is (0 0 0) and (2 0 0): 0 and 1 m away
+  seq.physics = {X, X};          // on the multi-precision mesh it would read 0
+  const std::vector<MatrixX3fR> rollout = {X};
+  EXPECT_THROW(gp::originalGarmentErrorM(data, seq, rollout, 1), gp::InputError);  // no original physics kept
+  seq.original_physics = {MatrixX3fR::Zero(2, 3), original};
+  EXPECT_NEAR(gp::originalGarmentErrorM(data, seq, rollout, 1), 0.5, 1e-12);
+  data.multiprecision = false;  // a single-precision model's mesh is the original
+  EXPECT_NEAR(gp::originalGarmentErrorM(data, seq, rollout, 1), 0.0, 1e-12);
 }
 
 TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {

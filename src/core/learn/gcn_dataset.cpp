@@ -26,6 +26,7 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
     d.garment.F = division.sequence.rest.F;
     const Eigen::VectorXd share = division.original_from_mp.sourceShares();
     d.original_share = (share * (share.size() / share.sum())).cast<float>();
+    d.original_from_mp = division.original_from_mp;
   } else {
     d.garment = division.original;
     d.original_share = Eigen::VectorXf::Ones(d.garment.V.rows());
@@ -61,6 +62,7 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
   s.body.resize(seq.frames.size());
   s.residual.resize(seq.frames.size());
   s.physics = seq.frames;
+  if (data.multiprecision && spec.validation) s.original_physics = original.frames;
   for (size_t t = 0; t < seq.frames.size(); ++t) {
     makeBodyFrame(skinner, seq.poses[t], s.body[t]);
     residualFromPositions(s.body[t], seq.frames[t], s.residual[t]);
@@ -92,6 +94,17 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
     positionsFromResidual(seq.body[t + 1], r_cur, X);
     X_out.push_back(X);
   }
+}
+
+double originalGarmentErrorM(const GcnDataset& data, const GcnSequence& seq, const std::vector<MatrixX3fR>& X,
+                             int first_frame) {
+  if (!data.multiprecision) return meanVertexDistance(X, seq.physics, first_frame);
+  if (seq.original_physics.empty()) {
+    throw InputError(seq.spec.name + ": no original-garment physics (only validation sequences keep it)");
+  }
+  std::vector<MatrixX3fR> back(X.size());
+  for (size_t t = 0; t < X.size(); ++t) data.original_from_mp.apply(X[t], back[t]);
+  return meanVertexDistance(back, seq.original_physics, first_frame);
 }
 
 double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset) {

@@ -193,7 +193,8 @@ double learningRate(double base, int epoch_in_stage, int stage_epochs) {
   return lr;
 }
 
-/// Mean validation error [mm] of rollouts (or of single steps from the physics state).
+/// Mean validation error [mm] of rollouts (or of single steps from the physics state), on the original garment as
+/// gp eval measures it.
 double validationErrorMm(const GcnModel& model, const GcnDataset& data, int threads, bool teacher_forcing) {
   double sum = 0.0;
   int count = 0;
@@ -201,7 +202,7 @@ double validationErrorMm(const GcnModel& model, const GcnDataset& data, int thre
   for (const GcnSequence& s : data.sequences) {
     if (!s.spec.validation) continue;
     rolloutGcn(model, data, s, 1, X, threads, teacher_forcing);
-    sum += meanVertexDistance(X, s.physics, 1);
+    sum += originalGarmentErrorM(data, s, X, 1);
     ++count;
   }
   return count ? 1000.0 * sum / count : 0.0;

@@ -10,6 +10,7 @@
 #include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/learn/gcn_features.h"
 #include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/mesh/mesh_transfer.h"
 
 namespace gp {
 
@@ -19,6 +20,9 @@ struct GcnSequence {
   std::vector<BodyFrame> body;       ///< T
   std::vector<MatrixX3fR> residual;  ///< T x (N x 3) [m], physics
   std::vector<MatrixX3fR> physics;   ///< T x (N x 3) [m], the physics positions on the model's mesh
+  /// Validation sequences of multi-precision data: the physics on the original garment (what gp eval compares
+  /// with); empty otherwise.
+  std::vector<MatrixX3fR> original_physics;
   int frames() const { return static_cast<int>(poses.size()); }
 };
 
@@ -37,6 +41,7 @@ struct GcnDataset {
   /// vertices where the cloth folds, so an unweighted loss over it is not the error gp eval measures on the
   /// original garment.
   Eigen::VectorXf original_share;
+  MeshTransfer original_from_mp;     ///< multi-precision data: the division's map back to the original garment
 };
 
 struct GcnDatasetOptions {
@@ -59,6 +64,12 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
 
 /// Mean vertex distance [m] between two runs of frames (same shapes).
 double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset = 0);
+
+/// The mean vertex distance [m] of a rollout X (frames first_frame.. of `seq`, on the model's mesh) from physics on
+/// the original garment, as gp eval measures it: multi-precision frames are carried back through the division
+/// (its representation error counts) and compared with the original physics.
+double originalGarmentErrorM(const GcnDataset& data, const GcnSequence& seq, const std::vector<MatrixX3fR>& X,
+                             int first_frame);
 
 /// Loads `dir` (plan.yaml, the sequences, division.h5). Throws FileError naming the file that is missing or wrong.
 GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& options);

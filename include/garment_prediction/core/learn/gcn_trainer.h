@@ -56,7 +56,7 @@ struct GcnEpochReport {
   int epoch = 0;                      ///< 1-based over both stages
   std::string stage;                  ///< "one_step" | "rollout"
   double train_loss = 0.0;            ///< mean eq. 14 loss over the epoch (normalized units)
-  double validation_error_mm = 0.0;   ///< mean vertex error of full rollouts against physics
+  double validation_error_mm = 0.0;   ///< mean vertex error of full rollouts against physics, original garment
   double validation_one_step_mm = 0.0;  ///< the same from the physics state every frame (teacher forcing)
   double learning_rate = 0.0;
   double seconds = 0.0;               ///< since the start (resumed runs add the earlier time)
