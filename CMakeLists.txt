@@ -41,6 +41,7 @@ catkin_package(
 # ---- core: no ROS ---------------------------------------------------------------------------------------
 add_library(garment_prediction_core
   src/core/multiprecision/adaptive_loop.cpp
+  src/core/util/adaptive_threads.cpp
   src/core/util/atomic_file.cpp
   src/core/physics/body_collider.cpp
   src/core/body/body_model.cpp

@@ -19,6 +19,7 @@
 #include "garment_prediction/core/learn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn_trainer.h"
 #include "garment_prediction/core/learn/packed_dense.h"
+#include "garment_prediction/core/util/adaptive_threads.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
@@ -631,6 +632,55 @@ TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
   EXPECT_TRUE(ok.step(poses[1], V));
   EXPECT_GT((V - ok.skinned()).cwiseAbs().maxCoeff(), 1e-6f);
   EXPECT_LT((V - ok.skinned()).rowwise().norm().maxCoeff(), 0.05f);
+}
+
+TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
+  // Times as a loaded machine gives them (two threads 10 ms, one 6 ms), then as an idle one (3 against 6), then
+  // within the margin (one thread 4 % faster): the count follows, and comes back when the load goes.
+  gp::AdaptiveThreads a(2);
+  auto run = [&](double two_ms, double one_ms, int steps) {
+    int on_one = 0;
+    for (int s = 0; s < steps; ++s) {
+      on_one += a.threads() == 1 ? 1 : 0;
+      a.record(a.threads() == 1 ? one_ms : two_ms);
+    }
+    return on_one;
+  };
+  EXPECT_EQ(a.threads(), 2);
+  // 85 steps a phase (not a multiple of the probe interval, so a phase does not end on a probe).
+  EXPECT_GE(run(10.0, 6.0, 85), 85 - 2 - 2);  // steps 1-2 on two, then one but for a probe every 30 steps
+  EXPECT_EQ(a.threads(), 1);
+  EXPECT_LE(run(3.0, 6.0, 85), gp::AdaptiveThreads::kProbeSteps / 2 + 2);  // back on two at the next probe
+  EXPECT_EQ(a.threads(), 2);
+  EXPECT_LE(run(5.0, 4.8, 85), 3);  // a 4 % gain is noise: two threads stay but for the probes
+  gp::AdaptiveThreads single(1), fixed(2, false);
+  for (int s = 0; s < 40; ++s) {
+    single.record(s % 2 ? 1.0 : 100.0);
+    fixed.record(s % 2 ? 1.0 : 100.0);
+    EXPECT_EQ(single.threads(), 1);
+    EXPECT_EQ(fixed.threads(), 2);
+  }
+}
+
+TEST(GcnPredictor, TheGarmentDoesNotDependOnTheThreadCount) {
+  const gp::TriangleMesh mesh = chestSheet(24);  // several row blocks of the fused pass
+  const auto m = std::make_shared<const gp::GcnModel>(randomModel(mesh, 30, 6));
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictorConfig one, adaptive;
+  adaptive.threads = 2;
+  gp::GcnPredictor a(m, body, one), b(m, body, adaptive);
+  const std::vector<gp::SmplPose> poses = walkPoses(40, 1.0);
+  MatrixX3fR Va, Vb;
+  a.reset(poses[0]);
+  b.reset(poses[0]);
+  int on_two = 0;
+  for (size_t t = 1; t < poses.size(); ++t) {
+    on_two += b.threadsInUse() == 2 ? 1 : 0;
+    a.step(poses[t], Va);
+    b.step(poses[t], Vb);
+    ASSERT_EQ(Va, Vb) << "step " << t;
+  }
+  EXPECT_GE(on_two, 2);  // the first steps always run on two
 }
 
 TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {

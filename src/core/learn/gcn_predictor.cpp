@@ -1,5 +1,6 @@
 #include "garment_prediction/core/learn/gcn_predictor.h"
 
+#include <chrono>
 #include <utility>
 
 #include "garment_prediction/core/physics/body_collider.h"
@@ -7,7 +8,8 @@
 namespace gp {
 
 GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody& body, const GcnPredictorConfig& config)
-    : model_(std::move(model)), config_(config), skinner_(body, model_->garment_rest), workspace_(*model_) {
+    : model_(std::move(model)), config_(config), skinner_(body, model_->garment_rest), workspace_(*model_),
+      thread_choice_(config.threads, config.adapt_threads) {
   rest_relative_ = restRelativeToPelvis(skinner_);
   const int n = numVertices();
   r_cur_.setZero(n, 3);
@@ -42,8 +44,10 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
   garmentFeatures(frames_[0], frames_[1], frames_[2], r_cur_, r_prev_, rest_relative_, model_->fps, X_garment_.data(),
                   0, n);
   jointFeatures(frames_[0], frames_[1], frames_[2], model_->fps, X_joint_.data());
+  const auto t0 = std::chrono::steady_clock::now();
   gcnForward(*model_, X_garment_.data(), X_joint_.data(), frames_[2].betas.data(), workspace_, delta_r_.data(),
-             config_.threads);
+             thread_choice_.threads());
+  thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   r_prev_.swap(r_cur_);
   advanceState(*model_, r_prev_, delta_r_, r_cur_);
   const float limit2 = static_cast<float>(config_.max_residual_m * config_.max_residual_m);

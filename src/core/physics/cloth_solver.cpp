@@ -41,7 +41,8 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   validateMesh(rest, "cloth rest mesh");
   validateMaterial(material_);
   validateSolverConfig(config_);
-  threads_ = config_.threads;
+  thread_choice_ = AdaptiveThreads(config_.threads, config_.adapt_threads);
+  threads_ = thread_choice_.threads();
   F_ = rest.F;
   X_ = rest.V;
   X_prev_ = X_;
@@ -453,27 +454,6 @@ void ClothSolver::solveCollisions(double u) {
   }
 }
 
-void ClothSolver::chooseThreads(double step_ms) {
-  // The first step is not timed (first touches of memory, the thread pool starting); the second times the full
-  // count, the third one thread. Then a running mean per count for the count in use, a probe of the other taken
-  // as it comes (the load of the machine changes) every kThreadProbeSteps steps; one thread must be 10 % faster to
-  // be chosen, so timing noise on an idle machine keeps both cores.
-  ++steps_;
-  const int slot = threads_ == 1 ? 0 : 1;
-  if (steps_ > 1) step_ms_[slot] = probing_ || step_ms_[slot] < 0 ? step_ms : 0.7 * step_ms_[slot] + 0.3 * step_ms;
-  int next = 1;
-  probing_ = false;
-  if (steps_ == 2) {
-    next = 0;
-    probing_ = true;
-  } else if (steps_ > 2) {
-    const int best = step_ms_[0] < 0.9 * step_ms_[1] ? 0 : 1;
-    probing_ = steps_ % kThreadProbeSteps == 0;
-    next = probing_ ? 1 - best : best;
-  }
-  threads_ = next == 0 ? 1 : config_.threads;
-}
-
 void ClothSolver::step() {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = config_.substeps;
@@ -514,9 +494,8 @@ void ClothSolver::step() {
   track_from_ = track_to_;
   for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
   stats_current_ = false;
-  if (config_.adapt_threads && config_.threads > 1) {
-    chooseThreads(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
+  thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  threads_ = thread_choice_.threads();
 }
 
 bool ClothSolver::sphereContact(const SphereCollider& s, const Eigen::Vector3d& x, double u, double& d,

@@ -8,11 +8,15 @@
 
 #include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/util/adaptive_threads.h"
 
 namespace gp {
 
 struct GcnPredictorConfig {
-  int threads = 1;                ///< threads of the fused pass (OpenMP); 1 stays fast when the other core is busy
+  int threads = 1;                ///< threads of the fused pass at most (OpenMP)
+  /// With threads > 1: the fused pass is timed and runs on one thread when that is faster (another process busy on
+  /// a core; adaptive_threads.h). The output does not depend on the count.
+  bool adapt_threads = true;
   double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
   /// Predicted vertices inside the body or nearer its surface than this are pushed out along the surface normal
   /// (the body's collider, body_collider.h; vertices pinched between two touching parts are left). The network
@@ -44,12 +48,15 @@ class GcnPredictor {
   const MatrixX3fR& skinned() const { return frames_[1].skinned_m; }
   /// Vertices the last step pushed out of the body (0 with the projection off).
   int lastProjected() const { return last_projected_; }
+  /// Threads the fused pass will run on next.
+  int threadsInUse() const { return thread_choice_.threads(); }
 
  private:
   std::shared_ptr<const GcnModel> model_;
   GcnPredictorConfig config_;
   GarmentSkinner skinner_;
   GcnWorkspace workspace_;
+  AdaptiveThreads thread_choice_;
   MatrixX3fR rest_relative_;
   BodyFrame frames_[3];  ///< t-1, t, t+1
   MatrixX3fR r_cur_, r_prev_, delta_r_;

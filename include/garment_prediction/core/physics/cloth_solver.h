@@ -56,6 +56,7 @@
 #include <string>
 #include <vector>
 
+#include "garment_prediction/core/util/adaptive_threads.h"
 #include "garment_prediction/core/physics/cloth_material.h"
 #include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/mesh/triangle_mesh.h"
@@ -83,7 +84,7 @@ struct SolverConfig {
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
   /// spinning waits made the 10k shirt's step 4.2x slower on two threads; README, Cloth physics), trying the
-  /// other count every kThreadProbeSteps steps. Results do not depend on it.
+  /// other count every AdaptiveThreads::kProbeSteps steps (adaptive_threads.h). Results do not depend on it.
   bool adapt_threads = true;
   bool long_range_attachments = true;                ///< tether free vertices to the pins (off: for comparison)
 };
@@ -169,7 +170,6 @@ class ClothSolver {
   const SolverConfig& config() const { return config_; }
   /// Threads the last step ran on (config.threads, or 1 when adapt_threads found that faster).
   int threadsInUse() const { return threads_; }
-  static constexpr int kThreadProbeSteps = 30;
   const ClothMaterial& material() const { return material_; }
 
  private:
@@ -254,11 +254,8 @@ class ClothSolver {
   std::vector<SphereCollider> spheres_;
   std::shared_ptr<BodyCollider> body_;
   BodyPoseAt pose_at_;
-  void chooseThreads(double step_ms);
   int threads_ = 1;                         ///< for this step
-  double step_ms_[2] = {-1.0, -1.0};        ///< running mean step time on one and on config.threads threads
-  long steps_ = 0;
-  bool probing_ = false;                    ///< this step tries the count not in use
+  AdaptiveThreads thread_choice_;           ///< times the steps, chooses threads_
   mutable StepStats stats_;
   mutable bool stats_current_ = true;  ///< stats_ describes X_ (false after a step until lastStats())
 };
