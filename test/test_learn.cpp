@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 
+#include <H5Cpp.h>
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/physics/body_collider.h"
@@ -611,6 +612,40 @@ TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {
   gp::GcnModel bad = m;
   bad.table.node[5] = n + 24;
   EXPECT_THROW(gp::saveGcnModel(bad, gp_test::tmpPath("gcn_bad.h5")), gp::InputError);
+}
+
+TEST(GcnModelFile, FilesFromBeforeTheShapeAndTheEmbeddingLoadWithBothOff) {
+  // Models written before shape_input and vertex_embedding existed have neither attribute: they must load as a
+  // model without the betas and without the embedding (and run as they did), not be refused or read as on.
+  const gp::TriangleMesh mesh = chestSheet(10);
+  gp::GcnModelConfig c;
+  c.encoder_hidden = 8;
+  c.latent = 8;
+  c.decoder_hidden = 8;
+  c.sampler.size_p = 12;
+  c.shape_input = false;
+  c.vertex_embedding = 0;
+  const gp::GcnModel m = gp::initGcnModel(c, mesh, gp::sampleSubgraphs(graphOf(mesh), c.sampler), 3);
+  const std::string path = gp_test::tmpPath("gcn_before_shape.h5");
+  gp::saveGcnModel(m, path);
+  {
+    H5::H5File file(path, H5F_ACC_RDWR);
+    H5::Group root = file.openGroup("/");
+    root.removeAttr("shape_input");
+    root.removeAttr("vertex_embedding");
+  }
+  const gp::GcnModel back = gp::loadGcnModel(path);
+  EXPECT_FALSE(back.config.shape_input);
+  EXPECT_EQ(back.config.vertex_embedding, 0);
+  const int n = static_cast<int>(mesh.V.rows());
+  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
+  gp::GcnWorkspace ws(m), ws_back(back);
+  MatrixX3fR a(n, 3), b(n, 3);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, a.data(), 1);
+  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), ws_back, b.data(), 1);
+  EXPECT_EQ(a, b);
 }
 
 TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
