@@ -160,7 +160,7 @@ TEST(GcnFeatures, RootTranslationAndHeadingChangeNothing) {
   const std::vector<gp::SmplPose> poses = walkPoses(24, 1.0);
   const Eigen::Vector3d pelvis = body.restJoints().row(0).transpose();
   const int n = skinner.numVertices();
-  const MatrixX3fR rest_rel = gp::restRelativeToPelvis(skinner);
+  const MatrixX3fR rest_rel = gp::restRelativeToPelvis(body.model(), skinner.restMesh());
   MatrixX3fR r_cur = MatrixX3fR::Random(n, 3) * 0.01f, r_prev = MatrixX3fR::Random(n, 3) * 0.01f;
   MatrixXfR Xa(n, gp::kGcnGarmentFeatures), Xb(n, gp::kGcnGarmentFeatures);
   MatrixXfR Ja(gp::kNumJoints, gp::kGcnJointFeatures), Jb(gp::kNumJoints, gp::kGcnJointFeatures);
@@ -377,7 +377,7 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
   d.fps = 30.0;
   gp::SmplBody body(d.body_model);
   gp::GarmentSkinner skinner(body, mesh);
-  d.rest_relative = gp::restRelativeToPelvis(skinner);
+  d.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
   for (int s = 0; s < 2; ++s) {
     gp::GcnSequence seq;
     seq.spec.name = s == 0 ? "train" : "validation";
@@ -694,6 +694,46 @@ TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
     fixed.record(s % 2 ? 1.0 : 100.0);
     EXPECT_EQ(single.threads(), 1);
     EXPECT_EQ(fixed.threads(), 2);
+  }
+}
+
+TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
+  // Training's rollout (rolloutGcn, the dataset's features) and the run-time predictor must give the same garment
+  // on a body of another shape than the template: the run time once took the rest positions relative to the shaped
+  // body's pelvis, training relative to the template's.
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::GcnModel m = randomModel(mesh, 16, 8);
+  m.garment_scale.head(6).setZero();  // a model without state: the two start from different states otherwise
+  const auto model = std::make_shared<const gp::GcnModel>(m);
+  gp::SmplBody body(gp_test::mannequin());
+  gp::Betas betas = gp::datasetBodyShape(1);
+  body.setShape(betas);
+  gp::SmplBody template_body(gp_test::mannequin());
+  ASSERT_GT((body.restJoints().row(0) - template_body.restJoints().row(0)).norm(), 0.005) << "the shape moves the pelvis";
+  gp::GcnDataset data;
+  data.garment = mesh;
+  data.multiprecision = false;
+  data.fps = m.fps;
+  data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
+  gp::GcnSequence seq;
+  seq.poses = walkPoses(8, 1.0);
+  for (gp::SmplPose& p : seq.poses) p.betas = betas;
+  gp::GarmentSkinner skinner(body, mesh);
+  seq.body.resize(seq.poses.size());
+  for (size_t t = 0; t < seq.poses.size(); ++t) {
+    gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
+    seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
+    seq.physics.push_back(seq.body[t].skinned_m);
+  }
+  std::vector<MatrixX3fR> trained;
+  gp::rolloutGcn(m, data, seq, 1, trained);
+  gp::GcnPredictor predictor(model, body);
+  predictor.reset(seq.poses[0]);
+  MatrixX3fR V;
+  predictor.step(seq.poses[1], V);  // its first step has no velocity into frame 0: compare from the second
+  for (size_t t = 2; t < seq.poses.size(); ++t) {
+    predictor.step(seq.poses[t], V);
+    EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
   }
 }
 

@@ -32,11 +32,7 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
     d.original_share = Eigen::VectorXf::Ones(d.garment.V.rows());
   }
   d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
-  SmplBody rest_body(d.body_model);
-  {
-    GarmentSkinner skinner(rest_body, d.garment);
-    d.rest_relative = restRelativeToPelvis(skinner);
-  }
+  d.rest_relative = restRelativeToPelvis(*d.body_model, d.garment);
   for (const DatasetSequenceSpec& spec : plan) {
     if (options.split == GcnDatasetOptions::Split::kValidation && !spec.validation) continue;
     if (options.split == GcnDatasetOptions::Split::kTraining && spec.validation) continue;

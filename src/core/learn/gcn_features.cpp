@@ -55,9 +55,9 @@ void positionsFromResidual(const BodyFrame& frame, const MatrixX3fR& r, MatrixX3
   }
 }
 
-MatrixX3fR restRelativeToPelvis(const GarmentSkinner& skinner) {
-  const Eigen::RowVector3d pelvis = skinner.body().restJoints().row(0);
-  return (skinner.restMesh().V.rowwise() - pelvis).cast<float>();
+MatrixX3fR restRelativeToPelvis(const BodyModel& body_model, const TriangleMesh& garment_rest) {
+  const Eigen::RowVector3d pelvis = body_model.j_regressor.row(0) * body_model.v_template;
+  return (garment_rest.V.rowwise() - pelvis).cast<float>();
 }
 
 void garmentFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFrame& next, const MatrixX3fR& r_cur,

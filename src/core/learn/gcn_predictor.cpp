@@ -10,7 +10,7 @@ namespace gp {
 GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody& body, const GcnPredictorConfig& config)
     : model_(std::move(model)), config_(config), skinner_(body, model_->garment_rest), workspace_(*model_),
       thread_choice_(config.threads, config.adapt_threads) {
-  rest_relative_ = restRelativeToPelvis(skinner_);
+  rest_relative_ = restRelativeToPelvis(body.model(), model_->garment_rest);
   const int n = numVertices();
   r_cur_.setZero(n, 3);
   r_prev_.setZero(n, 3);

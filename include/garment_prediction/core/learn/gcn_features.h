@@ -44,8 +44,11 @@ void residualFromPositions(const BodyFrame& frame, const MatrixX3fR& X_m, Matrix
 /// X = S + R r per vertex, into X_out.
 void positionsFromResidual(const BodyFrame& frame, const MatrixX3fR& r, MatrixX3fR& X_out);
 
-/// Per-garment constants the features read: rest positions relative to the rest pelvis [m].
-MatrixX3fR restRelativeToPelvis(const GarmentSkinner& skinner);
+/// Per-garment constants the features read: rest positions relative to the pelvis of the body model's template
+/// (zero shape) [m]. The same for every body shape, in training and at run time: the shape reaches the network
+/// through its betas, and a shaped pelvis here moved every vertex's feature with the shape (run time used the
+/// shaped body's while training used the template's, a skew on every body but the template).
+MatrixX3fR restRelativeToPelvis(const BodyModel& body_model, const TriangleMesh& garment_rest);
 
 /// Garment features (N x kGcnGarmentFeatures, row-major, into X_out which must have that size) for the step from
 /// `cur` (t) to `next` (t+1), `prev` being t-1; r_cur and r_prev are the state at t and t-1; rows [begin, end).
