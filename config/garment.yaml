@@ -4,8 +4,10 @@
 model: gcn
 # gcn_model: the trained model for this garment (models/<garment>_gcn.h5, made by gp train-gcn); a model made for
 #   another garment is refused at start with an error naming both. Required for model gcn.
-# threads: threads of the GCN's fused pass, >= 1 (1 stays fast when the other core is busy; see README).
-threads: 1
+# threads: threads of the GCN's fused pass at most, >= 1; with 2 the pass runs on one thread whenever that is
+#   faster (another process busy on a core): long sleeves 2.9 ms idle against 4.5 on one, 5.4 with a core busy
+#   against 5.2 (docs/bench/gcn_long_sleeves_threads.csv; README).
+threads: 2
 # body_clearance_m: the GCN's garment is pushed out of the body to this clearance (vertices inside it or nearer its
 #   surface move along its normal; those pinched between two touching parts stay) [m]; < 0 turns it off.
 body_clearance_m: -1.0
