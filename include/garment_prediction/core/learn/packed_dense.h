@@ -4,7 +4,7 @@
 // come as up to a few runs of columns of other buffers (so a decoder reads its inputs where they lie, and a column
 // the layer ignores is never read), and the bias, a per-row bias and the Leaky ReLU are applied in the same pass
 // over the rows. Eigen's GEMM at these shapes repacked both operands on every call and zero-filled its output
-// before adding to it: a third of the products' time in perf of gp eval.
+// before adding to it: about a quarter of the products' time in perf of gp eval.
 
 #include <vector>
 
