@@ -324,6 +324,7 @@ TEST(PackedDense, MatchesTheLayerOnRunsOfColumnsWithRowBiasAndPadding) {
   const std::vector<int> picked = {4, 0, 2};  // A's columns 4, 0, 2 then B's 0..2 meet W's 0..5 in this order
   const gp::PackedDense l = gp::packDense(W, b, {3, 0, 5, 1, 2, 6}, scale);
   ASSERT_EQ(l.padded, 16);
+  EXPECT_THROW(gp::packDense(W, b, {0, 7}), gp::InputError);  // W has 7 columns: 7 is none of them
   const MatrixXfR row_bias = MatrixXfR::Random(9, 16);
   const gp::DenseInput in[2] = {{A.data(), 5, 3, picked.data()}, {B.data(), 3, 3}};
   for (int rows = 0; rows <= 9; ++rows) {

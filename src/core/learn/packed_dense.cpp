@@ -89,6 +89,12 @@ PackedDense packDense(const MatrixXfR& W, const Eigen::VectorXf& b, const std::v
     throw InputError("packDense: bias or output scale does not match the layer's " + std::to_string(W.rows()) +
                      " outputs");
   }
+  for (int col : columns) {
+    if (col < 0 || col >= W.cols()) {
+      throw InputError("packDense: column " + std::to_string(col) + " outside the layer's " +
+                       std::to_string(W.cols()) + " inputs");
+    }
+  }
   PackedDense l;
   l.inputs = static_cast<int>(columns.size());
   l.outputs = static_cast<int>(W.rows());
@@ -99,10 +105,6 @@ PackedDense packDense(const MatrixXfR& W, const Eigen::VectorXf& b, const std::v
     const float s = out_scale.size() ? out_scale[o] : 1.0f;
     l.b[o] = s * b[o];
     for (int k = 0; k < l.inputs; ++k) {
-      if (columns[k] < 0 || columns[k] >= W.cols()) {
-        throw InputError("packDense: column " + std::to_string(columns[k]) + " outside the layer's " +
-                         std::to_string(W.cols()) + " inputs");
-      }
       l.Wt[static_cast<size_t>(k) * l.padded + o] = s * W(o, columns[k]);
     }
   }
