@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/mesh/mesh_processing.h"
@@ -192,6 +194,56 @@ TEST(PrimitiveBodyCollider, CapsuleDistanceAndPinchBetweenFacingParts) {
   ASSERT_TRUE(blended.query(1, X.row(1).transpose(), c));
   EXPECT_FALSE(c.pinched);
   EXPECT_LT(c.distance_m, 0.0);
+}
+
+TEST(PrimitiveBodyCollider, EveryPartWithinTheRadiusIsACandidateOfATaperedCone) {
+  // One strongly tapered cone (1 cm to 12 cm over 40 cm), moved and turned by its joint. Candidates are culled by
+  // each cone's bounding sphere before its distance is taken: every point within the radius of its surface must
+  // still find it, at the cone's own distance, and every point beyond must not. Points just past the wide end,
+  // along the axis and beside it, are what a sphere of the wrong size (the small end's radius, or no half length)
+  // loses.
+  gp::BodyPrimitive cone;
+  cone.a_m = {-0.2, 0.0, 0.0};
+  cone.b_m = {0.2, 0.0, 0.0};
+  cone.ra_m = 0.01;
+  cone.rb_m = 0.12;
+  gp::PrimitiveBodyCollider collider({cone}, 0.01, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[0] = Eigen::Translation3d(0.3, 1.1, -0.2) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  collider.setPose(pose);
+  collider.setPose(pose);
+  const Eigen::Vector3d a = pose[0] * cone.a_m, b = pose[0] * cone.b_m;
+  const Eigen::Vector3d axis = (b - a).normalized();
+  const Eigen::Vector3d side = axis.unitOrthogonal();
+  const double radius = 0.05;
+  std::vector<Eigen::Vector3d> points = {b + (cone.rb_m + 0.03) * axis, b + (cone.rb_m + 0.045) * side,
+                                         a - (cone.ra_m + 0.04) * axis, b + (cone.rb_m + 0.07) * axis};
+  std::mt19937 rng(3);
+  // Random points about the surface: along the axis and past both ends, at -2 to +9 cm from the local radius.
+  std::uniform_real_distribution<double> along(-0.2, 1.2), turn(0.0, 2.0 * M_PI), offset(-0.02, 0.09);
+  for (int k = 0; k < 400; ++k) {
+    const double t = along(rng), r = cone.ra_m + std::clamp(t, 0.0, 1.0) * (cone.rb_m - cone.ra_m) + offset(rng);
+    const Eigen::Vector3d dir = Eigen::AngleAxisd(turn(rng), axis) * side;
+    points.push_back(a + t * (b - a) + r * dir);
+  }
+  gp::MatrixX3dR X(points.size(), 3);
+  for (size_t i = 0; i < points.size(); ++i) X.row(i) = points[i].transpose();
+  collider.selectCandidates(X, radius);
+  int near = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d = gp::roundConeDistance(points[i], a, b, cone.ra_m, cone.rb_m);
+    gp::BodyContact c;
+    const bool found = collider.query(static_cast<int>(i), points[i], c);
+    if (d <= radius - 1e-6) {
+      ++near;
+      ASSERT_TRUE(found) << "point " << i << " at " << d << " m from the cone found no candidate";
+      EXPECT_NEAR(c.distance_m, d, 1e-12) << "point " << i;
+    } else if (d > radius + 1e-6) {
+      EXPECT_FALSE(found) << "point " << i << " at " << d << " m from the cone";
+    }
+  }
+  EXPECT_GT(near, 150);  // most random points are within the radius, not only the placed ones
 }
 
 TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {

@@ -19,12 +19,28 @@ double coneDistance(const BodyPrimitive& q, const Eigen::Vector3d& p, Eigen::Vec
   return n - (q.ra_m + t * (q.rb_m - q.ra_m));
 }
 
+/// A sphere holding the whole cone (centre, radius): no point of the cone is nearer to p than |p - centre| - radius,
+/// so neither is its surface, which bounds coneDistance from below.
+Eigen::Vector4d boundingSphere(const BodyPrimitive& q) {
+  Eigen::Vector4d s;
+  s.head<3>() = 0.5 * (q.a_m + q.b_m);
+  s[3] = 0.5 * (q.b_m - q.a_m).norm() + std::max(q.ra_m, q.rb_m);
+  return s;
+}
+
+double distanceBound(const Eigen::Vector4d& sphere, const Eigen::Vector3d& p) {
+  // 1 nm below, so rounding never lets the bound pass a distance it should not.
+  return (p - sphere.head<3>()).norm() - sphere[3] - 1e-9;
+}
+
 constexpr double kFacing = -0.5;  // surfaces face each other: normals more than 120 degrees apart
 }  // namespace
 
 PrimitiveBodyCollider::PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m,
                                              double pinch_gap_m)
-    : primitives_(std::move(primitives)), posed_(primitives_), blend_m_(blend_m), pinch_gap_m_(pinch_gap_m) {
+    : primitives_(std::move(primitives)), posed_(primitives_), blend_m_(blend_m), pinch_gap_m_(pinch_gap_m),
+      bounds_(primitives_.size()), until_bounds_(primitives_.size()) {
+  for (size_t k = 0; k < primitives_.size(); ++k) bounds_[k] = boundingSphere(primitives_[k]);
   for (auto& T : pose_) T.setIdentity();
   prev_pose_ = pose_;
   pose_inv_ = pose_;
@@ -40,6 +56,7 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
     posed_[k] = primitives_[k];
     posed_[k].a_m = pose_[primitives_[k].joint] * primitives_[k].a_m;
     posed_[k].b_m = pose_[primitives_[k].joint] * primitives_[k].b_m;
+    bounds_[k] = boundingSphere(posed_[k]);
   }
 }
 
@@ -49,9 +66,11 @@ void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_
   if (until) {
     for (int j = 0; j < kNumJoints; ++j) until_inv_[j] = (*until)[j].inverse(Eigen::Isometry);
     until_ = primitives_;
-    for (BodyPrimitive& q : until_) {
+    for (size_t k = 0; k < until_.size(); ++k) {
+      BodyPrimitive& q = until_[k];
       q.a_m = (*until)[q.joint] * q.a_m;
       q.b_m = (*until)[q.joint] * q.b_m;
+      until_bounds_[k] = boundingSphere(q);
     }
   }
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -61,6 +80,11 @@ void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_
     best.fill({std::numeric_limits<double>::infinity(), -1});
     const Eigen::Vector3d x = X.row(i).transpose();
     for (size_t k = 0; k < primitives_.size(); ++k) {
+      // Most parts are far from the point: their bounding spheres rule them out without the cone's distance, and
+      // a part ruled out would have failed the test below too (the bound is below the distance).
+      double bound = distanceBound(bounds_[k], x);
+      if (until) bound = std::min(bound, distanceBound(until_bounds_[k], x));
+      if (bound > radius_m || bound >= best.back().first) continue;
       double d = coneDistance(posed_[k], x, g);
       if (until) d = std::min(d, coneDistance(until_[k], x, g));
       if (d > radius_m || d >= best.back().first) continue;

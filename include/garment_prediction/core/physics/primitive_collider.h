@@ -66,6 +66,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   std::array<Eigen::Isometry3d, kNumJoints> until_inv_;  ///< that pose's inverse
   Eigen::Matrix<int, Eigen::Dynamic, kMaxCandidates, Eigen::RowMajor> candidates_;  ///< nearest first, -1 = none
   std::vector<uint64_t> apart_;  ///< per point: bit a * kMaxCandidates + b set if its candidates a, b are apart at rest
+  std::vector<Eigen::Vector4d> bounds_, until_bounds_;  ///< each cone's bounding sphere (centre, radius): posed_, until_
 };
 
 }  // namespace gp
