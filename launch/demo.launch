@@ -8,12 +8,14 @@
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
   <arg name="cloth" default="none"/>
+  <arg name="rate_hz" default="0"/>  <!-- pose rate [Hz]; 0: the motion's own (120 Hz for the CMU files) -->
   <include file="$(find garment_prediction)/launch/garment.launch">
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="motion" value="$(arg motion)"/>
     <arg name="joint_map" value="$(arg joint_map)"/>
     <arg name="garment" value="$(arg garment)"/>
     <arg name="model" value="$(arg model)"/>
+    <arg name="rate_hz" value="$(arg rate_hz)"/>
   </include>
   <include unless="$(eval cloth == 'none')" file="$(find garment_prediction)/launch/cloth_sr.launch">
     <arg name="scene" value="$(arg cloth)"/>
