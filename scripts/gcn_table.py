@@ -41,12 +41,15 @@ def main():
                   f"| {statistics.mean(f('strain_error_pct')):.2f} |")
     if drift:
         print()
-        print("| garment | method | rollout frames | error at frame 100 [mm] | error at the end [mm] | ratio |")
-        print("|---|---|---|---|---|---|")
+        print("| garment | method | rollout frames | error at frame 100 [mm] | error at the end [mm] | ratio "
+              "| first tenth [mm] | last tenth [mm] | ratio |")
+        print("|---|---|---|---|---|---|---|---|---|")
         for r in drift:
             a, b = float(r["error_at_100_mm"]), float(r["error_at_end_mm"])
+            # Files written before the tenths were measured have no such columns.
+            c, d = float(r.get("error_first_tenth_mm") or "nan"), float(r.get("error_last_tenth_mm") or "nan")
             print(f"| {r['scene'].split('/')[0]} | {r['method']} | {r['frames']} | {a:.1f} | {b:.1f} "
-                  f"| {b / a if a > 0 else float('nan'):.2f} |")
+                  f"| {b / a if a > 0 else float('nan'):.2f} | {c:.1f} | {d:.1f} | {d / c if c > 0 else float('nan'):.2f} |")
     return 0
 
 

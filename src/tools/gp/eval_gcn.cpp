@@ -40,6 +40,9 @@ struct Errors {
   double inside_pct = 0, inside_depth_mm = 0;  ///< vertices inside the body (HOOD's count) and their mean depth
   double strain_error_pct = 0;                 ///< mean |edge strain - physics' edge strain| [% of rest length]
   double at_100_mm = 0, at_end_mm = 0;         ///< mean error over frames 90-109 and over the last 20 frames
+  /// Mean error over the first and the last tenth of the frames after the 1 s ramp (at least 20 frames each): the
+  /// drift over a long rollout with the poses' own spread averaged out (20 frames of one pose can be 40 or 60 mm).
+  double first_tenth_mm = 0, last_tenth_mm = 0;
   double high_mm = 0;                          ///< mean error over the vertices the division labels high
 };
 
@@ -115,6 +118,9 @@ Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3f
   const size_t T = per_frame.size();
   e.at_100_mm = window(std::min<size_t>(90, T), std::min<size_t>(110, T));
   e.at_end_mm = window(T > 20 ? T - 20 : 0, T);
+  const size_t after_ramp = std::min<size_t>(30, T), tenth = std::max<size_t>(20, (T - after_ramp) / 10);
+  e.first_tenth_mm = window(after_ramp, std::min(T, after_ramp + tenth));
+  e.last_tenth_mm = window(T > tenth ? T - tenth : 0, T);
   e.high_mm = high_n ? high_sum / high_n : 0.0;
   if (all.empty()) return e;
   e.mean_mm = sum / all.size();
@@ -287,17 +293,17 @@ void runEval(const EvalOptions& o) {
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
          "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy,"
-         "high_region_error_mm\n";
+         "high_region_error_mm,error_first_tenth_mm,error_last_tenth_mm\n";
   std::printf("%-22s %-22s %8s %9s %9s %9s %9s %11s %8s %9s %8s %9s %9s\n", "method", "sequence", "vertices",
               "ms/frame", "mean_mm", "p99_mm", "max_mm", "worst_frame", "inside%", "depth_mm", "strain%", "at100_mm",
               "at_end_mm");
   for (const Row& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f\n",
+    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f,%.3f,%.3f\n",
                   r.method.c_str(), original.garment_name.c_str(), r.sequence.c_str(), r.vertices, r.ms_median,
                   r.err.mean_mm, r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max,
                   r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm,
-                  r.frames, r.ms_busy, r.err.high_mm);
+                  r.frames, r.ms_busy, r.err.high_mm, r.err.first_tenth_mm, r.err.last_tenth_mm);
     csv << line;
     std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
                 r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
