@@ -230,6 +230,7 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
     EXPECT_EQ(back[i].name, plan[i].name);
     EXPECT_EQ(back[i].motion, plan[i].motion);
     EXPECT_EQ(back[i].motion_start_s, plan[i].motion_start_s) << plan[i].name;
+    EXPECT_EQ(back[i].joint_map, plan[i].joint_map) << plan[i].name;
     EXPECT_EQ(back[i].validation, plan[i].validation);
     EXPECT_EQ(back[i].betas, plan[i].betas);
     EXPECT_EQ(back[i].procedural.seed, plan[i].procedural.seed);
@@ -254,7 +255,27 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
     }
     if (v.motion_start_s > 0) ++windows;
   }
-  EXPECT_EQ(windows, 4);  // CMU 01_01 from 7 and 14 s, both shapes
+  EXPECT_EQ(windows, 10);  // CMU 01_01 from 7 and 14 s, the boxing capture from 7, 14 and 21 s, both shapes
+  // Each BVH is read through its own joint map: the boxing capture's next to the scene's CMU map, the rest the
+  // scene's; a path is taken as it is.
+  gp::SceneConfig base;
+  base.kind = gp::SceneKind::kGarment;
+  base.joint_map_path = gp_test::sourcePath("config/joint_maps/cmu.yaml");
+  int boxing = 0;
+  for (const gp::DatasetSequenceSpec& s : plan) {
+    const gp::SceneConfig scene = gp::sceneForSequence(base, s);
+    if (s.motion.find("Boxing_Toes") != std::string::npos) {
+      ++boxing;
+      EXPECT_EQ(scene.joint_map_path, gp_test::sourcePath("config/joint_maps/motion_analysis.yaml")) << s.name;
+      EXPECT_TRUE(std::ifstream(scene.joint_map_path).good()) << scene.joint_map_path;
+    } else {
+      EXPECT_EQ(scene.joint_map_path, base.joint_map_path) << s.name;
+    }
+  }
+  EXPECT_EQ(boxing, 8);
+  gp::DatasetSequenceSpec elsewhere = plan.front();
+  elsewhere.joint_map = "/somewhere/else.yaml";
+  EXPECT_EQ(gp::sceneForSequence(base, elsewhere).joint_map_path, "/somewhere/else.yaml");
   try {
     gp::parsePlan("- {name: a, motion: x.bvh, split: training, betas: [0,0,0,0,0,0,0,0,0,0], motion_start_s: -2}\n",
                   "bad plan");

@@ -10,6 +10,7 @@
 #include "garment_prediction/core/motion/bvh_clip.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/motion/retarget.h"
 #include "garment_prediction/core/body/pose_gate.h"
 #include "garment_prediction/core/body/rotation.h"
 #include "test_util.h"
@@ -140,6 +141,33 @@ TEST(Retarget, TheScaleComesFromTheLegBonesBothSkeletonsHave) {
     FAIL() << "a map with each leg on one joint gave a scale";
   } catch (const gp::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("scale_m_per_unit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Retarget, TheBoxingCaptureFollowsItsBonesThroughTheMotionAnalysisMap) {
+  // Assimp's Boxing_Toes capture (a T-pose skeleton of Hips, Ab, Chest, ... LeftToes), which the dataset plan
+  // trains on through config/joint_maps/motion_analysis.yaml: every bone both skeletons have is followed, the
+  // hands are left out, the chest is shared by spine2 and spine3, and the rest poses are near each other; the same
+  // map with the arms' sides swapped is refused by name.
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::BvhClip clip = gp::loadBvh("/usr/share/assimp/models/BVH/Boxing_Toes.bvh");
+  const gp::JointMap map = gp::loadJointMap(gp_test::sourcePath("config/joint_maps/motion_analysis.yaml"));
+  gp::RetargetReport report;
+  const gp::Motion motion = gp::retargetBvh(clip, map, body, &report);
+  EXPECT_GT(motion.frames.size(), 3000u);
+  EXPECT_EQ(report.bones.size(), 15u);
+  EXPECT_LT(report.max_bone_direction_error_deg, 1e-4);
+  EXPECT_LT(report.max_rest_alignment_deg, 30.0);
+  EXPECT_EQ(report.left_out, (std::vector<int>{22, 23}));
+  EXPECT_FALSE(report.shared.empty());
+  gp::JointMap swapped = map;
+  std::swap(swapped.skeleton_joint[16], swapped.skeleton_joint[17]);  // the shoulders
+  std::swap(swapped.skeleton_joint[18], swapped.skeleton_joint[19]);  // the elbows
+  try {
+    gp::retargetBvh(clip, swapped, body);
+    ADD_FAILURE() << "a map with the arms' sides swapped was taken";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("RightShoulder"), std::string::npos) << e.what();
   }
 }
 

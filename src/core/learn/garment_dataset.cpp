@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -34,6 +35,7 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     ProceduralConfig procedural;
     bool validation;
     double start_s = 0.0;
+    std::string joint_map;
   };
   auto procedural = [](ProceduralKind kind, double cycle_s, double intensity, unsigned seed) {
     ProceduralConfig p;
@@ -64,6 +66,11 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       // real motion is what the validation capture is, and the first window alone left 16 s of it unused.
       {"cmu01_01_b", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 7.0},
       {"cmu01_01_c", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 14.0},
+      // Another performer, another skeleton and other poses (guard, punches, footwork): 30.7 s in four windows.
+      {"boxing", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 0.0, "motion_analysis.yaml"},
+      {"boxing_b", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 7.0, "motion_analysis.yaml"},
+      {"boxing_c", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 14.0, "motion_analysis.yaml"},
+      {"boxing_d", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 21.0, "motion_analysis.yaml"},
       {"cmu01_03", config.cmu_dir + "/01_03.bvh", ProceduralConfig(), true},
       {"random101", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 101), true},
       {"random102", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 102), true},
@@ -78,6 +85,7 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       s.betas = datasetBodyShape(shape);
       s.validation = m.validation;
       s.motion_start_s = m.start_s;
+      s.joint_map = m.joint_map;
       plan.push_back(s);
     }
   }
@@ -92,6 +100,7 @@ std::string planYaml(const std::vector<DatasetSequenceSpec>& plan) {
         << s.motion << YAML::Key << "split" << YAML::Value << (s.validation ? "validation" : "training");
     out << YAML::Key << "betas" << YAML::Value << YAML::Flow << std::vector<double>(s.betas.data(), s.betas.data() + kNumBetas);
     if (s.motion_start_s != 0.0) out << YAML::Key << "motion_start_s" << YAML::Value << s.motion_start_s;
+    if (!s.joint_map.empty()) out << YAML::Key << "joint_map" << YAML::Value << s.joint_map;
     if (s.motion.rfind("procedural:", 0) == 0) {
       out << YAML::Key << "cycle_s" << YAML::Value << s.procedural.cycle_s << YAML::Key << "intensity" << YAML::Value
           << s.procedural.intensity << YAML::Key << "seed" << YAML::Value << s.procedural.seed << YAML::Key
@@ -127,6 +136,7 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
       if (n["seed"]) s.procedural.seed = n["seed"].as<unsigned>();
       if (n["duration_s"]) s.procedural.duration_s = n["duration_s"].as<double>();
       if (n["motion_start_s"]) s.motion_start_s = n["motion_start_s"].as<double>();
+      if (n["joint_map"]) s.joint_map = n["joint_map"].as<std::string>();
       if (!std::isfinite(s.motion_start_s) || s.motion_start_s < 0) {
         throw FileError(what + ": entry " + s.name + ": motion_start_s must be non-negative");
       }
@@ -152,6 +162,11 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
   c.procedural = spec.procedural;
   c.motion_start_s = spec.motion_start_s;
   c.betas = spec.betas;
+  if (!spec.joint_map.empty()) {
+    const std::filesystem::path map(spec.joint_map);
+    c.joint_map_path = map.has_parent_path() ? spec.joint_map
+                                             : (std::filesystem::path(base.joint_map_path).parent_path() / map).string();
+  }
   return c;
 }
 

@@ -23,13 +23,17 @@ struct DatasetSequenceSpec {
   std::string motion;            ///< BVH path or procedural:<kind>
   ProceduralConfig procedural;   ///< for procedural motions (seed, intensity, cycle)
   double motion_start_s = 0.0;   ///< where in the motion the sequence starts (SceneConfig::motion_start_s) [s]
+  /// A BVH's joint map: a file name in the directory of the scene's own map (config/joint_maps), or a path; empty:
+  /// the scene's (CMU's).
+  std::string joint_map;
   Betas betas = Betas::Zero();   ///< body shape of the whole sequence
   bool validation = false;       ///< split by sequence: never trained on
 };
 
 struct GarmentDatasetConfig {
   int motion_frames = 200;       ///< frames simulated after the scene's ramp from the rest pose (30 Hz)
-  std::string cmu_dir = "/usr/share/assimp/models/BVH";  ///< holds 01_01.bvh (training) and 01_03.bvh (validation)
+  /// Holds 01_01.bvh and Boxing_Toes.bvh (training) and 01_03.bvh (validation), as Debian's assimp-testmodels does.
+  std::string cmu_dir = "/usr/share/assimp/models/BVH";
   int division_samples = 40;     ///< P frames (eq. 7) drawn evenly from the training sequences for the division
   MultiPrecisionConfig division; ///< fractions and division settings (defaults as gp multiprecision)
 };
@@ -39,8 +43,9 @@ struct GarmentDatasetConfig {
 Betas datasetBodyShape(int index);
 
 /// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
-/// (nine seeds) and three windows of CMU 01_01 (from 0, 7 and 14 s); validation on CMU 01_03 and two random seeds never trained on; every motion on both
-/// body shapes.
+/// (nine seeds), three windows of CMU 01_01 (from 0, 7 and 14 s) and four of assimp's boxing capture (from 0, 7, 14
+/// and 21 s; its own joint map); validation on CMU 01_03 and two random seeds never trained on; every motion on
+/// both body shapes.
 std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
 
 /// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
@@ -49,7 +54,8 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
 /// Reads and parses a plan file; throws FileError naming it if it is missing or malformed.
 std::vector<DatasetSequenceSpec> loadPlan(const std::string& path);
 
-/// The scene of one plan entry: `base` (the garment's scene file) with its motion, shape and procedural parameters.
+/// The scene of one plan entry: `base` (the garment's scene file) with its motion, joint map, shape and procedural
+/// parameters.
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);
 
 /// Called after every simulated frame with the count done, the scene and the step's time [s].
