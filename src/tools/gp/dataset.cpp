@@ -72,6 +72,10 @@ void runDataset(const DatasetOptions& o) {
     for (const DatasetSequenceSpec& s : plan) {
       if (!s.validation) training.push_back(loadSequence(o.out + "/" + s.name + ".h5"));
     }
+    // Said before it starts: the simulation's "done" above is not the dataset's (the division takes minutes).
+    std::printf("%s: building the division from %zu training sequences (%d frames drawn)...\n", division_path.c_str(),
+                training.size(), o.config.division_samples);
+    std::fflush(stdout);
     MultiPrecisionReport r;
     const TriangleMesh garment = loadMesh(base.garment_path);
     MultiPrecisionSequence mp = divideGarment(garment, training, ramp_frames, o.config, &r);
