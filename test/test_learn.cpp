@@ -221,6 +221,19 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
   return m;
 }
 
+/// The fused pass of `back` (a model read back from its file) gives `m`'s output bit for bit on random inputs.
+void expectSameOutput(const gp::GcnModel& m, const gp::GcnModel& back) {
+  const int n = static_cast<int>(m.garment_rest.V.rows());
+  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
+  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
+  const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
+  gp::GcnWorkspace wa(m), wb(back);
+  MatrixX3fR a(n, 3), b(n, 3);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), wa, a.data(), 1);
+  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), wb, b.data(), 1);
+  EXPECT_EQ(a, b);
+}
+
 TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
   const gp::GarmentDatasetConfig config;
   const std::vector<gp::DatasetSequenceSpec> plan = gp::defaultDatasetPlan(config);
@@ -609,15 +622,8 @@ TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {
   EXPECT_EQ(back.garment_rest.F, m.garment_rest.F);
   EXPECT_EQ(back.notes.at("seed"), "9");
   const int n = static_cast<int>(mesh.V.rows());
-  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
-  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
-  const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
-  gp::GcnWorkspace wa(m), wb(back);
-  MatrixX3fR a(n, 3), b(n, 3);
   ASSERT_TRUE(back.config.shape_input);
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), wa, a.data(), 1);
-  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), wb, b.data(), 1);
-  EXPECT_EQ(a, b);
+  expectSameOutput(m, back);
   // Truncated, empty and foreign files are refused with the path in the message.
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -659,15 +665,7 @@ TEST(GcnModelFile, FilesFromBeforeTheShapeAndTheEmbeddingLoadWithBothOff) {
   const gp::GcnModel back = gp::loadGcnModel(path);
   EXPECT_FALSE(back.config.shape_input);
   EXPECT_EQ(back.config.vertex_embedding, 0);
-  const int n = static_cast<int>(mesh.V.rows());
-  const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
-  const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
-  const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
-  gp::GcnWorkspace ws(m), ws_back(back);
-  MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, a.data(), 1);
-  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), ws_back, b.data(), 1);
-  EXPECT_EQ(a, b);
+  expectSameOutput(m, back);
 }
 
 TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
