@@ -187,10 +187,36 @@ TEST(GcnFeatures, RootTranslationAndHeadingChangeNothing) {
   gp::residualFromPositions(b[2], Xwb, back);
   EXPECT_LT((back - r_cur).cwiseAbs().maxCoeff(), 1e-5f);
   EXPECT_NEAR((Xwa - a[2].skinned_m).rowwise().norm().sum(), (Xwb - b[2].skinned_m).rowwise().norm().sum(), 1e-2);
+  // The recent motion too: each joint's displacement over 1, 4 and 16 frames, in the pelvis frame (taken in the
+  // world's, it turns and fails here).
+  std::vector<gp::BodyFrame> seq_a(poses.size()), seq_b(poses.size());
+  for (size_t t = 0; t < poses.size(); ++t) {
+    gp::makeBodyFrame(skinner, poses[t], seq_a[t]);
+    gp::makeBodyFrame(skinner, turned(poses[t], 2.1, Eigen::Vector3d(3.0, 0.2, -5.0), pelvis), seq_b[t]);
+  }
+  const std::vector<int> lags = {1, 4, 16};
+  Eigen::VectorXf Ha(3 * gp::kGcnHistoryPerLag), Hb(3 * gp::kGcnHistoryPerLag), H_first(3 * gp::kGcnHistoryPerLag);
+  gp::historyFeatures(seq_a, 22, lags, Ha.data());
+  gp::historyFeatures(seq_b, 22, lags, Hb.data());
+  EXPECT_LT((Ha - Hb).cwiseAbs().maxCoeff(), 1e-4f);
+  // The pelvis's displacement over one frame is its velocity over it, in its own frame at t+1 (the same numbers
+  // jointFeatures gives as m/s).
+  EXPECT_LT((Ha.head<3>() * 30.0f - Ja.row(0).segment<3>(3).transpose()).cwiseAbs().maxCoeff(), 1e-3f)
+      << "lag 1 is the velocity into t+1 (the joint features' frames 21 -> 22)";
+  EXPECT_GT((Ha.segment<gp::kGcnHistoryPerLag>(2 * gp::kGcnHistoryPerLag) -
+             Ha.segment<gp::kGcnHistoryPerLag>(gp::kGcnHistoryPerLag)).cwiseAbs().maxCoeff(), 0.01f)
+      << "each lag reads its own frame: over 4 and 16 frames of the walk some joint moves centimetres apart";
+  // Before the first frame the sequence is clamped to it: lag 16 at frame 4 is the displacement from frame 0.
+  gp::historyFeatures(seq_a, 4, lags, H_first.data());
+  Eigen::VectorXf from_zero(3 * gp::kGcnHistoryPerLag);
+  const gp::JointsF* past[3] = {&seq_a[3].joints_m, &seq_a[0].joints_m, &seq_a[0].joints_m};
+  gp::historyFeatures(seq_a[4], past, 3, from_zero.data());
+  EXPECT_EQ(H_first, from_zero);
 }
 
-gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
+gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed, std::vector<int> history_lags = {}) {
   gp::GcnModelConfig c;
+  c.history_lags = std::move(history_lags);
   c.encoder_hidden = 12;
   c.latent = 16;
   c.decoder_hidden = 20;
@@ -212,6 +238,10 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed) {
     m.shape_mean[i] = u(rng) - 1.0f;
     m.shape_scale[i] = u(rng);
   }
+  for (int i = 0; i < m.history_mean.size(); ++i) {
+    m.history_mean[i] = 0.1f * (u(rng) - 1.0f);
+    m.history_scale[i] = 5.0f * u(rng);
+  }
   m.output_scale = Eigen::Vector3f(0.01f, 0.02f, 0.005f);
   // The decoder's last layer starts small; make it count so differences show.
   m.decoder.back().W *= 10.0f;
@@ -227,10 +257,11 @@ void expectSameOutput(const gp::GcnModel& m, const gp::GcnModel& back) {
   const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
   const MatrixXfR Xj = MatrixXfR::Random(gp::kNumJoints, gp::kGcnJointFeatures);
   const Eigen::VectorXf Xs = Eigen::VectorXf::Random(gp::kGcnShapeFeatures);
+  const Eigen::VectorXf Xh = Eigen::VectorXf::Random(gp::gcnHistoryInputs(m.config));
   gp::GcnWorkspace wa(m), wb(back);
   MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), wa, a.data(), 1);
-  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), wb, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), Xh.data(), wa, a.data(), 1);
+  gp::gcnForward(back, Xg.data(), Xj.data(), Xs.data(), Xh.data(), wb, b.data(), 1);
   EXPECT_EQ(a, b);
 }
 
@@ -298,6 +329,47 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
   }
 }
 
+TEST(GarmentDataset, AUsersMotionIsNamedByEverySettingAndBadOnesAreRefused) {
+  // gp eval --motion keeps the physics it simulates under this name and reads it back when the name is there: two
+  // settings must never share a name (a stale truth would be read for another shape or start), one setting must
+  // always give the same.
+  const std::string bvh = "/usr/share/assimp/models/BVH/01_03.bvh";
+  const gp::DatasetSequenceSpec a = gp::evaluationSequenceSpec(bvh, "", 2.0, 200, {0.3, -0.6}, 1);
+  EXPECT_EQ(a.name, gp::evaluationSequenceSpec(bvh, "", 2.0, 200, {0.3, -0.6}, 1).name);
+  EXPECT_EQ(a.name.rfind("eval_01_03_", 0), 0u) << a.name;
+  EXPECT_TRUE(a.validation);
+  EXPECT_DOUBLE_EQ(a.betas[1], -0.6);
+  EXPECT_DOUBLE_EQ(a.betas[5], 0.0) << "betas given replace the default shape entirely";
+  EXPECT_EQ(gp::evaluationSequenceSpec(bvh, "", 2.0, 200, {}, 1).betas, gp::datasetBodyShape(0));
+  std::set<std::string> names = {a.name};
+  names.insert(gp::evaluationSequenceSpec(bvh, "", 2.0, 200, {0.3, -0.5}, 1).name);
+  names.insert(gp::evaluationSequenceSpec(bvh, "", 2.5, 200, {0.3, -0.6}, 1).name);
+  names.insert(gp::evaluationSequenceSpec(bvh, "", 2.0, 201, {0.3, -0.6}, 1).name);
+  names.insert(gp::evaluationSequenceSpec(bvh, "motion_analysis.yaml", 2.0, 200, {0.3, -0.6}, 1).name);
+  names.insert(gp::evaluationSequenceSpec("procedural:random", "", 2.0, 200, {0.3, -0.6}, 1).name);
+  names.insert(gp::evaluationSequenceSpec("procedural:random", "", 2.0, 200, {0.3, -0.6}, 2).name);
+  EXPECT_EQ(names.size(), 7u);
+  // A BVH's name does not depend on the seed it ignores; a procedural motion's kind and seed are its own.
+  EXPECT_EQ(a.name, gp::evaluationSequenceSpec(bvh, "", 2.0, 200, {0.3, -0.6}, 9).name);
+  const gp::DatasetSequenceSpec r = gp::evaluationSequenceSpec("procedural:random", "", 0.0, 200, {}, 7);
+  EXPECT_EQ(r.procedural.kind, gp::ProceduralKind::kRandom);
+  EXPECT_EQ(r.procedural.seed, 7u);
+  EXPECT_GE(r.procedural.duration_s, 200 / 30.0);
+  auto refused = [&](const std::string& motion, std::vector<double> betas, const std::string& needle) {
+    try {
+      gp::evaluationSequenceSpec(motion, "", 0.0, 200, betas, 1);
+      ADD_FAILURE() << motion << " was accepted";
+    } catch (const gp::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  refused(bvh, {0.0, std::nan("")}, "beta 1");
+  refused(bvh, {0.0, 0.0, 9.0}, "beta 2");
+  refused(bvh, std::vector<double>(11, 0.0), "11 betas");
+  refused("/no/such/motion.bvh", {}, "/no/such/motion.bvh");
+  refused("procedural:moonwalk", {}, "moonwalk");
+}
+
 TEST(GcnModel, FusedPassMatchesLibTorch) {
   const gp::TriangleMesh mesh = chestSheet(20);
   const gp::GcnModel m = randomModel(mesh, 60, 3);
@@ -309,7 +381,7 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   for (int threads : {1, 2}) {
     gp::GcnWorkspace ws(m);
     MatrixX3fR fused(n, 3);
-    gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, fused.data(), threads);
+    gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), nullptr, ws, fused.data(), threads);
     const float scale = torch_out.cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 1e-3f);
     EXPECT_LT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, scale / 0.01f)) << threads << " threads";
@@ -319,13 +391,13 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   no_agg.decoder[0].W.middleCols(gp::kGcnGarmentFeatures + m.config.latent, m.config.latent).setZero();
   gp::GcnWorkspace ws(no_agg);
   MatrixX3fR fused(n, 3);
-  gp::gcnForward(no_agg, Xg.data(), Xj.data(), Xs.data(), ws, fused.data(), 1);
+  gp::gcnForward(no_agg, Xg.data(), Xj.data(), Xs.data(), nullptr, ws, fused.data(), 1);
   EXPECT_GT((fused - torch_out).cwiseAbs().maxCoeff(), 1e-4f);
   // Another body shape changes the output in both paths alike: the betas reach the pose code.
   const MatrixXfR Xs2 = Xs.array() + 3.0f;
   const MatrixX3fR torch_out2 = gp::gcnForwardTorch(m, Xg, Xj, Xs2);
   gp::GcnWorkspace ws2(m);
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs2.data(), ws2, fused.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs2.data(), nullptr, ws2, fused.data(), 1);
   EXPECT_GT((torch_out2 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
   EXPECT_LT((fused - torch_out2).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out2.cwiseAbs().maxCoeff() / 0.01f));
   // And so do other vertex embeddings.
@@ -333,7 +405,7 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   other.vertex_embedding.array() += 0.5f;
   const MatrixX3fR torch_out3 = gp::gcnForwardTorch(other, Xg, Xj, Xs);
   gp::GcnWorkspace ws3(other);
-  gp::gcnForward(other, Xg.data(), Xj.data(), Xs.data(), ws3, fused.data(), 1);
+  gp::gcnForward(other, Xg.data(), Xj.data(), Xs.data(), nullptr, ws3, fused.data(), 1);
   EXPECT_GT((torch_out3 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
   EXPECT_LT((fused - torch_out3).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out3.cwiseAbs().maxCoeff() / 0.01f));
   // Features of scale 0 (a model without state, a beta never varied) are skipped by the fused pass: the columns it
@@ -344,9 +416,19 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   const MatrixX3fR torch_out4 = gp::gcnForwardTorch(stateless, Xg, Xj, Xs);
   gp::GcnWorkspace ws4(stateless);
   EXPECT_EQ(ws4.garment_columns.size(), static_cast<size_t>(gp::kGcnGarmentFeatures - 6));
-  gp::gcnForward(stateless, Xg.data(), Xj.data(), Xs.data(), ws4, fused.data(), 2);
+  gp::gcnForward(stateless, Xg.data(), Xj.data(), Xs.data(), nullptr, ws4, fused.data(), 2);
   EXPECT_GT((torch_out4 - torch_out).cwiseAbs().maxCoeff(), 1e-2f * torch_out.cwiseAbs().maxCoeff());
   EXPECT_LT((fused - torch_out4).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_out4.cwiseAbs().maxCoeff() / 0.01f));
+  // The recent-motion features reach the pose code in both paths alike, normalized by the model's own statistics
+  // (a fused pass that left them out, or read them raw, differs from LibTorch here).
+  const gp::GcnModel with_history = randomModel(mesh, 60, 3, {2, 8});
+  const MatrixXfR Xh = MatrixXfR::Random(1, gp::gcnHistoryInputs(with_history.config)) * 0.3f;
+  const MatrixX3fR torch_h = gp::gcnForwardTorch(with_history, Xg, Xj, Xs, Xh);
+  const MatrixX3fR torch_h2 = gp::gcnForwardTorch(with_history, Xg, Xj, Xs, MatrixXfR(Xh.array() + 0.2f));
+  EXPECT_GT((torch_h2 - torch_h).cwiseAbs().maxCoeff(), 1e-2f * torch_h.cwiseAbs().maxCoeff());
+  gp::GcnWorkspace ws5(with_history);
+  gp::gcnForward(with_history, Xg.data(), Xj.data(), Xs.data(), Xh.data(), ws5, fused.data(), 2);
+  EXPECT_LT((fused - torch_h).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_h.cwiseAbs().maxCoeff() / 0.01f));
 }
 
 TEST(PackedDense, MatchesTheLayerOnRunsOfColumnsWithRowBiasAndPadding) {
@@ -482,12 +564,12 @@ TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {
   Eigen::Matrix<float, gp::kGcnShapeFeatures, 1> betas = Eigen::Matrix<float, gp::kGcnShapeFeatures, 1>::Zero();
   gp::GcnWorkspace ws(m);
   MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, a.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), nullptr, ws, a.data(), 1);
   betas[3] = 2.0f;  // a beta no training body had: no untrained weight sees it
-  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), nullptr, ws, b.data(), 1);
   EXPECT_EQ(a, b);
   betas[0] = 3.0f;  // the one they had does matter
-  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), betas.data(), nullptr, ws, b.data(), 1);
   EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-3f * a.cwiseAbs().maxCoeff());
 }
 
@@ -598,12 +680,12 @@ TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {
   const Eigen::VectorXf Xs = Eigen::VectorXf::Zero(gp::kGcnShapeFeatures);
   gp::GcnWorkspace ws(m);
   MatrixX3fR a(n, 3), b(n, 3);
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, a.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), nullptr, ws, a.data(), 1);
   Xg.leftCols(6) = MatrixXfR::Random(n, 6);  // another state
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), nullptr, ws, b.data(), 1);
   EXPECT_EQ(a, b);
   Xg.col(6).array() += 1.0f;  // another body velocity does matter
-  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), ws, b.data(), 1);
+  gp::gcnForward(m, Xg.data(), Xj.data(), Xs.data(), nullptr, ws, b.data(), 1);
   EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-4f);
   // A stateless model that integrates its output is refused.
   m.config.delta_output = true;
@@ -640,6 +722,37 @@ TEST(GcnModelFile, RoundTripsAndRefusesBrokenFiles) {
   gp::GcnModel bad = m;
   bad.table.node[5] = n + 24;
   EXPECT_THROW(gp::saveGcnModel(bad, gp_test::tmpPath("gcn_bad.h5")), gp::InputError);
+  // The recent-motion lags and their normalization come back; lags that do not increase are refused by name, and
+  // so is a file whose lags are not numbers.
+  gp::GcnModel with_history = randomModel(mesh, 30, 9, {4, 16, 64});
+  const std::string history_path = gp_test::tmpPath("gcn_history.h5");
+  gp::saveGcnModel(with_history, history_path);
+  const gp::GcnModel history_back = gp::loadGcnModel(history_path);
+  EXPECT_EQ(history_back.config.history_lags, (std::vector<int>{4, 16, 64}));
+  EXPECT_EQ(history_back.history_scale, with_history.history_scale);
+  expectSameOutput(with_history, history_back);
+  gp::GcnModel unordered = with_history;
+  unordered.config.history_lags = {16, 4, 64};
+  try {
+    gp::saveGcnModel(unordered, gp_test::tmpPath("gcn_bad_lags.h5"));
+    FAIL() << "lags out of order were written";
+  } catch (const gp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("history_lags"), std::string::npos) << e.what();
+  }
+  {
+    H5::H5File file(history_path, H5F_ACC_RDWR);
+    H5::Group root = file.openGroup("/");
+    root.removeAttr("history_lags");
+    const std::string lags = "4,x,64";
+    H5::StrType type(H5::PredType::C_S1, lags.size() + 1);
+    root.createAttribute("history_lags", type, H5::DataSpace(H5S_SCALAR)).write(type, lags);
+  }
+  try {
+    gp::loadGcnModel(history_path);
+    FAIL() << "lags that are not numbers loaded";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("history_lags"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GcnModelFile, FilesFromBeforeTheShapeAndTheEmbeddingLoadWithBothOff) {
@@ -754,6 +867,49 @@ TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
   for (size_t t = 2; t < seq.poses.size(); ++t) {
     predictor.step(seq.poses[t], V);
     EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
+  }
+}
+
+TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
+  // The predictor keeps the last frames' joints in a ring; training reads them from the recorded sequence, clamped
+  // to its first frame. Over a walk longer than the ring (lags 2 and 5 frames) both must give the same garment:
+  // a ring that is read after it is written, or off by a frame, does not.
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::GcnModel m = randomModel(mesh, 16, 8, {2, 5});
+  m.garment_scale.head(6).setZero();
+  m.pose_encoder[0].W.rightCols(gp::gcnHistoryInputs(m.config)) *= 10.0f;  // so the history shows in the garment
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnDataset data;
+  data.garment = mesh;
+  data.multiprecision = false;
+  data.fps = m.fps;
+  data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
+  gp::GcnSequence seq;
+  seq.poses = walkPoses(16, 1.0);
+  gp::GarmentSkinner skinner(body, mesh);
+  seq.body.resize(seq.poses.size());
+  for (size_t t = 0; t < seq.poses.size(); ++t) {
+    gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
+    seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
+    seq.physics.push_back(seq.body[t].skinned_m);
+  }
+  std::vector<MatrixX3fR> trained, shifted;
+  gp::rolloutGcn(m, data, seq, 1, trained);
+  // The history is seen: the same model with lags 3 and 5 (the same inputs' width, one lag a frame off) predicts
+  // another garment, by more than ten times the tolerance the predictor is held to below.
+  gp::GcnModel other = m;
+  other.config.history_lags = {3, 5};
+  gp::rolloutGcn(other, data, seq, 1, shifted);
+  EXPECT_GT((shifted.back() - trained.back()).cwiseAbs().maxCoeff(), 1e-5f);
+  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
+  for (int run = 0; run < 2; ++run) {  // the second after a reset: the ring forgets the first walk
+    predictor.reset(seq.poses[0]);
+    MatrixX3fR V;
+    predictor.step(seq.poses[1], V);  // no velocity into frame 0 (as above): compare from the second step
+    for (size_t t = 2; t < seq.poses.size(); ++t) {
+      predictor.step(seq.poses[t], V);
+      EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "run " << run << ", frame " << t;
+    }
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -10,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "garment_prediction/core/motion/procedural_motion.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/file_limits.h"
 #include "garment_prediction/core/util/yaml_file.h"
@@ -90,6 +92,54 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     }
   }
   return plan;
+}
+
+DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std::string& joint_map, double start_s,
+                                           int motion_frames, const std::vector<double>& betas, unsigned seed) {
+  DatasetSequenceSpec spec;
+  spec.motion = motion;
+  spec.joint_map = joint_map;
+  spec.motion_start_s = start_s;
+  spec.validation = true;
+  if (!std::isfinite(start_s) || start_s < 0.0) throw InputError("motion start " + std::to_string(start_s) + " s");
+  if (motion_frames < 1) throw InputError("motion frames " + std::to_string(motion_frames) + " (at least 1)");
+  const std::string procedural = "procedural:";
+  const bool is_procedural = motion.rfind(procedural, 0) == 0;
+  if (is_procedural) {
+    spec.procedural.kind = parseProceduralKind(motion.substr(procedural.size()));
+    spec.procedural.seed = seed;
+    spec.procedural.duration_s = start_s + motion_frames / 30.0 + 2.0;
+  } else if (!std::filesystem::exists(motion)) {
+    throw InputError("no such motion file: " + motion);
+  }
+  if (betas.size() > static_cast<size_t>(kNumBetas)) {
+    throw InputError(std::to_string(betas.size()) + " betas, the body has " + std::to_string(kNumBetas));
+  }
+  spec.betas = datasetBodyShape(0);
+  if (!betas.empty()) {
+    spec.betas.setZero();
+    for (size_t k = 0; k < betas.size(); ++k) {
+      if (!std::isfinite(betas[k]) || std::abs(betas[k]) > 5.0) {
+        throw InputError("beta " + std::to_string(k) + " is " + std::to_string(betas[k]) + " (finite, within +-5)");
+      }
+      spec.betas[static_cast<int>(k)] = betas[k];
+    }
+  }
+  std::ostringstream key;
+  key.precision(17);
+  key << motion << '|' << joint_map << '|' << start_s << '|' << motion_frames << '|' << (is_procedural ? seed : 0u);
+  for (int k = 0; k < kNumBetas; ++k) key << '|' << spec.betas[k];
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (const char ch : key.str()) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ull;
+  }
+  char suffix[9];
+  std::snprintf(suffix, sizeof suffix, "%08llx", static_cast<unsigned long long>(h >> 32));
+  const std::string stem = is_procedural ? motion.substr(procedural.size()) + "_seed" + std::to_string(seed)
+                                         : std::filesystem::path(motion).stem().string();
+  spec.name = "eval_" + stem + "_" + suffix;
+  return spec;
 }
 
 std::string planYaml(const std::vector<DatasetSequenceSpec>& plan) {

@@ -33,6 +33,7 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
   }
   d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
   d.rest_relative = restRelativeToPelvis(*d.body_model, d.garment);
+  if (options.split == GcnDatasetOptions::Split::kNone) return d;
   for (const DatasetSequenceSpec& spec : plan) {
     if (options.split == GcnDatasetOptions::Split::kValidation && !spec.validation) continue;
     if (options.split == GcnDatasetOptions::Split::kTraining && spec.validation) continue;
@@ -73,6 +74,7 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
   if (seq.residual.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
   GcnWorkspace ws(model);
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
+  Eigen::VectorXf Xh(gcnHistoryInputs(model.config));
   MatrixX3fR r_cur = seq.residual[first_frame], r_prev = seq.residual[first_frame - 1], dr(n, 3), X;
   X_out.clear();
   X_out.push_back(seq.physics[first_frame]);
@@ -84,7 +86,8 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
     garmentFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps,
                     Xg.data(), 0, n);
     jointFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], data.fps, Xj.data());
-    gcnForward(model, Xg.data(), Xj.data(), seq.body[t + 1].betas.data(), ws, dr.data(), threads);
+    if (Xh.size()) historyFeatures(seq.body, t + 1, model.config.history_lags, Xh.data());
+    gcnForward(model, Xg.data(), Xj.data(), seq.body[t + 1].betas.data(), Xh.data(), ws, dr.data(), threads);
     r_prev = r_cur;
     advanceState(model, r_prev, dr, r_cur);
     positionsFromResidual(seq.body[t + 1], r_cur, X);

@@ -1,5 +1,7 @@
 #include "garment_prediction/core/learn/gcn_features.h"
 
+#include <algorithm>
+
 namespace gp {
 
 namespace {
@@ -86,6 +88,23 @@ void jointFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFrame&
     Eigen::Map<Eigen::Vector3f>(x + 6) = f * (Rt * (cur.joints_m.row(j) - prev.joints_m.row(j)).transpose());
     Eigen::Map<Eigen::Vector3f>(x + 9) = Rt * kGravityDir;
   }
+}
+
+void historyFeatures(const BodyFrame& next, const JointsF* const* past, int n_lags, float* X_out) {
+  const Eigen::Matrix3f Rt = next.pelvis_rotation.transpose();
+  for (int l = 0; l < n_lags; ++l) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      Eigen::Map<Eigen::Vector3f>(X_out + l * kGcnHistoryPerLag + 3 * j) =
+          Rt * (next.joints_m.row(j) - past[l]->row(j)).transpose();
+    }
+  }
+}
+
+void historyFeatures(const std::vector<BodyFrame>& body, int next, const std::vector<int>& lags, float* X_out) {
+  const JointsF* past[kGcnMaxHistoryLags];
+  const int n = static_cast<int>(std::min<size_t>(lags.size(), kGcnMaxHistoryLags));
+  for (int l = 0; l < n; ++l) past[l] = &body[std::max(0, next - lags[l])].joints_m;
+  historyFeatures(body[next], past, n, X_out);
 }
 
 }  // namespace gp

@@ -100,6 +100,8 @@ GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_
   m.joint_scale = Eigen::VectorXf::Ones(kGcnJointFeatures);
   m.shape_mean = Eigen::VectorXf::Zero(kGcnShapeFeatures);
   m.shape_scale = Eigen::VectorXf::Ones(kGcnShapeFeatures);
+  m.history_mean = Eigen::VectorXf::Zero(gcnHistoryInputs(config));
+  m.history_scale = Eigen::VectorXf::Ones(gcnHistoryInputs(config));
   m.table = std::move(table);
   m.garment_rest = garment_rest;
   validateGcnModel(m);
@@ -140,6 +142,17 @@ void validateGcnModel(const GcnModel& m) {
     throw InputError("a model without its state must predict r(t+1), not its change (state_input off, delta_output on)");
   }
   if (c.shape_input && c.pose_code == 0) throw InputError("shape_input needs a pose code (pose_code > 0)");
+  if (!c.history_lags.empty() && c.pose_code == 0) throw InputError("history_lags need a pose code (pose_code > 0)");
+  if (c.history_lags.size() > kGcnMaxHistoryLags) throw InputError("more than " + std::to_string(kGcnMaxHistoryLags) + " history lags");
+  for (size_t l = 0; l < c.history_lags.size(); ++l) {
+    if (c.history_lags[l] < 1 || c.history_lags[l] > kGcnMaxHistoryLag || (l > 0 && c.history_lags[l] <= c.history_lags[l - 1])) {
+      throw InputError("history_lags must increase within 1.." + std::to_string(kGcnMaxHistoryLag) + " frames");
+    }
+  }
+  if (m.history_mean.size() != gcnHistoryInputs(c) || m.history_scale.size() != gcnHistoryInputs(c)) {
+    throw InputError("history normalization has " + std::to_string(m.history_mean.size()) + " values for " +
+                     std::to_string(gcnHistoryInputs(c)) + " recent-motion inputs");
+  }
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
     const auto& layers = stackOf(m, stack);
@@ -197,6 +210,11 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.setAttribute("state_input", c.state_input ? "1" : "0");
   out.setAttribute("shape_input", c.shape_input ? "1" : "0");
   out.setAttribute("vertex_embedding", std::to_string(c.vertex_embedding));
+  if (!c.history_lags.empty()) {
+    std::string lags;
+    for (int k : c.history_lags) lags += (lags.empty() ? "" : ",") + std::to_string(k);
+    out.setAttribute("history_lags", lags);
+  }
   std::ostringstream slope;
   slope.precision(9);
   slope << c.leaky_slope;
@@ -219,6 +237,10 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.writeFloats("output_scale", m.output_scale.data(), {3});
   if (c.vertex_embedding > 0) {
     out.writeFloats("vertex_embedding", m.vertex_embedding.data(), {n, static_cast<size_t>(c.vertex_embedding)});
+  }
+  if (!c.history_lags.empty()) {
+    out.writeFloats("history_mean", m.history_mean.data(), {static_cast<size_t>(m.history_mean.size())});
+    out.writeFloats("history_scale", m.history_scale.data(), {static_cast<size_t>(m.history_scale.size())});
   }
   if (c.shape_input) {
     out.writeFloats("shape_mean", m.shape_mean.data(), {kGcnShapeFeatures});
@@ -262,6 +284,21 @@ GcnModel loadGcnModel(const std::string& path) {
   c.state_input = readInt(in, "state_input") != 0;
   c.shape_input = !in.attribute("shape_input").empty() && readInt(in, "shape_input") != 0;
   c.vertex_embedding = in.attribute("vertex_embedding").empty() ? 0 : readInt(in, "vertex_embedding");
+  const std::string lags = in.attribute("history_lags");
+  if (!lags.empty()) {
+    std::stringstream ss(lags);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        size_t used = 0;
+        c.history_lags.push_back(std::stoi(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw FileError(path + ": attribute 'history_lags' is not a list of frame counts: '" + lags + "'");
+      }
+    }
+    if (c.history_lags.size() > kGcnMaxHistoryLags) throw FileError(path + ": more than " + std::to_string(kGcnMaxHistoryLags) + " history lags");
+  }
   c.leaky_slope = static_cast<float>(readNumber(in, "leaky_slope"));
   c.sampler.size_p = readInt(in, "sampler_p");
   c.sampler.alpha = readNumber(in, "sampler_alpha");
@@ -300,6 +337,9 @@ GcnModel loadGcnModel(const std::string& path) {
   }
   m.shape_mean = c.shape_input ? readVector(in, "shape_mean", kGcnShapeFeatures) : Eigen::VectorXf::Zero(kGcnShapeFeatures);
   m.shape_scale = c.shape_input ? readVector(in, "shape_scale", kGcnShapeFeatures) : Eigen::VectorXf::Ones(kGcnShapeFeatures);
+  const size_t h = static_cast<size_t>(gcnHistoryInputs(c));
+  m.history_mean = h ? readVector(in, "history_mean", h) : Eigen::VectorXf();
+  m.history_scale = h ? readVector(in, "history_scale", h) : Eigen::VectorXf();
   for (const char* stack : kStacks) {
     const std::vector<int> w = stackWidths(c, stack);
     for (size_t k = 0; k + 1 < w.size(); ++k) {
@@ -393,7 +433,7 @@ GcnWorkspace::GcnWorkspace(const GcnModel& model) {
 }
 
 void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, const float* X_shape,
-                GcnWorkspace& ws, float* delta_r, int threads) {
+                const float* X_history, GcnWorkspace& ws, float* delta_r, int threads) {
   const int n = model.table.rows, c = model.config.latent, p = model.table.width;
   const float slope = model.config.leaky_slope;
   const Eigen::Map<const MatrixXfR> Xj(X_joint, kNumJoints, kGcnJointFeatures);
@@ -406,8 +446,13 @@ void gcnForward(const GcnModel& model, const float* X_garment, const float* X_jo
           (Xj.row(j).transpose() - model.joint_mean).cwiseProduct(model.joint_scale);
     }
     if (model.config.shape_input) {
-      ws.pose_input.tail<kGcnShapeFeatures>() =
+      ws.pose_input.segment<kGcnShapeFeatures>(kNumJoints * kGcnJointFeatures) =
           (Eigen::Map<const Eigen::Matrix<float, kGcnShapeFeatures, 1>>(X_shape) - model.shape_mean).cwiseProduct(model.shape_scale);
+    }
+    const int h = gcnHistoryInputs(model.config);
+    if (h > 0) {
+      ws.pose_input.segment(kNumJoints * kGcnJointFeatures + (model.config.shape_input ? kGcnShapeFeatures : 0), h) =
+          (Eigen::Map<const Eigen::VectorXf>(X_history, h) - model.history_mean).cwiseProduct(model.history_scale);
     }
     // Bias first, then the product added in place: "W * x + b" in one expression makes Eigen allocate a temporary.
     ws.pose_hidden = model.pose_encoder[0].b;

@@ -17,6 +17,12 @@ GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody
   delta_r_.setZero(n, 3);
   X_garment_.resize(n, kGcnGarmentFeatures);
   X_joint_.resize(kNumJoints, kGcnJointFeatures);
+  const std::vector<int>& lags = model_->config.history_lags;
+  if (!lags.empty()) {
+    past_joints_.resize(lags.back());
+    X_history_.resize(gcnHistoryInputs(model_->config));
+    history_frames_.resize(lags.size());
+  }
   if (config_.body_clearance_m >= 0) {
     collider_ = makeBodyCollider(skinner_.body());
     projected_.resize(n, 3);
@@ -28,6 +34,8 @@ void GcnPredictor::reset(const SmplPose& pose) {
   frames_[0] = frames_[1];
   r_cur_.setZero();
   r_prev_.setZero();
+  for (JointsF& j : past_joints_) j = frames_[1].joints_m;
+  steps_ = 0;
   has_state_ = true;
 }
 
@@ -44,9 +52,19 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
   garmentFeatures(frames_[0], frames_[1], frames_[2], r_cur_, r_prev_, rest_relative_, model_->fps, X_garment_.data(),
                   0, n);
   jointFeatures(frames_[0], frames_[1], frames_[2], model_->fps, X_joint_.data());
+  const std::vector<int>& lags = model_->config.history_lags;
+  if (!lags.empty()) {
+    // The step into frame steps_ + 1 reads frame steps_ + 1 - k; the ring holds the last lags.back() frames, and
+    // before the reset every slot is the reset's frame (as training clamps to a sequence's first frame).
+    const long size = static_cast<long>(past_joints_.size());
+    for (size_t l = 0; l < lags.size(); ++l) {
+      history_frames_[l] = &past_joints_[static_cast<size_t>(((steps_ + 1 - lags[l]) % size + size) % size)];
+    }
+    historyFeatures(frames_[2], history_frames_.data(), static_cast<int>(lags.size()), X_history_.data());
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  gcnForward(*model_, X_garment_.data(), X_joint_.data(), frames_[2].betas.data(), workspace_, delta_r_.data(),
-             thread_choice_.threads());
+  gcnForward(*model_, X_garment_.data(), X_joint_.data(), frames_[2].betas.data(), X_history_.data(), workspace_,
+             delta_r_.data(), thread_choice_.threads());
   thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   r_prev_.swap(r_cur_);
   advanceState(*model_, r_prev_, delta_r_, r_cur_);
@@ -59,6 +77,10 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
   }
   positionsFromResidual(frames_[2], r_cur_, V_out);
   if (collider_) projectOutOfBody(pose, V_out);
+  if (!past_joints_.empty()) {
+    ++steps_;
+    past_joints_[static_cast<size_t>(steps_ % static_cast<long>(past_joints_.size()))] = frames_[2].joints_m;
+  }
   // Shift the window: t+1 becomes t. Swapping keeps every buffer's allocation.
   std::swap(frames_[0], frames_[1]);
   std::swap(frames_[1], frames_[2]);

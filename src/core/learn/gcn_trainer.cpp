@@ -87,12 +87,14 @@ struct GcnNetImpl : torch::nn::Module {
     return torch::cat({g, j}, 1).view({-1, config.latent});
   }
 
-  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12) and shape features
-  /// (frames x 10, read with shape_input); empty without a pose code.
-  torch::Tensor poseCode(const torch::Tensor& Xj, const torch::Tensor& Xs, int64_t frames) {
+  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12), shape features
+  /// (frames x 10, read with shape_input) and recent-motion features (frames x H, read with history_lags); empty
+  /// without a pose code.
+  torch::Tensor poseCode(const torch::Tensor& Xj, const torch::Tensor& Xs, const torch::Tensor& Xh, int64_t frames) {
     if (config.pose_code == 0) return torch::Tensor();
     torch::Tensor in = Xj.reshape({frames, kNumJoints * kGcnJointFeatures});
     if (config.shape_input) in = torch::cat({in, Xs}, 1);
+    if (!config.history_lags.empty()) in = torch::cat({in, Xh}, 1);
     return pe1(leaky(pe0(in), config.leaky_slope));
   }
 
@@ -161,7 +163,7 @@ struct Sample {
 
 /// Everything one step reads, for F frames, with the (noisy) state given.
 struct StepInputs {
-  MatrixXfR Xg, Xj, Xs;  ///< F N x 18, F 24 x 12, F x 10 (raw)
+  MatrixXfR Xg, Xj, Xs, Xh;  ///< F N x 18, F 24 x 12, F x 10, F x H (raw)
   MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t) (or r(t+1)), normalized by the output scale
 };
 
@@ -172,6 +174,7 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
   in.Xg.resize(static_cast<Eigen::Index>(F) * n, kGcnGarmentFeatures);
   in.Xj.resize(static_cast<Eigen::Index>(F) * kNumJoints, kGcnJointFeatures);
   in.Xs.resize(F, kGcnShapeFeatures);
+  in.Xh.resize(F, gcnHistoryInputs(model.config));
   in.target.resize(static_cast<Eigen::Index>(F) * n, 3);
   for (int f = 0; f < F; ++f) {
     const GcnSequence& s = data.sequences[samples[f].seq];
@@ -181,9 +184,16 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
     jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps,
                   in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
     in.Xs.row(f) = s.body[t + 1].betas.transpose();
+    if (in.Xh.cols()) historyFeatures(s.body, t + 1, model.config.history_lags, in.Xh.row(f).data());
     const MatrixX3fR target = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - *r_cur[f]) : s.residual[t + 1];
     in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) = target * model.output_scale.cwiseInverse().asDiagonal();
   }
+}
+
+/// The normalized recent-motion features of a step (undefined without history_lags).
+torch::Tensor historyInput(const GcnModel& model, const StepInputs& in) {
+  if (model.config.history_lags.empty()) return torch::Tensor();
+  return normalized(in.Xh, model.history_mean, model.history_scale);
 }
 
 double learningRate(double base, int epoch_in_stage, int stage_epochs) {
@@ -215,9 +225,12 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   Eigen::VectorXd gs = Eigen::VectorXd::Zero(kGcnGarmentFeatures), gss = gs;
   Eigen::VectorXd js = Eigen::VectorXd::Zero(kGcnJointFeatures), jss = js;
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(kGcnShapeFeatures), sss = ss;
+  const int H = gcnHistoryInputs(model.config);
+  Eigen::VectorXd hs = Eigen::VectorXd::Zero(H), hss = hs;
   Eigen::Vector3d os = Eigen::Vector3d::Zero();
   long gn = 0, jn = 0, sn = 0;
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
+  Eigen::VectorXf Xh(H);
   for (const GcnSequence& s : data.sequences) {
     if (s.spec.validation) continue;
     for (int t = 1; t + 1 < s.frames(); t += 5) {
@@ -232,6 +245,12 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
       const Eigen::VectorXd B = s.body[t + 1].betas.cast<double>();
       ss += B;
       sss += B.cwiseProduct(B);
+      if (H) {
+        historyFeatures(s.body, t + 1, model.config.history_lags, Xh.data());
+        const Eigen::VectorXd h = Xh.cast<double>();
+        hs += h;
+        hss += h.cwiseProduct(h);
+      }
       ++sn;
       const MatrixX3fR out = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - s.residual[t]) : s.residual[t + 1];
       os += out.cast<double>().array().square().matrix().colwise().sum().transpose();
@@ -254,6 +273,8 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   model.shape_mean = (ss / sn).cast<float>();
   // A beta the training bodies never varied would reach untrained weights on another body: dropped.
   model.shape_scale = scale(ss, sss, sn, 0.0).cast<float>();
+  model.history_mean = (hs / sn).cast<float>();
+  model.history_scale = scale(hs, hss, sn, 1.0).cast<float>();
   model.output_scale = (os / gn).cwiseSqrt().cwiseMax(1e-5).cast<float>();
   if (!model.config.state_input) {
     // Channels 0-5 are r(t) and r(t) - r(t-1): a zero scale removes them from every layer.
@@ -263,7 +284,7 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
 }
 
 MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint,
-                           const MatrixXfR& X_shape) {
+                           const MatrixXfR& X_shape, const MatrixXfR& X_history) {
   torch::NoGradGuard no_grad;
   GcnNet net(model.config, model.garment_rest.V.rows());
   loadWeights(net, model);
@@ -275,7 +296,10 @@ MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, co
   const torch::Tensor code = net->encode(xg, xj, 1);
   const torch::Tensor agg = SubgraphAggregate::apply(code, node, weight);
   const torch::Tensor xs = normalized(X_shape, model.shape_mean, model.shape_scale);
-  const torch::Tensor pose = net->poseCode(xj, xs, 1);
+  const torch::Tensor xh = model.config.history_lags.empty()
+                               ? torch::Tensor()
+                               : normalized(X_history, model.history_mean, model.history_scale);
+  const torch::Tensor pose = net->poseCode(xj, xs, xh, 1);
   const torch::Tensor out =
       net->decode(xg, code.slice(0, 0, n), agg, pose.defined() ? pose.expand({n, pose.size(1)}) : pose,
                   torch::arange(n, torch::kLong)).contiguous();
@@ -402,7 +426,8 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
         const torch::Tensor agg = SubgraphAggregate::apply(code, node_t, weight_t);
         const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale), F);
+        const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
+                                                 historyInput(model, in), F);
         const torch::Tensor frame_of_row = torch::arange(F, torch::kLong).repeat_interleave(B);
         const torch::Tensor self_vertex_t = torch::from_blob(self_vertex.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg,
@@ -429,7 +454,8 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
           const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
           const torch::Tensor code = net->encode(xg, xj, 1);
           const torch::Tensor agg = SubgraphAggregate::apply(code, full_node, full_weight);
-          const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale), 1);
+          const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
+                                                   historyInput(model, in), 1);
           const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
                                                  pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
           const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();

@@ -28,6 +28,13 @@ struct EvalOptions {
   std::vector<std::string> extra_models;  ///< more GCN models, rows named by their file names
   double body_clearance_mm = -1;          ///< >= 0: every GCN also with its projection out of the body
   int repeats = 3, threads = 1, long_frames = 0;
+  /// A motion of the user's (BVH path or procedural:<kind>) instead of the validation sequences, its physics
+  /// simulated once and kept in the dataset directory.
+  std::string motion, joint_map;
+  double motion_start_s = 0.0;
+  int motion_frames = 200;         ///< after the scene's ramp
+  std::vector<double> betas;       ///< the body's shape for --motion (default: the dataset's first shape)
+  unsigned motion_seed = 1;        ///< procedural:random's seed
   bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
@@ -143,6 +150,10 @@ void runEval(const EvalOptions& o) {
   GcnDatasetOptions dopt;
   dopt.body_model_path = o.body;
   dopt.split = o.training ? GcnDatasetOptions::Split::kTraining : GcnDatasetOptions::Split::kValidation;
+  if (!o.motion.empty()) {
+    if (o.training) throw InputError("gp eval: --motion and --training exclude each other");
+    dopt.split = GcnDatasetOptions::Split::kNone;
+  }
   dopt.multiprecision = false;
   std::fprintf(stderr, "loading the %s sequences of %s...\n", o.training ? "training" : "validation", o.dataset.c_str());
   GcnDataset original = loadGcnDataset(o.dataset, dopt);
@@ -151,6 +162,22 @@ void runEval(const EvalOptions& o) {
   const MultiPrecisionSequence division = loadMultiPrecision(o.dataset + "/division.h5");
   // The original vertices' regions: where the division refines, and where it should pay.
   const std::vector<Region> original_labels = classifyVertices(division.original_degree, division.thresholds);
+  if (!o.motion.empty()) {
+    const DatasetSequenceSpec spec =
+        evaluationSequenceSpec(o.motion, o.joint_map, o.motion_start_s, o.motion_frames, o.betas, o.motion_seed);
+    const std::string path = o.dataset + "/" + spec.name + ".h5";
+    if (!std::filesystem::exists(path)) {
+      const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+      const SceneConfig scene = sceneForSequence(base, spec);
+      const int frames = static_cast<int>(std::lround(base.ramp_s / base.solver.frame_dt_s)) + o.motion_frames;
+      Progress sim("simulate " + spec.name, frames);
+      saveSequence(simulateScene(scene, frames, [&](int f, const ClothScene&, double) { sim.update(f); }), path);
+      sim.finish();
+    }
+    std::fprintf(stderr, "%s: the physics of %s\n", path.c_str(), o.motion.c_str());
+    original.sequences.push_back(loadGcnSequence(path, spec, original, division));
+    mp.sequences.push_back(loadGcnSequence(path, spec, mp, division));
+  }
   if (o.long_frames > 0) {
     // A long rollout for drift: random motion never trained on, its physics simulated once and kept.
     DatasetSequenceSpec spec;
@@ -338,6 +365,16 @@ Command addEvalGcn(CLI::App& app) {
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
   cmd->add_flag("--training", o->training, "garment datasets: on the training sequences instead (the fit, not the "
                 "generalization)");
+  cmd->add_option("--motion", o->motion,
+                  "instead of the validation sequences, this motion (a BVH, or procedural:walk|arm_raise|random); its "
+                  "physics is simulated once and kept in the dataset directory");
+  cmd->add_option("--joint-map", o->joint_map, "--motion: the BVH's joint map (a file in config/joint_maps or a path)");
+  cmd->add_option("--motion-start", o->motion_start_s, "--motion: where in it to start [s]")->capture_default_str();
+  cmd->add_option("--motion-frames", o->motion_frames, "--motion: frames after the 1 s ramp (30 Hz)")
+      ->capture_default_str()->check(CLI::Range(10, 100000));
+  cmd->add_option("--betas", o->betas, "--motion: the body's shape, up to 10 betas (default: the dataset's first shape)")
+      ->delimiter(',');
+  cmd->add_option("--motion-seed", o->motion_seed, "--motion procedural:random: its seed")->capture_default_str();
   cmd->add_option("--fast-substeps", o->fast_substeps, "physics_fast substeps")->capture_default_str();
   cmd->add_option("--out", o->out, "benchmark CSV");
   cmd->add_option("--fine-frames", o->fine_frames, "SR datasets: fine frames timed")->capture_default_str();

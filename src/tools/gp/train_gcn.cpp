@@ -104,6 +104,9 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_option("--embedding", c.model.vertex_embedding, "learned code per garment vertex, channels (0: none)")
       ->capture_default_str();
   cmd->add_option("--pose-code", c.model.pose_code, "width of the per-frame pose code (0: none)")->capture_default_str();
+  cmd->add_option("--history", c.model.history_lags,
+                  "lags [frames] of the recent-motion input of the pose code, e.g. 4,8,16,32,64 (none by default)")
+      ->delimiter(',');
   cmd->add_option("--p", c.model.sampler.size_p, "subgraph size p")->capture_default_str();
   cmd->add_option("--alpha", c.model.sampler.alpha, "garment decay alpha")->capture_default_str();
   cmd->add_option("--beta", c.model.sampler.beta, "hop decay beta")->capture_default_str();

@@ -51,6 +51,14 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
 /// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
 std::string planYaml(const std::vector<DatasetSequenceSpec>& plan);
 std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const std::string& what);
+/// A validation entry for a motion of the user's (gp eval --motion): `motion` a BVH path or procedural:<kind>
+/// (`seed` for its random kind), from `start_s` for `motion_frames` frames after the ramp, on the body of `betas` (up
+/// to kNumBetas, each finite within +-5; empty: datasetBodyShape(0)). Its name says what it is (the motion's
+/// stem, then a hash of every setting), so another motion or shape is simulated anew and the same one is found
+/// again. Throws InputError naming what is wrong (a missing file, an unknown kind, a beta).
+DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std::string& joint_map, double start_s,
+                                           int motion_frames, const std::vector<double>& betas, unsigned seed);
+
 /// Reads and parses a plan file; throws FileError naming it if it is missing or malformed.
 std::vector<DatasetSequenceSpec> loadPlan(const std::string& path);
 

@@ -46,8 +46,9 @@ struct GcnDataset {
 
 struct GcnDatasetOptions {
   bool multiprecision = true;        ///< false: the original garment (single-precision baseline)
-  /// Which of the plan's sequences to load.
-  enum class Split { kAll, kTraining, kValidation } split = Split::kAll;
+  /// Which of the plan's sequences to load (kNone: the garment, division and body only, for sequences from
+  /// elsewhere).
+  enum class Split { kAll, kTraining, kValidation, kNone } split = Split::kAll;
   std::string body_model_path;       ///< the mannequin
 };
 

@@ -7,6 +7,8 @@
 // The network's state is the residual r_i = R_i^T (X_i - S_i) of the cloth X from the skinned garment S (the fine
 // offset d of eq. 10, in the vertex's own frame); it predicts r at t+1 and X_{t+1} = S_{t+1} + R_i(t+1) r_i(t+1).
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "garment_prediction/core/garment/garment_skinner.h"
@@ -22,6 +24,11 @@ constexpr int kGcnJointFeatures = 12;
 /// Body shape features, once per frame: the skinned body's betas [unitless] (the pose code's input beside the
 /// joints when a model has shape_input).
 constexpr int kGcnShapeFeatures = kNumBetas;
+
+/// Recent motion features per lag k: every joint's displacement over the last k frames (kNumJoints x 3).
+constexpr int kGcnHistoryPerLag = kNumJoints * 3;
+constexpr int kGcnMaxHistoryLag = 600;  ///< the longest lag a model may have [frames] (20 s at 30 Hz)
+constexpr int kGcnMaxHistoryLags = 64;  ///< the most lags a model may have
 
 using MatrixXfR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using MatrixX9fR = Eigen::Matrix<float, Eigen::Dynamic, 9, Eigen::RowMajor>;
@@ -58,5 +65,15 @@ void garmentFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFram
 
 /// Joint features (24 x kGcnJointFeatures, row-major) for the same step.
 void jointFeatures(const BodyFrame& prev, const BodyFrame& cur, const BodyFrame& next, double fps, float* X_out);
+
+/// Recent motion (the pose code's input beside the joints with GcnModelConfig::history_lags), once per frame: for
+/// each lag k, J_j(t+1) - J_j(t+1-k) for every joint j, in the pelvis frame at t+1 [m], lag after lag (24 x 3
+/// each, kGcnHistoryPerLag). `past[l]` holds the joints at t+1-lags[l] (a frame before the stream's first is the
+/// first: the caller clamps). A root translation or heading change alone changes nothing. Velocities (jointFeatures)
+/// say how the body moves now; these say where it came from over the last seconds, which the cloth remembers
+/// (README: a shirt's physics is a function of about the last two seconds of motion to within ~7 mm).
+void historyFeatures(const BodyFrame& next, const JointsF* const* past, int n_lags, float* X_out);
+/// The same for frame `next` of a recorded sequence (frames before its first clamped to the first).
+void historyFeatures(const std::vector<BodyFrame>& body, int next, const std::vector<int>& lags, float* X_out);
 
 }  // namespace gp

@@ -49,6 +49,9 @@ struct GcnModelConfig {
   /// embeddings of spatio-temporal GCNs (AGCRN, Graph WaveNet): what a vertex's rest position and subgraph do not
   /// say of how it hangs. Files without the attribute predate it: 0.
   int vertex_embedding = 8;
+  /// Lags k [frames] of the recent-motion features (historyFeatures, gcn_features.h) in the pose code's input
+  /// (needs pose_code > 0), increasing; empty: none. Files without the attribute predate it: none.
+  std::vector<int> history_lags;
   float leaky_slope = 0.1f; ///< Leaky ReLU after every layer but a stack's last
   SamplerConfig sampler;    ///< p, alpha, beta
 };
@@ -69,6 +72,7 @@ struct GcnModel {
   Eigen::VectorXf garment_mean, garment_scale;  ///< input normalization: (x - mean) * scale
   Eigen::VectorXf joint_mean, joint_scale;
   Eigen::VectorXf shape_mean, shape_scale;  ///< kGcnShapeFeatures each; a scale of 0 drops a beta never varied
+  Eigen::VectorXf history_mean, history_scale;  ///< gcnHistoryInputs each (empty without history_lags)
   Eigen::Vector3f output_scale = Eigen::Vector3f::Ones();  ///< output [m] = decoder output * output_scale
   SubgraphTable table;
   TriangleMesh garment_rest;  ///< the mesh the model predicts on, body rest pose [m]
@@ -79,9 +83,13 @@ struct GcnModel {
   std::map<std::string, std::string> notes;  ///< training provenance (seed, dataset, error), stored as attributes
 };
 
-/// Width of the pose encoder's input: the 24 joints' features, plus the betas with shape_input.
+/// Recent-motion inputs of the pose code: kGcnHistoryPerLag per lag.
+inline int gcnHistoryInputs(const GcnModelConfig& c) { return kGcnHistoryPerLag * static_cast<int>(c.history_lags.size()); }
+
+/// Width of the pose encoder's input: the 24 joints' features, plus the betas with shape_input, plus the
+/// recent-motion features with history_lags.
 inline int gcnPoseInputs(const GcnModelConfig& c) {
-  return kNumJoints * kGcnJointFeatures + (c.shape_input ? kGcnShapeFeatures : 0);
+  return kNumJoints * kGcnJointFeatures + (c.shape_input ? kGcnShapeFeatures : 0) + gcnHistoryInputs(c);
 }
 
 /// Fresh weights (uniform +-1/sqrt(in), seeded), identity normalization, for `garment_rest` and `table`.
@@ -133,10 +141,11 @@ struct GcnWorkspace {
 };
 
 /// The fused forward pass: X_garment (N x kGcnGarmentFeatures, raw, row-major), X_joint (24 x kGcnJointFeatures),
-/// X_shape (kGcnShapeFeatures: the betas at t+1, BodyFrame::betas; read only with config.shape_input) -> the output
+/// X_shape (kGcnShapeFeatures: the betas at t+1, BodyFrame::betas; read only with config.shape_input), X_history
+/// (gcnHistoryInputs: historyFeatures at t+1; read only with config.history_lags, may be null without) -> the output
 /// (N x 3) [m]: delta r, or r(t+1) (config.delta_output), on `threads` threads (OpenMP, rows split in blocks).
 /// Allocates nothing.
 void gcnForward(const GcnModel& model, const float* X_garment, const float* X_joint, const float* X_shape,
-                GcnWorkspace& ws, float* delta_r, int threads);
+                const float* X_history, GcnWorkspace& ws, float* delta_r, int threads);
 
 }  // namespace gp

@@ -61,6 +61,12 @@ class GcnPredictor {
   BodyFrame frames_[3];  ///< t-1, t, t+1
   MatrixX3fR r_cur_, r_prev_, delta_r_;
   MatrixXfR X_garment_, X_joint_;
+  /// The joints of the last frames, for the recent-motion features: past_joints_[(step) % size] is the frame of
+  /// that step, steps_ counting the frames since the reset (the reset's frame is step 0).
+  std::vector<JointsF> past_joints_;
+  long steps_ = 0;
+  Eigen::VectorXf X_history_;
+  std::vector<const JointsF*> history_frames_;
   bool has_state_ = false;
   std::shared_ptr<BodyCollider> collider_;  ///< body_clearance_m >= 0
   MatrixX3dR projected_;                    ///< scratch for the projection

@@ -72,8 +72,9 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
 void fitNormalization(const GcnDataset& data, GcnModel& model);
 
 /// The same one-step prediction through LibTorch's graph (the training path), for checking the fused pass:
-/// features in (X_shape: 1 x kGcnShapeFeatures), delta r out (N x 3) [m].
+/// features in (X_shape: 1 x kGcnShapeFeatures; X_history: 1 x gcnHistoryInputs, read with history_lags), delta r
+/// out (N x 3) [m].
 MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, const MatrixXfR& X_joint,
-                           const MatrixXfR& X_shape);
+                           const MatrixXfR& X_shape, const MatrixXfR& X_history = MatrixXfR());
 
 }  // namespace gp
