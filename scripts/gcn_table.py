@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Prints the README's garment-model table (markdown) from gp eval CSVs: per garment and method, averaged over the
 validation sequences (the long drift rollout apart): time per frame (median of the per-sequence medians; idle and
-with another thread spinning on one core), mean error, mean error on the vertices the division labels high, p99
-and worst per-frame error, vertices inside the body, edge-strain error; then the drift row of each method.
+with another thread spinning on one core), mean error on the plan's two body shapes, mean error on its varied
+bodies (sequences named *_varied*: bodies never trained on; '-' where a dataset has none), mean error on the
+vertices the division labels high, p99 and worst per-frame error, vertices inside the body, edge-strain error (the
+columns after the varied one over every sequence); then the drift row of each method.
 
     scripts/gcn_table.py docs/bench/gcn_long_sleeves.csv [more.csv ...]
 """
@@ -16,8 +18,9 @@ def main():
         print(__doc__, file=sys.stderr)
         return 2
     print("| garment | method | vertices | ms/frame (median, min-max) | ms/frame, one core busy | mean error [mm] "
-          "| high region [mm] | p99 [mm] | worst frame [mm] | inside body [% / mm] | strain error [%] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| varied bodies [mm] | high region [mm] | p99 [mm] | worst frame [mm] | inside body [% / mm] "
+          "| strain error [%] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     drift = []
     for path in sys.argv[1:]:
         rows = list(csv.DictReader(open(path)))
@@ -33,9 +36,12 @@ def main():
             f = lambda k: [float(r[k]) for r in mine]  # noqa: E731
             garment = mine[0]["scene"].split("/")[0]
             busy = statistics.median(f("ms_one_core_busy"))
+            fixed = [float(r["mean_error_mm"]) for r in mine if "_varied" not in r["scene"]]
+            varied = [float(r["mean_error_mm"]) for r in mine if "_varied" in r["scene"]]
+            varied_text = f"{statistics.mean(varied):.1f}" if varied else "-"
             print(f"| {garment} | {m} | {int(mine[0]['vertices']):,} | {statistics.median(f('ms_per_frame')):.3g} "
                   f"({min(f('ms_min')):.3g}-{max(f('ms_max')):.3g}) | {f'{busy:.3g}' if busy > 0 else '-'} "
-                  f"| {statistics.mean(f('mean_error_mm')):.1f} | {statistics.mean(f('high_region_error_mm')):.1f} "
+                  f"| {statistics.mean(fixed):.1f} | {varied_text} | {statistics.mean(f('high_region_error_mm')):.1f} "
                   f"| {statistics.mean(f('p99_error_mm')):.1f} | {max(f('worst_frame_mean_mm')):.1f} "
                   f"| {statistics.mean(f('inside_pct')):.2f} / {statistics.mean(f('inside_depth_mm')):.1f} "
                   f"| {statistics.mean(f('strain_error_pct')):.2f} |")

@@ -299,7 +299,30 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
     }
     if (v.motion_start_s > 0) ++windows;
   }
-  EXPECT_EQ(windows, 10);  // CMU 01_01 from 7 and 14 s, the boxing capture from 7, 14 and 21 s, both shapes
+  // CMU 01_01 from 7 and 14 s, the boxing capture from 7, 14 and 21 s: on both shapes and in both varied rounds.
+  EXPECT_EQ(windows, 20);
+  // The varied bodies: one per sequence, all different, inside the stated range on the five betas that vary; the
+  // plan file carries them exactly (a resumed dataset must simulate the same body).
+  std::set<std::vector<double>> bodies;
+  int varied = 0, varied_validation = 0;
+  for (const gp::DatasetSequenceSpec& v : plan) {
+    if (v.name.find("_varied") == std::string::npos) continue;
+    ++varied;
+    varied_validation += v.validation ? 1 : 0;
+    bodies.insert(std::vector<double>(v.betas.data(), v.betas.data() + gp::kNumBetas));
+    for (int k = 0; k < gp::kNumBetas; ++k) {
+      if (k == 0 || k == 1 || k == 2 || k == 5 || k == 6) {
+        EXPECT_LE(std::abs(v.betas[k]), config.varied_shape_range) << v.name;
+      } else {
+        EXPECT_EQ(v.betas[k], 0.0) << v.name;
+      }
+    }
+  }
+  EXPECT_EQ(varied, 28);
+  EXPECT_EQ(varied_validation, 4);
+  EXPECT_EQ(bodies.size(), 28u);
+  EXPECT_EQ(gp::variedBodyShape(3, 1.0), gp::variedBodyShape(3, 1.0));
+  EXPECT_GT(gp::variedBodyShape(3, 1.0).cwiseAbs().maxCoeff(), 0.1);
   // Each BVH is read through its own joint map: the boxing capture's next to the scene's CMU map, the rest the
   // scene's; a path is taken as it is.
   gp::SceneConfig base;
@@ -316,7 +339,7 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
       EXPECT_EQ(scene.joint_map_path, base.joint_map_path) << s.name;
     }
   }
-  EXPECT_EQ(boxing, 8);
+  EXPECT_EQ(boxing, 16);
   gp::DatasetSequenceSpec elsewhere = plan.front();
   elsewhere.joint_map = "/somewhere/else.yaml";
   EXPECT_EQ(gp::sceneForSequence(base, elsewhere).joint_map_path, "/somewhere/else.yaml");
@@ -830,6 +853,31 @@ TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
   }
 }
 
+/// A dataset of no files with one walk of `frames` frames on `body` (its shape in every pose), the physics being the
+/// skinned garment: what training's rollout and the run-time predictor are compared on (models without state).
+struct SkinnedWalk {
+  gp::GcnDataset data;
+  gp::GcnSequence seq;
+};
+
+SkinnedWalk skinnedWalk(const gp::SmplBody& body, const gp::TriangleMesh& mesh, double fps, int frames) {
+  SkinnedWalk w;
+  w.data.garment = mesh;
+  w.data.multiprecision = false;
+  w.data.fps = fps;
+  w.data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
+  w.seq.poses = walkPoses(frames, 1.0);
+  for (gp::SmplPose& p : w.seq.poses) p.betas = body.betas();
+  gp::GarmentSkinner skinner(body, mesh);
+  w.seq.body.resize(w.seq.poses.size());
+  for (size_t t = 0; t < w.seq.poses.size(); ++t) {
+    gp::makeBodyFrame(skinner, w.seq.poses[t], w.seq.body[t]);
+    w.seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
+    w.seq.physics.push_back(w.seq.body[t].skinned_m);
+  }
+  return w;
+}
+
 TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
   // Training's rollout (rolloutGcn, the dataset's features) and the run-time predictor must give the same garment
   // on a body of another shape than the template: the run time once took the rest positions relative to the shaped
@@ -843,23 +891,10 @@ TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
   body.setShape(betas);
   gp::SmplBody template_body(gp_test::mannequin());
   ASSERT_GT((body.restJoints().row(0) - template_body.restJoints().row(0)).norm(), 0.005) << "the shape moves the pelvis";
-  gp::GcnDataset data;
-  data.garment = mesh;
-  data.multiprecision = false;
-  data.fps = m.fps;
-  data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
-  gp::GcnSequence seq;
-  seq.poses = walkPoses(8, 1.0);
-  for (gp::SmplPose& p : seq.poses) p.betas = betas;
-  gp::GarmentSkinner skinner(body, mesh);
-  seq.body.resize(seq.poses.size());
-  for (size_t t = 0; t < seq.poses.size(); ++t) {
-    gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
-    seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
-    seq.physics.push_back(seq.body[t].skinned_m);
-  }
+  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 8);
+  const gp::GcnSequence& seq = w.seq;
   std::vector<MatrixX3fR> trained;
-  gp::rolloutGcn(m, data, seq, 1, trained);
+  gp::rolloutGcn(m, w.data, seq, 1, trained);
   gp::GcnPredictor predictor(model, body);
   predictor.reset(seq.poses[0]);
   MatrixX3fR V;
@@ -879,20 +914,9 @@ TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
   m.garment_scale.head(6).setZero();
   m.pose_encoder[0].W.rightCols(gp::gcnHistoryInputs(m.config)) *= 10.0f;  // so the history shows in the garment
   gp::SmplBody body(gp_test::mannequin());
-  gp::GcnDataset data;
-  data.garment = mesh;
-  data.multiprecision = false;
-  data.fps = m.fps;
-  data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
-  gp::GcnSequence seq;
-  seq.poses = walkPoses(16, 1.0);
-  gp::GarmentSkinner skinner(body, mesh);
-  seq.body.resize(seq.poses.size());
-  for (size_t t = 0; t < seq.poses.size(); ++t) {
-    gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
-    seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
-    seq.physics.push_back(seq.body[t].skinned_m);
-  }
+  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 16);
+  const gp::GcnDataset& data = w.data;
+  const gp::GcnSequence& seq = w.seq;
   std::vector<MatrixX3fR> trained, shifted;
   gp::rolloutGcn(m, data, seq, 1, trained);
   // The history is seen: the same model with lags 3 and 5 (the same inputs' width, one lag a frame off) predicts

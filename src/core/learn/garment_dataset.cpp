@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -78,20 +79,42 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       {"random102", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 102), true},
   };
   std::vector<DatasetSequenceSpec> plan;
+  auto add = [&](const Motion& m, const std::string& name, const Betas& betas) {
+    DatasetSequenceSpec s;
+    s.name = name;
+    s.motion = m.spec;
+    s.procedural = m.procedural;
+    s.betas = betas;
+    s.validation = m.validation;
+    s.motion_start_s = m.start_s;
+    s.joint_map = m.joint_map;
+    plan.push_back(s);
+  };
   for (int shape = 0; shape < 2; ++shape) {
+    for (const Motion& m : motions) add(m, m.name + "_shape" + std::to_string(shape), datasetBodyShape(shape));
+  }
+  // Bodies between and around the two: each sequence its own shape, drawn by its index (a plan is the same every
+  // time it is made).
+  const std::set<std::string> varied = {"walk", "arm_raise", "random1", "random4", "random7", "cmu01_01",
+                                        "cmu01_01_b", "cmu01_01_c", "boxing", "boxing_b", "boxing_c", "boxing_d",
+                                        "cmu01_03", "random101"};
+  int drawn = 0;
+  for (int k = 0; k < config.varied_shapes; ++k) {
     for (const Motion& m : motions) {
-      DatasetSequenceSpec s;
-      s.name = m.name + "_shape" + std::to_string(shape);
-      s.motion = m.spec;
-      s.procedural = m.procedural;
-      s.betas = datasetBodyShape(shape);
-      s.validation = m.validation;
-      s.motion_start_s = m.start_s;
-      s.joint_map = m.joint_map;
-      plan.push_back(s);
+      if (!varied.count(m.name)) continue;
+      add(m, m.name + "_varied" + std::to_string(k), variedBodyShape(drawn++, config.varied_shape_range));
     }
   }
   return plan;
+}
+
+Betas variedBodyShape(int index, double range) {
+  if (index < 0 || !(range >= 0.0)) throw InputError("varied body shape " + std::to_string(index) + " of range " + std::to_string(range));
+  std::mt19937 rng(1000u + static_cast<unsigned>(index));
+  std::uniform_real_distribution<double> u(-range, range);
+  Betas b = Betas::Zero();
+  for (int k : {0, 1, 2, 5, 6}) b[k] = u(rng);
+  return b;
 }
 
 DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std::string& joint_map, double start_s,

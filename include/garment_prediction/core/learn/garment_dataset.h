@@ -35,6 +35,10 @@ struct GarmentDatasetConfig {
   /// Holds 01_01.bvh and Boxing_Toes.bvh (training) and 01_03.bvh (validation), as Debian's assimp-testmodels does.
   std::string cmu_dir = "/usr/share/assimp/models/BVH";
   int division_samples = 40;     ///< P frames (eq. 7) drawn evenly from the training sequences for the division
+  /// Body-shape variation: this many more rounds of twelve training motions and two validation ones, each sequence
+  /// on its own random body (variedBodyShape): what a model needs to dress a body it has not seen.
+  int varied_shapes = 2;
+  double varied_shape_range = 1.0;  ///< betas 0-2, 5 and 6 of the varied bodies, uniform in +- this [unitless]
   MultiPrecisionConfig division; ///< fractions and division settings (defaults as gp multiprecision)
 };
 
@@ -42,10 +46,16 @@ struct GarmentDatasetConfig {
 /// (height, girth, torso, shoulders, hips) set apart by about one unit each. Index 0 or 1.
 Betas datasetBodyShape(int index);
 
+/// Body `index` of the plan's shape variation: betas 0-2, 5 and 6 uniform in [-range, range] (the two fixed shapes
+/// lie inside +-1), the others 0; the same for the same index.
+Betas variedBodyShape(int index, double range);
+
 /// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
 /// (nine seeds), three windows of CMU 01_01 (from 0, 7 and 14 s) and four of assimp's boxing capture (from 0, 7, 14
 /// and 21 s; its own joint map); validation on CMU 01_03 and two random seeds never trained on; every motion on
-/// both body shapes.
+/// both body shapes. Then config.varied_shapes rounds of a walk, an arm raise, three random motions, the CMU
+/// 01_01 and boxing windows (training) and CMU 01_03 and random 101 (validation), each sequence on its own body
+/// (variedBodyShape, drawn in plan order).
 std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
 
 /// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
