@@ -14,6 +14,7 @@
 
 #include "garment_prediction/core/motion/procedural_motion.h"
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/fnv_hash.h"
 #include "garment_prediction/core/util/file_limits.h"
 #include "garment_prediction/core/util/yaml_file.h"
 
@@ -152,13 +153,10 @@ DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std:
   key.precision(17);
   key << motion << '|' << joint_map << '|' << start_s << '|' << motion_frames << '|' << (is_procedural ? seed : 0u);
   for (int k = 0; k < kNumBetas; ++k) key << '|' << spec.betas[k];
-  uint64_t h = 1469598103934665603ull;  // FNV-1a
-  for (const char ch : key.str()) {
-    h ^= static_cast<unsigned char>(ch);
-    h *= 1099511628211ull;
-  }
+  Fnv1a h;
+  h.text(key.str());
   char suffix[9];
-  std::snprintf(suffix, sizeof suffix, "%08llx", static_cast<unsigned long long>(h >> 32));
+  std::snprintf(suffix, sizeof suffix, "%08llx", static_cast<unsigned long long>(h.value() >> 32));
   const std::string stem = is_procedural ? motion.substr(procedural.size()) + "_seed" + std::to_string(seed)
                                          : std::filesystem::path(motion).stem().string();
   spec.name = "eval_" + stem + "_" + suffix;

@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/fnv_hash.h"
 #include "garment_prediction/core/util/h5_io.h"
 #include "garment_prediction/core/learn/subgraph_aggregation.h"
 
@@ -109,18 +110,12 @@ GcnModel initGcnModel(const GcnModelConfig& config, const TriangleMesh& garment_
 }
 
 uint64_t topologyHash(const TriangleMesh& mesh) {
-  uint64_t h = 1469598103934665603ull;
-  auto mix = [&](uint64_t v) {
-    for (int b = 0; b < 8; ++b) {
-      h ^= (v >> (8 * b)) & 0xff;
-      h *= 1099511628211ull;
-    }
-  };
-  mix(static_cast<uint64_t>(mesh.V.rows()));
+  Fnv1a h;
+  h.u64(static_cast<uint64_t>(mesh.V.rows()));
   for (int f = 0; f < mesh.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) mix(static_cast<uint64_t>(mesh.F(f, k)));
+    for (int k = 0; k < 3; ++k) h.u64(static_cast<uint64_t>(mesh.F(f, k)));
   }
-  return h;
+  return h.value();
 }
 
 void checkModelFitsGarment(const GcnModel& model, const TriangleMesh& garment, const std::string& model_what,
