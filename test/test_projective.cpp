@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/util/error.h"
 #include "malloc_count.h"
+#include "test_util.h"
 
 namespace {
 
@@ -146,6 +148,54 @@ TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
   const double with = strain(true), without = strain(false);
   std::printf("hanging sheet, mean strain with the coarse correction %.3f %%, without %.3f %%\n", 100 * with, 100 * without);
   EXPECT_LT(with, 0.5 * without);
+}
+
+TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPart) {
+  // Vertex 0 of a small sheet lies 5 mm inside a torso capsule and 5 mm inside an arm pressed onto it; the body
+  // slides 1 cm per frame along the capsules' axis. Held, the vertex goes with the surface under it, exactly; left
+  // to a contact plane, it is pushed out of one part or dragged by friction (fails if held vertices are solved
+  // anyway, or held where they were without the surface's motion). Lifting the arm releases it: it leaves the torso
+  // (fails if a vertex once held stays held).
+  gp::TriangleMesh rest;
+  rest.V.resize(4, 3);
+  rest.V << 0, 0.045, 0, 0, 0.045, 0.1, 0.1, 0.045, 0.1, 0.1, 0.045, 0.2;
+  rest.F.resize(2, 3);
+  rest.F << 0, 1, 2, 1, 3, 2;
+  const Eigen::RowVector3d start = rest.V.row(0);
+  auto run = [&](bool hold, gp::MatrixX3dR& after_release) {
+    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    c.gravity_m_s2.setZero();
+    c.hold_pinched = hold;
+    gp::ClothMaterial m = softSheet();
+    m.friction = 0.3;
+    gp::ClothSolver solver(rest, m, c);
+    const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
+    auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
+    int frame = 0;
+    double arm_drop_m = 0.31;  // the arm's bottom at y = 0.04: pressed on the torso over vertex 0
+    solver.setBody(body, [&](double u) {
+      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+      for (auto& T : pose) T.setIdentity();
+      const Eigen::Vector3d slide(0.01 * (frame + u), 0.0, 0.0);
+      pose[0].translation() = slide;
+      pose[1].translation() = slide + Eigen::Vector3d(0.0, -arm_drop_m, 0.0);
+      return pose;
+    });
+    for (; frame < 5; ++frame) solver.step();
+    const Eigen::RowVector3d held = solver.positions().row(0);
+    arm_drop_m = 0.0;  // the arm lifted 31 cm within the next frame
+    for (; frame < 15; ++frame) solver.step();
+    after_release = solver.positions();
+    return held;
+  };
+  gp::MatrixX3dR released;
+  const Eigen::RowVector3d held = run(true, released);
+  EXPECT_NEAR((held - start - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_GT(released(0, 1) - 0.0, 0.05) << "released from the torso (radius 5 cm): y " << released(0, 1);
+  EXPECT_TRUE(released.allFinite());
+  gp::MatrixX3dR unused;
+  const Eigen::RowVector3d free = run(false, unused);
+  EXPECT_GT((free - start - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 1e-3);
 }
 
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {

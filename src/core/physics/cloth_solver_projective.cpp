@@ -293,6 +293,7 @@ void ClothSolver::pushOutLateContacts(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : late)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
+    if (!pd.held.empty() && pd.held[i]) continue;
     Eigen::Vector3d p, n, m;
     const Eigen::Vector3d x = P_.row(i).transpose();
     const double d = contactProjection(i, x, u, p, n, m);

@@ -104,6 +104,7 @@ void ClothSolver::buildVbd() {
   pd.plane_normal.setZero(n, 3);
   pd.plane_motion.setZero(n, 3);
   pd.plane_offset.assign(n, 0.0);
+  pd.held.assign(n, 0);
   pd.x_iter.setZero(n, 3);
   pd.x_prev.setZero(n, 3);
 }
@@ -117,9 +118,10 @@ void ClothSolver::solveVbd(double h, double u) {
   const double reach = thickness + kContactReachM;
   const double mu = material_.friction;
   // Contact planes where each vertex starts the substep or where inertia takes it (the nearer), linearised once,
-  // as the penalty's set is. Each body part is a surface of its own, and cloth between two is not held: held (as
-  // XPBD holds it) a shirt tore, 48 % mean strain over 60 frames; against both surfaces at once, squeezed out
-  // faster (README).
+  // as the penalty's set is. Each body part is a surface of its own. Cloth between two is held where it is with
+  // hold_pinched (moved with the parts; the torn edges near closing arms went from 1,132 % to 192 %), never on their
+  // mid-surface as XPBD holds it (a shirt tore, 48 % mean strain over 60 frames); against both surfaces at once it
+  // was squeezed out faster (README).
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
@@ -128,6 +130,13 @@ void ClothSolver::solveVbd(double h, double u) {
     nearestSurface(i, P_.row(i).transpose(), u, d, n, m, o);  // d = inf if there is none
     if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && d2 < d) d = d2, n = n2, m = m2, o = o2;
     pd.active[i] = d < reach;
+    pd.held[i] = 0;
+    BodyContact pinch;
+    if (config_.hold_pinched && body_ && body_->query(i, X_.row(i).transpose(), pinch) && pinch.pinched) {
+      pd.held[i] = 1;
+      pd.active[i] = 0;
+      P_.row(i) = X_.row(i) + pinch.surface_motion_m.transpose();
+    }
     if (pd.active[i]) {
       pd.plane_normal.row(i) = n.transpose();
       pd.plane_motion.row(i) = m.transpose();
@@ -213,6 +222,7 @@ void ClothSolver::solveVbd(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
+        if (pd.held[i]) continue;
         Eigen::Vector3d g;
         Eigen::Matrix3d H;
         vertexTerms(i, g, H);
@@ -229,7 +239,7 @@ void ClothSolver::solveVbd(double h, double u) {
         const int i = pd.vertex_of[r];
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
         Eigen::Matrix3d H;
-        vertexTerms(i, g, H);
+        if (!pd.held[i]) vertexTerms(i, g, H);
         pd.gradient.row(i) = g.transpose();
       }
       pd.coarse_rhs.setZero();
@@ -246,7 +256,7 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.coarse_step.swap(pd.coarse_rhs);
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
+        if (!pd.held[i]) P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
       }
     }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it
@@ -258,6 +268,7 @@ void ClothSolver::solveVbd(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : moved)
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
+      if (pd.held[i]) continue;
       const Eigen::RowVector3d next = omega * (P_.row(i) - pd.x_prev.row(i)) + pd.x_prev.row(i);
       moved = std::max(moved, (next - pd.x_iter.row(i)).norm());
       pd.x_prev.row(i) = pd.x_iter.row(i);

@@ -20,7 +20,7 @@ struct SimulateOptions {
   std::string scene, out, motion, joint_map, summary_csv, method;
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
   int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
-  bool fixed_threads = false, no_coarse = false;
+  bool fixed_threads = false, no_coarse = false, hold_pinched = false;
 };
 
 gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
@@ -31,6 +31,7 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.threads > 0) c.solver.threads = o.threads;
   if (o.fixed_threads) c.solver.adapt_threads = false;
   if (o.no_coarse) c.solver.coarse_correction = false;
+  if (o.hold_pinched) c.solver.hold_pinched = true;
   if (!o.motion.empty()) c.motion = o.motion;
   if (!o.joint_map.empty()) c.joint_map_path = o.joint_map;
   if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
@@ -139,6 +140,7 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");
   cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd: contact penalty [N/m]");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
+  cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd: cloth pinched between body parts moves with them");
   cmd->add_flag("--no-coarse", o->no_coarse, "vbd: without the coarse-level correction");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");

@@ -81,6 +81,10 @@ struct SolverConfig {
   /// VBD: after each sweep, a correction on aggregates of vertices (two rings around a seed) with the Galerkin
   /// product of an isotropic Hessian (inertia, springs, contact), factored per substep.
   bool coarse_correction = true;
+  /// VBD: cloth pinched between two body parts at a substep's start (BodyContact::pinched) is held: it moves with
+  /// the parts for that substep (their mean surface motion) and is released when they part ("flypaper", Baraff,
+  /// Witkin and Kass 2003). Off: it is left to the nearest part's contact plane, and tears out of a closing gap.
+  bool hold_pinched = false;
   int threads = 2;                                   ///< worker threads at most, >= 1; results do not depend on it
   /// Times every step and runs on one thread when that is faster (another process busy on a core: OpenMP's
   /// spinning waits made the 10k shirt's step 4.2x slower on two threads; README, Cloth physics), trying the
