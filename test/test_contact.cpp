@@ -256,11 +256,9 @@ TEST(ClothSolver, StatisticsCountDeepVerticesAndStrainOutsidePinchedRegions) {
   // Issue 11's contact targets as the solver reports them: a vertex 5 mm inside a ball counts as deep, one 1 mm
   // inside only as inside; a vertex caught between two body parts is neither, and its stretched edges (100-124 %)
   // leave the worst strain outside the pinched region (41 %) to the free edges.
-  gp::TriangleMesh rest;
-  rest.V.resize(4, 3);
-  rest.V << 0, 0, 0, 0.1, 0, 0, 0, 0, 0.1, 0.1, 0, 0.1;
-  rest.F.resize(2, 3);
-  rest.F << 0, 2, 1, 1, 2, 3;
+  MatrixX3dR corners(4, 3);
+  corners << 0, 0, 0, 0.1, 0, 0, 0, 0, 0.1, 0.1, 0, 0.1;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
   gp::SolverConfig config;
   config.adapt_threads = false;
   gp::ClothSolver solver(rest, gp::ClothMaterial(), config);

@@ -156,11 +156,9 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   // to a contact plane, it is pushed out of one part or dragged by friction (fails if held vertices are solved
   // anyway, or held where they were without the surface's motion). Lifting the arm releases it: it leaves the torso
   // (fails if a vertex once held stays held).
-  gp::TriangleMesh rest;
-  rest.V.resize(4, 3);
-  rest.V << 0, 0.045, 0, 0, 0.045, 0.1, 0.1, 0.045, 0.1, 0.1, 0.045, 0.2;
-  rest.F.resize(2, 3);
-  rest.F << 0, 1, 2, 1, 3, 2;
+  gp::MatrixX3dR corners(4, 3);  // vertex 0 in the pinch, the others out of both parts' reach
+  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
   const Eigen::RowVector3d start = rest.V.row(0);
   auto run = [&](bool hold, gp::MatrixX3dR& after_release) {
     gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);

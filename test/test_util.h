@@ -21,6 +21,15 @@ std::string tmpPath(const std::string& name);
 
 std::string sourcePath(const std::string& relative);
 
+/// Four corners (rows of V, 4 x 3) as two triangles, (0, 2, 1) and (1, 2, 3): v0-v3 is the quad's diagonal.
+inline gp::TriangleMesh quad(const gp::MatrixX3dR& V) {
+  gp::TriangleMesh m;
+  m.V = V;
+  m.F.resize(2, 3);
+  m.F << 0, 2, 1, 1, 2, 3;
+  return m;
+}
+
 /// A capsule along x from -0.2 to 0.2 m at height y, radius 5 cm, on `joint` (the pinch tests' torso and arm).
 inline gp::BodyPrimitive capsuleAlongX(double y_m, int joint = 0) {
   gp::BodyPrimitive p;
