@@ -164,6 +164,7 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
     gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
     c.gravity_m_s2.setZero();
     c.hold_pinched = hold;
+    c.threads = 1;  // four vertices: a second thread only waits
     gp::ClothMaterial m = softSheet();
     m.friction = 0.3;
     gp::ClothSolver solver(rest, m, c);

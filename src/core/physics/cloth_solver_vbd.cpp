@@ -125,18 +125,18 @@ void ClothSolver::solveVbd(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
+    BodyContact pinch;
+    pd.held[i] = config_.hold_pinched && body_ && body_->query(i, X_.row(i).transpose(), pinch) && pinch.pinched;
+    if (pd.held[i]) {
+      pd.active[i] = 0;
+      P_.row(i) = X_.row(i) + pinch.surface_motion_m.transpose();
+      continue;
+    }
     Eigen::Vector3d n, m, n2, m2;
     double d, o, d2, o2;
     nearestSurface(i, P_.row(i).transpose(), u, d, n, m, o);  // d = inf if there is none
     if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && d2 < d) d = d2, n = n2, m = m2, o = o2;
     pd.active[i] = d < reach;
-    pd.held[i] = 0;
-    BodyContact pinch;
-    if (config_.hold_pinched && body_ && body_->query(i, X_.row(i).transpose(), pinch) && pinch.pinched) {
-      pd.held[i] = 1;
-      pd.active[i] = 0;
-      P_.row(i) = X_.row(i) + pinch.surface_motion_m.transpose();
-    }
     if (pd.active[i]) {
       pd.plane_normal.row(i) = n.transpose();
       pd.plane_motion.row(i) = m.transpose();
