@@ -80,6 +80,7 @@ void ClothSolver::buildImplicit() {
   pd.diagonal = diagonalEntries(pd.A);
   if (config_.method == SolverMethod::kProjective) pd.ldlt.analyzePattern(pd.A);
   pd.active.assign(n, 0);
+  pd.held.assign(n, 0);  // only VBD holds
   // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
   auto csr = [n](std::vector<int>& begin, std::vector<std::pair<int, int>>& inc, const auto& each) {
     begin.assign(n + 1, 0);
@@ -293,7 +294,7 @@ void ClothSolver::pushOutLateContacts(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : late)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
-    if (!pd.held.empty() && pd.held[i]) continue;
+    if (pd.held[i]) continue;
     Eigen::Vector3d p, n, m;
     const Eigen::Vector3d x = P_.row(i).transpose();
     const double d = contactProjection(i, x, u, p, n, m);

@@ -42,7 +42,7 @@ struct ClothSolver::Implicit {
   SpMat A0, A;                 ///< without and with this substep's contact penalties
   std::vector<int> diagonal;   ///< per row: the index of its diagonal entry in A's values
   Eigen::SimplicialLDLT<SpMat> ldlt;
-  std::vector<char> held;  ///< VBD, per vertex: pinched at the substep's start, moved with the body
+  std::vector<char> held;  ///< per vertex: VBD holds it (pinched at the substep's start, moved with the body)
   std::vector<char> active, factored_active;  ///< per vertex: in contact this substep, at the last factorisation
   double k_edge = 0.0;                        ///< spring stiffness of every edge [N/m]
   std::vector<double> k_bend;

@@ -104,7 +104,6 @@ void ClothSolver::buildVbd() {
   pd.plane_normal.setZero(n, 3);
   pd.plane_motion.setZero(n, 3);
   pd.plane_offset.assign(n, 0.0);
-  pd.held.assign(n, 0);
   pd.x_iter.setZero(n, 3);
   pd.x_prev.setZero(n, 3);
 }
