@@ -26,6 +26,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
+# CHOLMOD (SuiteSparse): the Newton solver's supernodal Cholesky; Eigen's simplicial one took 1.1 s per factor of
+# the 10k shirt's Hessian.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 pkg_check_modules(BULLET REQUIRED bullet)
 
 add_message_files(FILES SmplPose.msg TriangleMesh.msg)
@@ -53,6 +57,7 @@ add_library(garment_prediction_core
   src/core/physics/cloth_solver.cpp
   src/core/physics/cloth_solver_projective.cpp
   src/core/physics/cloth_solver_vbd.cpp
+  src/core/physics/cloth_solver_newton.cpp
   src/core/mesh/closest_point.cpp
   src/core/mesh/curvature.cpp
   src/core/multiprecision/deformation_degree.cpp
@@ -100,10 +105,11 @@ add_library(garment_prediction_core
   src/core/learn/subgraph_aggregation.cpp
   src/core/learn/subgraph_sampler.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
-target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
+target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(garment_prediction_core
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES} OpenMP::OpenMP_CXX)
+  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES} OpenMP::OpenMP_CXX
+  ${CHOLMOD_LIBRARY})
 target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------

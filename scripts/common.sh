@@ -13,7 +13,7 @@ GP_PACKAGES=(
   libtf2-ros-dev libtf2-dev librosbag-dev libdiagnostic-updater-dev
   libeigen3-dev libcgal-dev libassimp-dev assimp-testmodels libhdf5-dev libyaml-cpp-dev libcli11-dev
   libbullet-dev libgtest-dev googletest python3-numpy python3-h5py python3-matplotlib
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libsuitesparse-dev
 )
 GP_VIEW_PACKAGES=(rviz xvfb imagemagick python3-yaml)
 

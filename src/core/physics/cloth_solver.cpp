@@ -474,6 +474,8 @@ void ClothSolver::step() {
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
     if (config_.method == SolverMethod::kVbd) {
       solveVbd(h, u);
+    } else if (config_.method == SolverMethod::kNewton) {
+      solveNewton(h, u);
     } else if (pd_) {
       solveProjective(h, u);
     } else {

@@ -14,11 +14,18 @@ SolverMethod parseSolverMethod(const std::string& name) {
   if (name == "xpbd") return SolverMethod::kXpbd;
   if (name == "projective") return SolverMethod::kProjective;
   if (name == "vbd") return SolverMethod::kVbd;
-  throw InputError("solver: unknown method '" + name + "' (xpbd, projective, vbd)");
+  if (name == "newton") return SolverMethod::kNewton;
+  throw InputError("solver: unknown method '" + name + "' (xpbd, projective, vbd, newton)");
 }
 
 const char* solverMethodName(SolverMethod method) {
-  return method == SolverMethod::kXpbd ? "xpbd" : method == SolverMethod::kProjective ? "projective" : "vbd";
+  switch (method) {
+    case SolverMethod::kXpbd: return "xpbd";
+    case SolverMethod::kProjective: return "projective";
+    case SolverMethod::kVbd: return "vbd";
+    case SolverMethod::kNewton: return "newton";
+  }
+  return "?";
 }
 
 void ClothSolver::buildImplicit() {
@@ -69,8 +76,22 @@ void ClothSolver::buildImplicit() {
       if (ri >= 0) t.emplace_back(ri, ri, pd.bend_diagonal[b][i]);
     }
   }
-  if (config_.method == SolverMethod::kVbd) {
-    buildVbd();
+  if (config_.method == SolverMethod::kVbd || config_.method == SolverMethod::kNewton) {
+    // Both minimise one energy with one contact model: the planes per vertex, and a penalty at least as stiff as
+    // the vertex's springs (a local step weighs the contact against them alone: with the default 1e7 N/m edges a
+    // 2000 N/m penalty let a sheet sink through a ball; the projective method's global solve does not need it).
+    pd.plane_normal.setZero(n, 3);
+    pd.plane_motion.setZero(n, 3);
+    pd.plane_offset.assign(n, 0.0);
+    pd.k_contact.assign(n, 0.0);
+    pd.normal_force.assign(n, 0.0);
+    for (const Edge& e : edges_) pd.k_contact[e.a] += pd.k_edge, pd.k_contact[e.b] += pd.k_edge;
+    for (double& k : pd.k_contact) k = std::max(k, config_.contact_stiffness_n_m);
+    if (config_.method == SolverMethod::kVbd) {
+      buildVbd();
+    } else {
+      buildNewton();
+    }
     t.clear();
   }
   pd.A0.resize(rows, rows);

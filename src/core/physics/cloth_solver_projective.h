@@ -2,10 +2,13 @@
 // Internal to ClothSolver: the implicit methods' state, projective and VBD (kept out of cloth_solver.h, which many
 // files include, with the sparse Cholesky headers it needs).
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <utility>
 #include <vector>
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
 #include "garment_prediction/core/physics/cloth_solver.h"
@@ -23,6 +26,21 @@ constexpr int kChebyshevDelay = 2;
 /// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
 constexpr double kMaxEdgeStiffness = 1e7;
 
+/// VBD and Newton: the tangential slip over a substep below which friction is static (IPC's mollifier width,
+/// Li et al. 2020) [m]: the force grows from zero to mu lambda there instead of flipping sign at zero slip.
+constexpr double kFrictionSlipM = 1e-4;
+/// IPC's smoothed friction potential per unit mu lambda at slip s >= 0 [m]: C1, quadratic below kFrictionSlipM and
+/// s - kFrictionSlipM / 3 beyond.
+inline double frictionPotential(double s) {
+  const double e = kFrictionSlipM;
+  return s < e ? s * s / e - s * s * s / (3 * e * e) : s - e / 3;
+}
+/// Its derivative over s (the force per unit mu lambda and per metre of slip, along the slip) [1/m].
+inline double frictionWeight(double s) {
+  const double e = kFrictionSlipM;
+  return s < e ? 2 / e - s / (e * e) : 1 / s;
+}
+
 /// Per column of a compressed sparse matrix: the index of its diagonal entry in the values (for updating it in place).
 inline std::vector<int> diagonalEntries(const Eigen::SparseMatrix<double>& A) {
   std::vector<int> out(A.cols(), -1);
@@ -33,6 +51,58 @@ inline std::vector<int> diagonalEntries(const Eigen::SparseMatrix<double>& A) {
   }
   return out;
 }
+
+/// A symmetric sparse matrix of 3x3 blocks whose pattern is fixed once: blocks are declared (block()), the pattern
+/// built (finish()), then each assembly adds to blocks in place, without allocating.
+struct BlockMatrix {
+  Eigen::SparseMatrix<double> matrix;
+  /// Per block: for each of its three columns, the index in the matrix's values of its first row.
+  std::vector<std::array<int, 3>> entry;
+
+  /// The block of block rows (ri, rj), declared on first use; -1 if either is negative (a pinned vertex).
+  int block(int ri, int rj) {
+    if (ri < 0 || rj < 0) return -1;
+    const auto [it, added] = index_.try_emplace({ri, rj}, static_cast<int>(blocks_.size()));
+    if (added) blocks_.emplace_back(ri, rj);
+    return it->second;
+  }
+  void finish(int block_rows) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(9 * blocks_.size());
+    for (const auto& [ri, rj] : blocks_) {
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) t.emplace_back(3 * ri + r, 3 * rj + c, 1.0);
+      }
+    }
+    matrix.resize(3 * block_rows, 3 * block_rows);
+    matrix.setFromTriplets(t.begin(), t.end());
+    matrix.makeCompressed();
+    entry.resize(blocks_.size());
+    const int* outer = matrix.outerIndexPtr();
+    const int* inner = matrix.innerIndexPtr();
+    for (size_t k = 0; k < blocks_.size(); ++k) {
+      for (int c = 0; c < 3; ++c) {
+        const int col = 3 * blocks_[k].second + c;
+        entry[k][c] = static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1],
+                                                        3 * blocks_[k].first) - inner);
+      }
+    }
+    index_.clear();
+    blocks_.clear();
+  }
+  void setZero() { std::fill(matrix.valuePtr(), matrix.valuePtr() + matrix.nonZeros(), 0.0); }
+  void add(int b, const Eigen::Matrix3d& M) {
+    if (b < 0) return;
+    double* values = matrix.valuePtr();
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) values[entry[b][c] + r] += M(r, c);
+    }
+  }
+
+ private:
+  std::map<std::pair<int, int>, int> index_;
+  std::vector<std::pair<int, int>> blocks_;
+};
 
 struct ClothSolver::Implicit {
   using SpMat = Eigen::SparseMatrix<double>;
@@ -59,16 +129,30 @@ struct ClothSolver::Implicit {
   MatrixX3dR x_iter;                             ///< the iterate at the start of the current iteration
   MatrixX3dR plane_normal, plane_motion;  ///< per vertex in contact: its nearest surface, at the substep's start
   std::vector<double> plane_offset;       ///< n . x on the plane
+  std::vector<double> k_contact;          ///< per vertex: its contact penalty's stiffness [N/m] (VBD, Newton)
+  /// Per vertex: its contact force at the end of the last substep [N], friction's normal force in this one.
+  std::vector<double> normal_force;
   // VBD's coarse level: aggregates of free vertices (within two rings of a seed), a piecewise-constant prolongation
-  // and the Galerkin product of an isotropic Hessian (inertia, edge springs, contact), factored per substep.
+  // and the Galerkin product of the Hessian at the substep's first iterate, factored per substep.
   std::vector<int> aggregate_of;  ///< per vertex, -1 if pinned
   int aggregates = 0;
-  SpMat coarse0, coarse;
-  std::vector<int> coarse_diagonal;  ///< per aggregate: its diagonal entry in coarse's values
+  BlockMatrix coarse;  ///< 3 rows per aggregate
+  std::vector<int> coarse_vertex_block;              ///< per system row (vertex): its aggregate's diagonal block
+  std::vector<std::array<int, 2>> coarse_edge_blocks;  ///< per edge: blocks (A, B) and (B, A) of its aggregates
+  std::vector<std::array<int, 16>> coarse_bend_blocks;  ///< per bend: blocks of its vertices' aggregates
   Eigen::SimplicialLDLT<SpMat> coarse_ldlt;
   MatrixX3dR gradient;
-  Eigen::MatrixXd coarse_rhs, coarse_step;
+  Eigen::VectorXd coarse_rhs, coarse_step;  ///< 3 rows per aggregate
+  Eigen::VectorXd coarse_force;             ///< minus the gradient summed per aggregate
   Eigen::VectorXd coarse_inv_d;  ///< 1 / the coarse factor's diagonal
+  // Newton only: the whole Hessian over the free vertices, 3 rows each.
+  BlockMatrix hessian;
+  std::vector<int> diagonal_block;                 ///< per system row (vertex): its diagonal block
+  std::vector<std::array<int, 2>> edge_blocks;     ///< per edge: blocks (a, b) and (b, a), -1 if an end is pinned
+  std::vector<std::array<int, 16>> bend_blocks;    ///< per bend: blocks (i, j) of its four vertices, -1 if pinned
+  Eigen::CholmodSupernodalLLT<SpMat> newton_ldlt;
+  Eigen::VectorXd newton_gradient, newton_step;
+  MatrixX3dR newton_trial;
 };
 
 }  // namespace gp

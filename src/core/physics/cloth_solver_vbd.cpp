@@ -9,12 +9,6 @@
 
 namespace gp {
 
-namespace {
-/// Tangential slip below which lagged friction acts as a stiff spring instead of a constant force [m per substep]
-/// (IPC's mollifier width): static friction holds without the force flipping sign at zero slip.
-constexpr double kFrictionSlipM = 1e-4;
-}  // namespace
-
 void ClothSolver::buildVbd() {
   // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
   // a colour's vertices read only other colours' positions, so they update in parallel, in any order, exactly.
@@ -78,49 +72,45 @@ void ClothSolver::buildVbd() {
       frontier.swap(next);
     }
   }
-  const double h = config_.frame_dt_s / config_.substeps;
-  std::vector<Eigen::Triplet<double>> t;
-  for (int v = 0; v < n; ++v) {
-    if (pd.aggregate_of[v] >= 0) t.emplace_back(pd.aggregate_of[v], pd.aggregate_of[v], mass_[v] / (h * h));
+  // The coarse Hessian's pattern: 3x3 blocks between aggregates joined by an edge or a bending stencil.
+  const auto aggregateRow = [&](int v) { return pd.row_of[v] >= 0 ? pd.aggregate_of[v] : -1; };
+  pd.coarse_vertex_block.resize(pd.vertex_of.size());
+  for (size_t r = 0; r < pd.vertex_of.size(); ++r) {
+    const int a = pd.aggregate_of[pd.vertex_of[r]];
+    pd.coarse_vertex_block[r] = pd.coarse.block(a, a);
   }
-  for (const Edge& e : edges_) {
-    const int a = pd.aggregate_of[e.a], b = pd.aggregate_of[e.b];
-    if (a >= 0) t.emplace_back(a, a, pd.k_edge);
-    if (b >= 0) t.emplace_back(b, b, pd.k_edge);
-    if (a >= 0 && b >= 0) {
-      t.emplace_back(a, b, -pd.k_edge);
-      t.emplace_back(b, a, -pd.k_edge);
+  pd.coarse_edge_blocks.resize(edges_.size());
+  for (size_t e = 0; e < edges_.size(); ++e) {
+    const int a = aggregateRow(edges_[e].a), b = aggregateRow(edges_[e].b);
+    pd.coarse_edge_blocks[e] = {pd.coarse.block(a, b), pd.coarse.block(b, a)};
+  }
+  pd.coarse_bend_blocks.resize(bends_.size());
+  for (size_t b = 0; b < bends_.size(); ++b) {
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        pd.coarse_bend_blocks[b][4 * i + j] = pd.coarse.block(aggregateRow(bends_[b].v[i]), aggregateRow(bends_[b].v[j]));
+      }
     }
   }
-  pd.coarse0.resize(pd.aggregates, pd.aggregates);
-  pd.coarse0.setFromTriplets(t.begin(), t.end());
-  pd.coarse0.makeCompressed();
-  pd.coarse = pd.coarse0;
-  pd.coarse_diagonal = diagonalEntries(pd.coarse);
-  pd.coarse_ldlt.analyzePattern(pd.coarse);
+  pd.coarse.finish(pd.aggregates);
+  pd.coarse_ldlt.analyzePattern(pd.coarse.matrix);
   pd.gradient.setZero(n, 3);
-  pd.coarse_rhs.setZero(pd.aggregates, 3);
-  pd.coarse_step.setZero(pd.aggregates, 3);
-  pd.plane_normal.setZero(n, 3);
-  pd.plane_motion.setZero(n, 3);
-  pd.plane_offset.assign(n, 0.0);
+  pd.coarse_rhs.setZero(3 * pd.aggregates);
+  pd.coarse_step.setZero(3 * pd.aggregates);
+  pd.coarse_force.setZero(3 * pd.aggregates);
   pd.x_iter.setZero(n, 3);
   pd.x_prev.setZero(n, 3);
 }
 
-void ClothSolver::solveVbd(double h, double u) {
-  Implicit& pd = *pd_;
-  const int rows = static_cast<int>(pd.vertex_of.size());
-  const double inv_h2 = 1.0 / (h * h);
-  const double kc = config_.contact_stiffness_n_m;
-  const double thickness = material_.thickness_m;
-  const double reach = thickness + kContactReachM;
-  const double mu = material_.friction;
+void ClothSolver::selectContactPlanes(double u) {
   // Contact planes where each vertex starts the substep or where inertia takes it (the nearer), linearised once,
   // as the penalty's set is. Each body part is a surface of its own. Cloth between two is held where it is with
   // hold_pinched (moved with the parts; the torn edges near closing arms went from 1,132 % to 192 %), never on their
   // mid-surface as XPBD holds it (a shirt tore, 48 % mean strain over 60 frames); against both surfaces at once it
   // was squeezed out faster (README).
+  Implicit& pd = *pd_;
+  const int rows = static_cast<int>(pd.vertex_of.size());
+  const double reach = material_.thickness_m + kContactReachM;
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int r = 0; r < rows; ++r) {
     const int i = pd.vertex_of[r];
@@ -142,32 +132,23 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.plane_offset[i] = o;
     }
   }
-  // At least as stiff as the vertex's springs: a local step weighs the contact against them alone (with the default
-  // 1e7 N/m edges a 2000 N/m penalty let a sheet sink through a ball; the projective method's global solve does
-  // not need it).
-  const auto contactStiffness = [&](int i) {
-    return std::max(kc, (pd.edge_begin[i + 1] - pd.edge_begin[i]) * pd.k_edge);
-  };
-  // The coarse matrix with this substep's contact stiffness on its diagonal.
-  const bool coarse = config_.coarse_correction && pd.aggregates > 0;
-  if (coarse) {
-    std::copy(pd.coarse0.valuePtr(), pd.coarse0.valuePtr() + pd.coarse0.nonZeros(), pd.coarse.valuePtr());
-    for (int r = 0; r < rows; ++r) {
-      const int i = pd.vertex_of[r];
-      if (pd.active[i]) pd.coarse.valuePtr()[pd.coarse_diagonal[pd.aggregate_of[i]]] += contactStiffness(i);
-    }
-    pd.coarse_ldlt.factorize(pd.coarse);
-    if (pd.coarse_ldlt.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
-    pd.coarse_inv_d = pd.coarse_ldlt.vectorD().cwiseInverse();
-  }
+}
+
+void ClothSolver::solveVbd(double h, double u) {
+  Implicit& pd = *pd_;
+  const int rows = static_cast<int>(pd.vertex_of.size());
+  const double inv_h2 = 1.0 / (h * h);
+  const double thickness = material_.thickness_m;
+  const double mu = material_.friction;
+  selectContactPlanes(u);
   pd.y = P_;
   const MatrixX3dR& y = pd.y;
   pd.x_prev = P_;
   double omega = 1.0;
   const double rho = config_.chebyshev_rho;
   // The energy's gradient and (positive) Hessian at vertex i, the other vertices held: inertia, incident springs
-  // and bending, the contact plane's penalty and friction.
-  const auto vertexTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+  // and bending.
+  const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
     const Eigen::Vector3d x = P_.row(i).transpose();
     g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
     H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
@@ -195,24 +176,145 @@ void ClothSolver::solveVbd(double h, double u) {
       g += w * (curvature - target);
       H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
     }
+  };
+  // Vertex i's depth past its contact plane (by the thickness; > 0 = penetrating, the penalty acting).
+  const auto depthOf = [&](int i) {
+    return thickness - (pd.plane_normal.row(i).dot(P_.row(i)) - pd.plane_offset[i]);
+  };
+  // Friction against the plane's motion, with the normal force lagged from the last substep (IPC, Li et al. 2020):
+  // mu lambda f0(|slip|), a fixed potential over the substep, in both pieces. With the current penetration's force
+  // instead, friction switched with the piece and the sweeps settled on a different path (37 mm from Newton's
+  // solution of the same substeps on the walk, against 25 before the pieces were solved exactly).
+  const auto frictionTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+    const double force = mu * pd.normal_force[i];
+    if (force <= 0.0) return;
+    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+    Eigen::Vector3d slip = (P_.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
+    slip -= slip.dot(n) * n;
+    const double w = force * frictionWeight(slip.norm());
+    g += w * slip;
+    H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
+  };
+  // The contact plane's penalty k/2 depth^2, added as the quadratic of the in-contact piece, extended to where
+  // vertex i is (depth may be negative: the piece's gradient then points into the plane).
+  const auto contactTerms = [&](int i, double depth, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+    const double k = pd.k_contact[i];
+    g -= k * depth * n;
+    H += k * n * n.transpose();
+  };
+  // The whole energy's gradient at vertex i (for the coarse level).
+  const auto vertexGradient = [&](int i) {
+    Eigen::Vector3d g;
+    Eigen::Matrix3d H;
+    elasticTerms(i, g, H);
     if (pd.active[i]) {
-      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-      const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
-      if (depth > 0.0) {
-        const double k = contactStiffness(i);
-        const double lambda = k * depth;
-        g -= lambda * n;
-        H += k * n * n.transpose();
-        if (mu > 0.0) {
-          // Lagged Coulomb friction: a tangential spring whose force reaches mu lambda at kFrictionSlipM.
-          Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
-          slide -= slide.dot(n) * n;
-          const double w = mu * lambda / std::max(slide.norm(), kFrictionSlipM);
-          g += w * slide;
-          H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
+      frictionTerms(i, g, H);
+      const double depth = depthOf(i);
+      if (depth > 0.0) contactTerms(i, depth, g, H);
+    }
+    return g;
+  };
+  // Vertex i's Newton step on its local model, whose contact penalty is piecewise quadratic along the plane's normal:
+  // the step of the free piece if it stays out of contact, else the in-contact piece's (the model is convex, so
+  // exactly one is consistent). Linearising on the side the vertex is on instead cycled with period two across the
+  // plane, every other sweep in contact (the residual stayed at 2.5 mm from 20 to 60 iterations).
+  const auto vertexStep = [&](int i) -> Eigen::Vector3d {
+    Eigen::Vector3d g;
+    Eigen::Matrix3d H;
+    elasticTerms(i, g, H);
+    if (!pd.active[i]) return -H.ldlt().solve(g);
+    frictionTerms(i, g, H);
+    const Eigen::Vector3d free = -H.ldlt().solve(g);
+    const double depth = depthOf(i);
+    if (depth - pd.plane_normal.row(i).dot(free) <= 0.0) return free;
+    contactTerms(i, depth, g, H);
+    return -H.ldlt().solve(g);
+  };
+  // The coarse matrix: the Galerkin product P^T H P of the Hessian at the substep's first iterate, with P the
+  // aggregates' piecewise-constant prolongation (an aggregate's block sums its vertices' blocks; a spring inside
+  // one cancels). The Hessian's anisotropy is what lets the coarse step move the soft modes: an isotropic k I per
+  // spring, as first built, resists an aggregate's sideways drift against its neighbours as much as a stretch.
+  const bool coarse = config_.coarse_correction && pd.aggregates > 0;
+  if (coarse) {
+    pd.coarse.setZero();
+    const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.held[v]; };
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+      if (!pd.held[i] && pd.active[i]) {
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        frictionTerms(i, g, H);
+        contactTerms(i, 0.0, g, H);
+      }
+      pd.coarse.add(pd.coarse_vertex_block[r], H);
+    }
+    for (size_t e = 0; e < edges_.size(); ++e) {
+      const Edge& edge = edges_[e];
+      const bool a = movable(edge.a), b = movable(edge.b);
+      if (!a && !b) continue;
+      const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
+      const double len = d.norm();
+      if (len < 1e-12) continue;
+      const Eigen::Vector3d dir = d / len;
+      const Eigen::Matrix3d ddt = dir * dir.transpose();
+      const Eigen::Matrix3d He =
+          pd.k_edge * (ddt + std::max(0.0, 1.0 - edge.rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+      if (a) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.a]], He);
+      if (b) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.b]], He);
+      if (a && b) pd.coarse.add(pd.coarse_edge_blocks[e][0], -He), pd.coarse.add(pd.coarse_edge_blocks[e][1], -He);
+    }
+    for (size_t bi = 0; bi < bends_.size(); ++bi) {
+      const Bend& bend = bends_[bi];
+      for (int i = 0; i < 4; ++i) {
+        if (!movable(bend.v[i])) continue;
+        for (int j = 0; j < 4; ++j) {
+          if (!movable(bend.v[j])) continue;
+          pd.coarse.add(pd.coarse_bend_blocks[bi][4 * i + j],
+                        pd.k_bend[bi] * bend.K[i] * bend.K[j] * Eigen::Matrix3d::Identity());
         }
       }
     }
+    pd.coarse_ldlt.factorize(pd.coarse.matrix);
+    if (pd.coarse_ldlt.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
+    pd.coarse_inv_d = pd.coarse_ldlt.vectorD().cwiseInverse();
+  }
+  // s^T H s of the coarse step s (prolonged: each vertex moves by its aggregate's) with the Hessian at the iterate.
+  const auto coarseCurvature = [&]() {
+    const auto stepOf = [&](int v) -> Eigen::Vector3d {
+      return pd.row_of[v] >= 0 && !pd.held[v] ? Eigen::Vector3d(pd.coarse_step.segment<3>(3 * pd.aggregate_of[v]))
+                                              : Eigen::Vector3d::Zero();
+    };
+    double sum = 0.0;
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      if (pd.held[i]) continue;
+      const Eigen::Vector3d si = stepOf(i);
+      Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+      if (pd.active[i]) {
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        frictionTerms(i, g, H);
+        if (depthOf(i) > 0.0) contactTerms(i, 0.0, g, H);
+      }
+      sum += si.dot(H * si);
+    }
+    for (const Edge& edge : edges_) {
+      const Eigen::Vector3d ds = stepOf(edge.a) - stepOf(edge.b);
+      if (ds.isZero()) continue;
+      const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
+      const double len = d.norm();
+      if (len < 1e-12) continue;
+      const double along = d.dot(ds) / len;
+      // ds^T k (dd^T + max(0, 1 - l0/l)(I - dd^T)) ds
+      sum += pd.k_edge * (along * along + std::max(0.0, 1.0 - edge.rest / len) * (ds.squaredNorm() - along * along));
+    }
+    for (size_t bi = 0; bi < bends_.size(); ++bi) {
+      const Bend& bend = bends_[bi];
+      Eigen::Vector3d dc = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 4; ++j) dc += bend.K[j] * stepOf(bend.v[j]);
+      sum += pd.k_bend[bi] * dc.squaredNorm();
+    }
+    return sum;
   };
   const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
   for (int it = 0; it < config_.stretch_iterations; ++it) {
@@ -222,10 +324,7 @@ void ClothSolver::solveVbd(double h, double u) {
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
         if (pd.held[i]) continue;
-        Eigen::Vector3d g;
-        Eigen::Matrix3d H;
-        vertexTerms(i, g, H);
-        const Eigen::Vector3d dx = -H.ldlt().solve(g);
+        const Eigen::Vector3d dx = vertexStep(i);
         if (dx.allFinite()) P_.row(i) += dx.transpose();
       }
     }
@@ -236,26 +335,29 @@ void ClothSolver::solveVbd(double h, double u) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        Eigen::Vector3d g = Eigen::Vector3d::Zero();
-        Eigen::Matrix3d H;
-        if (!pd.held[i]) vertexTerms(i, g, H);
-        pd.gradient.row(i) = g.transpose();
+        pd.gradient.row(i) = (pd.held[i] ? Eigen::Vector3d::Zero() : vertexGradient(i)).transpose();
       }
       pd.coarse_rhs.setZero();
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        pd.coarse_rhs.row(pd.aggregate_of[i]) -= pd.gradient.row(i);
+        pd.coarse_rhs.segment<3>(3 * pd.aggregate_of[i]) -= pd.gradient.row(i).transpose();
       }
+      pd.coarse_force = pd.coarse_rhs;
       // The factor's steps in place (SimplicialLDLT::solve allocates a temporary).
       pd.coarse_step = pd.coarse_ldlt.permutationP() * pd.coarse_rhs;
       pd.coarse_ldlt.matrixL().solveInPlace(pd.coarse_step);
-      pd.coarse_step.array().colwise() *= pd.coarse_inv_d.array();
+      pd.coarse_step.array() *= pd.coarse_inv_d.array();
       pd.coarse_ldlt.matrixU().solveInPlace(pd.coarse_step);
       pd.coarse_rhs = pd.coarse_ldlt.permutationPinv() * pd.coarse_step;
       pd.coarse_step.swap(pd.coarse_rhs);
+      // Its length: the minimiser along it of the quadratic model at the current iterate, at most the full step.
+      // The matrix is the first iterate's; as the iterate moves away, the full step overshot (the shirt blew up
+      // after 20 frames at 60 sweeps per substep).
+      const double descent = pd.coarse_force.dot(pd.coarse_step), curvature = coarseCurvature();
+      const double alpha = descent > 0.0 && curvature > 0.0 ? std::min(1.0, descent / curvature) : 0.0;
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        if (!pd.held[i]) P_.row(i) += pd.coarse_step.row(pd.aggregate_of[i]);
+        if (!pd.held[i]) P_.row(i) += alpha * pd.coarse_step.segment<3>(3 * pd.aggregate_of[i]).transpose();
       }
     }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it
@@ -275,8 +377,18 @@ void ClothSolver::solveVbd(double h, double u) {
     }
     residual_m_ = moved;
   }
+  recordNormalForces();
   if (!tracking_.empty()) solveTracking(u);
   pushOutLateContacts(h, u);
+}
+
+void ClothSolver::recordNormalForces() {
+  Implicit& pd = *pd_;
+  const double thickness = material_.thickness_m;
+  for (const int i : pd.vertex_of) {
+    const double depth = thickness - (pd.plane_normal.row(i).dot(P_.row(i)) - pd.plane_offset[i]);
+    pd.normal_force[i] = pd.active[i] && depth > 0.0 ? pd.k_contact[i] * depth : 0.0;
+  }
 }
 
 }  // namespace gp

@@ -136,11 +136,11 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
   cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
-  cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective or vbd");
+  cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective, vbd or newton");
   cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");
   cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd: contact penalty [N/m]");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
-  cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd: cloth pinched between body parts moves with them");
+  cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd, newton: cloth pinched between body parts moves with them");
   cmd->add_flag("--no-coarse", o->no_coarse, "vbd: without the coarse-level correction");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");

@@ -42,14 +42,25 @@
 //
 // Vertex Block Descent (SolverMethod::kVbd; Chen et al., "Vertex Block Descent", SIGGRAPH 2024) minimises the same
 // implicit-Euler energy (the same springs, bending, contact penalty and friction) one vertex at a time: a 3x3
-// Newton step on each vertex's inertia, incident springs (Hessian projected to be positive), bending (Gauss-Newton)
-// and contact planes taken at the substep's start (penalty Hessian n n^T inside, lagged Coulomb friction as a
-// tangential spring), vertices of one colour of a greedy colouring of the edge and bending stencils in parallel,
-// colours in turn, and Chebyshev acceleration over the iterations. The contact penalty is at least the vertex's own
-// spring stiffness (a local step weighs contact against its springs alone). Local sweeps move information a few
-// rings per iteration, so after each sweep a coarse correction (coarse_correction) solves for one translation per
-// aggregate of vertices with the Galerkin product of an isotropic Hessian, refactored per substep (its only
-// allocation); Chebyshev acceleration only without it. Measured state: README, Cloth physics.
+// Newton step on each vertex's inertia, incident springs (Hessian projected to be positive), bending (Gauss-Newton),
+// contact planes taken at the substep's start (penalty k/2 depth^2) and friction (IPC's smoothed Coulomb potential,
+// Li et al. 2020, with the normal force lagged from the last substep: a fixed potential over the substep), vertices
+// of one colour of a greedy colouring of the edge and bending stencils in parallel, colours in turn, and Chebyshev
+// acceleration over the iterations. The contact penalty is at least the vertex's own spring stiffness (a local step
+// weighs contact against its springs alone). A vertex's penalty is piecewise quadratic along its plane's normal;
+// its step is the free piece's if that stays out of contact, else the in-contact piece's (the exact minimiser of
+// its local model, so a sweep cannot cycle across the plane). Local sweeps move information a few rings per
+// iteration, so after each sweep a coarse correction (coarse_correction) solves for one translation per aggregate
+// of vertices with the Galerkin product of the Hessian at the substep's first iterate (3x3 blocks per aggregate),
+// refactored per substep (its only allocation); Chebyshev acceleration only without it. Measured state: README,
+// Cloth physics.
+//
+// Newton (SolverMethod::kNewton) minimises VBD's energy, with VBD's contact planes, held vertices and friction, by
+// global Newton steps: the whole Hessian (the same projected springs, Gauss-Newton bending, penalty and friction
+// blocks) factored by CHOLMOD's supernodal Cholesky every iteration, and a backtracking line search on the energy.
+// stretch_iterations counts Newton iterations. A reference for
+// VBD's per-step error at the same step, not a real-time method: about 0.4 s per factorisation on the 10k shirt.
+// It allocates (the factorisation and the solve).
 
 #include <functional>
 #include <memory>
@@ -63,7 +74,7 @@
 
 namespace gp {
 
-enum class SolverMethod { kXpbd, kProjective, kVbd };
+enum class SolverMethod { kXpbd, kProjective, kVbd, kNewton };
 
 struct SolverConfig {
   SolverMethod method = SolverMethod::kXpbd;          ///< see the file comment
@@ -71,17 +82,17 @@ struct SolverConfig {
   int substeps = 20;                                 ///< quality knob, >= 1
   Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, -9.81, 0);  ///< y up, like SMPL
   double air_density_kg_m3 = 1.2;                    ///< for wind forces
-  /// Per substep: XPBD's stretch sweeps (lambda accumulated), the projective method's local-global iterations, or
-  /// VBD's sweeps over all colours.
+  /// Per substep: XPBD's stretch sweeps (lambda accumulated), the projective method's local-global iterations,
+  /// VBD's sweeps over all colours, or Newton's iterations.
   int stretch_iterations = 1;
   /// Projective and VBD: Chebyshev acceleration's estimate of the iteration's spectral radius, in [0, 1); 0 = off.
   double chebyshev_rho = 0.9;
-  /// Projective and VBD: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
+  /// Projective, VBD and Newton: stiffness of the contact penalty per vertex [N/m] (a 1 N push costs 1 / this in depth), > 0.
   double contact_stiffness_n_m = 2000.0;
   /// VBD: after each sweep, a correction on aggregates of vertices (two rings around a seed) with the Galerkin
-  /// product of an isotropic Hessian (inertia, springs, contact), factored per substep.
+  /// product of the Hessian (inertia, springs, bending, contact, friction), factored per substep.
   bool coarse_correction = true;
-  /// VBD: cloth pinched between two body parts at a substep's start (BodyContact::pinched) is held: it moves with
+  /// VBD and Newton: cloth pinched between two body parts at a substep's start (BodyContact::pinched) is held: it moves with
   /// the parts for that substep (their mean surface motion) and is released when they part ("flypaper", Baraff,
   /// Witkin and Kass 2003). Off: it is left to the nearest part's contact plane, and tears out of a closing gap.
   bool hold_pinched = false;
@@ -112,7 +123,7 @@ struct StepStats {
 };
 
 void validateSolverConfig(const SolverConfig& config);
-/// "xpbd" or "projective"; throws InputError naming the word otherwise.
+/// "xpbd", "projective", "vbd" or "newton"; throws InputError naming the word otherwise.
 SolverMethod parseSolverMethod(const std::string& name);
 const char* solverMethodName(SolverMethod method);
 
@@ -221,6 +232,12 @@ class ClothSolver {
   void solveProjective(double h, double u);
   void buildVbd();
   void solveVbd(double h, double u);
+  /// VBD and Newton: which vertices are held and which are in contact this substep, and their contact planes.
+  void selectContactPlanes(double u);
+  /// VBD and Newton: each vertex's penalty force at the solve's end, the next substep's friction normal force.
+  void recordNormalForces();
+  void buildNewton();
+  void solveNewton(double h, double u);
   /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
   /// those not in the solve's contact set are counted as late.
   void pushOutLateContacts(double h, double u);
