@@ -31,6 +31,7 @@
   <depend>hdf5</depend>
   <depend>yaml-cpp</depend>
   <depend>bullet</depend>
+  <depend>suitesparse</depend>
   <build_depend>cli11</build_depend>
 
   <exec_depend>rosbag</exec_depend>
