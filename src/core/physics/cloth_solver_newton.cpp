@@ -145,13 +145,10 @@ void ClothSolver::solveNewton(double h, double u) {
     for (size_t e = 0; e < edges_.size(); ++e) {
       const Edge& edge = edges_[e];
       const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
-      const double len = d.norm();
-      if (len < 1e-12) continue;
-      const Eigen::Vector3d dir = d / len;
-      const Eigen::Vector3d force = pd.k_edge * (len - edge.rest) * dir;
-      const Eigen::Matrix3d ddt = dir * dir.transpose();
-      const Eigen::Matrix3d He =
-          pd.k_edge * (ddt + std::max(0.0, 1.0 - edge.rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+      if (d.squaredNorm() < 1e-24) continue;
+      Eigen::Vector3d force;
+      Eigen::Matrix3d He;
+      springTerms(d, edge.rest, pd.k_edge, force, He);
       const bool a = movable(edge.a), b = movable(edge.b);
       if (a) g.segment<3>(3 * pd.row_of[edge.a]) += force, addBlock(pd.diagonal_block[pd.row_of[edge.a]], He);
       if (b) g.segment<3>(3 * pd.row_of[edge.b]) -= force, addBlock(pd.diagonal_block[pd.row_of[edge.b]], He);

@@ -41,6 +41,16 @@ inline double frictionWeight(double s) {
   return s < e ? 2 / e - s / (e * e) : 1 / s;
 }
 
+/// A spring k/2 (|d| - rest)^2 between two vertices, d = x_a - x_b, |d| > 0: its gradient at x_a, and its Hessian
+/// there, k (dd^T + (1 - rest / |d|)(I - dd^T)) with the compressive part dropped to stay positive.
+inline void springTerms(const Eigen::Vector3d& d, double rest, double k, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+  const double len = d.norm();
+  const Eigen::Vector3d dir = d / len;
+  const Eigen::Matrix3d ddt = dir * dir.transpose();
+  g = k * (len - rest) * dir;
+  H = k * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+}
+
 /// Per column of a compressed sparse matrix: the index of its diagonal entry in the values (for updating it in place).
 inline std::vector<int> diagonalEntries(const Eigen::SparseMatrix<double>& A) {
   std::vector<int> out(A.cols(), -1);

@@ -156,14 +156,12 @@ void ClothSolver::solveVbd(double h, double u) {
       const auto [edge, sign] = pd.edge_inc[e];
       const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
       const Eigen::Vector3d d = x - P_.row(other).transpose();
-      const double len = d.norm();
-      if (len < 1e-12) continue;
-      const Eigen::Vector3d dir = d / len;
-      const double rest = edges_[edge].rest;
-      g += pd.k_edge * (len - rest) * dir;
-      // The spring's Hessian k (dd^T + (1 - l0/l)(I - dd^T)), its compressive part dropped to stay positive.
-      const Eigen::Matrix3d ddt = dir * dir.transpose();
-      H += pd.k_edge * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+      if (d.squaredNorm() < 1e-24) continue;
+      Eigen::Vector3d ge;
+      Eigen::Matrix3d He;
+      springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
+      g += ge;
+      H += He;
     }
     for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
       const auto [bi, slot] = pd.bend_inc[b];
@@ -254,12 +252,10 @@ void ClothSolver::solveVbd(double h, double u) {
       const bool a = movable(edge.a), b = movable(edge.b);
       if (!a && !b) continue;
       const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
-      const double len = d.norm();
-      if (len < 1e-12) continue;
-      const Eigen::Vector3d dir = d / len;
-      const Eigen::Matrix3d ddt = dir * dir.transpose();
-      const Eigen::Matrix3d He =
-          pd.k_edge * (ddt + std::max(0.0, 1.0 - edge.rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+      if (d.squaredNorm() < 1e-24) continue;
+      Eigen::Vector3d ge;
+      Eigen::Matrix3d He;
+      springTerms(d, edge.rest, pd.k_edge, ge, He);
       if (a) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.a]], He);
       if (b) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.b]], He);
       if (a && b) pd.coarse.add(pd.coarse_edge_blocks[e][0], -He), pd.coarse.add(pd.coarse_edge_blocks[e][1], -He);
@@ -361,7 +357,8 @@ void ClothSolver::solveVbd(double h, double u) {
       }
     }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it
-    // diverged on stiff cloth (a 1e7 N/m sheet thrown 10 cm up off a ball; fine with rho = 0).
+    // diverged on stiff cloth (a 1e7 N/m sheet thrown 10 cm up off a ball; fine with rho = 0). Over the Galerkin
+    // coarse step it still did (the sheet torn 115 %), though on cotton it made 10 sweeps as good as 20.
     if (rho > 0 && !coarse && it >= kChebyshevDelay) {
       omega = it == kChebyshevDelay ? 2.0 / (2.0 - rho * rho) : 4.0 / (4.0 - rho * rho * omega);
     }
