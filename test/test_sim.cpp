@@ -544,9 +544,9 @@ TEST(ClothSequence, RoundTripAndValidation) {
 TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes) {
   // The coarse shirt on CMU 01_01 with 100 plain sweeps per substep (no coarse level, no Chebyshev): the largest
   // move in the last sweep, a frame's residual, must have died out. Fails if a vertex's local step linearises the
-  // contact penalty on the side of its plane it is on: the free step then takes it inside and the in-contact step
-  // back out, every other sweep. Measured median over the 30 frames: 0.03 mm, against 0.54 mm so linearised (the
-  // 10k shirt on the procedural walk: 0.26 against 2.57 mm at 60 sweeps).
+  // contact penalty on the side of its plane it is on (the free step then takes it inside, the in-contact step back
+  // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces. (With friction taking the
+  // penetration's current force it cycled: 0.52 against 0.03 mm; the lagged force removed most of that.)
   gp::SceneConfig config = coarseShirtScene();
   config.solver.method = gp::SolverMethod::kVbd;
   config.solver.substeps = 4;
@@ -563,5 +563,5 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
     residual_mm.push_back(1e3 * scene.solver().lastStats().residual_m);
   }
   std::nth_element(residual_mm.begin(), residual_mm.begin() + 15, residual_mm.end());
-  EXPECT_LT(residual_mm[15], 0.15) << "median residual [mm]";
+  EXPECT_LT(residual_mm[15], 0.04) << "median residual [mm]";
 }

@@ -74,6 +74,7 @@ void ClothSolver::solveNewton(double h, double u) {
   const double inv_h2 = 1.0 / (h * h);
   const double thickness = material_.thickness_m;
   const double mu = material_.friction;
+  const double static_slip = kFrictionStaticSpeed * h;
   selectContactPlanes(u);
   pd.y = P_;
   const auto addBlock = [&](int b, const Eigen::Matrix3d& M) { pd.hessian.add(b, M); };
@@ -95,7 +96,7 @@ void ClothSolver::solveNewton(double h, double u) {
       if (pd.active[i]) {
         const double depth = depthOf(x, i);
         if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
-        e += mu * pd.normal_force[i] * frictionPotential(slideOf(x, i).norm());
+        e += mu * pd.normal_force[i] * frictionPotential(slideOf(x, i).norm(), static_slip);
       }
     }
     for (const Edge& edge : edges_) {
@@ -131,7 +132,7 @@ void ClothSolver::solveNewton(double h, double u) {
           }
           if (mu * pd.normal_force[i] > 0.0) {
             const Eigen::Vector3d slide = slideOf(P_, i);
-            const double w = mu * pd.normal_force[i] * frictionWeight(slide.norm());
+            const double w = mu * pd.normal_force[i] * frictionWeight(slide.norm(), static_slip);
             gi += w * slide;
             H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
           }

@@ -26,20 +26,16 @@ constexpr int kChebyshevDelay = 2;
 /// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
 constexpr double kMaxEdgeStiffness = 1e7;
 
-/// VBD and Newton: the tangential slip over a substep below which friction is static (IPC's mollifier width,
-/// Li et al. 2020) [m]: the force grows from zero to mu lambda there instead of flipping sign at zero slip.
-constexpr double kFrictionSlipM = 1e-4;
-/// IPC's smoothed friction potential per unit mu lambda at slip s >= 0 [m]: C1, quadratic below kFrictionSlipM and
-/// s - kFrictionSlipM / 3 beyond.
-inline double frictionPotential(double s) {
-  const double e = kFrictionSlipM;
-  return s < e ? s * s / e - s * s * s / (3 * e * e) : s - e / 3;
-}
+/// VBD and Newton: the tangential slip speed below which friction is static (IPC's mollifier, Li et al. 2020)
+/// [m/s]: the force grows from zero to mu lambda there instead of flipping sign at zero slip. A speed, so that the
+/// friction law does not change with the step: as a slip of 1e-4 m per substep (this speed at 4 substeps of a
+/// 30 Hz frame) halving the step moved the shirt more from 8 to 16 substeps than from 4 to 8.
+constexpr double kFrictionStaticSpeed = 0.012;
+/// IPC's smoothed friction potential per unit mu lambda at slip s >= 0 over a substep, with e the static slip
+/// (kFrictionStaticSpeed times the substep) [m]: C1, quadratic below e and s - e / 3 beyond.
+inline double frictionPotential(double s, double e) { return s < e ? s * s / e - s * s * s / (3 * e * e) : s - e / 3; }
 /// Its derivative over s (the force per unit mu lambda and per metre of slip, along the slip) [1/m].
-inline double frictionWeight(double s) {
-  const double e = kFrictionSlipM;
-  return s < e ? 2 / e - s / (e * e) : 1 / s;
-}
+inline double frictionWeight(double s, double e) { return s < e ? 2 / e - s / (e * e) : 1 / s; }
 
 /// A spring k/2 (|d| - rest)^2 between two vertices, d = x_a - x_b, |d| > 0: its gradient at x_a, and its Hessian
 /// there, k (dd^T + (1 - rest / |d|)(I - dd^T)) with the compressive part dropped to stay positive.

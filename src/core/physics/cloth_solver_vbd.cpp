@@ -140,6 +140,7 @@ void ClothSolver::solveVbd(double h, double u) {
   const double inv_h2 = 1.0 / (h * h);
   const double thickness = material_.thickness_m;
   const double mu = material_.friction;
+  const double static_slip = kFrictionStaticSpeed * h;
   selectContactPlanes(u);
   pd.y = P_;
   const MatrixX3dR& y = pd.y;
@@ -148,20 +149,26 @@ void ClothSolver::solveVbd(double h, double u) {
   const double rho = config_.chebyshev_rho;
   // The energy's gradient and (positive) Hessian at vertex i, the other vertices held: inertia, incident springs
   // and bending.
-  const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+  // H null: the gradient alone (the coarse level's, a third of a step's time when it computed the Hessian too).
+  const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d* H) {
     const Eigen::Vector3d x = P_.row(i).transpose();
     g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
-    H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+    if (H) *H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
     for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
       const auto [edge, sign] = pd.edge_inc[e];
       const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
       const Eigen::Vector3d d = x - P_.row(other).transpose();
       if (d.squaredNorm() < 1e-24) continue;
-      Eigen::Vector3d ge;
-      Eigen::Matrix3d He;
-      springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
-      g += ge;
-      H += He;
+      if (H) {
+        Eigen::Vector3d ge;
+        Eigen::Matrix3d He;
+        springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
+        g += ge;
+        *H += He;
+      } else {
+        const double len = d.norm();
+        g += pd.k_edge * (len - edges_[edge].rest) * (d / len);
+      }
     }
     for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
       const auto [bi, slot] = pd.bend_inc[b];
@@ -172,7 +179,7 @@ void ClothSolver::solveVbd(double h, double u) {
       const Eigen::Vector3d target = (len > 1e-12 ? bend.rest_curvature / len : 0.0) * curvature;
       const double w = pd.k_bend[bi] * bend.K[slot];
       g += w * (curvature - target);
-      H.diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
+      if (H) H->diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
     }
   };
   // Vertex i's depth past its contact plane (by the thickness; > 0 = penetrating, the penalty acting).
@@ -189,7 +196,7 @@ void ClothSolver::solveVbd(double h, double u) {
     const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
     Eigen::Vector3d slip = (P_.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
     slip -= slip.dot(n) * n;
-    const double w = force * frictionWeight(slip.norm());
+    const double w = force * frictionWeight(slip.norm(), static_slip);
     g += w * slip;
     H += w * (Eigen::Matrix3d::Identity() - n * n.transpose());
   };
@@ -204,8 +211,8 @@ void ClothSolver::solveVbd(double h, double u) {
   // The whole energy's gradient at vertex i (for the coarse level).
   const auto vertexGradient = [&](int i) {
     Eigen::Vector3d g;
-    Eigen::Matrix3d H;
-    elasticTerms(i, g, H);
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // (the contact terms' Hessian, unused)
+    elasticTerms(i, g, nullptr);
     if (pd.active[i]) {
       frictionTerms(i, g, H);
       const double depth = depthOf(i);
@@ -220,7 +227,7 @@ void ClothSolver::solveVbd(double h, double u) {
   const auto vertexStep = [&](int i) -> Eigen::Vector3d {
     Eigen::Vector3d g;
     Eigen::Matrix3d H;
-    elasticTerms(i, g, H);
+    elasticTerms(i, g, &H);
     if (!pd.active[i]) return -H.ldlt().solve(g);
     frictionTerms(i, g, H);
     const Eigen::Vector3d free = -H.ldlt().solve(g);
