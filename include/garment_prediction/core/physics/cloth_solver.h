@@ -59,7 +59,7 @@
 // global Newton steps: the whole Hessian (the same projected springs, Gauss-Newton bending, penalty and friction
 // blocks) factored by CHOLMOD's supernodal Cholesky every iteration, and a backtracking line search on the energy.
 // stretch_iterations counts Newton iterations. A reference for
-// VBD's per-step error at the same step, not a real-time method: about 0.4 s per factorisation on the 10k shirt.
+// VBD's per-step error at the same step, not a real-time method: 8 s per frame at 4 x 8 on the 10k shirt.
 // It allocates (the factorisation and the solve).
 
 #include <functional>
