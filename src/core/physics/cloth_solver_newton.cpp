@@ -62,7 +62,7 @@ void ClothSolver::buildNewton() {
     }
   }
   pd.hessian.finish(rows);
-  pd.newton_ldlt.analyzePattern(pd.hessian.matrix);
+  pd.newton_llt.analyzePattern(pd.hessian.matrix);
   pd.newton_gradient.setZero(3 * rows);
   pd.newton_step.setZero(3 * rows);
   pd.newton_trial.setZero(X_.rows(), 3);
@@ -172,10 +172,10 @@ void ClothSolver::solveNewton(double h, double u) {
     }
     {
       const SingleThreadedBlas one_thread;
-      pd.newton_ldlt.factorize(pd.hessian.matrix);
+      pd.newton_llt.factorize(pd.hessian.matrix);
     }
-    if (pd.newton_ldlt.info() != Eigen::Success) throw InputError("newton: the Hessian is not positive definite");
-    pd.newton_step = pd.newton_ldlt.solve(-g);
+    if (pd.newton_llt.info() != Eigen::Success) throw InputError("newton: the Hessian is not positive definite");
+    pd.newton_step = pd.newton_llt.solve(-g);
     // Backtracking on the energy: the step of a piecewise model (the contact penalty switches inside it, friction
     // turns from static to sliding, the springs' compressive curvature is dropped) may overshoot.
     const double e0 = energy(P_), slope = g.dot(pd.newton_step);

@@ -156,7 +156,7 @@ struct ClothSolver::Implicit {
   std::vector<int> diagonal_block;                 ///< per system row (vertex): its diagonal block
   std::vector<std::array<int, 2>> edge_blocks;     ///< per edge: blocks (a, b) and (b, a), -1 if an end is pinned
   std::vector<std::array<int, 16>> bend_blocks;    ///< per bend: blocks (i, j) of its four vertices, -1 if pinned
-  Eigen::CholmodSupernodalLLT<SpMat> newton_ldlt;
+  Eigen::CholmodSupernodalLLT<SpMat> newton_llt;
   Eigen::VectorXd newton_gradient, newton_step;
   MatrixX3dR newton_trial;
 };
