@@ -49,6 +49,26 @@ void ClothSolver::buildImplicit() {
   pd.k_edge = 1.0 / std::max(material_.stretch_compliance, 1.0 / kMaxEdgeStiffness);
   pd.k_bend.resize(bends_.size());
   for (size_t b = 0; b < bends_.size(); ++b) pd.k_bend[b] = 1.0 / bends_[b].compliance;
+  // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
+  auto csr = [n](std::vector<int>& begin, std::vector<std::pair<int, int>>& inc, const auto& each) {
+    begin.assign(n + 1, 0);
+    each([&](int v, int, int) { ++begin[v + 1]; });
+    for (int v = 0; v < n; ++v) begin[v + 1] += begin[v];
+    inc.resize(begin[n]);
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    each([&](int v, int index, int tag) { inc[fill[v]++] = {index, tag}; });
+  };
+  csr(pd.edge_begin, pd.edge_inc, [&](const auto& add) {
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      add(edges_[k].a, static_cast<int>(k), 1);
+      add(edges_[k].b, static_cast<int>(k), -1);
+    }
+  });
+  csr(pd.bend_begin, pd.bend_inc, [&](const auto& add) {
+    for (size_t b = 0; b < bends_.size(); ++b) {
+      for (int i = 0; i < 4; ++i) add(bends_[b].v[i], static_cast<int>(b), i);
+    }
+  });
   std::vector<Eigen::Triplet<double>> t;
   for (int r = 0; r < rows; ++r) t.emplace_back(r, r, mass_[pd.vertex_of[r]] * inv_h2);
   for (size_t k = 0; k < edges_.size(); ++k) {
@@ -102,26 +122,6 @@ void ClothSolver::buildImplicit() {
   if (config_.method == SolverMethod::kProjective) pd.ldlt.analyzePattern(pd.A);
   pd.active.assign(n, 0);
   pd.held.assign(n, 0);  // only VBD holds
-  // Incidences, so that each vertex gathers its right-hand side alone (parallel, in a fixed order).
-  auto csr = [n](std::vector<int>& begin, std::vector<std::pair<int, int>>& inc, const auto& each) {
-    begin.assign(n + 1, 0);
-    each([&](int v, int, int) { ++begin[v + 1]; });
-    for (int v = 0; v < n; ++v) begin[v + 1] += begin[v];
-    inc.resize(begin[n]);
-    std::vector<int> fill(begin.begin(), begin.end() - 1);
-    each([&](int v, int index, int tag) { inc[fill[v]++] = {index, tag}; });
-  };
-  csr(pd.edge_begin, pd.edge_inc, [&](const auto& add) {
-    for (size_t k = 0; k < edges_.size(); ++k) {
-      add(edges_[k].a, static_cast<int>(k), 1);
-      add(edges_[k].b, static_cast<int>(k), -1);
-    }
-  });
-  csr(pd.bend_begin, pd.bend_inc, [&](const auto& add) {
-    for (size_t b = 0; b < bends_.size(); ++b) {
-      for (int i = 0; i < 4; ++i) add(bends_[b].v[i], static_cast<int>(b), i);
-    }
-  });
   pd.p_edge.setZero(edges_.size(), 3);
   pd.p_bend.setZero(bends_.size(), 3);
   pd.p_contact.setZero(n, 3);

@@ -41,10 +41,10 @@ inline double frictionWeight(double s, double e) { return s < e ? 2 / e - s / (e
 /// there, k (dd^T + (1 - rest / |d|)(I - dd^T)) with the compressive part dropped to stay positive.
 inline void springTerms(const Eigen::Vector3d& d, double rest, double k, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
   const double len = d.norm();
-  const Eigen::Vector3d dir = d / len;
-  const Eigen::Matrix3d ddt = dir * dir.transpose();
-  g = k * (len - rest) * dir;
-  H = k * (ddt + std::max(0.0, 1.0 - rest / len) * (Eigen::Matrix3d::Identity() - ddt));
+  const double transverse = std::max(0.0, 1.0 - rest / len);
+  g = (k * (len - rest) / len) * d;
+  H.noalias() = (k * (1.0 - transverse) / (len * len)) * (d * d.transpose());
+  H.diagonal().array() += k * transverse;
 }
 
 /// Per column of a compressed sparse matrix: the index of its diagonal entry in the values (for updating it in place).
@@ -148,6 +148,24 @@ struct ClothSolver::Implicit {
   std::vector<std::array<int, 16>> coarse_bend_blocks;  ///< per bend: blocks of its vertices' aggregates
   Eigen::SimplicialLDLT<SpMat> coarse_ldlt;
   MatrixX3dR gradient;
+  MatrixX3dR edge_force, bend_force;  ///< per spring (at its first end) and bend: its force, for the gradient
+  MatrixX3dR bend_curvature;  ///< per bend: sum_j K_j x_j at the current iterate
+  /// Per vertex, parallel to edge_inc and bend_inc: what its local solve reads of each spring and bend, packed so a
+  /// sweep reads them in order (the Edge and Bend records, 16 and 64 bytes, were read in the colours' scattered order).
+  struct VertexSpring {
+    int other;    ///< the spring's other end
+    double rest;  ///< its rest length [m]
+  };
+  struct VertexBend {
+    int bend;
+    double K;               ///< the vertex's weight in the bend's curvature
+    double w;               ///< k_bend K
+    double rest_curvature;  ///< the bend's |rest curvature|
+  };
+  std::vector<VertexSpring> vertex_springs;
+  std::vector<VertexBend> vertex_bends;
+  std::vector<double> bend_hessian;  ///< per vertex: sum of k_bend K^2 over its bends (Gauss-Newton, constant)
+  MatrixX3dR prolonged_step;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)
   Eigen::VectorXd coarse_rhs, coarse_step;  ///< 3 rows per aggregate
   Eigen::VectorXd coarse_force;             ///< minus the gradient summed per aggregate
   Eigen::VectorXd coarse_inv_d;  ///< 1 / the coarse factor's diagonal

@@ -1,6 +1,8 @@
 // ClothSolver's Vertex Block Descent method (the contract: cloth_solver.h).
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <set>
 
@@ -8,6 +10,27 @@
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
+
+namespace {
+
+/// The sum of term(k) over k in [0, n), in a fixed number of chunks added in order: the same bits on any number of
+/// threads (the solver's thread count follows the load, and reruns must repeat bit for bit).
+template <class Term>
+double orderedSum(int n, int threads, const Term& term) {
+  constexpr int kChunks = 64;
+  std::array<double, kChunks> part{};
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int c = 0; c < kChunks; ++c) {
+    double sum = 0.0;
+    for (int k = static_cast<int>(int64_t{n} * c / kChunks); k < int64_t{n} * (c + 1) / kChunks; ++k) sum += term(k);
+    part[c] = sum;
+  }
+  double sum = 0.0;
+  for (const double p : part) sum += p;
+  return sum;
+}
+
+}  // namespace
 
 void ClothSolver::buildVbd() {
   // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
@@ -94,7 +117,26 @@ void ClothSolver::buildVbd() {
   }
   pd.coarse.finish(pd.aggregates);
   pd.coarse_ldlt.analyzePattern(pd.coarse.matrix);
+  pd.vertex_springs.resize(pd.edge_inc.size());
+  for (size_t k = 0; k < pd.edge_inc.size(); ++k) {
+    const auto [edge, sign] = pd.edge_inc[k];
+    pd.vertex_springs[k] = {sign > 0 ? edges_[edge].b : edges_[edge].a, edges_[edge].rest};
+  }
+  pd.vertex_bends.resize(pd.bend_inc.size());
+  pd.bend_hessian.assign(n, 0.0);
+  for (int v = 0; v < n; ++v) {
+    for (int k = pd.bend_begin[v]; k < pd.bend_begin[v + 1]; ++k) {
+      const auto [bi, slot] = pd.bend_inc[k];
+      const double K = bends_[bi].K[slot];
+      pd.vertex_bends[k] = {bi, K, pd.k_bend[bi] * K, bends_[bi].rest_curvature};
+      pd.bend_hessian[v] += pd.k_bend[bi] * K * K;
+    }
+  }
   pd.gradient.setZero(n, 3);
+  pd.edge_force.setZero(edges_.size(), 3);
+  pd.bend_force.setZero(bends_.size(), 3);
+  pd.bend_curvature.setZero(bends_.size(), 3);
+  pd.prolonged_step.setZero(n, 3);
   pd.coarse_rhs.setZero(3 * pd.aggregates);
   pd.coarse_step.setZero(3 * pd.aggregates);
   pd.coarse_force.setZero(3 * pd.aggregates);
@@ -149,37 +191,37 @@ void ClothSolver::solveVbd(double h, double u) {
   const double rho = config_.chebyshev_rho;
   // The energy's gradient and (positive) Hessian at vertex i, the other vertices held: inertia, incident springs
   // and bending.
-  // H null: the gradient alone (the coarse level's, a third of a step's time when it computed the Hessian too).
-  const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d* H) {
+  const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
     const Eigen::Vector3d x = P_.row(i).transpose();
     g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
-    if (H) *H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
+    H = (mass_[i] * inv_h2 + pd.bend_hessian[i]) * Eigen::Matrix3d::Identity();  // bending: Gauss-Newton, k K^2 I
     for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
-      const auto [edge, sign] = pd.edge_inc[e];
-      const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
-      const Eigen::Vector3d d = x - P_.row(other).transpose();
+      const auto& spring = pd.vertex_springs[e];
+      const Eigen::Vector3d d = x - P_.row(spring.other).transpose();
       if (d.squaredNorm() < 1e-24) continue;
-      if (H) {
-        Eigen::Vector3d ge;
-        Eigen::Matrix3d He;
-        springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
-        g += ge;
-        *H += He;
-      } else {
-        const double len = d.norm();
-        g += pd.k_edge * (len - edges_[edge].rest) * (d / len);
-      }
+      Eigen::Vector3d ge;
+      Eigen::Matrix3d He;
+      springTerms(d, spring.rest, pd.k_edge, ge, He);
+      g += ge;
+      H += He;
     }
     for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
-      const auto [bi, slot] = pd.bend_inc[b];
-      const Bend& bend = bends_[bi];
+      const auto& bend = pd.vertex_bends[b];
+      const Eigen::Vector3d curvature = pd.bend_curvature.row(bend.bend).transpose();
+      const double len = curvature.norm();
+      const double keep = len > 1e-12 ? bend.rest_curvature / len : 0.0;
+      g += (bend.w * (1.0 - keep)) * curvature;
+    }
+  };
+  // Each bend's curvature sum_j K_j x_j, from the positions (the sweeps then keep it current as vertices move).
+  const auto computeCurvatures = [&]() {
+    const int num_bends = static_cast<int>(bends_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int b = 0; b < num_bends; ++b) {
+      const Bend& bend = bends_[b];
       Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
       for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P_.row(bend.v[j]).transpose();
-      const double len = curvature.norm();
-      const Eigen::Vector3d target = (len > 1e-12 ? bend.rest_curvature / len : 0.0) * curvature;
-      const double w = pd.k_bend[bi] * bend.K[slot];
-      g += w * (curvature - target);
-      if (H) H->diagonal().array() += w * bend.K[slot];  // Gauss-Newton: k K_slot^2 I
+      pd.bend_curvature.row(b) = curvature.transpose();
     }
   };
   // Vertex i's depth past its contact plane (by the thickness; > 0 = penetrating, the penalty acting).
@@ -208,17 +250,52 @@ void ClothSolver::solveVbd(double h, double u) {
     g -= k * depth * n;
     H += k * n * n.transpose();
   };
-  // The whole energy's gradient at vertex i (for the coarse level).
-  const auto vertexGradient = [&](int i) {
-    Eigen::Vector3d g;
-    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // (the contact terms' Hessian, unused)
-    elasticTerms(i, g, nullptr);
-    if (pd.active[i]) {
-      frictionTerms(i, g, H);
-      const double depth = depthOf(i);
-      if (depth > 0.0) contactTerms(i, depth, g, H);
+  // The whole energy's gradient after the sweeps, for the coarse level: each spring's and bend's force once, then
+  // gathered per vertex with inertia, friction and contact (per vertex, each bend's curvature was computed four
+  // times and each spring twice: 40 % of a sweep's time).
+  const auto computeGradient = [&]() {
+    const int num_edges = static_cast<int>(edges_.size()), num_bends = static_cast<int>(bends_.size());
+#pragma omp parallel num_threads(threads_)
+    {
+#pragma omp for schedule(static) nowait
+      for (int e = 0; e < num_edges; ++e) {
+        const Eigen::Vector3d d = (P_.row(edges_[e].a) - P_.row(edges_[e].b)).transpose();
+        const double len = d.norm();
+        const double scale = len < 1e-12 ? 0.0 : pd.k_edge * (len - edges_[e].rest) / len;
+        pd.edge_force.row(e) = (scale * d).transpose();
+      }
+#pragma omp for schedule(static)
+      for (int b = 0; b < num_bends; ++b) {
+        const Bend& bend = bends_[b];
+        const Eigen::Vector3d curvature = pd.bend_curvature.row(b).transpose();
+        const double len = curvature.norm();
+        const double keep = len > 1e-12 ? bend.rest_curvature / len : 0.0;
+        pd.bend_force.row(b) = (pd.k_bend[b] * (1.0 - keep) * curvature).transpose();
+      }
+#pragma omp for schedule(static)
+      for (int r = 0; r < rows; ++r) {
+        const int i = pd.vertex_of[r];
+        if (pd.held[i]) {
+          pd.gradient.row(i).setZero();
+          continue;
+        }
+        Eigen::Vector3d g = mass_[i] * inv_h2 * (P_.row(i) - y.row(i)).transpose();
+        for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
+          const auto [edge, sign] = pd.edge_inc[e];
+          g += sign * pd.edge_force.row(edge).transpose();
+        }
+        for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
+          g += pd.vertex_bends[b].K * pd.bend_force.row(pd.vertex_bends[b].bend).transpose();
+        }
+        if (pd.active[i]) {
+          Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // (the contact terms' Hessian, unused)
+          frictionTerms(i, g, H);
+          const double depth = depthOf(i);
+          if (depth > 0.0) contactTerms(i, depth, g, H);
+        }
+        pd.gradient.row(i) = g.transpose();
+      }
     }
-    return g;
   };
   // Vertex i's Newton step on its local model, whose contact penalty is piecewise quadratic along the plane's normal:
   // the step of the free piece if it stays out of contact, else the in-contact piece's (the model is convex, so
@@ -227,14 +304,14 @@ void ClothSolver::solveVbd(double h, double u) {
   const auto vertexStep = [&](int i) -> Eigen::Vector3d {
     Eigen::Vector3d g;
     Eigen::Matrix3d H;
-    elasticTerms(i, g, &H);
-    if (!pd.active[i]) return -H.ldlt().solve(g);
+    elasticTerms(i, g, H);
+    if (!pd.active[i]) return -H.llt().solve(g);
     frictionTerms(i, g, H);
-    const Eigen::Vector3d free = -H.ldlt().solve(g);
+    const Eigen::Vector3d free = -H.llt().solve(g);
     const double depth = depthOf(i);
     if (depth - pd.plane_normal.row(i).dot(free) <= 0.0) return free;
     contactTerms(i, depth, g, H);
-    return -H.ldlt().solve(g);
+    return -H.llt().solve(g);
   };
   // The coarse matrix: the Galerkin product P^T H P of the Hessian at the substep's first iterate, with P the
   // aggregates' piecewise-constant prolongation (an aggregate's block sums its vertices' blocks; a spring inside
@@ -284,14 +361,19 @@ void ClothSolver::solveVbd(double h, double u) {
   }
   // s^T H s of the coarse step s (prolonged: each vertex moves by its aggregate's) with the Hessian at the iterate.
   const auto coarseCurvature = [&]() {
-    const auto stepOf = [&](int v) -> Eigen::Vector3d {
-      return pd.row_of[v] >= 0 && !pd.held[v] ? Eigen::Vector3d(pd.coarse_step.segment<3>(3 * pd.aggregate_of[v]))
-                                              : Eigen::Vector3d::Zero();
-    };
-    double sum = 0.0;
-    for (int r = 0; r < rows; ++r) {
+    const int n = static_cast<int>(X_.rows());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int v = 0; v < n; ++v) {
+      if (pd.row_of[v] >= 0 && !pd.held[v]) {
+        pd.prolonged_step.row(v) = pd.coarse_step.segment<3>(3 * pd.aggregate_of[v]).transpose();
+      } else {
+        pd.prolonged_step.row(v).setZero();
+      }
+    }
+    const auto stepOf = [&](int v) -> Eigen::Vector3d { return pd.prolonged_step.row(v).transpose(); };
+    const double vertices = orderedSum(rows, threads_, [&](int r) {
       const int i = pd.vertex_of[r];
-      if (pd.held[i]) continue;
+      if (pd.held[i]) return 0.0;
       const Eigen::Vector3d si = stepOf(i);
       Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
       if (pd.active[i]) {
@@ -299,47 +381,50 @@ void ClothSolver::solveVbd(double h, double u) {
         frictionTerms(i, g, H);
         if (depthOf(i) > 0.0) contactTerms(i, 0.0, g, H);
       }
-      sum += si.dot(H * si);
-    }
-    for (const Edge& edge : edges_) {
+      return si.dot(H * si);
+    });
+    const double springs = orderedSum(static_cast<int>(edges_.size()), threads_, [&](int e) {
+      const Edge& edge = edges_[e];
       const Eigen::Vector3d ds = stepOf(edge.a) - stepOf(edge.b);
-      if (ds.isZero()) continue;
+      if (ds.isZero()) return 0.0;
       const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
       const double len = d.norm();
-      if (len < 1e-12) continue;
+      if (len < 1e-12) return 0.0;
       const double along = d.dot(ds) / len;
       // ds^T k (dd^T + max(0, 1 - l0/l)(I - dd^T)) ds
-      sum += pd.k_edge * (along * along + std::max(0.0, 1.0 - edge.rest / len) * (ds.squaredNorm() - along * along));
-    }
-    for (size_t bi = 0; bi < bends_.size(); ++bi) {
+      return pd.k_edge * (along * along + std::max(0.0, 1.0 - edge.rest / len) * (ds.squaredNorm() - along * along));
+    });
+    const double bending = orderedSum(static_cast<int>(bends_.size()), threads_, [&](int bi) {
       const Bend& bend = bends_[bi];
       Eigen::Vector3d dc = Eigen::Vector3d::Zero();
       for (int j = 0; j < 4; ++j) dc += bend.K[j] * stepOf(bend.v[j]);
-      sum += pd.k_bend[bi] * dc.squaredNorm();
-    }
-    return sum;
+      return pd.k_bend[bi] * dc.squaredNorm();
+    });
+    return vertices + springs + bending;
   };
   const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
   for (int it = 0; it < config_.stretch_iterations; ++it) {
     pd.x_iter = P_;
+    computeCurvatures();  // the coarse step and the extrapolation moved every vertex
     for (int c = 0; c < colours; ++c) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
         if (pd.held[i]) continue;
         const Eigen::Vector3d dx = vertexStep(i);
-        if (dx.allFinite()) P_.row(i) += dx.transpose();
+        if (!dx.allFinite()) continue;
+        P_.row(i) += dx.transpose();
+        // No two vertices of a colour share a bend, so its curvature is updated by one thread at a time.
+        for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
+          pd.bend_curvature.row(pd.vertex_bends[b].bend) += pd.vertex_bends[b].K * dx.transpose();
+        }
       }
     }
     if (coarse) {
       // Coarse correction: the fine gradient summed per aggregate, one solve with the Galerkin matrix, the step
       // added to every vertex of the aggregate (the next sweep smooths it). It carries support across the cloth,
       // which a sweep moves a few rings.
-#pragma omp parallel for schedule(static) num_threads(threads_)
-      for (int r = 0; r < rows; ++r) {
-        const int i = pd.vertex_of[r];
-        pd.gradient.row(i) = (pd.held[i] ? Eigen::Vector3d::Zero() : vertexGradient(i)).transpose();
-      }
+      computeGradient();
       pd.coarse_rhs.setZero();
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
