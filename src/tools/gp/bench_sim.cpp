@@ -23,6 +23,7 @@ struct SimRun {
   double ms_per_frame = 0.0;
   bool finite = true;
   double max_strain = 0.0;
+  double max_strain_unheld = 0.0;  ///< worst edge strain outside held (pinched) regions (StepStats::max_stretch_unheld)
   int max_inside = 0, max_pinched = 0;  ///< most vertices inside a collider / pinched in any frame
   int max_deep = 0;                     ///< most vertices deeper than 2 mm inside in any frame (StepStats::num_deep)
   double max_residual_m = 0.0;          ///< largest move in a substep's last iteration (implicit methods)
@@ -35,12 +36,14 @@ struct Quality {
   gp::SolverMethod method = gp::SolverMethod::kXpbd;
   int substeps = 0;
   int iterations = 0;  ///< 0: the scene's
+  bool hold_pinched = false;  ///< SolverConfig::hold_pinched (VBD holds cloth caught between body parts)
 };
 
 SimRun runScene(gp::SceneConfig config, const Quality& q, int frames) {
   config.solver.method = q.method;
   config.solver.substeps = q.substeps;
   if (q.iterations > 0) config.solver.stretch_iterations = q.iterations;
+  config.solver.hold_pinched = q.hold_pinched;
   gp::ClothScene scene(config);
   SimRun run;
   double seconds = 0.0;
@@ -52,6 +55,7 @@ SimRun runScene(gp::SceneConfig config, const Quality& q, int frames) {
     run.finite = run.finite && scene.solver().positions().allFinite();
     const gp::StepStats& stats = scene.solver().lastStats();
     run.max_strain = std::max(run.max_strain, stats.max_stretch);
+    run.max_strain_unheld = std::max(run.max_strain_unheld, stats.max_stretch_unheld);
     run.max_inside = std::max(run.max_inside, stats.num_inside);
     run.max_pinched = std::max(run.max_pinched, stats.num_pinched);
     run.max_deep = std::max(run.max_deep, stats.num_deep);
@@ -87,6 +91,7 @@ struct BenchSimOptions {
   /// Vertex Block Descent beside XPBD, at its own quality (0 substeps: left out); its error column is the change
   /// when its step is halved, and the statistics have its runs.
   int vbd_substeps = 4, vbd_iterations = 20;
+  bool vbd_sweep_check = true;  ///< also VBD with 3x the iterations, its distance to VBD (the iterations' error)
   std::string out;
 };
 
@@ -96,7 +101,7 @@ void benchSim(const BenchSimOptions& o) {
   std::ostringstream csv, stats_csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm\n";
   stats_csv << "method,scene,vertices,substeps,iterations,mean_strain,p99_strain,kinetic_energy_j,max_inside,max_pinched,"
-               "max_deeper_2mm,max_residual_mm\n";
+               "max_deeper_2mm,max_residual_mm,max_strain_unheld\n";
   std::printf("%-17s %-18s %9s %13s %14s %13s %10s %7s %8s\n", "method", "scene", "vertices", "ms_per_frame",
               "mean_error_mm", "max_error_mm", "max_strain", "inside", "pinched");
   const std::vector<std::string>& scenes = o.scenes;
@@ -140,10 +145,12 @@ void benchSim(const BenchSimOptions& o) {
           {"physics_truth", &truth, conv}, {"physics_fast", &fast, err}, {"physics_fast_busy", &fast_busy, err}};
       std::vector<std::tuple<const char*, const SimRun*, Quality>> stat_rows = {
           {"physics_truth", &truth, truth_q}, {"physics_half_step", &finer, finer_q}, {"physics_fast", &fast, fast_q}};
-      SimRun vbd, vbd_finer, vbd_busy;
+      SimRun vbd, vbd_finer, vbd_busy, vbd_swept;
       if (o.vbd_substeps > 0) {
-        const Quality q{gp::SolverMethod::kVbd, o.vbd_substeps, o.vbd_iterations},
-            finer_vbd{gp::SolverMethod::kVbd, 2 * o.vbd_substeps, o.vbd_iterations};
+        // Held where pinched (flypaper), as VBD is meant to run as the truth.
+        const Quality q{gp::SolverMethod::kVbd, o.vbd_substeps, o.vbd_iterations, true},
+            finer_vbd{gp::SolverMethod::kVbd, 2 * o.vbd_substeps, o.vbd_iterations, true},
+            swept_vbd{gp::SolverMethod::kVbd, o.vbd_substeps, 3 * o.vbd_iterations, true};
         vbd = runScene(config, q, frames);
         vbd_finer = runScene(config, finer_vbd, frames);
         withOneCoreBusy(true, [&] { vbd_busy = runScene(config, q, frames); });
@@ -153,6 +160,13 @@ void benchSim(const BenchSimOptions& o) {
         rows.emplace_back("vbd_vs_truth", &vbd, runDistanceMm(vbd, truth));
         stat_rows.emplace_back("vbd", &vbd, q);
         stat_rows.emplace_back("vbd_half_step", &vbd_finer, finer_vbd);
+        if (o.vbd_sweep_check) {
+          // The same step with three times the sweeps: how much of the change on halving the step is the
+          // iterations' error rather than the step's.
+          vbd_swept = runScene(config, swept_vbd, frames);
+          rows.emplace_back("vbd_3x_sweeps", &vbd_swept, runDistanceMm(vbd, vbd_swept));
+          stat_rows.emplace_back("vbd_3x_sweeps", &vbd_swept, swept_vbd);
+        }
       }
       SimRun bf, bt;
       if (scene == "flag") {
@@ -182,11 +196,11 @@ void benchSim(const BenchSimOptions& o) {
       // the motion is chaotic: the flag, the falling sheet).
       for (const auto& [name, run, q] : stat_rows) {
         char line[320];
-        std::snprintf(line, sizeof line, "%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.3f\n", name, scene.c_str(),
+        std::snprintf(line, sizeof line, "%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.3f,%.6f\n", name, scene.c_str(),
                       static_cast<int>(run->frames.front().rows()), q.substeps,
                       q.iterations > 0 ? q.iterations : config.solver.stretch_iterations, run->mean_strain,
                       run->p99_strain, run->kinetic_j, run->max_inside, run->max_pinched, run->max_deep,
-                      1000.0 * run->max_residual_m);
+                      1000.0 * run->max_residual_m, run->max_strain_unheld);
         stats_csv << line;
       }
       auto rel = [](double a, double b) { return b != 0.0 ? 100.0 * std::abs(a - b) / std::abs(b) : 0.0; };
@@ -214,7 +228,7 @@ void benchSim(const BenchSimOptions& o) {
   std::printf("wrote %s\n", stats_path.c_str());
   std::printf("truth: %d substeps (garments %d), its error column is the change when the step is halved; "
               "fast: %d substeps (garments %d) against truth (fast_busy: the same with one core busy); stretch sweeps as in each scene; "
-              "vbd: %d substeps x %d iterations, its error the change on halving its step (vbd_vs_truth: against XPBD's truth); "
+              "vbd: %d substeps x %d iterations, held where pinched, its error the change on halving its step (vbd_vs_truth: against XPBD's truth; vbd_3x_sweeps: the change with 3x its iterations); "
               "%d frames at 30 Hz from rest (garments: the ramp from the rest pose into CMU 01_01)\n",
               o.truth_substeps, o.garment_truth_substeps, o.fast_substeps, o.garment_fast_substeps, o.vbd_substeps,
               o.vbd_iterations, frames);
@@ -240,6 +254,7 @@ Command addBenchSim(CLI::App& bench) {
       ->capture_default_str();
   cmd->add_option("--vbd-iterations", o->vbd_iterations, "Vertex Block Descent's iterations per substep")
       ->capture_default_str();
+  cmd->add_flag("!--no-vbd-sweep-check", o->vbd_sweep_check, "leave out VBD's run with three times the iterations");
   return {cmd, [o] { benchSim(*o); }};
 }
 

@@ -115,11 +115,11 @@ void simulate(const SimulateOptions& o) {
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
         << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
-        << 1000.0 * max_residual << ',' << late_contacts;
+        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0);
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
-                     "max_strain_unheld,method,max_residual_mm,late_contacts",
+                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched",
                      row.str());
   }
 }
