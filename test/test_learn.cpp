@@ -393,6 +393,49 @@ TEST(GarmentDataset, AUsersMotionIsNamedByEverySettingAndBadOnesAreRefused) {
   refused("procedural:moonwalk", {}, "moonwalk");
 }
 
+TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
+  // A dataset made with VBD must be re-simulated (gp eval's physics_truth, --motion, the drift rollout) with VBD:
+  // every field written must be read back into the scene, not left at the scene file's XPBD.
+  const std::string dir = gp_test::tmpPath("solver_setting");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string scene = GP_SOURCE_DIR "/config/scenes/long_sleeves.yaml";
+  const gp::SceneConfig shipped = gp::loadScene(scene, GP_SOURCE_DIR);
+  EXPECT_EQ(gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver.substeps, shipped.solver.substeps)
+      << "a dataset without solver.yaml has its scene's setting";
+  gp::SolverConfig vbd = shipped.solver;
+  vbd.method = gp::SolverMethod::kVbd;
+  vbd.substeps = 4;
+  vbd.stretch_iterations = 20;
+  vbd.hold_pinched = !shipped.solver.hold_pinched;
+  vbd.coarse_correction = !shipped.solver.coarse_correction;
+  std::ofstream(dir + "/solver.yaml") << gp::solverSettingYaml(vbd);
+  const gp::SolverConfig read = gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver;
+  EXPECT_EQ(read.method, gp::SolverMethod::kVbd);
+  EXPECT_EQ(read.substeps, 4);
+  EXPECT_EQ(read.stretch_iterations, 20);
+  EXPECT_EQ(read.hold_pinched, vbd.hold_pinched);
+  EXPECT_EQ(read.coarse_correction, vbd.coarse_correction);
+  EXPECT_EQ(gp::solverSettingYaml(read), gp::solverSettingYaml(vbd));
+  auto refused = [&](const std::string& text, const std::string& needle) {
+    std::ofstream(dir + "/solver.yaml") << text;
+    gp::SolverConfig c = shipped.solver;
+    try {
+      gp::readSolverSetting(dir + "/solver.yaml", c);
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const gp::FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("solver.yaml"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(c.substeps, shipped.solver.substeps) << "a refused file changes nothing";
+  };
+  refused("method: vbd\nsubsteps: 0\n", "substeps");
+  refused("method: multigrid\n", "multigrid");
+  refused("method: vbd\nsweeps: 20\n", "sweeps");
+  refused("substeps: [4]\n", "solver.yaml");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(GcnModel, FusedPassMatchesLibTorch) {
   const gp::TriangleMesh mesh = chestSheet(20);
   const gp::GcnModel m = randomModel(mesh, 60, 3);

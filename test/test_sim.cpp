@@ -541,6 +541,39 @@ TEST(ClothSequence, RoundTripAndValidation) {
 
 }  // namespace
 
+TEST(ClothScene, AQualityChangeMidRunKeepsTheStateAndActsOnlyAfter) {
+  // gp simulate --refine-from compares a run with itself continued at another quality: the change must keep every
+  // piece of state (positions, velocities, VBD's lagged contact forces; re-setting the same quality changes no
+  // bit) and act from the next frame on (not before, and not ignored).
+  gp::SceneConfig config = coarseShirtScene();
+  config.solver.method = gp::SolverMethod::kVbd;
+  config.solver.substeps = 2;
+  config.solver.stretch_iterations = 5;
+  config.solver.hold_pinched = true;
+  config.solver.threads = 1;
+  config.solver.adapt_threads = false;
+  const auto run = [&](int at, int substeps, int iterations) {
+    gp::ClothScene scene(config);
+    std::vector<gp::MatrixX3dR> frames;
+    for (int f = 0; f < 8; ++f) {
+      if (f == at) scene.solver().setQuality(substeps, iterations);
+      scene.step();
+      frames.push_back(scene.solver().positions());
+    }
+    return frames;
+  };
+  const auto plain = run(-1, 0, 0);
+  const auto same = run(4, 2, 5);
+  const auto finer = run(4, 4, 5);
+  for (int f = 0; f < 8; ++f) EXPECT_TRUE(same[f] == plain[f]) << "frame " << f << " changed by re-setting the quality";
+  for (int f = 0; f < 4; ++f) EXPECT_TRUE(finer[f] == plain[f]) << "frame " << f << " changed before the change";
+  EXPECT_GT((finer[4] - plain[4]).rowwise().norm().maxCoeff(), 1e-6) << "the finer step was not taken";
+  gp::ClothScene scene(config);
+  EXPECT_THROW(scene.solver().setQuality(0, 5), gp::InputError);
+  EXPECT_THROW(scene.solver().setQuality(2, 0), gp::InputError);
+  EXPECT_EQ(scene.solver().config().substeps, 2) << "a refused quality changes nothing";
+}
+
 TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes) {
   // The coarse shirt on CMU 01_01 with 100 plain sweeps per substep (no coarse level, no Chebyshev): the largest
   // move in the last sweep, a frame's residual, must have died out. Fails if a vertex's local step linearises the

@@ -226,6 +226,46 @@ std::vector<DatasetSequenceSpec> loadPlan(const std::string& path) {
   return parsePlan(readTextFile(path, kMaxYamlBytes, "dataset plan"), path);
 }
 
+std::string solverSettingYaml(const SolverConfig& solver) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "method" << YAML::Value << solverMethodName(solver.method) << YAML::Key
+      << "substeps" << YAML::Value << solver.substeps << YAML::Key << "stretch_iterations" << YAML::Value
+      << solver.stretch_iterations << YAML::Key << "hold_pinched" << YAML::Value << solver.hold_pinched << YAML::Key
+      << "coarse_correction" << YAML::Value << solver.coarse_correction << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void readSolverSetting(const std::string& path, SolverConfig& solver) {
+  const YAML::Node root = loadYamlFile(path, "dataset solver setting");
+  if (!root.IsMap()) throw FileError(path + ": not a map of solver settings");
+  SolverConfig c = solver;
+  try {
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "method") c.method = parseSolverMethod(kv.second.as<std::string>());
+      else if (key == "substeps") c.substeps = kv.second.as<int>();
+      else if (key == "stretch_iterations") c.stretch_iterations = kv.second.as<int>();
+      else if (key == "hold_pinched") c.hold_pinched = kv.second.as<bool>();
+      else if (key == "coarse_correction") c.coarse_correction = kv.second.as<bool>();
+      else throw FileError(path + ": unknown key '" + key + "'");
+    }
+    validateSolverConfig(c);
+  } catch (const YAML::Exception& e) {
+    throw FileError(path + ": " + e.what());
+  } catch (const InputError& e) {
+    throw FileError(path + ": " + e.what());
+  }
+  solver = c;
+}
+
+SceneConfig loadDatasetScene(const std::string& dataset_dir, const std::string& scene_path,
+                             const std::string& package_dir) {
+  SceneConfig scene = loadScene(scene_path, package_dir);
+  const std::string setting = dataset_dir + "/solver.yaml";
+  if (std::filesystem::exists(setting)) readSolverSetting(setting, scene.solver);
+  return scene;
+}
+
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec) {
   if (base.kind != SceneKind::kGarment) throw InputError(base.name + ": datasets of this kind need a garment scene");
   SceneConfig c = base;

@@ -454,6 +454,15 @@ void ClothSolver::solveCollisions(double u) {
   }
 }
 
+void ClothSolver::setQuality(int substeps, int stretch_iterations) {
+  SolverConfig c = config_;
+  c.substeps = substeps;
+  c.stretch_iterations = stretch_iterations;
+  validateSolverConfig(c);
+  config_ = c;
+  if (config_.method == SolverMethod::kProjective) buildImplicit();  // its matrix holds m / h^2
+}
+
 void ClothSolver::step() {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = config_.substeps;

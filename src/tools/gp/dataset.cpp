@@ -26,15 +26,38 @@ struct DatasetOptions {
   SrDatasetConfig sr;
   GarmentDatasetConfig config;
   std::vector<std::string> only;
+  /// --garment: the truth's solver instead of the scene's (all unset: the scene's).
+  std::string method;
+  int substeps = 0, stretch_iterations = 0;
+  bool hold_pinched = false;
 };
 
 void runDataset(const DatasetOptions& o) {
   namespace fs = std::filesystem;
   const std::string scene_path = dataDir() + "/config/scenes/" + o.garment + ".yaml";
   if (!fs::exists(scene_path)) throw InputError("--garment " + o.garment + ": no scene file " + scene_path);
-  const SceneConfig base = loadScene(scene_path, dataDir());
+  SceneConfig base = loadScene(scene_path, dataDir());
   if (base.kind != SceneKind::kGarment) throw InputError("--garment " + o.garment + ": not a garment scene");
+  if (!o.method.empty()) base.solver.method = parseSolverMethod(o.method);
+  if (o.substeps > 0) base.solver.substeps = o.substeps;
+  if (o.stretch_iterations > 0) base.solver.stretch_iterations = o.stretch_iterations;
+  if (o.hold_pinched) base.solver.hold_pinched = true;
+  validateSolverConfig(base.solver);
   fs::create_directories(o.out);
+  // Every sequence of a dataset comes from one solver setting: a resumed run with another is refused (the
+  // sequences also carry their scene, with the solver, in their scene_yaml attribute).
+  const std::string solver_path = o.out + "/solver.yaml";
+  if (fs::exists(solver_path)) {
+    SolverConfig recorded = base.solver;
+    readSolverSetting(solver_path, recorded);
+    if (solverSettingYaml(recorded) != solverSettingYaml(base.solver)) {
+      throw InputError(o.out + " was simulated with another solver setting (" + solver_path + "):\n" +
+                       solverSettingYaml(recorded) + "this run asks for\n" + solverSettingYaml(base.solver) +
+                       "give another --out, or the same settings");
+    }
+  } else {
+    writeFileAtomically(solver_path, [&](std::ostream& out) { out << solverSettingYaml(base.solver); });
+  }
   // The plan is written once: a resumed run keeps the plan it started with.
   const std::string plan_path = o.out + "/plan.yaml";
   std::vector<DatasetSequenceSpec> plan;
@@ -51,9 +74,11 @@ void runDataset(const DatasetOptions& o) {
     const bool wanted = o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end();
     if (wanted && !fs::exists(o.out + "/" + s.name + ".h5")) todo.push_back(&s);
   }
-  std::printf("%s: %zu sequences in the plan, %zu to simulate (%d frames each: %d ramp + %d motion, %d substeps)\n",
+  std::printf("%s: %zu sequences in the plan, %zu to simulate (%d frames each: %d ramp + %d motion; %s, %d substeps "
+              "x %d iterations%s)\n",
               o.out.c_str(), plan.size(), todo.size(), frames, ramp_frames, o.config.motion_frames,
-              base.solver.substeps);
+              solverMethodName(base.solver.method), base.solver.substeps, base.solver.stretch_iterations,
+              base.solver.hold_pinched ? ", held where pinched" : "");
   const auto t0 = std::chrono::steady_clock::now();
   Progress progress("dataset " + o.garment, static_cast<long>(todo.size()) * frames);
   long done = 0;
@@ -119,6 +144,10 @@ Command addDataset(CLI::App& app) {
   cmd->add_option("--low-fraction", o->config.division.low_fraction, "share of vertices labelled low")
       ->capture_default_str();
   cmd->add_option("--only", o->only, "simulate only these plan entries (no division)");
+  cmd->add_option("--method", o->method, "--garment: the truth's solver instead of the scene's (xpbd, vbd, ...)");
+  cmd->add_option("--substeps", o->substeps, "--garment: the truth's substeps instead of the scene's");
+  cmd->add_option("--stretch-iterations", o->stretch_iterations, "--garment: its sweeps per substep instead of the scene's");
+  cmd->add_flag("--hold-pinched", o->hold_pinched, "--garment: cloth pinched between body parts moves with them");
   return {cmd, [o] {
             if (!o->scene.empty()) {
               runSrDataset(o->scene, o->out, o->sr);

@@ -23,6 +23,8 @@
 namespace gp::cli {
 namespace {
 
+std::string scenePath(const std::string& garment) { return dataDir() + "/config/scenes/" + garment + ".yaml"; }
+
 struct EvalOptions {
   std::string dataset, model, model_sp, mlp, out, body = dataDir() + "/models/mannequin.h5";
   std::vector<std::string> extra_models;  ///< more GCN models, rows named by their file names
@@ -167,7 +169,7 @@ void runEval(const EvalOptions& o) {
         evaluationSequenceSpec(o.motion, o.joint_map, o.motion_start_s, o.motion_frames, o.betas, o.motion_seed);
     const std::string path = o.dataset + "/" + spec.name + ".h5";
     if (!std::filesystem::exists(path)) {
-      const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+      const SceneConfig base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
       const SceneConfig scene = sceneForSequence(base, spec);
       const int frames = static_cast<int>(std::lround(base.ramp_s / base.solver.frame_dt_s)) + o.motion_frames;
       Progress sim("simulate " + spec.name, frames);
@@ -190,7 +192,7 @@ void runEval(const EvalOptions& o) {
     spec.validation = true;
     const std::string path = o.dataset + "/" + spec.name + ".h5";
     if (!std::filesystem::exists(path)) {
-      const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+      const SceneConfig base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
       Progress sim("simulate " + spec.name, o.long_frames);
       saveSequence(simulateScene(sceneForSequence(base, spec), o.long_frames, [&](int f, const ClothScene&, double) { sim.update(f); }), path);
       sim.finish();
@@ -234,13 +236,16 @@ void runEval(const EvalOptions& o) {
 
   std::vector<Row> rows;
   if (o.physics) {
-    // The ground truth's own cost (re-simulated: it must reproduce the stored truth) and the fast quality's error.
-    const SceneConfig base = loadScene(dataDir() + "/config/scenes/" + original.garment_name + ".yaml", dataDir());
+    // The ground truth's own cost (re-simulated with the dataset's solver setting: it must reproduce the stored
+    // truth) and the fast quality's error (the scene's solver at fewer substeps).
+    const SceneConfig base = loadScene(scenePath(original.garment_name), dataDir());
+    const SceneConfig truth_base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
     for (const GcnSequence& truth : original.sequences) {
       if (truth.spec.name.rfind("long_random", 0) == 0) continue;
-      for (int substeps : {base.solver.substeps, o.fast_substeps}) {
-        SceneConfig c = sceneForSequence(base, truth.spec);
-        c.solver.substeps = substeps;
+      for (const bool is_truth : {true, false}) {
+        SceneConfig c = sceneForSequence(is_truth ? truth_base : base, truth.spec);
+        if (!is_truth) c.solver.substeps = o.fast_substeps;
+        const int substeps = c.solver.substeps;
         const auto t0 = std::chrono::steady_clock::now();
         const ClothSequence sim = simulateScene(c, truth.frames());
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
@@ -251,7 +256,7 @@ void runEval(const EvalOptions& o) {
         Errors e = errorsOf(pred, truth.physics, 1, original_labels);
         penetration(pred, truth.poses, 1, body, e);
         e.strain_error_pct = strainError(pred, truth.physics, 1, original.garment);
-        rows.push_back({substeps == base.solver.substeps ? "physics_truth" : "physics_fast", truth.spec.name,
+        rows.push_back({is_truth ? "physics_truth" : "physics_fast", truth.spec.name,
                         static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, static_cast<int>(pred.size())});
         std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.spec.name.c_str(), substeps, ms,
                      e.mean_mm);

@@ -20,6 +20,8 @@ struct SimulateOptions {
   std::string scene, out, motion, joint_map, summary_csv, method;
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
   int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
+  /// After this many frames, continue at refine_substeps x refine_iterations (0: the run's own) (-1: never).
+  int refine_from = -1, refine_substeps = 0, refine_iterations = 0;
   bool fixed_threads = false, no_coarse = false, hold_pinched = false;
 };
 
@@ -56,7 +58,12 @@ void simulate(const SimulateOptions& o) {
   double thickness_m = 0.0;
   double stats_seconds = 0.0;
   int one_thread_frames = 0;
-  auto onFrame = [&](int done, const gp::ClothScene& scene, double step_s) {
+  auto onFrame = [&](int done, gp::ClothScene& scene, double step_s) {
+    if (done == o.refine_from) {
+      const gp::SolverConfig& c = scene.solver().config();
+      scene.solver().setQuality(o.refine_substeps > 0 ? o.refine_substeps : c.substeps,
+                                o.refine_iterations > 0 ? o.refine_iterations : c.stretch_iterations);
+    }
     seconds += step_s;
     one_thread_frames += scene.solver().threadsInUse() == 1 ? 1 : 0;
     thickness_m = scene.solver().material().thickness_m;
@@ -85,8 +92,20 @@ void simulate(const SimulateOptions& o) {
     }
     progress.update(done);
   };
-  const gp::ClothSequence seq = gp::simulateScene(config, o.frames, onFrame);
+  if (o.refine_from != -1 && (o.refine_from < 1 || o.refine_from >= o.frames)) {
+    throw gp::InputError("--refine-from must be a frame count within [1, --frames)");
+  }
+  if (o.refine_substeps < 0 || o.refine_iterations < 0) {
+    throw gp::InputError("--refine-substeps and --refine-iterations must not be negative");
+  }
+  gp::ClothSequence seq = gp::simulateScene(config, o.frames, onFrame);
   progress.finish();
+  if (o.refine_from > 0) {
+    // The file's scene is the run's start; a reader repeating the run must know it changed.
+    seq.scene_yaml += "\n# gp simulate --refine-from " + std::to_string(o.refine_from) + " --refine-substeps " +
+                      std::to_string(o.refine_substeps) + " --refine-iterations " + std::to_string(o.refine_iterations) +
+                      "\n";
+  }
   gp::saveSequence(seq, o.out);
   const int n = static_cast<int>(seq.rest.V.rows());
   std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%s, %d substeps x %d iterations)\n"
@@ -143,6 +162,11 @@ Command addSimulate(CLI::App& app) {
   cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd, newton: cloth pinched between body parts moves with them");
   cmd->add_flag("--no-coarse", o->no_coarse, "vbd: without the coarse-level correction");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
+  cmd->add_option("--refine-from", o->refine_from,
+                  "after this many frames, continue at --refine-substeps x --refine-iterations (against the same run "
+                  "without it: the step's and the sweeps' error from a common state)");
+  cmd->add_option("--refine-substeps", o->refine_substeps, "--refine-from: substeps (0: the run's)");
+  cmd->add_option("--refine-iterations", o->refine_iterations, "--refine-from: iterations per substep (0: the run's)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
   cmd->add_option("--joint-map", o->joint_map, "garment scenes: the BVH's joint map (config/joint_maps/*.yaml)");
   return {cmd, [o] { simulate(*o); }};

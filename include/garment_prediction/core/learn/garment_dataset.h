@@ -8,6 +8,8 @@
 //   <name>.h5               one physics sequence on the original garment (cloth_sequence.h), per plan entry
 //   division.h5             the division (multiprecision_sequence.h layout; its one frame is the garment's rest
 //                           pose on the zero-shape body, so the multi-precision mesh is in the body's rest frame)
+//   solver.yaml             the solver setting every sequence was simulated with (solverSettingYaml); datasets
+//                           made before it have the garment scene's
 
 #include <functional>
 #include <string>
@@ -72,12 +74,24 @@ DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std:
 /// Reads and parses a plan file; throws FileError naming it if it is missing or malformed.
 std::vector<DatasetSequenceSpec> loadPlan(const std::string& path);
 
+/// solver.yaml's text: the method, substeps, iterations, holding and coarse level of `solver` (the settings that
+/// change the cloth; thread counts do not).
+std::string solverSettingYaml(const SolverConfig& solver);
+/// Reads a solver.yaml into those fields of `solver`; throws FileError naming the file and key if it is malformed
+/// or its setting invalid (validateSolverConfig).
+void readSolverSetting(const std::string& path, SolverConfig& solver);
+/// The garment scene a dataset's physics was simulated with: `scene_path` (loadScene) with the setting of the
+/// dataset's solver.yaml where it has one.
+SceneConfig loadDatasetScene(const std::string& dataset_dir, const std::string& scene_path,
+                             const std::string& package_dir);
+
 /// The scene of one plan entry: `base` (the garment's scene file) with its motion, joint map, shape and procedural
 /// parameters.
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);
 
-/// Called after every simulated frame with the count done, the scene and the step's time [s].
-using SimulationCallback = std::function<void(int frames_done, const ClothScene& scene, double step_s)>;
+/// Called after every simulated frame with the count done, the scene and the step's time [s]; it may change the
+/// scene's solver quality for the frames after (ClothSolver::setQuality).
+using SimulationCallback = std::function<void(int frames_done, ClothScene& scene, double step_s)>;
 
 /// An empty sequence of `scene` (built from `config`): its metadata and rest mesh, no frames yet.
 ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene);

@@ -167,6 +167,10 @@ class ClothSolver {
 
   /// Advances one frame (config.frame_dt_s).
   void step();
+  /// Runs the next steps at `substeps` x `stretch_iterations`, keeping the state (positions, velocities, the last
+  /// substep's contact forces): a run continued at another quality from a common state measures the step's and the
+  /// sweeps' error apart from the path that led there (gp simulate --refine-from). Throws InputError on a bad count.
+  void setQuality(int substeps, int stretch_iterations);
   /// Puts the cloth at X (#V x 3) at rest (zero velocity); pinned vertices and their targets move there too.
   void reset(const MatrixX3dR& X);
 
