@@ -59,7 +59,7 @@ if os.path.exists(stats_csv):
     stats = list(csv.DictReader(open(stats_csv)))
     print("| scene | vertices | mean strain, truth / half step / fast / VBD / VBD half step [%] "
           "| p99 strain, truth / half step / fast / VBD [%] | kinetic energy, truth / half step / fast / VBD [mJ] "
-          "| KE change on halving the step | most > 2 mm inside, truth / fast / VBD "
+          "| KE change on halving the step, truth / VBD | most > 2 mm inside, truth / fast / VBD "
           "| worst strain outside held regions, truth / VBD [%] | VBD's residual [mm] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for t in (r for r in stats if r["method"] == "physics_truth"):
@@ -69,11 +69,12 @@ if os.path.exists(stats_csv):
         pct = lambda r, k: f"{100 * float(r[k]):.2f}" if r else "-"
         mj = lambda r: f"{1000 * float(r['kinetic_energy_j']):.0f}" if r else "-"
         deep = lambda r: r.get("max_deeper_2mm", "-") if r else "-"
-        ke_change = 100 * abs(float(t["kinetic_energy_j"]) - float(h["kinetic_energy_j"])) / max(1e-12, float(h["kinetic_energy_j"]))
+        ke_rel = lambda a, b: 100 * abs(float(a["kinetic_energy_j"]) - float(b["kinetic_energy_j"])) / max(1e-12, float(b["kinetic_energy_j"]))
+        ke_change = f"{ke_rel(t, h):.1f} % / " + (f"{ke_rel(v, vh):.1f} %" if v and vh else "-")
         residual = f"{float(v['max_residual_mm']):.2f}" if v and "max_residual_mm" in v else "-"
         unheld = lambda r: f"{100 * float(r['max_strain_unheld']):.0f}" if r and "max_strain_unheld" in r else "-"
         print(f"| {t['scene']} | {int(t['vertices']):,} "
               f"| {pct(t, 'mean_strain')} / {pct(h, 'mean_strain')} / {pct(f, 'mean_strain')} / {pct(v, 'mean_strain')} / {pct(vh, 'mean_strain')} "
               f"| {pct(t, 'p99_strain')} / {pct(h, 'p99_strain')} / {pct(f, 'p99_strain')} / {pct(v, 'p99_strain')} "
-              f"| {mj(t)} / {mj(h)} / {mj(f)} / {mj(v)} | {ke_change:.1f} % | {deep(t)} / {deep(f)} / {deep(v)} "
+              f"| {mj(t)} / {mj(h)} / {mj(f)} / {mj(v)} | {ke_change} | {deep(t)} / {deep(f)} / {deep(v)} "
               f"| {unheld(t)} / {unheld(v)} | {residual} |")
