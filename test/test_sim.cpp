@@ -58,6 +58,18 @@ gp::SceneConfig coarseShirtScene() {
   return config;
 }
 
+/// The coarse shirt scene run by VBD held where pinched, at substeps x iterations, on one fixed thread.
+gp::SceneConfig heldVbdShirtScene(int substeps, int iterations) {
+  gp::SceneConfig config = coarseShirtScene();
+  config.solver.method = gp::SolverMethod::kVbd;
+  config.solver.substeps = substeps;
+  config.solver.stretch_iterations = iterations;
+  config.solver.hold_pinched = true;
+  config.solver.threads = 1;
+  config.solver.adapt_threads = false;
+  return config;
+}
+
 TEST(ClothSolver, DampedHangingClothLosesEnergyAndComesToRest) {
   auto solver = hangingSheet(16, 0.8, 20, 1.2);
   const double initial = solver->mechanicalEnergy();
@@ -545,13 +557,7 @@ TEST(ClothScene, AQualityChangeMidRunKeepsTheStateAndActsOnlyAfter) {
   // gp simulate --refine-from compares a run with itself continued at another quality: the change must keep every
   // piece of state (positions, velocities, VBD's lagged contact forces; re-setting the same quality changes no
   // bit) and act from the next frame on (not before, and not ignored).
-  gp::SceneConfig config = coarseShirtScene();
-  config.solver.method = gp::SolverMethod::kVbd;
-  config.solver.substeps = 2;
-  config.solver.stretch_iterations = 5;
-  config.solver.hold_pinched = true;
-  config.solver.threads = 1;
-  config.solver.adapt_threads = false;
+  const gp::SceneConfig config = heldVbdShirtScene(2, 5);
   const auto run = [&](int at, int substeps, int iterations) {
     gp::ClothScene scene(config);
     std::vector<gp::MatrixX3dR> frames;
@@ -580,15 +586,9 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
   // contact penalty on the side of its plane it is on (the free step then takes it inside, the in-contact step back
   // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces. (With friction taking the
   // penetration's current force it cycled: 0.52 against 0.03 mm; the lagged force removed most of that.)
-  gp::SceneConfig config = coarseShirtScene();
-  config.solver.method = gp::SolverMethod::kVbd;
-  config.solver.substeps = 4;
-  config.solver.stretch_iterations = 100;
+  gp::SceneConfig config = heldVbdShirtScene(4, 100);
   config.solver.coarse_correction = false;
   config.solver.chebyshev_rho = 0.0;
-  config.solver.hold_pinched = true;
-  config.solver.threads = 1;
-  config.solver.adapt_threads = false;
   gp::ClothScene scene(config);
   std::vector<double> residual_mm;
   for (int f = 0; f < 30; ++f) {
