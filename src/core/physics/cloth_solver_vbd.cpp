@@ -327,7 +327,10 @@ void ClothSolver::solveVbd(double h, double u) {
       if (!pd.held[i] && pd.active[i]) {
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
         frictionTerms(i, g, H);
-        contactTerms(i, 0.0, g, H);
+        // The penalty's Hessian where it acts, as in s^T H s below: with it for every vertex near a surface the
+        // matrix was stiffer than the Hessian normal to the body, the best step along the coarse one 1.1-1.75x
+        // the step taken (a probe on the walk), and tripling the sweeps moved the shirt 3.3 mm instead of 2.4.
+        if (depthOf(i) > 0.0) contactTerms(i, 0.0, g, H);
       }
       pd.coarse.add(pd.coarse_vertex_block[r], H);
     }
