@@ -167,6 +167,13 @@ TEST(HostileFiles, Meshes) {
   expectRefused("ply ascii property of an unknown type", writeBytes("unknown_type.ply", "ply\nformat ascii 1.0\nelement vertex 4\n"
                                                                        "property float x\nproperty floa 4\nproperty list uchar int "
                                                                        "vertex_indices\nend_header"), load);
+  // Found by scripts/fuzz: end_header followed by a vertical tab instead of a line break; assimp never returned
+  // (test/fuzz/crashers/mesh/ply_end_header_vertical_tab_hang). The same file with the line break loads.
+  const std::string tab_body = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                               "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header";
+  const std::string tab_data = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  expectRefused("ply end_header not alone on its line", writeBytes("end_header_tab.ply", tab_body + "\v" + tab_data), load);
+  EXPECT_EQ(gp::loadMesh(writeBytes("end_header_newline.ply", tab_body + "\n" + tab_data)).F.rows(), 1);
   expectRefused("obj past the size limit", sparseFile("huge.obj", size_t(600) << 20), load);
   // Wrong encoding: the OBJ saved as UTF-16; a PLY that says binary but is text.
   expectRefused("obj utf-16", writeBytes("utf16.obj", utf16(readBytes(obj))), load);

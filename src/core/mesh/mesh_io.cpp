@@ -138,6 +138,11 @@ void checkDeclaredCounts(const std::string& path, size_t file_bytes) {
         if (name.empty()) throw FileError(path + ": PLY header line " + std::to_string(lines + 2) + ": a property without a name");
         per_element += ascii ? 2 : bytes;
       } else if (key == "end_header") {
+        // Alone on its line: assimp reads past an end_header followed by another byte than a line break ("end_header"
+        // then a vertical tab and the body, found by scripts/fuzz) and never returns.
+        if (line.find_last_not_of(" \t\r") + 1 != line.find("end_header") + std::string("end_header").size()) {
+          throw FileError(path + ": PLY header line " + std::to_string(lines + 2) + ": end_header is not alone on its line");
+        }
         ended = true;
         break;
       } else if (key != "comment" && key != "obj_info" && !key.empty()) {
