@@ -150,19 +150,13 @@ struct ClothSolver::Implicit {
   MatrixX3dR gradient;
   MatrixX3dR edge_force, bend_force;  ///< per spring (at its first end) and bend: its force, for the gradient
   MatrixX3dR bend_curvature;  ///< per bend: sum_j K_j x_j at the current iterate
-  /// Per vertex, parallel to edge_inc and bend_inc: what its local solve reads of each spring and bend, packed so a
-  /// sweep reads them in order (the Edge and Bend records, 16 and 64 bytes, were read in the colours' scattered order).
-  struct VertexSpring {
-    int other;    ///< the spring's other end
-    double rest;  ///< its rest length [m]
-  };
+  /// Per vertex, parallel to bend_inc: what the sweeps and the gradient read of each of its bends.
   struct VertexBend {
     int bend;
     double K;               ///< the vertex's weight in the bend's curvature
     double w;               ///< k_bend K
     double rest_curvature;  ///< the bend's |rest curvature|
   };
-  std::vector<VertexSpring> vertex_springs;
   std::vector<VertexBend> vertex_bends;
   std::vector<double> bend_hessian;  ///< per vertex: sum of k_bend K^2 over its bends (Gauss-Newton, constant)
   MatrixX3dR prolonged_step;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)

@@ -117,11 +117,6 @@ void ClothSolver::buildVbd() {
   }
   pd.coarse.finish(pd.aggregates);
   pd.coarse_ldlt.analyzePattern(pd.coarse.matrix);
-  pd.vertex_springs.resize(pd.edge_inc.size());
-  for (size_t k = 0; k < pd.edge_inc.size(); ++k) {
-    const auto [edge, sign] = pd.edge_inc[k];
-    pd.vertex_springs[k] = {sign > 0 ? edges_[edge].b : edges_[edge].a, edges_[edge].rest};
-  }
   pd.vertex_bends.resize(pd.bend_inc.size());
   pd.bend_hessian.assign(n, 0.0);
   for (int v = 0; v < n; ++v) {
@@ -196,12 +191,13 @@ void ClothSolver::solveVbd(double h, double u) {
     g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
     H = (mass_[i] * inv_h2 + pd.bend_hessian[i]) * Eigen::Matrix3d::Identity();  // bending: Gauss-Newton, k K^2 I
     for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
-      const auto& spring = pd.vertex_springs[e];
-      const Eigen::Vector3d d = x - P_.row(spring.other).transpose();
+      const auto [edge, sign] = pd.edge_inc[e];
+      const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
+      const Eigen::Vector3d d = x - P_.row(other).transpose();
       if (d.squaredNorm() < 1e-24) continue;
       Eigen::Vector3d ge;
       Eigen::Matrix3d He;
-      springTerms(d, spring.rest, pd.k_edge, ge, He);
+      springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
       g += ge;
       H += He;
     }
