@@ -179,9 +179,81 @@ TEST(VbdSolver, ItsCoarseStepMovesTheSoftModesTowardsNewtonsSolutionOfTheSameSte
     const double mean_mm = 1e3 * (vbd.positions() - newton.positions()).rowwise().norm().mean();
     worst_mm = std::max(worst_mm, mean_mm);
   }
-  // Measured: 0.27 mm; with the isotropic coarse matrix 1.22 mm.
+  // Measured: 0.27 mm without Anderson acceleration (0.10 with it); with the isotropic coarse matrix 1.22 mm.
   std::printf("two-corner sheet: VBD with its coarse level at most %.2f mm from Newton's solution\n", worst_mm);
   EXPECT_LT(worst_mm, 0.6);
+}
+
+/// Cotton flat at rest, held along two opposite sides (a hammock): in its first frame it sags, the springs carrying
+/// the load across the sheet. One substep per frame.
+struct Hammock {
+  gp::TriangleMesh sheet = gp::makeGrid(24, 24, 1.0, 1.0, Eigen::Vector3d(-0.5, 1.0, -0.5), Eigen::Vector3d::UnitX(),
+                                        Eigen::Vector3d::UnitZ());
+  gp::ClothMaterial material;
+  std::vector<int> sides;
+  Hammock() {
+    for (int i = 0; i < 24; ++i) sides.push_back(i), sides.push_back(23 * 24 + i);
+  }
+  gp::SolverConfig vbd(int sweeps, int anderson_window) const {
+    gp::SolverConfig c = projective(1, sweeps, gp::SolverMethod::kVbd);
+    c.chebyshev_rho = 0.0;
+    c.anderson_window = anderson_window;
+    c.threads = 1;
+    return c;
+  }
+  /// The first frame's positions with solver settings c and the planes given.
+  gp::MatrixX3dR firstFrame(const gp::SolverConfig& c, std::vector<gp::PlaneCollider> planes = {}) const {
+    gp::ClothSolver solver(sheet, material, c);
+    solver.setPinned(sides);
+    solver.setPlanes(std::move(planes));
+    solver.step();
+    return solver.positions();
+  }
+  /// Newton's solution of the same step (converged).
+  gp::MatrixX3dR newton() const {
+    gp::SolverConfig c = vbd(30, 0);
+    c.method = gp::SolverMethod::kNewton;
+    return firstFrame(c);
+  }
+};
+
+double meanDistanceMm(const gp::MatrixX3dR& a, const gp::MatrixX3dR& b) {
+  return 1e3 * (a - b).rowwise().norm().mean();
+}
+
+TEST(VbdSolver, ASurfaceWithinReachButNotTouchedDoesNotStiffenTheCoarseStep) {
+  // The hammock sags away from a ceiling 3 mm beyond its thickness: every vertex starts within contact reach, none
+  // touches. VBD (10 sweeps) against Newton's solution of the same step (the ceiling changes nothing in it). Fails
+  // if the coarse matrix takes the penalty's Hessian of every vertex within reach instead of those inside (its step
+  // along the normal, the sag, is then held back: 7.1 mm instead of 5.5).
+  const Hammock hammock;
+  const gp::MatrixX3dR newton = hammock.newton();
+  gp::PlaneCollider ceiling;
+  ceiling.normal = -Eigen::Vector3d::UnitY();
+  ceiling.offset_m = -(1.0 + hammock.material.thickness_m + 0.003);
+  const double with = meanDistanceMm(hammock.firstFrame(hammock.vbd(10, 0), {ceiling}), newton);
+  const double without = meanDistanceMm(hammock.firstFrame(hammock.vbd(10, 0)), newton);
+  std::printf("hammock, VBD from Newton's solution: %.3f mm under a ceiling within reach, %.3f mm without\n", with,
+              without);
+  EXPECT_LT(with, 1.1 * without + 0.01);
+}
+
+TEST(VbdSolver, AndersonAccelerationBringsTheSweepsCloserToNewtonsSolution) {
+  // The hammock's first frame at 30 sweeps, with and without Anderson acceleration, against Newton's solution.
+  // Measured: 0.79 mm with a window of 5, 2.91 mm without (and 0.93 mm at 100 sweeps without). Fails if the
+  // extrapolation is lost (theta ignored: the plain iterates), has the wrong sign, or mixes changes of residual
+  // and of result from different iterations; and if the result depends on the thread count.
+  const Hammock hammock;
+  const gp::MatrixX3dR newton = hammock.newton();
+  const gp::MatrixX3dR plain = hammock.firstFrame(hammock.vbd(30, 0));
+  const gp::MatrixX3dR anderson = hammock.firstFrame(hammock.vbd(30, 5));
+  gp::SolverConfig two = hammock.vbd(30, 5);
+  two.threads = 2;
+  EXPECT_EQ((hammock.firstFrame(two) - anderson).cwiseAbs().maxCoeff(), 0.0);
+  const double with = meanDistanceMm(anderson, newton), without = meanDistanceMm(plain, newton);
+  std::printf("hammock at 30 sweeps, from Newton's solution: %.3f mm with Anderson acceleration, %.3f mm without\n",
+              with, without);
+  EXPECT_LT(with, 0.5 * without);
 }
 
 TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPart) {
@@ -262,6 +334,16 @@ TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {
   c.chebyshev_rho = 0.5;
   c.contact_stiffness_n_m = 0.0;
   EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
+  c.contact_stiffness_n_m = 1000.0;
+  for (const int window : {-1, gp::kMaxAndersonWindow + 1}) {
+    c.anderson_window = window;
+    try {
+      gp::validateSolverConfig(c);
+      FAIL() << "anderson_window " << window << " was accepted";
+    } catch (const gp::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("anderson_window"), std::string::npos) << e.what();
+    }
+  }
   try {
     gp::parseSolverMethod("multigrid");
     FAIL() << "an unknown method was accepted";

@@ -581,7 +581,7 @@ TEST(ClothScene, AQualityChangeMidRunKeepsTheStateAndActsOnlyAfter) {
 }
 
 TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes) {
-  // The coarse shirt on CMU 01_01 with 100 plain sweeps per substep (no coarse level, no Chebyshev): the largest
+  // The coarse shirt on CMU 01_01 with 100 plain sweeps per substep (no coarse level, no acceleration): the largest
   // move in the last sweep, a frame's residual, must have died out. Fails if a vertex's local step linearises the
   // contact penalty on the side of its plane it is on (the free step then takes it inside, the in-contact step back
   // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces. (With friction taking the
@@ -589,6 +589,7 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
   gp::SceneConfig config = heldVbdShirtScene(4, 100);
   config.solver.coarse_correction = false;
   config.solver.chebyshev_rho = 0.0;
+  config.solver.anderson_window = 0;
   gp::ClothScene scene(config);
   std::vector<double> residual_mm;
   for (int f = 0; f < 30; ++f) {

@@ -231,7 +231,8 @@ std::string solverSettingYaml(const SolverConfig& solver) {
   out << YAML::BeginMap << YAML::Key << "method" << YAML::Value << solverMethodName(solver.method) << YAML::Key
       << "substeps" << YAML::Value << solver.substeps << YAML::Key << "stretch_iterations" << YAML::Value
       << solver.stretch_iterations << YAML::Key << "hold_pinched" << YAML::Value << solver.hold_pinched << YAML::Key
-      << "coarse_correction" << YAML::Value << solver.coarse_correction << YAML::EndMap;
+      << "coarse_correction" << YAML::Value << solver.coarse_correction << YAML::Key << "anderson_window"
+      << YAML::Value << solver.anderson_window << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
@@ -247,6 +248,7 @@ void readSolverSetting(const std::string& path, SolverConfig& solver) {
       else if (key == "stretch_iterations") c.stretch_iterations = kv.second.as<int>();
       else if (key == "hold_pinched") c.hold_pinched = kv.second.as<bool>();
       else if (key == "coarse_correction") c.coarse_correction = kv.second.as<bool>();
+      else if (key == "anderson_window") c.anderson_window = kv.second.as<int>();
       else throw FileError(path + ": unknown key '" + key + "'");
     }
     validateSolverConfig(c);

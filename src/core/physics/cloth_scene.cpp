@@ -84,6 +84,7 @@ std::string sceneToYaml(const SceneConfig& c) {
   out << YAML::Key << "chebyshev_rho" << YAML::Value << c.solver.chebyshev_rho;
   out << YAML::Key << "contact_stiffness_n_m" << YAML::Value << c.solver.contact_stiffness_n_m;
   out << YAML::Key << "coarse_correction" << YAML::Value << c.solver.coarse_correction;
+  out << YAML::Key << "anderson_window" << YAML::Value << c.solver.anderson_window;
   out << YAML::Key << "hold_pinched" << YAML::Value << c.solver.hold_pinched;
   out << YAML::Key << "long_range_attachments" << YAML::Value << c.solver.long_range_attachments;
   emitVector(out, "gravity_m_s2", c.solver.gravity_m_s2);
@@ -156,6 +157,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "chebyshev_rho") c.solver.chebyshev_rho = v.as<double>();
       else if (key == "contact_stiffness_n_m") c.solver.contact_stiffness_n_m = v.as<double>();
       else if (key == "coarse_correction") c.solver.coarse_correction = v.as<bool>();
+      else if (key == "anderson_window") c.solver.anderson_window = v.as<int>();
       else if (key == "hold_pinched") c.solver.hold_pinched = v.as<bool>();
       else if (key == "long_range_attachments") c.solver.long_range_attachments = v.as<bool>();
       else if (key == "materials") c.materials_path = resolve(v.as<std::string>(), package_dir);

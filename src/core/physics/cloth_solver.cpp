@@ -31,6 +31,9 @@ void validateSolverConfig(const SolverConfig& c) {
   if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
   if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
   if (!(c.chebyshev_rho >= 0 && c.chebyshev_rho < 1)) throw InputError("solver: chebyshev_rho must be in [0, 1)");
+  if (c.anderson_window < 0 || c.anderson_window > kMaxAndersonWindow) {
+    throw InputError("solver: anderson_window must be in [0, " + std::to_string(kMaxAndersonWindow) + "]");
+  }
   if (!(c.contact_stiffness_n_m > 0) || !std::isfinite(c.contact_stiffness_n_m)) {
     throw InputError("solver: contact_stiffness_n_m must be positive");
   }

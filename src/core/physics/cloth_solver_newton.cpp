@@ -86,32 +86,7 @@ void ClothSolver::solveNewton(double h, double u) {
     Eigen::Vector3d slide = (x.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
     return Eigen::Vector3d(slide - slide.dot(n) * n);
   };
-  // The energy VBD minimises (the line search's objective).
-  const auto energy = [&](const MatrixX3dR& x) {
-    double e = 0.0;
-    for (int r = 0; r < rows; ++r) {
-      const int i = pd.vertex_of[r];
-      if (pd.held[i]) continue;
-      e += 0.5 * mass_[i] * inv_h2 * (x.row(i) - pd.y.row(i)).squaredNorm();
-      if (pd.active[i]) {
-        const double depth = depthOf(x, i);
-        if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
-        e += mu * pd.normal_force[i] * frictionPotential(slideOf(x, i).norm(), static_slip);
-      }
-    }
-    for (const Edge& edge : edges_) {
-      const double stretch = (x.row(edge.a) - x.row(edge.b)).norm() - edge.rest;
-      e += 0.5 * pd.k_edge * stretch * stretch;
-    }
-    for (size_t b = 0; b < bends_.size(); ++b) {
-      const Bend& bend = bends_[b];
-      Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
-      for (int j = 0; j < 4; ++j) curvature += bend.K[j] * x.row(bend.v[j]).transpose();
-      const double off = curvature.norm() - bend.rest_curvature;
-      e += 0.5 * pd.k_bend[b] * off * off;
-    }
-    return e;
-  };
+  const auto energy = [&](const MatrixX3dR& x) { return implicitEnergy(x, h); };  // the line search's objective
   Eigen::VectorXd& g = pd.newton_gradient;
   for (int it = 0; it < config_.stretch_iterations; ++it) {
     // Assembly: inertia, contact planes (the penalty where the vertex is inside now) and friction per vertex;

@@ -163,6 +163,10 @@ struct ClothSolver::Implicit {
   Eigen::VectorXd coarse_rhs, coarse_step;  ///< 3 rows per aggregate
   Eigen::VectorXd coarse_force;             ///< minus the gradient summed per aggregate
   Eigen::VectorXd coarse_inv_d;  ///< 1 / the coarse factor's diagonal
+  // VBD's Anderson acceleration over the positions as one vector (3 per vertex): the last iterations' changes of
+  // residual (result - iterate) and of result, in a ring of anderson_window columns.
+  Eigen::MatrixXd anderson_dr, anderson_dg;
+  Eigen::VectorXd anderson_r, anderson_r_prev, anderson_g_prev, anderson_plain;
   // Newton only: the whole Hessian over the free vertices, 3 rows each.
   BlockMatrix hessian;
   std::vector<int> diagonal_block;                 ///< per system row (vertex): its diagonal block

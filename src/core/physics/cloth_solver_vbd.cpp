@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <set>
 
 #include "cloth_solver_projective.h"
@@ -137,6 +138,43 @@ void ClothSolver::buildVbd() {
   pd.coarse_force.setZero(3 * pd.aggregates);
   pd.x_iter.setZero(n, 3);
   pd.x_prev.setZero(n, 3);
+  const int window = config_.anderson_window;
+  pd.anderson_dr.setZero(window > 0 ? 3 * n : 0, window);
+  pd.anderson_dg.setZero(window > 0 ? 3 * n : 0, window);
+  for (Eigen::VectorXd* v : {&pd.anderson_r, &pd.anderson_r_prev, &pd.anderson_g_prev, &pd.anderson_plain}) {
+    v->setZero(window > 0 ? 3 * n : 0);
+  }
+}
+
+double ClothSolver::implicitEnergy(const MatrixX3dR& x, double h) const {
+  const Implicit& pd = *pd_;
+  const double inv_h2 = 1.0 / (h * h), static_slip = kFrictionStaticSpeed * h;
+  const double vertices = orderedSum(static_cast<int>(pd.vertex_of.size()), threads_, [&](int r) {
+    const int i = pd.vertex_of[r];
+    if (pd.held[i]) return 0.0;
+    double e = 0.5 * mass_[i] * inv_h2 * (x.row(i) - pd.y.row(i)).squaredNorm();
+    if (pd.active[i]) {
+      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+      const double depth = material_.thickness_m - (n.dot(x.row(i).transpose()) - pd.plane_offset[i]);
+      if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
+      Eigen::Vector3d slide = (x.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
+      slide -= slide.dot(n) * n;
+      e += material_.friction * pd.normal_force[i] * frictionPotential(slide.norm(), static_slip);
+    }
+    return e;
+  });
+  const double springs = orderedSum(static_cast<int>(edges_.size()), threads_, [&](int e) {
+    const double stretch = (x.row(edges_[e].a) - x.row(edges_[e].b)).norm() - edges_[e].rest;
+    return 0.5 * pd.k_edge * stretch * stretch;
+  });
+  const double bending = orderedSum(static_cast<int>(bends_.size()), threads_, [&](int b) {
+    const Bend& bend = bends_[b];
+    Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 4; ++j) curvature += bend.K[j] * x.row(bend.v[j]).transpose();
+    const double off = curvature.norm() - bend.rest_curvature;
+    return 0.5 * pd.k_bend[b] * off * off;
+  });
+  return vertices + springs + bending;
 }
 
 void ClothSolver::selectContactPlanes(double u) {
@@ -401,8 +439,44 @@ void ClothSolver::solveVbd(double h, double u) {
     });
     return vertices + springs + bending;
   };
+  // Anderson acceleration (Walker and Ni 2011) of the iteration x -> G(x) (a sweep and the coarse correction):
+  // from the last m pairs of changes of residual r = G(x) - x and of G(x), the next iterate is
+  // G(x_k) - dG theta with theta minimising |r_k - dR theta|; kept if the energy is below the last kept
+  // iterate's, else G(x_k) (Peng et al. 2018; a plain iteration never raised it in 1,200 on the walk).
+  const int window = config_.anderson_window;
+  const int dofs = 3 * static_cast<int>(X_.rows());
+  Eigen::Map<Eigen::VectorXd> x(P_.data(), dofs);
+  const Eigen::Map<const Eigen::VectorXd> x_start(pd.x_iter.data(), dofs);
+  int history = 0, slot = 0;
+  bool extrapolated = false;
+  double kept_energy = 0.0;
+  const auto extrapolate = [&]() {
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxAndersonWindow, kMaxAndersonWindow>;
+    using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxAndersonWindow, 1>;
+    Small normal(history, history);
+    SmallVector rhs(history);
+    for (int a = 0; a < history; ++a) {
+      rhs[a] = pd.anderson_dr.col(a).dot(pd.anderson_r);
+      for (int b = 0; b <= a; ++b) normal(a, b) = normal(b, a) = pd.anderson_dr.col(a).dot(pd.anderson_dr.col(b));
+    }
+    // (A relative ridge: the columns become nearly dependent as the iteration converges.)
+    normal.diagonal().array() += 1e-12 * normal.diagonal().sum() + std::numeric_limits<double>::min();
+    const SmallVector theta = normal.ldlt().solve(rhs);
+    if (!theta.allFinite()) return false;
+    x.noalias() -= pd.anderson_dg.leftCols(history) * theta;
+    return true;
+  };
   const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
   for (int it = 0; it < config_.stretch_iterations; ++it) {
+    if (window > 0) {
+      double e = implicitEnergy(P_, h);
+      if (extrapolated && e > kept_energy) {
+        x = pd.anderson_plain;
+        history = 0;
+        e = implicitEnergy(P_, h);
+      }
+      kept_energy = e;
+    }
     pd.x_iter = P_;
     computeCurvatures();  // the coarse step and the extrapolation moved every vertex
     for (int c = 0; c < colours; ++c) {
@@ -447,10 +521,23 @@ void ClothSolver::solveVbd(double h, double u) {
         if (!pd.held[i]) P_.row(i) += alpha * pd.coarse_step.segment<3>(3 * pd.aggregate_of[i]).transpose();
       }
     }
+    if (window > 0) {
+      pd.anderson_plain = x;
+      pd.anderson_r = x - x_start;
+      if (it > 0) {
+        pd.anderson_dr.col(slot) = pd.anderson_r - pd.anderson_r_prev;
+        pd.anderson_dg.col(slot) = x - pd.anderson_g_prev;
+        slot = (slot + 1) % window;
+        history = std::min(history + 1, window);
+      }
+      pd.anderson_r_prev = pd.anderson_r;
+      pd.anderson_g_prev = x;
+      extrapolated = history > 0 && extrapolate();
+    }
     // Chebyshev: x_{k+1} = omega (x^_{k+1} - x_{k-1}) + x_{k-1}; not over the coarse correction, with which it
     // diverged on stiff cloth (a 1e7 N/m sheet thrown 10 cm up off a ball; fine with rho = 0). Over the Galerkin
     // coarse step it still did (the sheet torn 115 %), though on cotton it made 10 sweeps as good as 20.
-    if (rho > 0 && !coarse && it >= kChebyshevDelay) {
+    if (rho > 0 && !coarse && window == 0 && it >= kChebyshevDelay) {
       omega = it == kChebyshevDelay ? 2.0 / (2.0 - rho * rho) : 4.0 / (4.0 - rho * rho * omega);
     }
     double moved = 0.0;
@@ -465,6 +552,7 @@ void ClothSolver::solveVbd(double h, double u) {
     }
     residual_m_ = moved;
   }
+  if (extrapolated && implicitEnergy(P_, h) > kept_energy) x = pd.anderson_plain;
   recordNormalForces();
   if (!tracking_.empty()) solveTracking(u);
   pushOutLateContacts(h, u);

@@ -19,7 +19,7 @@ namespace {
 struct SimulateOptions {
   std::string scene, out, motion, joint_map, summary_csv, method;
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
-  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0;
+  int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0, anderson_window = -1;
   /// After this many frames, continue at refine_substeps x refine_iterations (0: the run's own) (-1: never).
   int refine_from = -1, refine_substeps = 0, refine_iterations = 0;
   bool fixed_threads = false, no_coarse = false, hold_pinched = false;
@@ -39,6 +39,7 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
   if (o.chebyshev_rho >= 0) c.solver.chebyshev_rho = o.chebyshev_rho;
   if (o.contact_stiffness > 0) c.solver.contact_stiffness_n_m = o.contact_stiffness;
+  if (o.anderson_window >= 0) c.solver.anderson_window = o.anderson_window;
   gp::validateSolverConfig(c.solver);
   return c;
 }
@@ -158,6 +159,7 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective, vbd or newton");
   cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");
   cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd: contact penalty [N/m]");
+  cmd->add_option("--anderson-window", o->anderson_window, "vbd: Anderson acceleration's history (0 = off)");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
   cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd, newton: cloth pinched between body parts moves with them");
   cmd->add_flag("--no-coarse", o->no_coarse, "vbd: without the coarse-level correction");

@@ -52,8 +52,9 @@
 // its local model, so a sweep cannot cycle across the plane). Local sweeps move information a few rings per
 // iteration, so after each sweep a coarse correction (coarse_correction) solves for one translation per aggregate
 // of vertices with the Galerkin product of the Hessian at the substep's first iterate (3x3 blocks per aggregate),
-// refactored per substep (its only allocation); Chebyshev acceleration only without it. Measured state: README,
-// Cloth physics.
+// refactored per substep (its only allocation). Anderson acceleration (anderson_window) extrapolates over the last
+// iterations, each a sweep and the coarse correction, and keeps the result only where the energy falls; Chebyshev
+// acceleration only without either. Measured state: README, Cloth physics.
 //
 // Newton (SolverMethod::kNewton) minimises VBD's energy, with VBD's contact planes, held vertices and friction, by
 // global Newton steps: the whole Hessian (the same projected springs, Gauss-Newton bending, penalty and friction
@@ -76,6 +77,9 @@ namespace gp {
 
 enum class SolverMethod { kXpbd, kProjective, kVbd, kNewton };
 
+/// The largest SolverConfig::anderson_window.
+constexpr int kMaxAndersonWindow = 16;
+
 struct SolverConfig {
   SolverMethod method = SolverMethod::kXpbd;          ///< see the file comment
   double frame_dt_s = 1.0 / 30.0;                    ///< one step() [s], > 0
@@ -92,6 +96,10 @@ struct SolverConfig {
   /// VBD: after each sweep, a correction on aggregates of vertices (two rings around a seed) with the Galerkin
   /// product of the Hessian (inertia, springs, bending, contact, friction), factored per substep.
   bool coarse_correction = true;
+  /// VBD: Anderson acceleration over the iterations (Walker and Ni 2011), with Peng et al.'s 2018 energy safeguard:
+  /// each iterate is the combination of the last this many iterations' results whose residual is least, kept only
+  /// if the energy falls (else the plain iterate, and the history restarts); 0 = off, at most kMaxAndersonWindow.
+  int anderson_window = 5;
   /// VBD and Newton: cloth pinched between two body parts at a substep's start (BodyContact::pinched) is held: it moves with
   /// the parts for that substep (their mean surface motion) and is released when they part ("flypaper", Baraff,
   /// Witkin and Kass 2003). Off: it is left to the nearest part's contact plane, and tears out of a closing gap.
@@ -240,6 +248,9 @@ class ClothSolver {
   void selectContactPlanes(double u);
   /// VBD and Newton: each vertex's penalty force at the solve's end, the next substep's friction normal force.
   void recordNormalForces();
+  /// VBD and Newton: the energy they minimise over a substep of length h, at positions x (inertia, springs,
+  /// bending, the contact penalty where a vertex is past its plane, friction's potential; held vertices left out).
+  double implicitEnergy(const MatrixX3dR& x, double h) const;
   void buildNewton();
   void solveNewton(double h, double u);
   /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
