@@ -179,7 +179,7 @@ TEST(VbdSolver, ItsCoarseStepMovesTheSoftModesTowardsNewtonsSolutionOfTheSameSte
     const double mean_mm = 1e3 * (vbd.positions() - newton.positions()).rowwise().norm().mean();
     worst_mm = std::max(worst_mm, mean_mm);
   }
-  // Measured: 0.27 mm without Anderson acceleration (0.10 with it); with the isotropic coarse matrix 1.22 mm.
+  // Measured: 0.27 mm (0.10 with Anderson acceleration); with the isotropic coarse matrix 1.22 mm.
   std::printf("two-corner sheet: VBD with its coarse level at most %.2f mm from Newton's solution\n", worst_mm);
   EXPECT_LT(worst_mm, 0.6);
 }
@@ -305,14 +305,18 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
 
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
-  // Cholesky's work space): the count must not grow with the sweeps.
-  gp::SolverConfig c = projective(1, 2, gp::SolverMethod::kVbd);
-  auto few = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
-  c.stretch_iterations = 20;
-  auto many = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
-  few->step();
-  many->step();
-  EXPECT_EQ(gp::tools::allocationsOf([&] { few->step(); }), gp::tools::allocationsOf([&] { many->step(); }));
+  // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.
+  for (const int window : {0, 5}) {
+    gp::SolverConfig c = projective(1, 2, gp::SolverMethod::kVbd);
+    c.anderson_window = window;
+    auto few = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
+    c.stretch_iterations = 20;
+    auto many = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
+    few->step();
+    many->step();
+    EXPECT_EQ(gp::tools::allocationsOf([&] { few->step(); }), gp::tools::allocationsOf([&] { many->step(); }))
+        << "anderson_window " << window;
+  }
 }
 
 TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {

@@ -99,7 +99,9 @@ struct SolverConfig {
   /// VBD: Anderson acceleration over the iterations (Walker and Ni 2011), with Peng et al.'s 2018 energy safeguard:
   /// each iterate is the combination of the last this many iterations' results whose residual is least, kept only
   /// if the energy falls (else the plain iterate, and the history restarts); 0 = off, at most kMaxAndersonWindow.
-  int anderson_window = 5;
+  /// Off by default: on a hammock of cotton 5 made 30 sweeps 3.7x closer to Newton's solution, but on the walking
+  /// shirt only 10 % closer at 4 x 20, for 14-17 % more time per frame (README, Cloth physics).
+  int anderson_window = 0;
   /// VBD and Newton: cloth pinched between two body parts at a substep's start (BodyContact::pinched) is held: it moves with
   /// the parts for that substep (their mean surface motion) and is released when they part ("flypaper", Baraff,
   /// Witkin and Kass 2003). Off: it is left to the nearest part's contact plane, and tears out of a closing gap.
