@@ -303,6 +303,50 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   EXPECT_GT((free - start - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 1e-3);
 }
 
+TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtTheStepsEnd) {
+  // The pinch of the test above, the body sliding 5 cm per frame, the other corners pinned, and the arm lifted
+  // only at the frame's last substep: vertex 0 is held (dragged along) for three substeps and is no longer pinched
+  // when the step ends. Its edges are then the strained ones, and they are in the held region: the strain outside
+  // it is the largest over the edges without vertex 0 (fails if the statistic looks only at the pinch at the step's end), and the vertex
+  // counts as held (fails if the count is of the end's pinch, or of the last substep's hold).
+  gp::MatrixX3dR corners(4, 3);
+  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
+  const gp::TriangleMesh rest = gp_test::quad(corners);  // faces 0 2 1 and 1 2 3
+  for (const bool hold : {true, false}) {
+    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    c.gravity_m_s2.setZero();
+    c.hold_pinched = hold;
+    c.threads = 1;
+    gp::ClothSolver solver(rest, softSheet(), c);
+    solver.setPinned({1, 2, 3});  // so that the sheet cannot follow vertex 0 and its edges stretch
+    const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
+    auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
+    solver.setBody(body, [&](double u) {
+      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+      for (auto& T : pose) T.setIdentity();
+      const Eigen::Vector3d slide(0.05 * u, 0.0, 0.0);
+      pose[0].translation() = slide;
+      pose[1].translation() = slide + Eigen::Vector3d(0.0, u < 1.0 ? -0.31 : 0.0, 0.0);
+      return pose;
+    });
+    solver.step();
+    const gp::StepStats& stats = solver.lastStats();
+    EXPECT_EQ(stats.num_pinched, 0) << "hold " << hold;
+    EXPECT_EQ(stats.num_held, hold ? 1 : 0);
+    const gp::MatrixX3dR& x = solver.positions();
+    const auto strain = [&](int a, int b) {
+      return std::abs((x.row(a) - x.row(b)).norm() / (rest.V.row(a) - rest.V.row(b)).norm() - 1.0);
+    };
+    const double away = std::max({strain(1, 2), strain(2, 3), strain(1, 3)});
+    if (hold) {
+      ASSERT_GT(stats.max_stretch, 2.0 * away) << "vertex 0's edges must be the strained ones";
+      EXPECT_NEAR(stats.max_stretch_unheld, away, 1e-12);
+    } else {
+      EXPECT_DOUBLE_EQ(stats.max_stretch_unheld, stats.max_stretch);
+    }
+  }
+}
+
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.

@@ -111,6 +111,8 @@ void ClothSimNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("frame budget [ms]", budget_ms);
   status.add("max edge strain", scene_->solver().lastStats().max_stretch);
   status.add("max penetration [m]", scene_->solver().lastStats().max_penetration_m);
+  status.add("vertices pinched between body parts", scene_->solver().lastStats().num_pinched);
+  status.add("vertices held (last step)", scene_->solver().lastStats().num_held);
   status.add("poses received", stats_.received);
   status.add("poses rejected", stats_.rejected);
   status.add("meshes published", stats_.published);

@@ -79,6 +79,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   orderConstraints();
   buildImplicit();
   strain_.resize(edges_.size());
+  held_in_step_.assign(X_.rows(), 0);
 }
 
 void ClothSolver::buildConstraints(const TriangleMesh& rest) {
@@ -471,6 +472,7 @@ void ClothSolver::step() {
   const int n = config_.substeps;
   const double h = config_.frame_dt_s / n;
   late_contacts_ = 0;
+  std::fill(held_in_step_.begin(), held_in_step_.end(), 0);
   if (body_ && pose_at_) {
     const auto start = pose_at_(0.0);
     body_->setPose(start);
@@ -484,10 +486,10 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (config_.method == SolverMethod::kVbd) {
-      solveVbd(h, u);
-    } else if (config_.method == SolverMethod::kNewton) {
-      solveNewton(h, u);
+    if (config_.method == SolverMethod::kVbd || config_.method == SolverMethod::kNewton) {
+      if (config_.method == SolverMethod::kVbd) solveVbd(h, u);
+      else solveNewton(h, u);
+      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->held[i];
     } else if (pd_) {
       solveProjective(h, u);
     } else {
@@ -581,12 +583,14 @@ void ClothSolver::updateStats() const {
     if (depth > 0.0) ++stats_.num_inside;
     if (depth > kDeepM) ++stats_.num_deep;
   }
+  stats_.num_held = static_cast<int>(std::count(held_in_step_.begin(), held_in_step_.end(), 1));
   for (size_t k = 0; k < edges_.size(); ++k) {
     const Edge& e = edges_[k];
     const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
     strain_[k] = strain;
     stats_.max_stretch = std::max(stats_.max_stretch, strain);
-    if (!pinched_[e.a] && !pinched_[e.b]) stats_.max_stretch_unheld = std::max(stats_.max_stretch_unheld, strain);
+    const bool held = pinched_[e.a] || pinched_[e.b] || held_in_step_[e.a] || held_in_step_[e.b];
+    if (!held) stats_.max_stretch_unheld = std::max(stats_.max_stretch_unheld, strain);
     stats_.mean_stretch += strain / edges_.size();
   }
   if (!strain_.empty()) {

@@ -53,7 +53,7 @@ void simulate(const SimulateOptions& o) {
   // off the body shows).
   double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
   double max_offset = 0.0, max_stretch_unheld = 0.0;
-  int max_inside = 0, max_pinched = 0, max_deep = 0, late_contacts = 0;
+  int max_inside = 0, max_pinched = 0, max_held = 0, max_deep = 0, late_contacts = 0;
   double max_residual = 0.0;
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
@@ -78,6 +78,7 @@ void simulate(const SimulateOptions& o) {
     max_penetration = std::max(max_penetration, stats.max_penetration_m);
     max_inside = std::max(max_inside, stats.num_inside);
     max_pinched = std::max(max_pinched, stats.num_pinched);
+    max_held = std::max(max_held, stats.num_held);
     max_deep = std::max(max_deep, stats.num_deep);
     max_stretch_unheld = std::max(max_stretch_unheld, stats.max_stretch_unheld);
     max_residual = std::max(max_residual, stats.residual_m);
@@ -111,14 +112,14 @@ void simulate(const SimulateOptions& o) {
   const int n = static_cast<int>(seq.rest.V.rows());
   std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%s, %d substeps x %d iterations)\n"
               "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
-              "vertices inside, %d pinched between body parts; garment centre moved %.0f mm in the pelvis's frame\n",
+              "vertices inside, %d pinched between body parts, %d held by the solver in a substep; garment centre moved %.0f mm in the pelvis's frame\n",
               o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, gp::solverMethodName(config.solver.method),
               config.solver.substeps,
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
-              1000.0 * thickness_m, max_inside, max_pinched, 1000.0 * max_offset);
+              1000.0 * thickness_m, max_inside, max_pinched, max_held, 1000.0 * max_offset);
   std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside (target 10), worst strain of an "
-              "edge outside the pinched regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
+              "edge outside the held regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
   if (config.solver.method != gp::SolverMethod::kXpbd) {
     std::printf("  %s: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "
                 "after a solve they were not in contact for\n", gp::solverMethodName(config.solver.method), 1000.0 * max_residual,
@@ -135,11 +136,11 @@ void simulate(const SimulateOptions& o) {
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
         << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
-        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0);
+        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0) << ',' << max_held;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
-                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched",
+                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched,max_held",
                      row.str());
   }
 }

@@ -122,8 +122,12 @@ struct StepStats {
   double max_penetration_m = 0.0;  ///< deepest vertex inside a collider surface (before thickness), pinched excluded
   int num_inside = 0;              ///< vertices inside a collider surface after the step, pinched excluded
   int num_pinched = 0;             ///< vertices caught between two touching body parts (BodyContact::pinched)
+  /// VBD and Newton with hold_pinched: vertices the solver held in at least one substep of the step (it holds by
+  /// the pinch at each substep's start, so a vertex can be held and no longer pinched at the step's end).
+  int num_held = 0;
   /// Issue 11's contact targets: vertices more than 2 mm inside a collider (pinched excluded), and the largest
-  /// |len / rest - 1| over edges with neither end pinched (outside the held regions).
+  /// |len / rest - 1| over edges with neither end in a held region (pinched at the step's end or held in one of
+  /// its substeps).
   int num_deep = 0;
   double max_stretch_unheld = 0.0;
   /// Projective: the largest vertex move in the last iteration of the last substep [m] (how far from converged),
@@ -273,6 +277,7 @@ class ClothSolver {
   std::vector<Bend> bends_;
   mutable std::vector<double> strain_;  ///< per edge, for the statistics
   mutable std::vector<char> pinched_;   ///< per vertex, for the statistics
+  std::vector<char> held_in_step_;      ///< per vertex: held by the solver in a substep of the last step
   std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
