@@ -13,14 +13,15 @@ sim_csv = sys.argv[2] if len(sys.argv) > 2 else "docs/bench/sim.csv"
 
 def motions_table(path):
     print("| garment | motion | vertices | ms/frame | edge strain: max / p99 / mean | deepest inside [mm] "
-          "| most inside / pinched | most > 2 mm inside | worst strain outside pinched regions | centroid drift [mm] |")
+          "| most inside / pinched / held | most > 2 mm inside | worst strain outside held regions | centroid drift [mm] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in csv.DictReader(open(path)):
         deep = r.get("max_deeper_2mm", "-")
+        held = r.get("max_held", "-")
         unheld = f"{100 * float(r['max_strain_unheld']):.0f} %" if "max_strain_unheld" in r else "-"
         print(f"| {r['scene']} | {r['motion'].split('/')[-1]} | {int(r['vertices']):,} | {float(r['ms_per_frame']):.0f} "
               f"| {float(r['max_strain']):.2f} / {100 * float(r['p99_strain']):.0f} % / {100 * float(r['mean_strain']):.1f} % "
-              f"| {float(r['max_penetration_mm']):.0f} | {r['max_inside']} / {r['max_pinched']} | {deep} | {unheld} "
+              f"| {float(r['max_penetration_mm']):.0f} | {r['max_inside']} / {r['max_pinched']} / {held} | {deep} | {unheld} "
               f"| {float(r['max_centre_offset_mm']):.0f} |")
     print()
 
