@@ -486,14 +486,17 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (config_.method == SolverMethod::kVbd || config_.method == SolverMethod::kNewton) {
-      if (config_.method == SolverMethod::kVbd) solveVbd(h, u);
-      else solveNewton(h, u);
-      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->held[i];
+    if (config_.method == SolverMethod::kVbd) {
+      solveVbd(h, u);
+    } else if (config_.method == SolverMethod::kNewton) {
+      solveNewton(h, u);
     } else if (pd_) {
       solveProjective(h, u);
     } else {
       solveXpbd(h, u);
+    }
+    if (pd_) {  // only VBD and Newton hold
+      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->held[i];
     }
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
