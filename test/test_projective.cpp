@@ -306,8 +306,8 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
 TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtTheStepsEnd) {
   // The pinch of the test above, the body sliding 5 cm per frame, the other corners pinned, and the arm lifted
   // only at the frame's last substep: vertex 0 is held (dragged along) for three substeps and is no longer pinched
-  // when the step ends. Its edges are then the strained ones, and they are in the held region: the strain outside
-  // it is the largest over the edges without vertex 0 (fails if the statistic looks only at the pinch at the step's end), and the vertex
+  // when the step ends. Only its edges stretch (the others join pinned corners), and they are in the held region:
+  // the strain outside it is 0 (fails if the statistic looks only at the pinch at the step's end), and the vertex
   // counts as held (fails if the count is of the end's pinch, or of the last substep's hold).
   gp::MatrixX3dR corners(4, 3);
   corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
@@ -333,14 +333,9 @@ TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtThe
     const gp::StepStats& stats = solver.lastStats();
     EXPECT_EQ(stats.num_pinched, 0) << "hold " << hold;
     EXPECT_EQ(stats.num_held, hold ? 1 : 0);
-    const gp::MatrixX3dR& x = solver.positions();
-    const auto strain = [&](int a, int b) {
-      return std::abs((x.row(a) - x.row(b)).norm() / (rest.V.row(a) - rest.V.row(b)).norm() - 1.0);
-    };
-    const double away = std::max({strain(1, 2), strain(2, 3), strain(1, 3)});
     if (hold) {
-      ASSERT_GT(stats.max_stretch, 2.0 * away) << "vertex 0's edges must be the strained ones";
-      EXPECT_NEAR(stats.max_stretch_unheld, away, 1e-12);
+      ASSERT_GT(stats.max_stretch, 0.01) << "vertex 0's edges must be stretched";
+      EXPECT_EQ(stats.max_stretch_unheld, 0.0);
     } else {
       EXPECT_DOUBLE_EQ(stats.max_stretch_unheld, stats.max_stretch);
     }

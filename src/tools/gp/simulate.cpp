@@ -112,7 +112,8 @@ void simulate(const SimulateOptions& o) {
   const int n = static_cast<int>(seq.rest.V.rows());
   std::printf("%s: %d frames of %d vertices, %.2f ms/frame (%s, %d substeps x %d iterations)\n"
               "  edge strain max %.1f %%, mean %.2f %%, 99th percentile %.1f %%; penetration max %.1f mm (thickness %.1f mm), at most %d "
-              "vertices inside, %d pinched between body parts, %d held by the solver in a substep; garment centre moved %.0f mm in the pelvis's frame\n",
+              "vertices inside, %d pinched between body parts, %d held by the solver in a substep; garment centre "
+              "moved %.0f mm in the pelvis's frame\n",
               o.out.c_str(), o.frames, n, 1000.0 * seconds / o.frames, gp::solverMethodName(config.solver.method),
               config.solver.substeps,
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
@@ -136,7 +137,8 @@ void simulate(const SimulateOptions& o) {
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
         << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
-        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0) << ',' << max_held;
+        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0) << ','
+        << max_held;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
