@@ -13,10 +13,12 @@ sim_csv = sys.argv[2] if len(sys.argv) > 2 else "docs/bench/sim.csv"
 
 def motions_table(path):
     print("| garment | motion | vertices | ms/frame | edge strain: max / p99 / mean | deepest inside [mm] "
-          "| most inside / pinched / held | most > 2 mm inside | worst strain outside held regions | centroid drift [mm] |")
+          "| most inside / pinched / held | most > 2 mm inside (outside held regions) | worst strain outside held regions | centroid drift [mm] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in csv.DictReader(open(path)):
         deep = r.get("max_deeper_2mm", "-")
+        if "max_deeper_2mm_unheld" in r:
+            deep += f" ({r['max_deeper_2mm_unheld']})"
         held = r.get("max_held", "-")
         unheld = f"{100 * float(r['max_strain_unheld']):.0f} %" if "max_strain_unheld" in r else "-"
         print(f"| {r['scene']} | {r['motion'].split('/')[-1]} | {int(r['vertices']):,} | {float(r['ms_per_frame']):.0f} "

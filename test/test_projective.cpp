@@ -342,6 +342,51 @@ TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtThe
   }
 }
 
+TEST(VbdSolver, AVertexHeldInTheStepIsNotCountedAmongTheDeepOutsideTheHeldRegions) {
+  // Vertex 0 is pinched between the torso and a ball-shaped arm pressed on it, 5 mm inside both; in the frame's last
+  // substep the torso slides 20 cm along its axis, and the held vertex moves with the parts' mean motion, 10 cm:
+  // off the arm (no longer pinched) and still 5 mm inside the torso. It is deep and held in the step: counted in
+  // num_deep, not in num_deep_unheld (fails if the unheld count is all the deep, or leaves out only the pinched).
+  // Corner 1, pinned, is 5 mm inside the slid torso too: deep and not held.
+  gp::MatrixX3dR corners(4, 3);
+  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
+  for (const bool hold : {true, false}) {
+    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    c.gravity_m_s2.setZero();
+    c.hold_pinched = hold;
+    c.threads = 1;
+    gp::ClothSolver solver(rest, softSheet(), c);
+    solver.setPinned({1, 2, 3});
+    gp::BodyPrimitive arm;
+    arm.a_m = arm.b_m = {0.0, 0.40, 0.0};
+    arm.ra_m = arm.rb_m = 0.05;
+    arm.joint = 1;
+    auto body = std::make_shared<gp::PrimitiveBodyCollider>(
+        std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0), arm}, 0.0, 0.02);
+    solver.setBody(body, [&](double u) {
+      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+      for (auto& T : pose) T.setIdentity();
+      pose[0].translation() = Eigen::Vector3d(u > 0.8 ? 0.2 : 0.0, 0.0, 0.0);
+      pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // the arm's bottom at y = 0.04
+      return pose;
+    });
+    solver.step();
+    const gp::StepStats& stats = solver.lastStats();
+    if (hold) {
+      EXPECT_EQ(stats.num_pinched, 0);
+      ASSERT_EQ(stats.num_held, 1);
+      EXPECT_NEAR(solver.positions()(0, 0), 0.1, 1e-9) << "moved with the parts' mean motion";
+      EXPECT_EQ(stats.num_deep, 2);
+      EXPECT_EQ(stats.num_deep_unheld, 1);
+    } else {
+      EXPECT_EQ(stats.num_held, 0);
+      EXPECT_EQ(stats.num_deep_unheld, stats.num_deep);
+      EXPECT_GE(stats.num_deep, 1);
+    }
+  }
+}
+
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.

@@ -584,7 +584,10 @@ void ClothSolver::updateStats() const {
     }
     stats_.max_penetration_m = std::max(stats_.max_penetration_m, depth);
     if (depth > 0.0) ++stats_.num_inside;
-    if (depth > kDeepM) ++stats_.num_deep;
+    if (depth > kDeepM) {
+      ++stats_.num_deep;
+      if (!held_in_step_[i]) ++stats_.num_deep_unheld;
+    }
   }
   stats_.num_held = static_cast<int>(std::count(held_in_step_.begin(), held_in_step_.end(), 1));
   for (size_t k = 0; k < edges_.size(); ++k) {

@@ -53,7 +53,7 @@ void simulate(const SimulateOptions& o) {
   // off the body shows).
   double max_stretch = 0.0, mean_stretch = 0.0, p99_stretch = 0.0, max_penetration = 0.0, seconds = 0.0;
   double max_offset = 0.0, max_stretch_unheld = 0.0;
-  int max_inside = 0, max_pinched = 0, max_held = 0, max_deep = 0, late_contacts = 0;
+  int max_inside = 0, max_pinched = 0, max_held = 0, max_deep = 0, max_deep_unheld = 0, late_contacts = 0;
   double max_residual = 0.0;
   std::optional<Eigen::Vector3d> rest_offset;
   double thickness_m = 0.0;
@@ -80,6 +80,7 @@ void simulate(const SimulateOptions& o) {
     max_pinched = std::max(max_pinched, stats.num_pinched);
     max_held = std::max(max_held, stats.num_held);
     max_deep = std::max(max_deep, stats.num_deep);
+    max_deep_unheld = std::max(max_deep_unheld, stats.num_deep_unheld);
     max_stretch_unheld = std::max(max_stretch_unheld, stats.max_stretch_unheld);
     max_residual = std::max(max_residual, stats.residual_m);
     late_contacts += stats.num_late_contacts;
@@ -119,8 +120,9 @@ void simulate(const SimulateOptions& o) {
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, max_held, 1000.0 * max_offset);
-  std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside (target 10), worst strain of an "
-              "edge outside the held regions %.0f %% (target 20 %%)\n", max_deep, 100.0 * max_stretch_unheld);
+  std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside, %d of them outside the held "
+              "regions (target 10), worst strain of an edge outside the held regions %.0f %% (target 20 %%)\n",
+              max_deep, max_deep_unheld, 100.0 * max_stretch_unheld);
   if (config.solver.method != gp::SolverMethod::kXpbd) {
     std::printf("  %s: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "
                 "after a solve they were not in contact for\n", gp::solverMethodName(config.solver.method), 1000.0 * max_residual,
@@ -138,11 +140,11 @@ void simulate(const SimulateOptions& o) {
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
         << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
         << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0) << ','
-        << max_held;
+        << max_held << ',' << max_deep_unheld;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
-                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched,max_held",
+                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched,max_held,max_deeper_2mm_unheld",
                      row.str());
   }
 }

@@ -130,6 +130,8 @@ struct StepStats {
   /// its substeps).
   int num_deep = 0;
   double max_stretch_unheld = 0.0;
+  /// Of num_deep, the vertices not held in any substep of the step (num_held's): the target's "apart from held".
+  int num_deep_unheld = 0;
   /// Projective: the largest vertex move in the last iteration of the last substep [m] (how far from converged),
   /// and vertices pushed out after a solve they were not in contact for, over the step. 0 for XPBD.
   double residual_m = 0.0;
