@@ -387,6 +387,31 @@ TEST(VbdSolver, AVertexHeldInTheStepIsNotCountedAmongTheDeepOutsideTheHeldRegion
   }
 }
 
+TEST(VbdSolver, AVertexStartingInsideAPartLeavesItByTheSideItStartsOn) {
+  // Vertex 0 starts 2 cm inside a capsule of radius 5 cm, on its top side; gravity (36 m/s^2, one 1/30 s substep)
+  // predicts it 1 cm below the axis, where the nearest surface is the bottom and nearer to the prediction (4 cm)
+  // than the top to the start (2 cm) is deep. It must leave by the top (the nearer reading's plane pushed it out
+  // of the bottom, 10 cm through the part).
+  gp::MatrixX3dR corners(4, 3);  // the pinned corners out of the capsule's reach
+  corners << 0, 0.03, 0, 0.3, 0.03, 0, 0, 0.03, 0.3, 0.3, 0.03, 0.3;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
+  gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
+  c.gravity_m_s2 = Eigen::Vector3d(0.0, -36.0, 0.0);
+  c.threads = 1;
+  gp::ClothSolver solver(rest, softSheet(), c);
+  solver.setPinned({1, 2, 3});
+  auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0)},
+                                                          0.0, 0.02);
+  solver.setBody(body, [](double) {
+    std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+    for (auto& T : pose) T.setIdentity();
+    return pose;
+  });
+  solver.step();
+  EXPECT_GT(solver.positions()(0, 1), 0.05) << "left by the top";
+  EXPECT_EQ(solver.lastStats().num_inside, 0);
+}
+
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.

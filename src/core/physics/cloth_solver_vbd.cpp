@@ -178,11 +178,11 @@ double ClothSolver::implicitEnergy(const MatrixX3dR& x, double h) const {
 }
 
 void ClothSolver::selectContactPlanes(double u) {
-  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer), linearised once,
-  // as the penalty's set is. Each body part is a surface of its own. Cloth between two is held where it is with
-  // hold_pinched (moved with the parts; the torn edges near closing arms went from 1,132 % to 192 %), never on their
-  // mid-surface as XPBD holds it (a shirt tore, 48 % mean strain over 60 frames); against both surfaces at once it
-  // was squeezed out faster (README).
+  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer, or the start's if it
+  // is inside a part), linearised once, as the penalty's set is. Each body part is a surface of its own. Cloth
+  // between two is held where it is with hold_pinched (moved with the parts; the torn edges near closing arms went
+  // from 1,132 % to 192 %), never on their mid-surface as XPBD holds it (a shirt tore, 48 % mean strain over 60
+  // frames); against both surfaces at once it was squeezed out faster (README).
   Implicit& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const double reach = material_.thickness_m + kContactReachM;
@@ -199,7 +199,12 @@ void ClothSolver::selectContactPlanes(double u) {
     Eigen::Vector3d n, m, n2, m2;
     double d, o, d2, o2;
     nearestSurface(i, P_.row(i).transpose(), u, d, n, m, o);  // d = inf if there is none
-    if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && d2 < d) d = d2, n = n2, m = m2, o = o2;
+    // A vertex that starts inside a part leaves it by its start's nearest surface: past the part's axis the
+    // prediction's is the far one. A vertex released 27 mm inside a forearm, carried on by the velocity of its held
+    // move, left by the far side and tore its edges to 750 % (CMU 01_01, long sleeves, frame 141).
+    if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && (d2 < d || d2 < 0.0)) {
+      d = d2, n = n2, m = m2, o = o2;
+    }
     pd.active[i] = d < reach;
     if (pd.active[i]) {
       pd.plane_normal.row(i) = n.transpose();
