@@ -13,7 +13,8 @@ sim_csv = sys.argv[2] if len(sys.argv) > 2 else "docs/bench/sim.csv"
 
 def motions_table(path):
     print("| garment | motion | vertices | ms/frame | edge strain: max / p99 / mean | deepest inside [mm] "
-          "| most inside / pinched / held | most > 2 mm inside (outside held regions) | worst strain outside held regions | centroid drift [mm] |")
+          "| most inside / pinched / held | most > 2 mm inside (neither held nor pinned) "
+          "| worst strain outside held regions | centroid drift [mm] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in csv.DictReader(open(path)):
         deep = r.get("max_deeper_2mm", "-")

@@ -342,12 +342,13 @@ TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtThe
   }
 }
 
-TEST(VbdSolver, AVertexHeldInTheStepIsNotCountedAmongTheDeepOutsideTheHeldRegions) {
+TEST(VbdSolver, AHeldOrPinnedVertexIsNotCountedAmongTheDeepTheSolverMoves) {
   // Vertex 0 is pinched between the torso and a ball-shaped arm pressed on it, 5 mm inside both; in the frame's last
   // substep the torso slides 20 cm along its axis, and the held vertex moves with the parts' mean motion, 10 cm:
   // off the arm (no longer pinched) and still 5 mm inside the torso. It is deep and held in the step: counted in
   // num_deep, not in num_deep_unheld (fails if the unheld count is all the deep, or leaves out only the pinched).
-  // Corner 1, pinned, is 5 mm inside the slid torso too: deep and not held.
+  // Corner 1, pinned, is 5 mm inside the slid torso too: deep, and not among those the solver moves (fails if
+  // the pinned are counted).
   gp::MatrixX3dR corners(4, 3);
   corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
   const gp::TriangleMesh rest = gp_test::quad(corners);
@@ -378,11 +379,11 @@ TEST(VbdSolver, AVertexHeldInTheStepIsNotCountedAmongTheDeepOutsideTheHeldRegion
       ASSERT_EQ(stats.num_held, 1);
       EXPECT_NEAR(solver.positions()(0, 0), 0.1, 1e-9) << "moved with the parts' mean motion";
       EXPECT_EQ(stats.num_deep, 2);
-      EXPECT_EQ(stats.num_deep_unheld, 1);
+      EXPECT_EQ(stats.num_deep_unheld, 0);
     } else {
       EXPECT_EQ(stats.num_held, 0);
-      EXPECT_EQ(stats.num_deep_unheld, stats.num_deep);
-      EXPECT_GE(stats.num_deep, 1);
+      ASSERT_GE(stats.num_deep, 1);
+      EXPECT_EQ(stats.num_deep_unheld, stats.num_deep - 1) << "all the deep but the pinned corner";
     }
   }
 }

@@ -586,7 +586,7 @@ void ClothSolver::updateStats() const {
     if (depth > 0.0) ++stats_.num_inside;
     if (depth > kDeepM) {
       ++stats_.num_deep;
-      if (!held_in_step_[i]) ++stats_.num_deep_unheld;
+      if (!held_in_step_[i] && inv_mass_[i] != 0.0) ++stats_.num_deep_unheld;
     }
   }
   stats_.num_held = static_cast<int>(std::count(held_in_step_.begin(), held_in_step_.end(), 1));

@@ -120,8 +120,8 @@ void simulate(const SimulateOptions& o) {
               config.solver.stretch_iterations, 100.0 * max_stretch, 100.0 * mean_stretch, 100.0 * p99_stretch,
               1000.0 * max_penetration,
               1000.0 * thickness_m, max_inside, max_pinched, max_held, 1000.0 * max_offset);
-  std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside, %d of them outside the held "
-              "regions (target 10), worst strain of an edge outside the held regions %.0f %% (target 20 %%)\n",
+  std::printf("  issue 11's contact targets: at most %d vertices more than 2 mm inside, %d of them neither held nor "
+              "pinned (target 10), worst strain of an edge outside the held regions %.0f %% (target 20 %%)\n",
               max_deep, max_deep_unheld, 100.0 * max_stretch_unheld);
   if (config.solver.method != gp::SolverMethod::kXpbd) {
     std::printf("  %s: largest move in a substep's last iteration %.3f mm (residual), %d vertices pushed out "

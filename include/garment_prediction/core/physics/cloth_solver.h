@@ -130,7 +130,9 @@ struct StepStats {
   /// its substeps).
   int num_deep = 0;
   double max_stretch_unheld = 0.0;
-  /// Of num_deep, the vertices not held in any substep of the step (num_held's): the target's "apart from held".
+  /// Of num_deep, the vertices the solver moves: neither held in any substep of the step (num_held's: the
+  /// target's "apart from held") nor pinned (a waistband following the skinned body can be inside its parts, where
+  /// no solver moves it).
   int num_deep_unheld = 0;
   /// Projective: the largest vertex move in the last iteration of the last substep [m] (how far from converged),
   /// and vertices pushed out after a solve they were not in contact for, over the step. 0 for XPBD.
