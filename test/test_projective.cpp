@@ -413,6 +413,43 @@ TEST(VbdSolver, AVertexStartingInsideAPartLeavesItByTheSideItStartsOn) {
   EXPECT_EQ(solver.lastStats().num_inside, 0);
 }
 
+TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
+  // An arm (radius 3 cm) leaning 28 degrees over the torso (radius 5 cm), the two apart at rest; vertex 0 starts
+  // 10 mm inside the torso and 8 mm inside the arm on the side the arm leans to, where the two outward normals are
+  // 118 degrees apart (not facing enough to pinch). Out of the torso is into the arm and out of the arm into the
+  // torso: pushed out of one part only, it ended 4-5 mm inside the other.
+  const double phi = 28.0 * M_PI / 180.0;
+  const Eigen::Vector3d axis(std::sin(phi), std::cos(phi), 0.0), crossing(0.0, 0.05, 0.0), lifted(0.0, 0.5, 0.0);
+  gp::BodyPrimitive arm;
+  arm.a_m = crossing + lifted - 0.1 * axis;
+  arm.b_m = crossing + lifted + 0.3 * axis;
+  arm.ra_m = arm.rb_m = 0.03;
+  arm.joint = 1;
+  gp::MatrixX3dR corners(4, 3);  // vertex 0 in the crease, the pinned corners out of both parts' reach
+  corners << 0.0196, 0.040, 0, 0.3, 0.040, 0, 0.0196, 0.040, 0.3, 0.3, 0.040, 0.3;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
+  gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+  c.gravity_m_s2.setZero();
+  c.threads = 1;
+  gp::ClothSolver solver(rest, softSheet(), c);
+  solver.setPinned({1, 2, 3});
+  auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0), arm},
+                                                          0.0, 0.02);
+  solver.setBody(body, [&](double) {
+    std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+    for (auto& T : pose) T.setIdentity();
+    pose[1].translation() = -lifted;
+    return pose;
+  });
+  for (int frame = 0; frame < 3; ++frame) {
+    solver.step();
+    const gp::StepStats& stats = solver.lastStats();
+    EXPECT_EQ(stats.num_pinched, 0) << "frame " << frame;
+    EXPECT_LT(stats.max_penetration_m, 0.001) << "frame " << frame;
+  }
+  EXPECT_TRUE(solver.positions().allFinite());
+}
+
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.

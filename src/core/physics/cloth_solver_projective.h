@@ -17,6 +17,10 @@ namespace gp {
 
 /// The largest collision correction per substep over its duration [m/s], for every method (why: solveCollisions).
 constexpr double kMaxCorrectionSpeed = 3.0;
+/// The push-out's projections out of one body part after another, at most: in a crease between two parts (an arm
+/// lowered onto the torso, not facing it enough to pinch), out of one part can be into the other; alternating,
+/// each projection leaves the cosine of the crease's angle of the last one's depth.
+constexpr int kCreaseProjections = 6;
 /// A vertex within this of a collider surface (beyond the thickness) at the substep's start, or predicted to be,
 /// takes part in the implicit methods' contact for that substep [m].
 constexpr double kContactReachM = 0.005;
