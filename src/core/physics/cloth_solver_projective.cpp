@@ -320,8 +320,8 @@ void ClothSolver::pushOutLateContacts(double h, double u) {
     const Eigen::Vector3d x = P_.row(i).transpose();
     const double d = contactProjection(i, x, u, p, n, m);
     if (d < 0.0 && std::isfinite(d)) {
-      // Then out of whichever part it is still inside. Without, 42 vertices of the long sleeves on CMU 01_01
-      // stayed more than 2 mm inside an arm or the torso after the push-out (README, "Creases").
+      // Then out of whichever part it is still inside (kCreaseProjections). Without, 42 vertices of the long
+      // sleeves on CMU 01_01 stayed more than 2 mm inside an arm or the torso after the push-out (README, "Creases").
       for (int k = 0; body_ && k < kCreaseProjections; ++k) {
         std::array<BodyContact, BodyCollider::kMaxParts> parts;
         const int found = body_->queryParts(i, p, parts);
@@ -330,7 +330,7 @@ void ClothSolver::pushOutLateContacts(double h, double u) {
           if (parts[j].distance_m < 0.0 && (!deepest || parts[j].distance_m < deepest->distance_m)) deepest = &parts[j];
         }
         if (!deepest) break;
-        p += (material_.thickness_m - deepest->distance_m) * deepest->normal;
+        p -= deepest->distance_m * deepest->normal;
       }
       const Eigen::Vector3d push = p - x;
       const double len = push.norm();

@@ -17,9 +17,11 @@ namespace gp {
 
 /// The largest collision correction per substep over its duration [m/s], for every method (why: solveCollisions).
 constexpr double kMaxCorrectionSpeed = 3.0;
-/// The push-out's projections out of one body part after another, at most: in a crease between two parts (an arm
-/// lowered onto the torso, not facing it enough to pinch), out of one part can be into the other; alternating,
-/// each projection leaves the cosine of the crease's angle of the last one's depth.
+/// The push-out's projections onto the surface of whichever body part a vertex is still inside, at most, after
+/// the first push: in a crease between two parts (an arm lowered onto the torso, not facing it enough to pinch),
+/// out of one part can be into the other; alternating, each projection leaves the cosine of the crease's angle of
+/// the last one's depth. Onto the surface, not the thickness: in a gap narrower than twice the thickness there is
+/// no such place, and projections to it went back and forth across the gap.
 constexpr int kCreaseProjections = 6;
 /// A vertex within this of a collider surface (beyond the thickness) at the substep's start, or predicted to be,
 /// takes part in the implicit methods' contact for that substep [m].
