@@ -450,6 +450,36 @@ TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
   EXPECT_TRUE(solver.positions().allFinite());
 }
 
+TEST(VbdSolver, APinnedVertexWhoseTargetIsInsideThePartIsKeptOnItsSurface) {
+  // Vertex 0 pinned 2 cm inside a capsule (a waistband pinned to the skinned body where a hip's capsule reaches
+  // through it): VBD keeps it at the thickness outside, XPBD where it is pinned.
+  gp::MatrixX3dR corners(4, 3);
+  corners << 0, 0.03, 0, 0.3, 0.03, 0, 0, 0.03, 0.3, 0.3, 0.03, 0.3;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
+  for (const gp::SolverMethod method : {gp::SolverMethod::kVbd, gp::SolverMethod::kXpbd}) {
+    gp::SolverConfig c = projective(2, 10, method);
+    c.gravity_m_s2.setZero();
+    c.threads = 1;
+    const gp::ClothMaterial material = softSheet();
+    gp::ClothSolver solver(rest, material, c);
+    solver.setPinned({0});
+    auto body = std::make_shared<gp::PrimitiveBodyCollider>(
+        std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0)}, 0.0, 0.02);
+    solver.setBody(body, [](double) {
+      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+      for (auto& T : pose) T.setIdentity();
+      return pose;
+    });
+    solver.step();
+    const double y = solver.positions()(0, 1);
+    if (method == gp::SolverMethod::kVbd) {
+      EXPECT_NEAR(y, 0.05 + material.thickness_m, 1e-9);
+    } else {
+      EXPECT_DOUBLE_EQ(y, 0.03);
+    }
+  }
+}
+
 TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.

@@ -113,6 +113,7 @@ void ClothSimNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("max penetration [m]", scene_->solver().lastStats().max_penetration_m);
   status.add("vertices pinched between body parts", scene_->solver().lastStats().num_pinched);
   status.add("vertices held (last step)", scene_->solver().lastStats().num_held);
+  status.add("vertices > 2 mm inside, neither held nor pinched", scene_->solver().lastStats().num_deep_unheld);
   status.add("poses received", stats_.received);
   status.add("poses rejected", stats_.rejected);
   status.add("meshes published", stats_.published);

@@ -486,6 +486,17 @@ void ClothSolver::step() {
     applyForces(h);
     P_ = X_ + h * Vel_;
     for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
+    if (pd_ && body_) {
+      // The implicit methods keep pinned vertices out of the body: a waistband pinned to the skinned body is
+      // inside the hips' capsules when a leg lifts, and its edges to the cloth pushed out of them tore (README,
+      // "Creases"). XPBD, the baseline, pins as it did.
+      for (const int i : pinned_) {
+        BodyContact contact;
+        if (body_->query(i, P_.row(i).transpose(), contact) && !contact.pinched && contact.distance_m < 0.0) {
+          P_.row(i) += ((material_.thickness_m - contact.distance_m) * contact.normal).transpose();
+        }
+      }
+    }
     if (config_.method == SolverMethod::kVbd) {
       solveVbd(h, u);
     } else if (config_.method == SolverMethod::kNewton) {
