@@ -49,6 +49,27 @@ std::unique_ptr<gp::ClothSolver> pinnedTop(const gp::TriangleMesh& sheet, const 
   return solver;
 }
 
+/// Every joint at rest.
+std::array<Eigen::Isometry3d, gp::kNumJoints> restPose() {
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  return pose;
+}
+
+/// The held-region tests' sheet: a quad whose vertex 0 is at y = 4.5 cm over the torso capsule (capsuleAlongX(0),
+/// radius 5 cm), its other corners pinned out of reach at 30 cm; 4 substeps x 10, no gravity, one thread.
+std::unique_ptr<gp::ClothSolver> heldCornerSheet(bool hold, gp::SolverMethod method = gp::SolverMethod::kVbd) {
+  gp::MatrixX3dR corners(4, 3);
+  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
+  gp::SolverConfig c = projective(4, 10, method);
+  c.gravity_m_s2.setZero();
+  c.hold_pinched = hold;
+  c.threads = 1;
+  auto solver = std::make_unique<gp::ClothSolver>(gp_test::quad(corners), softSheet(), c);  // faces 0 2 1, 1 2 3
+  solver->setPinned({1, 2, 3});
+  return solver;
+}
+
 class ImplicitSolver : public testing::TestWithParam<gp::SolverMethod> {};
 
 TEST_P(ImplicitSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
@@ -279,8 +300,7 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
     int frame = 0;
     double arm_drop_m = 0.31;  // the arm's bottom at y = 0.04: pressed on the torso over vertex 0
     solver.setBody(body, [&](double u) {
-      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-      for (auto& T : pose) T.setIdentity();
+      auto pose = restPose();
       const Eigen::Vector3d slide(0.01 * (frame + u), 0.0, 0.0);
       pose[0].translation() = slide;
       pose[1].translation() = slide + Eigen::Vector3d(0.0, -arm_drop_m, 0.0);
@@ -309,21 +329,13 @@ TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtThe
   // when the step ends. Only its edges stretch (the others join pinned corners), and they are in the held region:
   // the strain outside it is 0 (fails if the statistic looks only at the pinch at the step's end), and the vertex
   // counts as held (fails if the count is of the end's pinch, or of the last substep's hold).
-  gp::MatrixX3dR corners(4, 3);
-  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
-  const gp::TriangleMesh rest = gp_test::quad(corners);  // faces 0 2 1 and 1 2 3
   for (const bool hold : {true, false}) {
-    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
-    c.gravity_m_s2.setZero();
-    c.hold_pinched = hold;
-    c.threads = 1;
-    gp::ClothSolver solver(rest, softSheet(), c);
-    solver.setPinned({1, 2, 3});  // so that the sheet cannot follow vertex 0 and its edges stretch
+    auto sheet = heldCornerSheet(hold);  // the pinned corners: the sheet cannot follow vertex 0, its edges stretch
+    gp::ClothSolver& solver = *sheet;
     const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
     auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
     solver.setBody(body, [&](double u) {
-      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-      for (auto& T : pose) T.setIdentity();
+      auto pose = restPose();
       const Eigen::Vector3d slide(0.05 * u, 0.0, 0.0);
       pose[0].translation() = slide;
       pose[1].translation() = slide + Eigen::Vector3d(0.0, u < 1.0 ? -0.31 : 0.0, 0.0);
@@ -347,18 +359,11 @@ TEST(VbdSolver, AHeldOrPinnedVertexIsNotCountedAmongTheDeepTheSolverMoves) {
   // substep the torso slides 20 cm along its axis, and the held vertex moves with the parts' mean motion, 10 cm:
   // off the arm (no longer pinched) and still 5 mm inside the torso. It is deep and held in the step: counted in
   // num_deep, not in num_deep_unheld (fails if the unheld count is all the deep, or leaves out only the pinched).
-  // Corner 1, pinned, is 5 mm inside the slid torso too: deep, and not among those the solver moves (fails if
-  // the pinned are counted).
-  gp::MatrixX3dR corners(4, 3);
-  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
-  const gp::TriangleMesh rest = gp_test::quad(corners);
+  // Corner 1, pinned, is 5 mm inside the slid torso too: VBD lifts it out; XPBD leaves it there, deep and not
+  // among the vertices the solver moves (fails if the pinned are counted).
   for (const bool hold : {true, false}) {
-    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
-    c.gravity_m_s2.setZero();
-    c.hold_pinched = hold;
-    c.threads = 1;
-    gp::ClothSolver solver(rest, softSheet(), c);
-    solver.setPinned({1, 2, 3});
+    auto sheet = heldCornerSheet(hold, hold ? gp::SolverMethod::kVbd : gp::SolverMethod::kXpbd);
+    gp::ClothSolver& solver = *sheet;
     gp::BodyPrimitive arm;
     arm.a_m = arm.b_m = {0.0, 0.40, 0.0};
     arm.ra_m = arm.rb_m = 0.05;
@@ -366,8 +371,7 @@ TEST(VbdSolver, AHeldOrPinnedVertexIsNotCountedAmongTheDeepTheSolverMoves) {
     auto body = std::make_shared<gp::PrimitiveBodyCollider>(
         std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0), arm}, 0.0, 0.02);
     solver.setBody(body, [&](double u) {
-      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-      for (auto& T : pose) T.setIdentity();
+      auto pose = restPose();
       pose[0].translation() = Eigen::Vector3d(u > 0.8 ? 0.2 : 0.0, 0.0, 0.0);
       pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // the arm's bottom at y = 0.04
       return pose;
@@ -378,12 +382,12 @@ TEST(VbdSolver, AHeldOrPinnedVertexIsNotCountedAmongTheDeepTheSolverMoves) {
       EXPECT_EQ(stats.num_pinched, 0);
       ASSERT_EQ(stats.num_held, 1);
       EXPECT_NEAR(solver.positions()(0, 0), 0.1, 1e-9) << "moved with the parts' mean motion";
-      EXPECT_EQ(stats.num_deep, 2);
+      EXPECT_EQ(stats.num_deep, 1);
       EXPECT_EQ(stats.num_deep_unheld, 0);
     } else {
       EXPECT_EQ(stats.num_held, 0);
       ASSERT_GE(stats.num_deep, 1);
-      EXPECT_EQ(stats.num_deep_unheld, stats.num_deep - 1) << "all the deep but the pinned corner";
+      EXPECT_EQ(stats.num_deep_unheld, stats.num_deep - 1) << "XPBD: all the deep but the pinned corner";
     }
   }
 }
@@ -403,11 +407,7 @@ TEST(VbdSolver, AVertexStartingInsideAPartLeavesItByTheSideItStartsOn) {
   solver.setPinned({1, 2, 3});
   auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0)},
                                                           0.0, 0.02);
-  solver.setBody(body, [](double) {
-    std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-    for (auto& T : pose) T.setIdentity();
-    return pose;
-  });
+  solver.setBody(body, [](double) { return restPose(); });
   solver.step();
   EXPECT_GT(solver.positions()(0, 1), 0.05) << "left by the top";
   EXPECT_EQ(solver.lastStats().num_inside, 0);
@@ -436,8 +436,7 @@ TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
   auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0), arm},
                                                           0.0, 0.02);
   solver.setBody(body, [&](double) {
-    std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-    for (auto& T : pose) T.setIdentity();
+    auto pose = restPose();
     pose[1].translation() = -lifted;
     return pose;
   });
@@ -465,11 +464,7 @@ TEST(VbdSolver, APinnedVertexWhoseTargetIsInsideThePartIsKeptOnItsSurface) {
     solver.setPinned({0});
     auto body = std::make_shared<gp::PrimitiveBodyCollider>(
         std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0)}, 0.0, 0.02);
-    solver.setBody(body, [](double) {
-      std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
-      for (auto& T : pose) T.setIdentity();
-      return pose;
-    });
+    solver.setBody(body, [](double) { return restPose(); });
     solver.step();
     const double y = solver.positions()(0, 1);
     if (method == gp::SolverMethod::kVbd) {
