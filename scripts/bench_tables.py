@@ -12,11 +12,13 @@ sim_csv = sys.argv[2] if len(sys.argv) > 2 else "docs/bench/sim.csv"
 
 
 def motions_table(path):
+    rows = list(csv.DictReader(open(path)))
+    free = " (neither held nor pinned)" if rows and "max_deeper_2mm_unheld" in rows[0] else ""
     print("| garment | motion | vertices | ms/frame | edge strain: max / p99 / mean | deepest inside [mm] "
-          "| most inside / pinched / held | most > 2 mm inside (neither held nor pinned) "
+          f"| most inside / pinched / held | most > 2 mm inside{free} "
           "| worst strain outside held regions | centroid drift [mm] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for r in csv.DictReader(open(path)):
+    for r in rows:
         deep = r.get("max_deeper_2mm", "-")
         if "max_deeper_2mm_unheld" in r:
             deep += f" ({r['max_deeper_2mm_unheld']})"
