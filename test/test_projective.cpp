@@ -433,8 +433,8 @@ TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
   c.threads = 1;
   gp::ClothSolver solver(rest, softSheet(), c);
   solver.setPinned({1, 2, 3});
-  auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{gp_test::capsuleAlongX(0.0), arm},
-                                                          0.0, 0.02);
+  const std::vector<gp::BodyPrimitive> parts = {gp_test::capsuleAlongX(0.0), arm};
+  auto body = std::make_shared<gp::PrimitiveBodyCollider>(parts, 0.0, 0.02);
   solver.setBody(body, [&](double) {
     auto pose = restPose();
     pose[1].translation() = -lifted;

@@ -144,7 +144,8 @@ void simulate(const SimulateOptions& o) {
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
                      "p99_strain,max_penetration_mm,max_inside,max_pinched,max_centre_offset_mm,max_deeper_2mm,"
-                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched,max_held,max_deeper_2mm_unheld",
+                     "max_strain_unheld,method,max_residual_mm,late_contacts,hold_pinched,max_held,"
+                     "max_deeper_2mm_unheld",
                      row.str());
   }
 }
