@@ -395,8 +395,8 @@ TEST(VbdSolver, AHeldOrPinnedVertexIsNotCountedAmongTheDeepTheSolverMoves) {
 TEST(VbdSolver, AVertexStartingInsideAPartLeavesItByTheSideItStartsOn) {
   // Vertex 0 starts 2 cm inside a capsule of radius 5 cm, on its top side; gravity (36 m/s^2, one 1/30 s substep)
   // predicts it 1 cm below the axis, where the nearest surface is the bottom and nearer to the prediction (4 cm)
-  // than the top to the start (2 cm) is deep. It must leave by the top (the nearer reading's plane pushed it out
-  // of the bottom, 10 cm through the part).
+  // than the top to the start (2 cm) is deep. It must leave by the top (the nearer reading's plane, the old rule,
+  // pushed it out of the bottom: this test failed on it).
   gp::MatrixX3dR corners(4, 3);  // the pinned corners out of the capsule's reach
   corners << 0, 0.03, 0, 0.3, 0.03, 0, 0, 0.03, 0.3, 0.3, 0.03, 0.3;
   const gp::TriangleMesh rest = gp_test::quad(corners);
@@ -417,7 +417,7 @@ TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
   // An arm (radius 3 cm) leaning 28 degrees over the torso (radius 5 cm), the two apart at rest; vertex 0 starts
   // 10 mm inside the torso and 8 mm inside the arm on the side the arm leans to, where the two outward normals are
   // 118 degrees apart (not facing enough to pinch). Out of the torso is into the arm and out of the arm into the
-  // torso: pushed out of one part only, it ended 4-5 mm inside the other.
+  // torso: pushed out of one part only, it ended 3.1 mm inside the other (this test failed on it).
   const double phi = 28.0 * M_PI / 180.0;
   const Eigen::Vector3d axis(std::sin(phi), std::cos(phi), 0.0), crossing(0.0, 0.05, 0.0), lifted(0.0, 0.5, 0.0);
   gp::BodyPrimitive arm;
