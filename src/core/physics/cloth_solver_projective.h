@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <utility>
 #include <vector>
@@ -46,11 +47,25 @@ inline double frictionWeight(double s, double e) { return s < e ? 2 / e - s / (e
 /// A spring k/2 (|d| - rest)^2 between two vertices, d = x_a - x_b, |d| > 0: its gradient at x_a, and its Hessian
 /// there, k (dd^T + (1 - rest / |d|)(I - dd^T)) with the compressive part dropped to stay positive.
 inline void springTerms(const Eigen::Vector3d& d, double rest, double k, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
-  const double len = d.norm();
-  const double transverse = std::max(0.0, 1.0 - rest / len);
-  g = (k * (len - rest) / len) * d;
-  H.noalias() = (k * (1.0 - transverse) / (len * len)) * (d * d.transpose());
+  const double len = d.norm(), inv_len = 1.0 / len;  // one division: VBD's sweeps spend much of their time here
+  const double transverse = std::max(0.0, 1.0 - rest * inv_len);
+  g = (k * (len - rest) * inv_len) * d;
+  H.noalias() = (k * (1.0 - transverse) * inv_len * inv_len) * (d * d.transpose());
   H.diagonal().array() += k * transverse;
+}
+
+/// The solution of H x = b for a symmetric positive definite 3x3 H (its lower triangle read), by an unrolled
+/// Cholesky factorisation: Eigen's LLT of a fixed 3x3 runs its general loop, 6 % of VBD's time. Not finite if H
+/// is not positive definite.
+inline Eigen::Vector3d solveSpd3(const Eigen::Matrix3d& H, const Eigen::Vector3d& b) {
+  const double l00 = std::sqrt(H(0, 0)), i00 = 1.0 / l00;
+  const double l10 = H(1, 0) * i00, l20 = H(2, 0) * i00;
+  const double l11 = std::sqrt(H(1, 1) - l10 * l10), i11 = 1.0 / l11;
+  const double l21 = (H(2, 1) - l20 * l10) * i11;
+  const double l22 = std::sqrt(H(2, 2) - l20 * l20 - l21 * l21), i22 = 1.0 / l22;
+  const double y0 = b[0] * i00, y1 = (b[1] - l10 * y0) * i11, y2 = (b[2] - l20 * y0 - l21 * y1) * i22;
+  const double x2 = y2 * i22, x1 = (y1 - l21 * x2) * i11;
+  return {(y0 - l10 * x1 - l20 * x2) * i00, x1, x2};
 }
 
 /// Per column of a compressed sparse matrix: the index of its diagonal entry in the values (for updating it in place).
@@ -153,8 +168,14 @@ struct ClothSolver::Implicit {
   std::vector<std::array<int, 2>> coarse_edge_blocks;  ///< per edge: blocks (A, B) and (B, A) of its aggregates
   std::vector<std::array<int, 16>> coarse_bend_blocks;  ///< per bend: blocks of its vertices' aggregates
   Eigen::SimplicialLDLT<SpMat> coarse_ldlt;
-  MatrixX3dR gradient;
-  MatrixX3dR edge_force, bend_force;  ///< per spring (at its first end) and bend: its force, for the gradient
+  MatrixX3dR gradient;  ///< per vertex: inertia's, friction's and contact's part of the energy's gradient
+  /// The springs and bends the coarse level sees: not those inside one aggregate, whose forces cancel in its sum
+  /// (a spring's ends take opposite forces; a bend's weights sum to zero) and whose step is zero, unless one of
+  /// their vertices is held this substep (coarse_edges, coarse_bends: the fixed ones, then the held ones' added).
+  std::vector<int> coarse_edges_fixed, coarse_bends_fixed, coarse_edges, coarse_bends;
+  std::vector<char> edge_inside, bend_inside;  ///< per spring, bend: inside one aggregate (all its vertices free)
+  std::vector<char> edge_listed, bend_listed;  ///< marks while the held ones are added
+  MatrixX3dR edge_force, bend_force;  ///< per listed spring (at its first end) and bend: its force, for the gradient
   MatrixX3dR bend_curvature;  ///< per bend: sum_j K_j x_j at the current iterate
   /// Per vertex, parallel to bend_inc: what the sweeps and the gradient read of each of its bends.
   struct VertexBend {
@@ -164,6 +185,13 @@ struct ClothSolver::Implicit {
     double rest_curvature;  ///< the bend's |rest curvature|
   };
   std::vector<VertexBend> vertex_bends;
+  /// Per vertex, parallel to edge_inc: the sweeps' read of each of its springs (its other end and rest length), in
+  /// one place rather than through the edge list.
+  struct VertexSpring {
+    int other;
+    double rest;
+  };
+  std::vector<VertexSpring> vertex_springs;
   std::vector<double> bend_hessian;  ///< per vertex: sum of k_bend K^2 over its bends (Gauss-Newton, constant)
   MatrixX3dR prolonged_step;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)
   Eigen::VectorXd coarse_rhs, coarse_step;  ///< 3 rows per aggregate

@@ -116,8 +116,35 @@ void ClothSolver::buildVbd() {
       }
     }
   }
+  pd.edge_inside.assign(edges_.size(), 0);
+  pd.coarse_edges_fixed.clear();
+  for (size_t e = 0; e < edges_.size(); ++e) {
+    const int a = aggregateRow(edges_[e].a);
+    pd.edge_inside[e] = a >= 0 && a == aggregateRow(edges_[e].b);
+    if (!pd.edge_inside[e]) pd.coarse_edges_fixed.push_back(static_cast<int>(e));
+  }
+  pd.bend_inside.assign(bends_.size(), 0);
+  pd.coarse_bends_fixed.clear();
+  for (size_t b = 0; b < bends_.size(); ++b) {
+    const Bend& bend = bends_[b];
+    const int a = aggregateRow(bend.v[0]);
+    bool inside = a >= 0;
+    double sum = 0.0, size = 0.0;
+    for (int j = 0; j < 4; ++j) inside = inside && aggregateRow(bend.v[j]) == a, sum += bend.K[j], size += std::abs(bend.K[j]);
+    pd.bend_inside[b] = inside && std::abs(sum) <= 1e-12 * size;
+    if (!pd.bend_inside[b]) pd.coarse_bends_fixed.push_back(static_cast<int>(b));
+  }
+  pd.edge_listed.assign(edges_.size(), 0);
+  pd.bend_listed.assign(bends_.size(), 0);
+  pd.coarse_edges.reserve(edges_.size());  // (the held vertices' are added per substep, without allocating)
+  pd.coarse_bends.reserve(bends_.size());
   pd.coarse.finish(pd.aggregates);
   pd.coarse_ldlt.analyzePattern(pd.coarse.matrix);
+  pd.vertex_springs.resize(pd.edge_inc.size());
+  for (size_t k = 0; k < pd.edge_inc.size(); ++k) {
+    const auto [e, sign] = pd.edge_inc[k];
+    pd.vertex_springs[k] = {sign > 0 ? edges_[e].b : edges_[e].a, edges_[e].rest};
+  }
   pd.vertex_bends.resize(pd.bend_inc.size());
   pd.bend_hessian.assign(n, 0.0);
   for (int v = 0; v < n; ++v) {
@@ -234,13 +261,12 @@ void ClothSolver::solveVbd(double h, double u) {
     g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
     H = (mass_[i] * inv_h2 + pd.bend_hessian[i]) * Eigen::Matrix3d::Identity();  // bending: Gauss-Newton, k K^2 I
     for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
-      const auto [edge, sign] = pd.edge_inc[e];
-      const int other = sign > 0 ? edges_[edge].b : edges_[edge].a;
-      const Eigen::Vector3d d = x - P_.row(other).transpose();
+      const auto& spring = pd.vertex_springs[e];
+      const Eigen::Vector3d d = x - P_.row(spring.other).transpose();
       if (d.squaredNorm() < 1e-24) continue;
       Eigen::Vector3d ge;
       Eigen::Matrix3d He;
-      springTerms(d, edges_[edge].rest, pd.k_edge, ge, He);
+      springTerms(d, spring.rest, pd.k_edge, ge, He);
       g += ge;
       H += He;
     }
@@ -289,27 +315,30 @@ void ClothSolver::solveVbd(double h, double u) {
     g -= k * depth * n;
     H += k * n * n.transpose();
   };
-  // The whole energy's gradient after the sweeps, for the coarse level: each spring's and bend's force once, then
-  // gathered per vertex with inertia, friction and contact (per vertex, each bend's curvature was computed four
-  // times and each spring twice: 40 % of a sweep's time).
-  const auto computeGradient = [&]() {
-    const int num_edges = static_cast<int>(edges_.size()), num_bends = static_cast<int>(bends_.size());
+  // Minus the energy's gradient summed per aggregate after the sweeps (the coarse level's right-hand side): each
+  // listed spring's and bend's force once, inertia, friction and contact per vertex, then gathered in a fixed order.
+  // Springs and bends inside an aggregate add nothing to its sum and are left out (they were 70 % of this pass).
+  const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.held[v]; };
+  const auto computeCoarseForce = [&]() {
+    const int num_edges = static_cast<int>(pd.coarse_edges.size());
+    const int num_bends = static_cast<int>(pd.coarse_bends.size());
 #pragma omp parallel num_threads(threads_)
     {
 #pragma omp for schedule(static) nowait
-      for (int e = 0; e < num_edges; ++e) {
-        const Eigen::Vector3d d = (P_.row(edges_[e].a) - P_.row(edges_[e].b)).transpose();
+      for (int k = 0; k < num_edges; ++k) {
+        const Edge& edge = edges_[pd.coarse_edges[k]];
+        const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
         const double len = d.norm();
-        const double scale = len < 1e-12 ? 0.0 : pd.k_edge * (len - edges_[e].rest) / len;
-        pd.edge_force.row(e) = (scale * d).transpose();
+        const double scale = len < 1e-12 ? 0.0 : pd.k_edge * (len - edge.rest) / len;
+        pd.edge_force.row(k) = (scale * d).transpose();
       }
-#pragma omp for schedule(static)
-      for (int b = 0; b < num_bends; ++b) {
-        const Bend& bend = bends_[b];
+#pragma omp for schedule(static) nowait
+      for (int k = 0; k < num_bends; ++k) {
+        const int b = pd.coarse_bends[k];
         const Eigen::Vector3d curvature = pd.bend_curvature.row(b).transpose();
         const double len = curvature.norm();
-        const double keep = len > 1e-12 ? bend.rest_curvature / len : 0.0;
-        pd.bend_force.row(b) = (pd.k_bend[b] * (1.0 - keep) * curvature).transpose();
+        const double keep = len > 1e-12 ? bends_[b].rest_curvature / len : 0.0;
+        pd.bend_force.row(k) = (pd.k_bend[b] * (1.0 - keep) * curvature).transpose();
       }
 #pragma omp for schedule(static)
       for (int r = 0; r < rows; ++r) {
@@ -319,13 +348,6 @@ void ClothSolver::solveVbd(double h, double u) {
           continue;
         }
         Eigen::Vector3d g = mass_[i] * inv_h2 * (P_.row(i) - y.row(i)).transpose();
-        for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
-          const auto [edge, sign] = pd.edge_inc[e];
-          g += sign * pd.edge_force.row(edge).transpose();
-        }
-        for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
-          g += pd.vertex_bends[b].K * pd.bend_force.row(pd.vertex_bends[b].bend).transpose();
-        }
         if (pd.active[i]) {
           Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // (the contact terms' Hessian, unused)
           frictionTerms(i, g, H);
@@ -334,6 +356,23 @@ void ClothSolver::solveVbd(double h, double u) {
         }
         pd.gradient.row(i) = g.transpose();
       }
+    }
+    pd.coarse_rhs.setZero();
+    const auto add = [&](int v, const Eigen::Vector3d& f) {
+      if (movable(v)) pd.coarse_rhs.segment<3>(3 * pd.aggregate_of[v]) += f;
+    };
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      pd.coarse_rhs.segment<3>(3 * pd.aggregate_of[i]) -= pd.gradient.row(i).transpose();
+    }
+    for (int k = 0; k < num_edges; ++k) {
+      const Edge& edge = edges_[pd.coarse_edges[k]];
+      add(edge.a, -pd.edge_force.row(k).transpose());
+      add(edge.b, pd.edge_force.row(k).transpose());
+    }
+    for (int k = 0; k < num_bends; ++k) {
+      const Bend& bend = bends_[pd.coarse_bends[k]];
+      for (int j = 0; j < 4; ++j) add(bend.v[j], -bend.K[j] * pd.bend_force.row(k).transpose());
     }
   };
   // Vertex i's Newton step on its local model, whose contact penalty is piecewise quadratic along the plane's normal:
@@ -344,13 +383,13 @@ void ClothSolver::solveVbd(double h, double u) {
     Eigen::Vector3d g;
     Eigen::Matrix3d H;
     elasticTerms(i, g, H);
-    if (!pd.active[i]) return -H.llt().solve(g);
+    if (!pd.active[i]) return -solveSpd3(H, g);
     frictionTerms(i, g, H);
-    const Eigen::Vector3d free = -H.llt().solve(g);
+    const Eigen::Vector3d free = -solveSpd3(H, g);
     const double depth = depthOf(i);
     if (depth - pd.plane_normal.row(i).dot(free) <= 0.0) return free;
     contactTerms(i, depth, g, H);
-    return -H.llt().solve(g);
+    return -solveSpd3(H, g);
   };
   // The coarse matrix: the Galerkin product P^T H P of the Hessian at the substep's first iterate, with P the
   // aggregates' piecewise-constant prolongation (an aggregate's block sums its vertices' blocks; a spring inside
@@ -358,8 +397,25 @@ void ClothSolver::solveVbd(double h, double u) {
   // spring, as first built, resists an aggregate's sideways drift against its neighbours as much as a stretch.
   const bool coarse = config_.coarse_correction && pd.aggregates > 0;
   if (coarse) {
+    // This substep's listed springs and bends: the fixed ones and those inside an aggregate with a held vertex
+    // (its share is left out of the sum, and its step is zero, so neither cancels).
+    pd.coarse_edges = pd.coarse_edges_fixed;
+    pd.coarse_bends = pd.coarse_bends_fixed;
+    for (int r = 0; r < rows; ++r) {
+      const int i = pd.vertex_of[r];
+      if (!pd.held[i]) continue;
+      for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
+        const int edge = pd.edge_inc[e].first;
+        if (pd.edge_inside[edge] && !pd.edge_listed[edge]) pd.edge_listed[edge] = 1, pd.coarse_edges.push_back(edge);
+      }
+      for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
+        const int bend = pd.vertex_bends[b].bend;
+        if (pd.bend_inside[bend] && !pd.bend_listed[bend]) pd.bend_listed[bend] = 1, pd.coarse_bends.push_back(bend);
+      }
+    }
+    for (size_t k = pd.coarse_edges_fixed.size(); k < pd.coarse_edges.size(); ++k) pd.edge_listed[pd.coarse_edges[k]] = 0;
+    for (size_t k = pd.coarse_bends_fixed.size(); k < pd.coarse_bends.size(); ++k) pd.bend_listed[pd.coarse_bends[k]] = 0;
     pd.coarse.setZero();
-    const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.held[v]; };
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
       Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
@@ -373,7 +429,7 @@ void ClothSolver::solveVbd(double h, double u) {
       }
       pd.coarse.add(pd.coarse_vertex_block[r], H);
     }
-    for (size_t e = 0; e < edges_.size(); ++e) {
+    for (const int e : pd.coarse_edges) {  // (those inside an aggregate add zero to its block)
       const Edge& edge = edges_[e];
       const bool a = movable(edge.a), b = movable(edge.b);
       if (!a && !b) continue;
@@ -386,7 +442,7 @@ void ClothSolver::solveVbd(double h, double u) {
       if (b) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.b]], He);
       if (a && b) pd.coarse.add(pd.coarse_edge_blocks[e][0], -He), pd.coarse.add(pd.coarse_edge_blocks[e][1], -He);
     }
-    for (size_t bi = 0; bi < bends_.size(); ++bi) {
+    for (const int bi : pd.coarse_bends) {
       const Bend& bend = bends_[bi];
       for (int i = 0; i < 4; ++i) {
         if (!movable(bend.v[i])) continue;
@@ -425,8 +481,8 @@ void ClothSolver::solveVbd(double h, double u) {
       }
       return si.dot(H * si);
     });
-    const double springs = orderedSum(static_cast<int>(edges_.size()), threads_, [&](int e) {
-      const Edge& edge = edges_[e];
+    const double springs = orderedSum(static_cast<int>(pd.coarse_edges.size()), threads_, [&](int k) {
+      const Edge& edge = edges_[pd.coarse_edges[k]];
       const Eigen::Vector3d ds = stepOf(edge.a) - stepOf(edge.b);
       if (ds.isZero()) return 0.0;
       const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
@@ -436,7 +492,8 @@ void ClothSolver::solveVbd(double h, double u) {
       // ds^T k (dd^T + max(0, 1 - l0/l)(I - dd^T)) ds
       return pd.k_edge * (along * along + std::max(0.0, 1.0 - edge.rest / len) * (ds.squaredNorm() - along * along));
     });
-    const double bending = orderedSum(static_cast<int>(bends_.size()), threads_, [&](int bi) {
+    const double bending = orderedSum(static_cast<int>(pd.coarse_bends.size()), threads_, [&](int k) {
+      const int bi = pd.coarse_bends[k];
       const Bend& bend = bends_[bi];
       Eigen::Vector3d dc = Eigen::Vector3d::Zero();
       for (int j = 0; j < 4; ++j) dc += bend.K[j] * stepOf(bend.v[j]);
@@ -502,12 +559,7 @@ void ClothSolver::solveVbd(double h, double u) {
       // Coarse correction: the fine gradient summed per aggregate, one solve with the Galerkin matrix, the step
       // added to every vertex of the aggregate (the next sweep smooths it). It carries support across the cloth,
       // which a sweep moves a few rings.
-      computeGradient();
-      pd.coarse_rhs.setZero();
-      for (int r = 0; r < rows; ++r) {
-        const int i = pd.vertex_of[r];
-        pd.coarse_rhs.segment<3>(3 * pd.aggregate_of[i]) -= pd.gradient.row(i).transpose();
-      }
+      computeCoarseForce();
       pd.coarse_force = pd.coarse_rhs;
       // The factor's steps in place (SimplicialLDLT::solve allocates a temporary).
       pd.coarse_step = pd.coarse_ldlt.permutationP() * pd.coarse_rhs;
