@@ -246,7 +246,7 @@ TEST(VbdSolver, ASurfaceWithinReachButNotTouchedDoesNotStiffenTheCoarseStep) {
   // The hammock sags away from a ceiling 3 mm beyond its thickness: every vertex starts within contact reach, none
   // touches. VBD (10 sweeps) against Newton's solution of the same step (the ceiling changes nothing in it). Fails
   // if the coarse matrix takes the penalty's Hessian of every vertex within reach instead of those inside (its step
-  // along the normal, the sag, is then held back: 7.1 mm instead of 5.5).
+  // along the normal, the sag, is then held back: 7.1 mm instead of 3.8).
   const Hammock hammock;
   const gp::MatrixX3dR newton = hammock.newton();
   gp::PlaneCollider ceiling;
@@ -261,7 +261,8 @@ TEST(VbdSolver, ASurfaceWithinReachButNotTouchedDoesNotStiffenTheCoarseStep) {
 
 TEST(VbdSolver, AndersonAccelerationBringsTheSweepsCloserToNewtonsSolution) {
   // The hammock's first frame at 30 sweeps, with and without Anderson acceleration, against Newton's solution.
-  // Measured: 0.79 mm with a window of 5, 2.91 mm without (and 0.93 mm at 100 sweeps without). Fails if the
+  // Measured: 0.38 mm with a window of 5, 1.22 mm without (0.79 and 2.91 before the coarse matrix's floor on the
+  // springs' transverse stiffness, kCoarseTransverseStrain). Fails if the
   // extrapolation is lost (theta ignored: the plain iterates), has the wrong sign, or mixes changes of residual
   // and of result from different iterations; and if the result depends on the thread count.
   const Hammock hammock;
@@ -321,6 +322,48 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   gp::MatrixX3dR unused;
   const Eigen::RowVector3d free = run(false, unused);
   EXPECT_GT((free - start - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 1e-3);
+}
+
+TEST(VbdSolver, OnASheetHeldByAPinchedRowTheCoarseLevelStillCarriesTheLoad) {
+  // Cotton hanging in its own plane (gravity along it) from its first row, which is pinched between two body parts
+  // (5 mm inside both) and held: Newton's solution of the step leaves it where it is. One substep, VBD at 20 sweeps
+  // with its coarse level against without (5.9 mm). Measured 0.41 mm; 1.30 mm if the held row's springs are left out
+  // of the coarse level with the other springs inside aggregates (their aggregates are then unanchored), 2.09 mm if
+  // the coarse matrix has no transverse stiffness at rest length (its step along the out-of-plane modes is metres
+  // long and cut to nothing), 2.69 mm if the sweeps take steps that raise a vertex's energy (the sheet buckles out
+  // of its plane, by 6.6 cm in one sweep): each fails.
+  const gp::TriangleMesh sheet = gp::makeGrid(12, 12, 0.3, 0.3, Eigen::Vector3d(-0.15, 0.045, 0.0),
+                                              Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+  // Two thin parts (1.5 cm radius) 5 mm into the row from either side, the next row beyond their contact reach.
+  gp::BodyPrimitive below = gp_test::capsuleAlongX(0.035), above = gp_test::capsuleAlongX(0.365, 1);
+  below.ra_m = below.rb_m = above.ra_m = above.rb_m = 0.015;
+  auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{below, above}, 0.0, 0.02);
+  auto pose = restPose();
+  pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // (apart at rest)
+  const auto firstFrame = [&](gp::SolverMethod method, int iterations, bool coarse, int& held) {
+    gp::SolverConfig c = projective(1, iterations, method);
+    c.chebyshev_rho = 0.0;
+    c.gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, 9.81);
+    c.hold_pinched = true;
+    c.coarse_correction = coarse;
+    c.threads = 1;
+    gp::ClothSolver solver(sheet, gp::ClothMaterial(), c);
+    solver.setBody(body, [&](double) { return pose; });
+    solver.step();
+    held = solver.lastStats().num_held;
+    return solver.positions();
+  };
+  int held_vbd = 0, held_sweeps = 0, held_newton = 0;
+  const gp::MatrixX3dR vbd = firstFrame(gp::SolverMethod::kVbd, 20, true, held_vbd);
+  const gp::MatrixX3dR sweeps = firstFrame(gp::SolverMethod::kVbd, 20, false, held_sweeps);
+  const gp::MatrixX3dR newton = firstFrame(gp::SolverMethod::kNewton, 30, false, held_newton);
+  EXPECT_EQ(held_vbd, 12);
+  EXPECT_EQ(held_sweeps, 12);
+  EXPECT_EQ(held_newton, 12);
+  const double with = meanDistanceMm(vbd, newton), without = meanDistanceMm(sweeps, newton);
+  std::printf("sheet held by a pinched row, from Newton's solution: VBD %.3f mm with its coarse level, %.3f mm "
+              "without\n", with, without);
+  EXPECT_LT(with, 0.12 * without);
 }
 
 TEST(VbdSolver, TheHeldRegionIsEveryVertexHeldInASubstepNotOnlyThosePinchedAtTheStepsEnd) {

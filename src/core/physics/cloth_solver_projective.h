@@ -30,6 +30,18 @@ constexpr double kContactReachM = 0.005;
 /// Chebyshev iterations start after this many plain ones (Wang 2015 waits for the error to settle into its
 /// slowest modes before extrapolating along them).
 constexpr int kChebyshevDelay = 2;
+/// VBD's coarse matrix: each spring's transverse stiffness at least that of this strain, k times it (its Hessian
+/// has none at rest length, where the first iterate finds most springs). Without it the coarse step along the
+/// out-of-plane modes, resisted by mass and bending alone, was 175 m on a sheet hanging from a held row, its length
+/// cut to 2e-6 by its line search, which left the coarse level idle; with it, a hammock's 30 sweeps went from 2.9 to
+/// 1.2 mm of Newton's solution of the step (tests).
+constexpr double kCoarseTransverseStrain = 1e-4;
+/// VBD's sweeps: a vertex's step longer than this fraction of its shortest spring is checked against its own
+/// energy and halved (at most kStepHalvings times, else not taken) until it lowers it. The Hessian drops a
+/// compressed spring's (negative) transverse stiffness, so a vertex in compression could step centimetres sideways:
+/// the sheet held by a row buckled out of its plane, 6.6 cm in one sweep.
+constexpr double kStepCheckFraction = 0.1;
+constexpr int kStepHalvings = 4;
 /// Edge stiffness for a zero compliance (inextensible): stiff enough, and the system still well conditioned [N/m].
 constexpr double kMaxEdgeStiffness = 1e7;
 
@@ -192,6 +204,7 @@ struct ClothSolver::Implicit {
     double rest;
   };
   std::vector<VertexSpring> vertex_springs;
+  std::vector<double> step_check_m2;  ///< per vertex: (kStepCheckFraction x its shortest spring)^2 [m^2]
   std::vector<double> bend_hessian;  ///< per vertex: sum of k_bend K^2 over its bends (Gauss-Newton, constant)
   MatrixX3dR prolonged_step;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)
   Eigen::VectorXd coarse_rhs, coarse_step;  ///< 3 rows per aggregate

@@ -145,6 +145,13 @@ void ClothSolver::buildVbd() {
     const auto [e, sign] = pd.edge_inc[k];
     pd.vertex_springs[k] = {sign > 0 ? edges_[e].b : edges_[e].a, edges_[e].rest};
   }
+  pd.step_check_m2.assign(n, std::numeric_limits<double>::infinity());
+  for (int v = 0; v < n; ++v) {
+    for (int k = pd.edge_begin[v]; k < pd.edge_begin[v + 1]; ++k) {
+      const double check = kStepCheckFraction * pd.vertex_springs[k].rest;
+      pd.step_check_m2[v] = std::min(pd.step_check_m2[v], check * check);
+    }
+  }
   pd.vertex_bends.resize(pd.bend_inc.size());
   pd.bend_hessian.assign(n, 0.0);
   for (int v = 0; v < n; ++v) {
@@ -391,6 +398,31 @@ void ClothSolver::solveVbd(double h, double u) {
     contactTerms(i, depth, g, H);
     return -solveSpd3(H, g);
   };
+  // Vertex i's share of the energy with it moved by dx, the other vertices held: what its step must lower.
+  const auto localEnergy = [&](int i, const Eigen::Vector3d& dx) {
+    const Eigen::Vector3d x = P_.row(i).transpose() + dx;
+    double e = 0.5 * mass_[i] * inv_h2 * (x - y.row(i).transpose()).squaredNorm();
+    for (int k = pd.edge_begin[i]; k < pd.edge_begin[i + 1]; ++k) {
+      const auto& spring = pd.vertex_springs[k];
+      const double stretch = (x - P_.row(spring.other).transpose()).norm() - spring.rest;
+      e += 0.5 * pd.k_edge * stretch * stretch;
+    }
+    for (int k = pd.bend_begin[i]; k < pd.bend_begin[i + 1]; ++k) {
+      const auto& bend = pd.vertex_bends[k];
+      const double off =
+          (pd.bend_curvature.row(bend.bend).transpose() + bend.K * dx).norm() - bend.rest_curvature;
+      e += 0.5 * pd.k_bend[bend.bend] * off * off;
+    }
+    if (pd.active[i]) {
+      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+      const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
+      if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
+      Eigen::Vector3d slip = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
+      slip -= slip.dot(n) * n;
+      e += mu * pd.normal_force[i] * frictionPotential(slip.norm(), static_slip);
+    }
+    return e;
+  };
   // The coarse matrix: the Galerkin product P^T H P of the Hessian at the substep's first iterate, with P the
   // aggregates' piecewise-constant prolongation (an aggregate's block sums its vertices' blocks; a spring inside
   // one cancels). The Hessian's anisotropy is what lets the coarse step move the soft modes: an isotropic k I per
@@ -438,6 +470,12 @@ void ClothSolver::solveVbd(double h, double u) {
       Eigen::Vector3d ge;
       Eigen::Matrix3d He;
       springTerms(d, edge.rest, pd.k_edge, ge, He);
+      const double transverse = std::max(0.0, 1.0 - edge.rest / std::sqrt(d.squaredNorm()));
+      if (transverse < kCoarseTransverseStrain) {
+        const Eigen::Vector3d along = d.normalized();
+        He += pd.k_edge * (kCoarseTransverseStrain - transverse) *
+              (Eigen::Matrix3d::Identity() - along * along.transpose());
+      }
       if (a) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.a]], He);
       if (b) pd.coarse.add(pd.coarse_vertex_block[pd.row_of[edge.b]], He);
       if (a && b) pd.coarse.add(pd.coarse_edge_blocks[e][0], -He), pd.coarse.add(pd.coarse_edge_blocks[e][1], -He);
@@ -546,8 +584,16 @@ void ClothSolver::solveVbd(double h, double u) {
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
         if (pd.held[i]) continue;
-        const Eigen::Vector3d dx = vertexStep(i);
+        Eigen::Vector3d dx = vertexStep(i);
         if (!dx.allFinite()) continue;
+        if (dx.squaredNorm() > pd.step_check_m2[i]) {
+          // A long step may overshoot a model that is no longer valid there (compressed springs have no transverse
+          // stiffness in it): kept only where it lowers the vertex's energy, halved until it does.
+          const double before = localEnergy(i, Eigen::Vector3d::Zero());
+          int halvings = 0;
+          while (localEnergy(i, dx) > before && halvings < kStepHalvings) dx *= 0.5, ++halvings;
+          if (halvings == kStepHalvings && localEnergy(i, dx) > before) continue;
+        }
         P_.row(i) += dx.transpose();
         // No two vertices of a colour share a bend, so its curvature is updated by one thread at a time.
         for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
