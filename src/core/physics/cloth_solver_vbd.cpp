@@ -324,7 +324,8 @@ void ClothSolver::solveVbd(double h, double u) {
   };
   // Minus the energy's gradient summed per aggregate after the sweeps (the coarse level's right-hand side): each
   // listed spring's and bend's force once, inertia, friction and contact per vertex, then gathered in a fixed order.
-  // Springs and bends inside an aggregate add nothing to its sum and are left out (they were 70 % of this pass).
+  // Springs and bends inside an aggregate add nothing to its sum and are left out (on the 10k shirt 63 % of the
+  // springs and 37 % of the bends).
   const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.held[v]; };
   const auto computeCoarseForce = [&]() {
     const int num_edges = static_cast<int>(pd.coarse_edges.size());
