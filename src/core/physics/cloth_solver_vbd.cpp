@@ -130,7 +130,11 @@ void ClothSolver::buildVbd() {
     const int a = aggregateRow(bend.v[0]);
     bool inside = a >= 0;
     double sum = 0.0, size = 0.0;
-    for (int j = 0; j < 4; ++j) inside = inside && aggregateRow(bend.v[j]) == a, sum += bend.K[j], size += std::abs(bend.K[j]);
+    for (int j = 0; j < 4; ++j) {
+      inside = inside && aggregateRow(bend.v[j]) == a;
+      sum += bend.K[j];
+      size += std::abs(bend.K[j]);
+    }
     pd.bend_inside[b] = inside && std::abs(sum) <= 1e-12 * size;
     if (!pd.bend_inside[b]) pd.coarse_bends_fixed.push_back(static_cast<int>(b));
   }
@@ -180,22 +184,26 @@ void ClothSolver::buildVbd() {
   }
 }
 
+double ClothSolver::vertexEnergy(int i, const Eigen::Vector3d& x, double h) const {
+  const Implicit& pd = *pd_;
+  const double inv_h2 = 1.0 / (h * h);
+  double e = 0.5 * mass_[i] * inv_h2 * (x - pd.y.row(i).transpose()).squaredNorm();
+  if (pd.active[i]) {
+    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
+    const double depth = material_.thickness_m - (n.dot(x) - pd.plane_offset[i]);
+    if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
+    Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
+    slide -= slide.dot(n) * n;
+    e += material_.friction * pd.normal_force[i] * frictionPotential(slide.norm(), kFrictionStaticSpeed * h);
+  }
+  return e;
+}
+
 double ClothSolver::implicitEnergy(const MatrixX3dR& x, double h) const {
   const Implicit& pd = *pd_;
-  const double inv_h2 = 1.0 / (h * h), static_slip = kFrictionStaticSpeed * h;
   const double vertices = orderedSum(static_cast<int>(pd.vertex_of.size()), threads_, [&](int r) {
     const int i = pd.vertex_of[r];
-    if (pd.held[i]) return 0.0;
-    double e = 0.5 * mass_[i] * inv_h2 * (x.row(i) - pd.y.row(i)).squaredNorm();
-    if (pd.active[i]) {
-      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-      const double depth = material_.thickness_m - (n.dot(x.row(i).transpose()) - pd.plane_offset[i]);
-      if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
-      Eigen::Vector3d slide = (x.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
-      slide -= slide.dot(n) * n;
-      e += material_.friction * pd.normal_force[i] * frictionPotential(slide.norm(), static_slip);
-    }
-    return e;
+    return pd.held[i] ? 0.0 : vertexEnergy(i, x.row(i).transpose(), h);
   });
   const double springs = orderedSum(static_cast<int>(edges_.size()), threads_, [&](int e) {
     const double stretch = (x.row(edges_[e].a) - x.row(edges_[e].b)).norm() - edges_[e].rest;
@@ -402,7 +410,7 @@ void ClothSolver::solveVbd(double h, double u) {
   // Vertex i's share of the energy with it moved by dx, the other vertices held: what its step must lower.
   const auto localEnergy = [&](int i, const Eigen::Vector3d& dx) {
     const Eigen::Vector3d x = P_.row(i).transpose() + dx;
-    double e = 0.5 * mass_[i] * inv_h2 * (x - y.row(i).transpose()).squaredNorm();
+    double e = vertexEnergy(i, x, h);
     for (int k = pd.edge_begin[i]; k < pd.edge_begin[i + 1]; ++k) {
       const auto& spring = pd.vertex_springs[k];
       const double stretch = (x - P_.row(spring.other).transpose()).norm() - spring.rest;
@@ -413,14 +421,6 @@ void ClothSolver::solveVbd(double h, double u) {
       const double off =
           (pd.bend_curvature.row(bend.bend).transpose() + bend.K * dx).norm() - bend.rest_curvature;
       e += 0.5 * pd.k_bend[bend.bend] * off * off;
-    }
-    if (pd.active[i]) {
-      const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-      const double depth = thickness - (n.dot(x) - pd.plane_offset[i]);
-      if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
-      Eigen::Vector3d slip = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
-      slip -= slip.dot(n) * n;
-      e += mu * pd.normal_force[i] * frictionPotential(slip.norm(), static_slip);
     }
     return e;
   };
@@ -446,8 +446,12 @@ void ClothSolver::solveVbd(double h, double u) {
         if (pd.bend_inside[bend] && !pd.bend_listed[bend]) pd.bend_listed[bend] = 1, pd.coarse_bends.push_back(bend);
       }
     }
-    for (size_t k = pd.coarse_edges_fixed.size(); k < pd.coarse_edges.size(); ++k) pd.edge_listed[pd.coarse_edges[k]] = 0;
-    for (size_t k = pd.coarse_bends_fixed.size(); k < pd.coarse_bends.size(); ++k) pd.bend_listed[pd.coarse_bends[k]] = 0;
+    for (size_t k = pd.coarse_edges_fixed.size(); k < pd.coarse_edges.size(); ++k) {
+      pd.edge_listed[pd.coarse_edges[k]] = 0;
+    }
+    for (size_t k = pd.coarse_bends_fixed.size(); k < pd.coarse_bends.size(); ++k) {
+      pd.bend_listed[pd.coarse_bends[k]] = 0;
+    }
     pd.coarse.setZero();
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];

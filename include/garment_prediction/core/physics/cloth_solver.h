@@ -261,6 +261,8 @@ class ClothSolver {
   /// VBD and Newton: the energy they minimise over a substep of length h, at positions x (inertia, springs,
   /// bending, the contact penalty where a vertex is past its plane, friction's potential; held vertices left out).
   double implicitEnergy(const MatrixX3dR& x, double h) const;
+  /// Its terms of vertex i alone, at position x: inertia, the contact penalty and friction's potential.
+  double vertexEnergy(int i, const Eigen::Vector3d& x, double h) const;
   void buildNewton();
   void solveNewton(double h, double u);
   /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
