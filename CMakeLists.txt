@@ -52,6 +52,7 @@ add_library(garment_prediction_core
   src/core/body/body_primitive.cpp
   src/core/physics/bullet_cloth.cpp
   src/core/physics/cloth_material.cpp
+  src/core/physics/cloth_quality.cpp
   src/core/physics/cloth_scene.cpp
   src/core/physics/cloth_sequence.cpp
   src/core/physics/cloth_solver.cpp
@@ -62,6 +63,7 @@ add_library(garment_prediction_core
   src/core/mesh/curvature.cpp
   src/core/multiprecision/deformation_degree.cpp
   src/core/physics/primitive_collider.cpp
+  src/core/physics/self_contact.cpp
   src/core/physics/mesh_collider.cpp
   src/core/motion/bvh_clip.cpp
   src/core/garment/garment_binding.cpp
@@ -75,6 +77,7 @@ add_library(garment_prediction_core
   src/core/mesh/mesh_processing.cpp
   src/core/mesh/mesh_topology.cpp
   src/core/mesh/mesh_transfer.cpp
+  src/core/mesh/self_intersection.cpp
   src/core/motion/motion.cpp
   src/core/motion/motion_source.cpp
   src/core/multiprecision/multiprecision_mesh.cpp
@@ -195,6 +198,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_sim.cpp
     test/test_sr.cpp
     test/test_stream.cpp
+    test/test_truth.cpp
     test/test_main.cpp
     src/tools/malloc_count.cpp)
   # test_hostile_files.cpp writes HDF5 files that claim what they do not hold.

@@ -292,6 +292,7 @@ ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene) 
   seq.substeps = config.solver.substeps;
   seq.rest.V = scene.solver().positions();
   seq.rest.F = scene.solver().faces();
+  seq.first_motion_frame = scene.firstMotionFrame();
   return seq;
 }
 
@@ -310,6 +311,7 @@ ClothSequence simulateScene(const SceneConfig& config, int frames, const Simulat
     if (scene.bodyPose()) seq.poses.push_back(*scene.bodyPose());
     if (on_frame) on_frame(f + 1, scene, step_s);
   }
+  seq.first_motion_frame = std::min(seq.first_motion_frame, frames);
   return seq;
 }
 

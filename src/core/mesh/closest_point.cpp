@@ -62,3 +62,30 @@ Eigen::Vector3d closestPointBarycentric(const Eigen::Vector3d& p, const Eigen::V
 }
 
 }  // namespace gp
+
+namespace gp {
+
+Eigen::Vector2d closestSegmentParameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                         const Eigen::Vector3d& q1) {
+  constexpr double kTiny = 1e-30;
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  if (a <= kTiny && e <= kTiny) return {0.0, 0.0};
+  if (a <= kTiny) return {0.0, std::clamp(f / e, 0.0, 1.0)};
+  const double c = d1.dot(r);
+  if (e <= kTiny) return {std::clamp(-c / a, 0.0, 1.0), 0.0};
+  const double b = d1.dot(d2), denom = a * e - b * b;
+  // Not parallel: the closest point of the infinite lines, clamped to the first segment; parallel: any s (0).
+  double s = denom > kTiny * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return {s, t};
+}
+
+}  // namespace gp

@@ -95,6 +95,8 @@ std::string sceneToYaml(const SceneConfig& c) {
     out << YAML::Key << "motion" << YAML::Value << c.motion;
     out << YAML::Key << "joint_map" << YAML::Value << c.joint_map_path;
     out << YAML::Key << "ramp_s" << YAML::Value << c.ramp_s;
+    out << YAML::Key << "settle_s" << YAML::Value << c.settle_s;
+    out << YAML::Key << "fit_to_body" << YAML::Value << c.fit_to_body;
     out << YAML::Key << "motion_start_s" << YAML::Value << c.motion_start_s;
     out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
     if (c.betas) {
@@ -184,6 +186,8 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "motion") c.motion = resolve(v.as<std::string>(), package_dir);
       else if (key == "joint_map") c.joint_map_path = resolve(v.as<std::string>(), package_dir);
       else if (key == "ramp_s") c.ramp_s = v.as<double>();
+      else if (key == "settle_s") c.settle_s = v.as<double>();
+      else if (key == "fit_to_body") c.fit_to_body = v.as<bool>();
       else if (key == "motion_start_s") c.motion_start_s = v.as<double>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
       else if (key == "betas") {
@@ -212,6 +216,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.gust_period_s) && c.gust_period_s > 0, "gust_period_s must be positive");
   require(std::isfinite(c.ball_radius_m) && c.ball_radius_m > 0, "ball_radius_m must be positive");
   require(std::isfinite(c.ramp_s) && c.ramp_s >= 0, "ramp_s must be non-negative");
+  require(std::isfinite(c.settle_s) && c.settle_s >= 0, "settle_s must be non-negative");
   require(std::isfinite(c.motion_start_s) && c.motion_start_s >= 0, "motion_start_s must be non-negative");
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
@@ -261,9 +266,9 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
   switch (config_.kind) {
     case SceneKind::kFlag: {
       // Hanging from a pole along y at x = 0, in the x-y plane; the top edge at 2 m.
-      const TriangleMesh grid = makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m,
-                                         Eigen::Vector3d(0, 2.0 - config_.height_m, 0), ex, ey);
-      solver_ = std::make_unique<ClothSolver>(grid, material, config_.solver);
+      rest_ = makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m,
+                       Eigen::Vector3d(0, 2.0 - config_.height_m, 0), ex, ey);
+      solver_ = std::make_unique<ClothSolver>(rest_, material, config_.solver);
       std::vector<int> pole;
       for (int j = 0; j < config_.grid_y; ++j) pole.push_back(j * config_.grid_x);
       solver_->setPinned(pole);
@@ -279,9 +284,8 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
     case SceneKind::kClothBall: {
       // A horizontal sheet centred above the ball, falling onto it and the floor.
       const Eigen::Vector3d origin(-0.5 * config_.width_m, config_.drop_height_m, -0.5 * config_.height_m);
-      solver_ = std::make_unique<ClothSolver>(
-          makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m, origin, ex, ez), material,
-          config_.solver);
+      rest_ = makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m, origin, ex, ez);
+      solver_ = std::make_unique<ClothSolver>(rest_, material, config_.solver);
       solver_->setSpheres({{config_.ball_center_m, config_.ball_velocity_m_s, config_.ball_radius_m}});
       solver_->setPlanes({{ey, 0.0}});
       break;
@@ -289,9 +293,8 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
     case SceneKind::kBallThroughCloth: {
       // A curtain in the x-y plane pinned along its top edge; the ball moves through it along its velocity.
       const Eigen::Vector3d origin(-0.5 * config_.width_m, 2.0 - config_.height_m, 0.0);
-      solver_ = std::make_unique<ClothSolver>(
-          makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m, origin, ex, ey), material,
-          config_.solver);
+      rest_ = makeGrid(config_.grid_x, config_.grid_y, config_.width_m, config_.height_m, origin, ex, ey);
+      solver_ = std::make_unique<ClothSolver>(rest_, material, config_.solver);
       std::vector<int> top;
       for (int i = 0; i < config_.grid_x; ++i) top.push_back((config_.grid_y - 1) * config_.grid_x + i);
       solver_->setPinned(top);
@@ -317,13 +320,20 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       if (config_.betas) {
         for (SmplPose& p : motion_.frames) p.betas = *config_.betas;
       }
-      body_->setShape(motion_.frames.front().betas);
-      skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
+      if (config_.fit_to_body) {
+        body_->setShape(Betas::Zero());
+        skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
+        body_->setShape(motion_.frames.front().betas);
+        skinner_->refreshShape();
+      } else {
+        body_->setShape(motion_.frames.front().betas);
+        skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
+      }
       collider_ = makeBodyCollider(*body_);
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
-      TriangleMesh start{skinned_.cast<double>(), skinner_->restMesh().F};
-      solver_ = std::make_unique<ClothSolver>(start, material, config_.solver);
+      rest_ = TriangleMesh{skinned_.cast<double>(), skinner_->restMesh().F};
+      solver_ = std::make_unique<ClothSolver>(rest_, material, config_.solver);
       if (config_.pin_band_m > 0) {
         const double top = skinner_->restMesh().V.col(1).maxCoeff();
         std::vector<int> band;
@@ -354,12 +364,17 @@ SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
   return interpolatePoses(rest, target, x * x * (3.0 - 2.0 * x));
 }
 
+int ClothScene::firstMotionFrame() const {
+  if (config_.kind != SceneKind::kGarment) return 0;
+  return static_cast<int>(std::lround((config_.ramp_s + config_.settle_s) / config_.solver.frame_dt_s));
+}
+
 SmplPose ClothScene::motionPose(int frame) const {
-  // The ramp blends from the rest pose into the first frame, then the motion plays at the scene's frame rate,
-  // forward and backward (a loop would jump from the last pose to the first).
-  const double t = frame * config_.solver.frame_dt_s;
-  if (t < config_.ramp_s) return ramped(motion_.frames.front(), t);
-  return motion_.samplePingPong(t - config_.ramp_s);
+  // The ramp blends from the rest pose into the first frame, the hold keeps it, then the motion plays at the
+  // scene's frame rate, forward and backward (a loop would jump from the last pose to the first).
+  const double t = frame * config_.solver.frame_dt_s, preroll_s = config_.ramp_s + config_.settle_s;
+  if (t < preroll_s) return ramped(motion_.frames.front(), t);
+  return motion_.samplePingPong(t - preroll_s);
 }
 
 void ClothScene::placeGarmentAtRest(const SmplPose& pose) {

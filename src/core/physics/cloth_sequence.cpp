@@ -1,6 +1,7 @@
 #include "garment_prediction/core/physics/cloth_sequence.h"
 
 #include <cmath>
+#include <exception>
 
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/h5_io.h"
@@ -24,6 +25,10 @@ void writeSequence(const ClothSequence& s, H5Writer& out) {
     positions.insert(positions.end(), s.frames[t].data(), s.frames[t].data() + 3 * V);
   }
   if (!s.poses.empty() && s.poses.size() != T) throw InputError("sequence has poses for some frames only");
+  if (s.first_motion_frame < 0 || static_cast<size_t>(s.first_motion_frame) > T) {
+    throw InputError("sequence's first motion frame " + std::to_string(s.first_motion_frame) + " is past its " +
+                     std::to_string(T) + " frames");
+  }
   out.writeDoubles("rest_vertices", s.rest.V.data(), {V, 3});
   out.writeInts("faces", s.rest.F.data(), {static_cast<size_t>(s.rest.F.rows()), 3});
   out.writeFloats("positions", positions.data(), {T, V, 3});
@@ -42,6 +47,7 @@ void writeSequence(const ClothSequence& s, H5Writer& out) {
   out.setAttribute("fps", s.fps);
   out.setAttribute("substeps", std::to_string(s.substeps));
   out.setAttribute("package_version", kPackageVersion);
+  out.setAttribute("first_motion_frame", std::to_string(s.first_motion_frame));
 }
 
 TriangleMesh readMesh(const H5Reader& in, const std::string& vertices, const std::string& faces, const std::string& what) {
@@ -95,6 +101,22 @@ ClothSequence readSequence(const H5Reader& in) {
   const std::string substeps = in.attribute("substeps");
   s.substeps = substeps.empty() ? 0 : std::stoi(substeps);
   if (!(s.fps > 0)) throw FileError(path + ": attribute 'fps' is missing or not positive");
+  const std::string first = in.attribute("first_motion_frame");
+  s.first_motion_frame_recorded = !first.empty();
+  if (s.first_motion_frame_recorded) {
+    size_t used = 0;
+    long value = -1;
+    try {
+      value = std::stol(first, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != first.size() || value < 0 || value > static_cast<long>(T)) {
+      throw FileError(path + ": attribute 'first_motion_frame' '" + first + "' is past its " +
+                      std::to_string(T) + " frames");
+    }
+    s.first_motion_frame = static_cast<int>(value);
+  }
   return s;
 }
 

@@ -2,11 +2,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <sstream>
 
 #include "commands.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/physics/cloth_quality.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/util/atomic_file.h"
@@ -19,6 +21,8 @@ namespace {
 struct SimulateOptions {
   std::string scene, out, motion, joint_map, summary_csv, method;
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
+  /// Count self-intersecting face pairs every this many frames (0: never; a CGAL pass costs about a step).
+  int self_intersections_every = 10;
   int frames = 300, substeps = 0, stretch_iterations = 0, resolution = 0, threads = 0, anderson_window = -1;
   /// After this many frames, continue at refine_substeps x refine_iterations (0: the run's own) (-1: never).
   int refine_from = -1, refine_substeps = 0, refine_iterations = 0;
@@ -59,6 +63,31 @@ void simulate(const SimulateOptions& o) {
   double thickness_m = 0.0;
   double stats_seconds = 0.0;
   int one_thread_frames = 0;
+  // The truth's figures (cloth_quality.h): at the pre-roll's end, and the worst of the motion's frames.
+  std::unique_ptr<gp::ClothQualityMeter> meter;
+  gp::ClothQuality preroll_end, motion_worst;
+  int motion_frames = 0;
+  long over_1_5_total = 0, edges = 0;
+  auto measureTruth = [&](int done, const gp::ClothScene& scene) {
+    if (!meter) meter = std::make_unique<gp::ClothQualityMeter>(scene.restMesh());
+    edges = meter->numEdges();
+    const int first = scene.firstMotionFrame();
+    const bool at_preroll_end = first > 0 && done == first;
+    const bool count = o.self_intersections_every > 0 && (done % o.self_intersections_every == 0 || at_preroll_end);
+    if (done <= first && !at_preroll_end) return;
+    const gp::ClothQuality q = meter->measure(scene.solver().positions(), count);
+    if (at_preroll_end) {
+      preroll_end = q;
+      return;
+    }
+    ++motion_frames;
+    over_1_5_total += q.edges_over_1_5;
+    motion_worst.max_strain = std::max(motion_worst.max_strain, q.max_strain);
+    motion_worst.p99_strain = std::max(motion_worst.p99_strain, q.p99_strain);
+    motion_worst.edges_over_1_5 = std::max(motion_worst.edges_over_1_5, q.edges_over_1_5);
+    motion_worst.edges_over_2 = std::max(motion_worst.edges_over_2, q.edges_over_2);
+    motion_worst.self_intersections = std::max(motion_worst.self_intersections, q.self_intersections);
+  };
   auto onFrame = [&](int done, gp::ClothScene& scene, double step_s) {
     if (done == o.refine_from) {
       const gp::SolverConfig& c = scene.solver().config();
@@ -93,6 +122,7 @@ void simulate(const SimulateOptions& o) {
       if (!rest_offset) rest_offset = offset;
       max_offset = std::max(max_offset, (offset - *rest_offset).norm());
     }
+    measureTruth(done, scene);
     progress.update(done);
   };
   if (o.refine_from != -1 && (o.refine_from < 1 || o.refine_from >= o.frames)) {
@@ -128,6 +158,21 @@ void simulate(const SimulateOptions& o) {
                 "after a solve they were not in contact for\n", gp::solverMethodName(config.solver.method), 1000.0 * max_residual,
                 late_contacts);
   }
+  if (meter) {
+    auto pairs = [](long n) { return n < 0 ? std::string("not counted") : std::to_string(n); };
+    if (seq.first_motion_frame > 0) {
+      std::printf("  pre-roll (%d frames, not scored): at its end %d edges over 2x their rest length, %d over 1.5x, "
+                  "p99 strain %.1f %%, %s self-intersecting face pairs\n", seq.first_motion_frame,
+                  preroll_end.edges_over_2, preroll_end.edges_over_1_5, 100.0 * preroll_end.p99_strain,
+                  pairs(preroll_end.self_intersections).c_str());
+    }
+    std::printf("  motion (%d frames): worst frame %d edges over 2x, %d over 1.5x (%.3f %% of edges; %.4f %% on "
+                "average), p99 strain %.1f %%, %s self-intersecting face pairs (every %d frames)\n", motion_frames,
+                motion_worst.edges_over_2, motion_worst.edges_over_1_5, 100.0 * motion_worst.edges_over_1_5 / edges,
+                motion_frames > 0 ? 100.0 * over_1_5_total / motion_frames / edges : 0.0,
+                100.0 * motion_worst.p99_strain, pairs(motion_worst.self_intersections).c_str(),
+                o.self_intersections_every);
+  }
   std::printf("  threads: %d of %d frames on one thread, the others on %d\n", one_thread_frames, o.frames,
               config.solver.threads);
   std::printf("  statistics: %.2f ms/frame more, only when read (here every frame; cloth_sim_node once a second)\n",
@@ -161,6 +206,9 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--substeps", o->substeps, "override the scene's substeps");
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "override the scene's stretch sweeps");
   cmd->add_option("--summary-csv", o->summary_csv, "append the run's figures (strain, penetration) as a CSV row");
+  cmd->add_option("--self-intersections-every", o->self_intersections_every,
+                  "count self-intersecting face pairs (CGAL) every N frames and at the pre-roll's end (0: never)")
+      ->capture_default_str();
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
   cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective, vbd or newton");
   cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");

@@ -12,3 +12,12 @@ Eigen::Vector3d closestPointBarycentric(const Eigen::Vector3d& p, const Eigen::V
                                         const Eigen::Vector3d& c);
 
 }  // namespace gp
+
+namespace gp {
+
+/// Parameters (s, t), each in [0, 1], of the closest points p0 + s (p1 - p0) and q0 + t (q1 - q0) of two segments
+/// (Ericson 5.1.9). Parallel segments give one pair of closest points among many; point-like segments their point.
+Eigen::Vector2d closestSegmentParameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                         const Eigen::Vector3d& q1);
+
+}  // namespace gp

@@ -45,7 +45,15 @@ struct SceneConfig {
   std::string joint_map_path;
   ProceduralConfig procedural;       ///< parameters of a "procedural:<kind>" motion (kind from the name)
   std::optional<Betas> betas;        ///< body shape for every frame; unset: the motion's own
-  double ramp_s = 1.0;               ///< from the rest pose to the motion's first frame, then the motion [s]
+  /// The pre-roll, recorded but neither trained on nor scored (ClothScene::firstMotionFrame): the pose from rest
+  /// to the motion's first frame over ramp_s, then held for settle_s, then the motion [s].
+  double ramp_s = 1.0;
+  double settle_s = 0.0;
+  /// The garment is graded to the body it is simulated on: bound at the template body (betas 0, the body the
+  /// garment was made for) and carried to this shape by the body's displacement (paper eq. 9), so its rest state
+  /// (rest lengths, bending rest angles) is the fitted garment's. Off: bound at the target body as it is (a
+  /// broader body starts inside a shirt made for the template; sequences made before the fit).
+  bool fit_to_body = true;
   /// Where in the motion the scene starts (its first frame is the motion's frame nearest this time) [s]: later
   /// windows of one capture. Must be before the motion's end.
   double motion_start_s = 0.0;
@@ -85,7 +93,13 @@ class ClothScene {
   /// For what the scene does not drive itself (tracking a coarse run, sr_dataset.h).
   ClothSolver& solver() { return *solver_; }
   const SceneConfig& config() const { return config_; }
+  /// The cloth at rest as the solver was built on it (its rest lengths and angles; garments: the fitted garment in
+  /// the rest pose at the motion's first root placement) [m].
+  const TriangleMesh& restMesh() const { return rest_; }
   int frame() const { return frame_; }
+  /// Frames of the pre-roll (ramp and hold): the step() that makes frame firstMotionFrame() + 1 is the motion's
+  /// first; a sequence's frames from index firstMotionFrame() on are the motion (0 for scenes without a pre-roll).
+  int firstMotionFrame() const;
   double timeS() const { return frame_ * config_.solver.frame_dt_s; }
   /// Garment scenes: the body pose of the current frame; nullptr otherwise.
   const SmplPose* bodyPose() const { return config_.kind == SceneKind::kGarment ? &pose_ : nullptr; }
@@ -101,6 +115,7 @@ class ClothScene {
   void placeGarmentAtRest(const SmplPose& pose);
 
   SceneConfig config_;
+  TriangleMesh rest_;
   std::unique_ptr<ClothSolver> solver_;
   std::unique_ptr<SmplBody> body_;
   std::unique_ptr<GarmentSkinner> skinner_;

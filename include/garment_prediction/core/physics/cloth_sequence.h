@@ -7,7 +7,8 @@
 //   positions      T x V x 3  float32  per-frame vertex positions [m]
 //   poses          T x 85     float64  garment scenes only: betas (10), pose (72, axis-angle [rad]), trans (3) [m]
 //   attributes: scene, scene_yaml (the run's scene with every override: sceneToYaml, cloth_scene.h), material,
-//               fps, substeps, package_version
+//               fps, substeps, package_version, first_motion_frame (frames before it are the garment's pre-roll:
+//               recorded, neither trained on nor scored; absent in files made before it, read as 0)
 
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ struct ClothSequence {
   TriangleMesh rest;
   std::vector<MatrixX3fR> frames;  ///< T frames of #V x 3 [m]
   std::vector<SmplPose> poses;     ///< empty, or one per frame
+  int first_motion_frame = 0;      ///< frames[first_motion_frame] on are the motion, <= #frames (ClothScene::firstMotionFrame)
+  /// False for a file made before the attribute: first_motion_frame is 0 and its pre-roll is not known, which a
+  /// reader that skips the pre-roll should say.
+  bool first_motion_frame_recorded = true;
 };
 
 /// Writes atomically (temporary name, then rename). Throws InputError if frames or poses do not match the rest

@@ -1,0 +1,52 @@
+#include "garment_prediction/core/mesh/self_intersection.h"
+
+#include <algorithm>
+#include <iterator>
+#include <utility>
+#include <vector>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+
+#include "garment_prediction/core/util/error.h"
+
+namespace gp {
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using Face = Mesh::Face_index;
+}  // namespace
+
+long countSelfIntersections(const MatrixX3dR& V, const MatrixX3iR& F, long* faces_involved) {
+  if (!V.allFinite()) throw InputError("self-intersection count: a vertex is not finite");
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows())) {
+    throw InputError("self-intersection count: a face indexes past the " + std::to_string(V.rows()) + " vertices");
+  }
+  // A face graph needs a manifold; cloth is one, but a frame's vertices may coincide, so faces go in as a soup of
+  // their own vertices' indices and only non-degenerate ones are added.
+  Mesh mesh;
+  for (int i = 0; i < V.rows(); ++i) mesh.add_vertex(K::Point_3(V(i, 0), V(i, 1), V(i, 2)));
+  for (int f = 0; f < F.rows(); ++f) {
+    const Mesh::Vertex_index a(F(f, 0)), b(F(f, 1)), c(F(f, 2));
+    if (CGAL::collinear(mesh.point(a), mesh.point(b), mesh.point(c))) continue;
+    if (mesh.add_face(a, b, c) == Mesh::null_face()) {
+      throw InputError("self-intersection count: face " + std::to_string(f) + " makes the mesh non-manifold");
+    }
+  }
+  std::vector<std::pair<Face, Face>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(pairs));
+  if (faces_involved) {
+    std::vector<Face> faces;
+    for (const auto& [f, g] : pairs) {
+      faces.push_back(f);
+      faces.push_back(g);
+    }
+    std::sort(faces.begin(), faces.end());
+    *faces_involved = static_cast<long>(std::unique(faces.begin(), faces.end()) - faces.begin());
+  }
+  return static_cast<long>(pairs.size());
+}
+
+}  // namespace gp

@@ -1,0 +1,237 @@
+// The truth's own figures and search: self-contact pairs (against a brute-force search), CGAL's self-intersection
+// count, edge strain against the rest mesh, the sequence's pre-roll marker, and the garment fitted to its body.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "garment_prediction/core/garment/garment_skinner.h"
+#include "garment_prediction/core/mesh/closest_point.h"
+#include "garment_prediction/core/mesh/self_intersection.h"
+#include "garment_prediction/core/physics/body_collider.h"
+#include "garment_prediction/core/physics/cloth_quality.h"
+#include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/cloth_sequence.h"
+#include "garment_prediction/core/physics/self_contact.h"
+#include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/h5_io.h"
+#include "test_util.h"
+
+namespace {
+
+/// A grid of nx x ny vertices, `spacing` apart, crumpled by seeded noise of `noise_m` in every coordinate.
+gp::TriangleMesh crumpledGrid(int nx, int ny, double spacing, double noise_m, unsigned seed) {
+  gp::TriangleMesh m = gp::makeGrid(nx, ny, spacing * (nx - 1), spacing * (ny - 1), Eigen::Vector3d::Zero(),
+                                    Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-noise_m, noise_m);
+  for (int i = 0; i < m.V.rows(); ++i) m.V.row(i) += Eigen::RowVector3d(u(rng), u(rng), u(rng));
+  return m;
+}
+
+/// Two copies of `m`, the second moved by `offset`, as one mesh.
+gp::TriangleMesh twoLayers(const gp::TriangleMesh& m, const Eigen::Vector3d& offset) {
+  gp::TriangleMesh out;
+  const int n = static_cast<int>(m.V.rows());
+  out.V.resize(2 * n, 3);
+  out.V.topRows(n) = m.V;
+  out.V.bottomRows(n) = m.V.rowwise() + offset.transpose();
+  out.F.resize(2 * m.F.rows(), 3);
+  out.F.topRows(m.F.rows()) = m.F;
+  out.F.bottomRows(m.F.rows()) = m.F.array() + n;
+  return out;
+}
+
+TEST(SelfContact, FindsExactlyTheBruteForcePairs) {
+  // Two crumpled layers 3 mm apart: every pair within 4 mm, as an all-pairs search finds them (a hash that missed
+  // a neighbouring cell, or a box not grown by the radius, loses pairs here).
+  const gp::TriangleMesh m = twoLayers(crumpledGrid(12, 10, 0.01, 0.002, 7), Eigen::Vector3d(0.002, 0.001, 0.003));
+  const double r = 0.004;
+  gp::SelfContactFinder finder(m.F, static_cast<int>(m.V.rows()));
+  finder.find(m.V, r);
+  std::set<std::pair<int, int>> vt, vt_brute;
+  for (const auto& c : finder.pointTriangle()) {
+    vt.insert({c.vertex, c.face});
+    const Eigen::Vector3d q = c.barycentric[0] * m.V.row(m.F(c.face, 0)).transpose() +
+                              c.barycentric[1] * m.V.row(m.F(c.face, 1)).transpose() +
+                              c.barycentric[2] * m.V.row(m.F(c.face, 2)).transpose();
+    EXPECT_NEAR((q - m.V.row(c.vertex).transpose()).norm(), c.distance_m, 1e-12);
+  }
+  for (int i = 0; i < m.V.rows(); ++i) {
+    for (int f = 0; f < m.F.rows(); ++f) {
+      if (m.F(f, 0) == i || m.F(f, 1) == i || m.F(f, 2) == i) continue;
+      const Eigen::Vector3d p = m.V.row(i), a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+      const Eigen::Vector3d w = gp::closestPointBarycentric(p, a, b, c);
+      if ((p - (w[0] * a + w[1] * b + w[2] * c)).norm() < r) vt_brute.insert({i, f});
+    }
+  }
+  EXPECT_GT(vt_brute.size(), m.V.rows() / 2);
+  EXPECT_EQ(vt, vt_brute);
+
+  std::set<std::pair<int, int>> ee, ee_brute;
+  for (const auto& c : finder.edgeEdge()) ee.insert({c.edge_a, c.edge_b});
+  const auto& E = finder.edges();
+  for (size_t e = 0; e < E.size(); ++e) {
+    for (size_t g = e + 1; g < E.size(); ++g) {
+      if (E[e][0] == E[g][0] || E[e][0] == E[g][1] || E[e][1] == E[g][0] || E[e][1] == E[g][1]) continue;
+      const Eigen::Vector3d p0 = m.V.row(E[e][0]), p1 = m.V.row(E[e][1]), q0 = m.V.row(E[g][0]), q1 = m.V.row(E[g][1]);
+      const Eigen::Vector2d st = gp::closestSegmentParameters(p0, p1, q0, q1);
+      if (((p0 + st[0] * (p1 - p0)) - (q0 + st[1] * (q1 - q0))).norm() < r) ee_brute.insert({int(e), int(g)});
+    }
+  }
+  EXPECT_GT(ee_brute.size(), E.size() / 2);
+  EXPECT_EQ(ee, ee_brute);
+}
+
+TEST(SelfContact, LeavesOutItsOwnStructureAndFarLayers) {
+  // One flat sheet: every vertex is within the radius of its own triangles and edges, none of which is contact.
+  const gp::TriangleMesh flat = crumpledGrid(8, 8, 0.01, 0.0, 1);
+  gp::SelfContactFinder finder(flat.F, static_cast<int>(flat.V.rows()));
+  finder.find(flat.V, 0.004);
+  EXPECT_TRUE(finder.pointTriangle().empty());
+  EXPECT_TRUE(finder.edgeEdge().empty());
+  // Two layers 6 mm apart, radius 4 mm: nothing.
+  const gp::TriangleMesh far = twoLayers(flat, Eigen::Vector3d(0, 0, 0.006));
+  gp::SelfContactFinder far_finder(far.F, static_cast<int>(far.V.rows()));
+  far_finder.find(far.V, 0.004);
+  EXPECT_TRUE(far_finder.pointTriangle().empty());
+  EXPECT_TRUE(far_finder.edgeEdge().empty());
+  EXPECT_THROW(far_finder.find(flat.V, 0.004), gp::InputError);  // wrong row count
+}
+
+TEST(SelfContact, SegmentParametersOfCrossingAndParallelSegments) {
+  // Crossing at right angles 1 cm apart: the middles.
+  const Eigen::Vector2d st = gp::closestSegmentParameters({-1, 0, 0}, {1, 0, 0}, {0, -1, 0.01}, {0, 1, 0.01});
+  EXPECT_NEAR(st[0], 0.5, 1e-12);
+  EXPECT_NEAR(st[1], 0.5, 1e-12);
+  // Past the end of one: clamped to it.
+  const Eigen::Vector2d end = gp::closestSegmentParameters({0, 0, 0}, {1, 0, 0}, {2, -1, 0}, {2, 1, 0});
+  EXPECT_DOUBLE_EQ(end[0], 1.0);
+  EXPECT_NEAR(end[1], 0.5, 1e-12);
+  // Parallel, overlapping: a pair at the true distance.
+  const Eigen::Vector3d p0(0, 0, 0), p1(1, 0, 0), q0(0.5, 0.2, 0), q1(1.5, 0.2, 0);
+  const Eigen::Vector2d par = gp::closestSegmentParameters(p0, p1, q0, q1);
+  EXPECT_NEAR(((p0 + par[0] * (p1 - p0)) - (q0 + par[1] * (q1 - q0))).norm(), 0.2, 1e-12);
+}
+
+TEST(SelfIntersection, CountsCrossingFacesOnly) {
+  const gp::TriangleMesh flat = crumpledGrid(6, 6, 0.01, 0.0, 1);
+  EXPECT_EQ(gp::countSelfIntersections(flat.V, flat.F), 0);
+  // Two layers apart: none; the second layer tilted through the first: pairs, and faces in them.
+  const gp::TriangleMesh apart = twoLayers(flat, Eigen::Vector3d(0, 0, 0.003));
+  EXPECT_EQ(gp::countSelfIntersections(apart.V, apart.F), 0);
+  gp::TriangleMesh crossing = apart;
+  const int n = static_cast<int>(flat.V.rows());
+  for (int i = n; i < 2 * n; ++i) crossing.V(i, 2) = 0.02 * (crossing.V(i, 0) - 0.025);  // through z = 0 at x = 2.5 cm
+  long faces = 0;
+  const long pairs = gp::countSelfIntersections(crossing.V, crossing.F, &faces);
+  EXPECT_GT(pairs, 0);
+  EXPECT_GE(faces, 2);
+  EXPECT_LE(faces, 2 * pairs);
+  // One sheet folded back onto itself: the folded half just under the other is no intersection; the same half
+  // rising through it is.
+  gp::TriangleMesh folded = flat, through = flat;
+  for (int i = 0; i < n; ++i) {
+    const double x = flat.V(i, 0);
+    if (x > 0.025) {
+      folded.V(i, 0) = through.V(i, 0) = 0.05 - x;
+      folded.V(i, 2) = -0.002;
+      through.V(i, 2) = -0.002 + 0.2 * (x - 0.025);
+    }
+  }
+  EXPECT_EQ(gp::countSelfIntersections(folded.V, folded.F), 0);
+  EXPECT_GT(gp::countSelfIntersections(through.V, through.F), 0);
+  EXPECT_THROW(gp::countSelfIntersections(gp::MatrixX3dR::Constant(4, 3, NAN), gp_test::quad(gp::MatrixX3dR::Zero(4, 3)).F),
+               gp::InputError);
+}
+
+TEST(ClothQuality, CountsTornEdgesAgainstTheRestLengths) {
+  const gp::TriangleMesh rest = crumpledGrid(5, 4, 0.01, 0.0, 1);
+  gp::ClothQualityMeter meter(rest);
+  const gp::ClothQuality same = meter.measure(rest.V, true);
+  EXPECT_EQ(same.edges_over_2, 0);
+  EXPECT_EQ(same.max_strain, 0.0);
+  EXPECT_EQ(same.self_intersections, 0);
+  // Stretched 2.5x along x: the 4 x 4 horizontal edges and the 12 diagonals (sqrt(2.5^2 + 1) / sqrt(2) = 1.9x) are
+  // over 1.5x, the horizontal ones alone over 2x; the vertical ones are not stretched.
+  gp::MatrixX3dR X = rest.V;
+  X.col(0) *= 2.5;
+  const gp::ClothQuality q = meter.measure(X, false);
+  EXPECT_EQ(q.edges_over_2, 16);
+  EXPECT_EQ(q.edges_over_1_5, 28);
+  EXPECT_NEAR(q.max_strain, 1.5, 1e-12);
+  EXPECT_EQ(q.self_intersections, -1);
+  EXPECT_THROW(meter.measure(X.topRows(3), false), gp::InputError);
+}
+
+TEST(ClothSequence, RecordsTheFirstMotionFrameAndReadsOldFilesAsZero) {
+  gp::ClothSequence s;
+  s.rest = crumpledGrid(3, 3, 0.01, 0.0, 1);
+  s.fps = 30;
+  for (int t = 0; t < 4; ++t) s.frames.push_back(s.rest.V.cast<float>());
+  s.first_motion_frame = 3;
+  const std::string path = gp_test::tmpPath("first_motion.h5");
+  gp::saveSequence(s, path);
+  const gp::ClothSequence back = gp::loadSequence(path);
+  EXPECT_EQ(back.first_motion_frame, 3);
+  EXPECT_TRUE(back.first_motion_frame_recorded);
+  s.first_motion_frame = 5;
+  EXPECT_THROW(gp::saveSequence(s, gp_test::tmpPath("first_motion_bad.h5")), gp::InputError);
+  // A file without the attribute (made before it): 0, and said so; one whose attribute is not a frame count: refused.
+  auto writeOld = [&](const std::string& name, const std::string& first) {
+    gp::H5Writer out(gp_test::tmpPath(name));
+    std::vector<float> positions;
+    for (const auto& f : s.frames) positions.insert(positions.end(), f.data(), f.data() + f.size());
+    out.writeDoubles("rest_vertices", s.rest.V.data(), {static_cast<size_t>(s.rest.V.rows()), 3});
+    out.writeInts("faces", s.rest.F.data(), {static_cast<size_t>(s.rest.F.rows()), 3});
+    out.writeFloats("positions", positions.data(), {s.frames.size(), static_cast<size_t>(s.rest.V.rows()), 3});
+    out.setAttribute("fps", 30.0);
+    if (!first.empty()) out.setAttribute("first_motion_frame", first);
+    out.commit();
+  };
+  writeOld("first_motion_old.h5", "");
+  const gp::ClothSequence old = gp::loadSequence(gp_test::tmpPath("first_motion_old.h5"));
+  EXPECT_EQ(old.first_motion_frame, 0);
+  EXPECT_FALSE(old.first_motion_frame_recorded);
+  writeOld("first_motion_junk.h5", "3x");
+  EXPECT_THROW(gp::loadSequence(gp_test::tmpPath("first_motion_junk.h5")), gp::FileError);
+}
+
+/// The long sleeves' scene on a broad body (the training plan's shape 0), fitted or not, before its first step.
+gp::SceneConfig broadBodyScene(bool fit) {
+  gp::SceneConfig c = gp::loadScene(gp_test::sourcePath("config/scenes/long_sleeves.yaml"), gp_test::sourcePath(""));
+  gp::Betas b = gp::Betas::Zero();
+  b[0] = 0.8, b[1] = 0.5, b[2] = 0.6, b[5] = 1.0, b[6] = -0.8;
+  c.betas = b;
+  c.motion = "procedural:walk";
+  c.fit_to_body = fit;
+  c.settle_s = 0.5;
+  return c;
+}
+
+TEST(ClothScene, FitsTheGarmentToTheBodyItIsSimulatedOn) {
+  // Fitted: the garment's rest state is graded to the broad body, so its start is outside the body by about the
+  // garment's ease; bound at the broad body as it is (the old way), the template's shirt starts inside it.
+  int inside[2] = {0, 0};
+  for (const bool fit : {true, false}) {
+    const gp::ClothScene scene(broadBodyScene(fit));
+    EXPECT_EQ(scene.restMesh().V, scene.solver().positions());
+    auto collider = gp::makeBodyCollider(*scene.body());
+    collider->setPose(scene.body()->skeleton(*scene.bodyPose()).skinning);
+    const gp::MatrixX3dR& X = scene.solver().positions();
+    collider->selectCandidates(X, 0.05);
+    for (int i = 0; i < X.rows(); ++i) {
+      gp::BodyContact c;
+      if (collider->query(i, X.row(i).transpose(), c) && c.distance_m < 0.002) ++inside[fit ? 0 : 1];
+    }
+    EXPECT_EQ(scene.firstMotionFrame(), 45);  // 1 s ramp and 0.5 s hold at 30 Hz
+  }
+  EXPECT_LT(inside[0], 20);
+  EXPECT_GT(inside[1], 200);
+}
+
+}  // namespace
