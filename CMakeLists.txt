@@ -48,6 +48,7 @@ add_library(garment_prediction_core
   src/core/util/adaptive_threads.cpp
   src/core/util/atomic_file.cpp
   src/core/physics/body_collider.cpp
+  src/core/body/arm_clearance.cpp
   src/core/body/body_model.cpp
   src/core/body/body_primitive.cpp
   src/core/physics/bullet_cloth.cpp

@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "garment_prediction/core/body/arm_clearance.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
 #include "garment_prediction/core/mesh/closest_point.h"
 #include "garment_prediction/core/mesh/self_intersection.h"
@@ -232,6 +233,48 @@ TEST(ClothScene, FitsTheGarmentToTheBodyItIsSimulatedOn) {
   }
   EXPECT_LT(inside[0], 20);
   EXPECT_GT(inside[1], 200);
+}
+
+}  // namespace
+
+namespace {
+
+/// The mannequin with its arms lowered to its sides by `angle` from the T-pose (pi/2: straight down).
+gp::SmplPose armsLowered(double angle) {
+  gp::SmplPose p;
+  p.pose_rad.segment<3>(3 * 16) = Eigen::Vector3d(0, 0, -angle);  // left arm (+x) down
+  p.pose_rad.segment<3>(3 * 17) = Eigen::Vector3d(0, 0, angle);   // right arm (-x) down
+  return p;
+}
+
+TEST(ArmClearance, OpensArmsThatSinkIntoTheTrunkByTheLeastAngle) {
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::SmplPose down = armsLowered(M_PI / 2);
+  // Straight down, the mannequin's arms are inside its torso; the T-pose's are far from it.
+  EXPECT_LT(gp::armTrunkGap(body, down, 0, 0.012), -0.01);
+  EXPECT_LT(gp::armTrunkGap(body, down, 1, 0.012), -0.01);
+  gp::ArmClearanceConfig c;
+  std::array<double, 2> opened{};
+  const gp::SmplPose out = gp::separateArms(body, down, c, &opened);
+  for (int side = 0; side < 2; ++side) {
+    const double gap = gp::armTrunkGap(body, out, side, c.clearance_m);
+    EXPECT_GE(gap, c.clearance_m);
+    EXPECT_LT(gap, c.clearance_m + 1e-3);  // the least angle: not opened past the clearance
+    EXPECT_GT(opened[side], 0.05);
+  }
+  EXPECT_NEAR(opened[0], opened[1], 1e-6);  // the mannequin is symmetric
+  // Only the shoulders change.
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    if (j == 16 || j == 17) continue;
+    EXPECT_EQ(out.pose_rad.segment<3>(3 * j), down.pose_rad.segment<3>(3 * j)) << "joint " << j;
+  }
+  // Poses already clear are left alone, and so is a body without primitives.
+  const gp::SmplPose tpose;
+  const gp::SmplPose same = gp::separateArms(body, tpose, c, &opened);
+  EXPECT_EQ(same.pose_rad, tpose.pose_rad);
+  EXPECT_EQ(opened[0], 0.0);
+  // The same pose always gives the same body (the scene's truth and the model's input agree).
+  EXPECT_EQ(gp::separateArms(body, down, c).pose_rad, out.pose_rad);
 }
 
 }  // namespace

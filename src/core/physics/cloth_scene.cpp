@@ -97,6 +97,7 @@ std::string sceneToYaml(const SceneConfig& c) {
     out << YAML::Key << "ramp_s" << YAML::Value << c.ramp_s;
     out << YAML::Key << "settle_s" << YAML::Value << c.settle_s;
     out << YAML::Key << "fit_to_body" << YAML::Value << c.fit_to_body;
+    out << YAML::Key << "arm_clearance_m" << YAML::Value << c.arm_clearance_m;
     out << YAML::Key << "motion_start_s" << YAML::Value << c.motion_start_s;
     out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
     if (c.betas) {
@@ -188,6 +189,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "ramp_s") c.ramp_s = v.as<double>();
       else if (key == "settle_s") c.settle_s = v.as<double>();
       else if (key == "fit_to_body") c.fit_to_body = v.as<bool>();
+      else if (key == "arm_clearance_m") c.arm_clearance_m = v.as<double>();
       else if (key == "motion_start_s") c.motion_start_s = v.as<double>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
       else if (key == "betas") {
@@ -217,6 +219,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.ball_radius_m) && c.ball_radius_m > 0, "ball_radius_m must be positive");
   require(std::isfinite(c.ramp_s) && c.ramp_s >= 0, "ramp_s must be non-negative");
   require(std::isfinite(c.settle_s) && c.settle_s >= 0, "settle_s must be non-negative");
+  require(std::isfinite(c.arm_clearance_m) && c.arm_clearance_m >= 0, "arm_clearance_m must be non-negative");
   require(std::isfinite(c.motion_start_s) && c.motion_start_s >= 0, "motion_start_s must be non-negative");
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
@@ -330,6 +333,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
         skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
       }
       collider_ = makeBodyCollider(*body_);
+      for (SmplPose& p : motion_.frames) p = openedArms(p);
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
       rest_ = TriangleMesh{skinned_.cast<double>(), skinner_->restMesh().F};
@@ -362,6 +366,13 @@ SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
   rest.pose_rad.head<3>() = target.pose_rad.head<3>();
   const double x = std::max(0.0, t_s) / config_.ramp_s;
   return interpolatePoses(rest, target, x * x * (3.0 - 2.0 * x));
+}
+
+SmplPose ClothScene::openedArms(const SmplPose& pose) const {
+  if (!(config_.arm_clearance_m > 0)) return pose;
+  ArmClearanceConfig c;
+  c.clearance_m = config_.arm_clearance_m;
+  return separateArms(*body_, pose, c);
 }
 
 int ClothScene::firstMotionFrame() const {
@@ -400,11 +411,11 @@ void ClothScene::drivePose(const SmplPose& pose) {
         return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;
       });
     }
-    placeGarmentAtRest(pose);
+    placeGarmentAtRest(openedArms(pose));
     solver_->reset(skinned_.cast<double>());
     drive_start_frame_ = frame_;
   }
-  driven_ = pose;
+  driven_ = openedArms(pose);
 }
 
 void ClothScene::step() {

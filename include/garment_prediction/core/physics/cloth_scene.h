@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "garment_prediction/core/body/arm_clearance.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
 #include "garment_prediction/core/motion/motion.h"
@@ -54,6 +55,10 @@ struct SceneConfig {
   /// (rest lengths, bending rest angles) is the fitted garment's. Off: bound at the target body as it is (a
   /// broader body starts inside a shirt made for the template; sequences made before the fit).
   bool fit_to_body = true;
+  /// Every pose's shoulders opened so that the arms keep this gap from the trunk (arm_clearance.h): a lowered arm
+  /// of the mannequin sinks into its torso and pinches the cloth between them. The sequence records the opened
+  /// poses (the body the cloth met) [m]; 0: the motion as it is.
+  double arm_clearance_m = 0.0;
   /// Where in the motion the scene starts (its first frame is the motion's frame nearest this time) [s]: later
   /// windows of one capture. Must be before the motion's end.
   double motion_start_s = 0.0;
@@ -113,6 +118,8 @@ class ClothScene {
   /// `target` blended from its rest pose (same root) by the ramp at `t_s` seconds after the start.
   SmplPose ramped(const SmplPose& target, double t_s) const;
   void placeGarmentAtRest(const SmplPose& pose);
+  /// `pose` with the arms apart from the trunk by config.arm_clearance_m (as it is if 0).
+  SmplPose openedArms(const SmplPose& pose) const;
 
   SceneConfig config_;
   TriangleMesh rest_;

@@ -1,0 +1,32 @@
+#pragma once
+// Opening the body's own interpenetration before cloth meets it: a capsule mannequin's lowered arm sinks into its
+// torso (the mannequin's upper arm, 5 cm in radius, hangs 4 cm inside the torso's side), and the cloth between
+// them has no place to be: it is pinched and torn. Learned simulators move such arms apart in preprocessing (HOOD,
+// Grigorev et al. 2023); here each shoulder of a pose is turned outward, about the axis across the arm and the
+// body's side, by the least angle that keeps the arm's primitives a clearance outside the trunk's. The result is a
+// function of the pose alone (smooth where the pose is), so the same pose always becomes the same body.
+
+#include <array>
+
+#include "garment_prediction/core/body/smpl_body.h"
+
+namespace gp {
+
+struct ArmClearanceConfig {
+  double clearance_m = 0.012;    ///< the gap kept between arm and trunk primitives [m], >= 0 (0: off)
+  double max_angle_rad = 0.6;    ///< the most a shoulder is opened [rad] (a pose needing more keeps this)
+  int bisection_steps = 14;      ///< the angle's bisection (0.6 rad / 2^14: 0.04 mrad)
+};
+
+/// Smallest gap between the arm primitives (upper arm, forearm, hand) on `side` (0 left, 1 right) and the trunk
+/// primitives (torso, hips) at `pose` [m], negative where they overlap, taken along the arm's axes where they are
+/// clear of the trunk by `clearance_m` in the rest pose (the T-pose: the arm's root joins the trunk at the
+/// shoulder in every pose); +inf for a body without primitives.
+double armTrunkGap(const SmplBody& body, const SmplPose& pose, int side, double clearance_m);
+
+/// `pose` with each shoulder opened so that armTrunkGap >= config.clearance_m (unchanged where it already is,
+/// and for bodies without primitives, e.g. a real SMPL); `opened_rad`, if given, gets the angle added per side.
+SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClearanceConfig& config,
+                      std::array<double, 2>* opened_rad = nullptr);
+
+}  // namespace gp
