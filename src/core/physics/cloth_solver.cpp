@@ -8,6 +8,8 @@
 #include <queue>
 
 #include "cloth_solver_projective.h"
+#include "solver/cloth_state.h"
+#include "solver/contact_planes.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
@@ -40,35 +42,39 @@ void validateSolverConfig(const SolverConfig& c) {
 }
 
 ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
-    : material_(material), config_(config) {
+    : state_(std::make_unique<ClothState>()) {
+  ClothState& state = *state_;
+  state.material = material;
+  state.config = config;
   validateMesh(rest, "cloth rest mesh");
-  validateMaterial(material_);
-  validateSolverConfig(config_);
-  thread_choice_ = AdaptiveThreads(config_.threads, config_.adapt_threads);
-  threads_ = thread_choice_.threads();
+  validateMaterial(state.material);
+  validateSolverConfig(state.config);
+  thread_choice_ = AdaptiveThreads(state.config.threads, state.config.adapt_threads);
+  state.threads = thread_choice_.threads();
   F_ = rest.F;
-  X_ = rest.V;
-  X_prev_ = X_;
-  P_ = X_;
-  Vel_.setZero(X_.rows(), 3);
+  MatrixX3dR& X = state.X;
+  X = rest.V;
+  state.P = X;
+  Vel_.setZero(X.rows(), 3);
   // Lumped masses: a third of each incident triangle.
-  mass_.setZero(X_.rows());
+  Eigen::VectorXd& mass = state.mass;
+  mass.setZero(X.rows());
   for (int f = 0; f < F_.rows(); ++f) {
-    const Eigen::Vector3d a = X_.row(F_(f, 0)), b = X_.row(F_(f, 1)), c = X_.row(F_(f, 2));
-    const double m = material_.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
-    for (int k = 0; k < 3; ++k) mass_[F_(f, k)] += m;
+    const Eigen::Vector3d a = X.row(F_(f, 0)), b = X.row(F_(f, 1)), c = X.row(F_(f, 2));
+    const double m = state.material.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
+    for (int k = 0; k < 3; ++k) mass[F_(f, k)] += m;
   }
-  for (int v = 0; v < X_.rows(); ++v) {
+  for (int v = 0; v < X.rows(); ++v) {
     // Its inverse mass would be infinite, and the vertex NaN within a few steps.
-    if (!(mass_[v] > 0)) throw InputError("cloth rest mesh: vertex " + std::to_string(v) + " is in no face");
+    if (!(mass[v] > 0)) throw InputError("cloth rest mesh: vertex " + std::to_string(v) + " is in no face");
   }
-  inv_mass_ = mass_.cwiseInverse();
+  state.inv_mass = mass.cwiseInverse();
   // Faces around each vertex (CSR), to gather per-triangle forces without two threads writing one vertex.
-  vertex_face_begin_.assign(X_.rows() + 1, 0);
+  vertex_face_begin_.assign(X.rows() + 1, 0);
   for (int f = 0; f < F_.rows(); ++f) {
     for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F_(f, k) + 1];
   }
-  for (int v = 0; v < X_.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
+  for (int v = 0; v < X.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
   vertex_faces_.resize(3 * F_.rows());
   std::vector<int> fill(vertex_face_begin_.begin(), vertex_face_begin_.end() - 1);
   for (int f = 0; f < F_.rows(); ++f) {
@@ -78,11 +84,28 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   buildConstraints(rest);
   orderConstraints();
   buildImplicit();
-  strain_.resize(edges_.size());
-  held_in_step_.assign(X_.rows(), 0);
+  strain_.resize(state.edges.size());
+  held_in_step_.assign(X.rows(), 0);
 }
 
+ClothSolver::~ClothSolver() = default;
+
+const std::vector<int>& ClothSolver::pinned() const { return state_->pinned; }
+void ClothSolver::setPlanes(std::vector<PlaneCollider> planes) { state_->planes = std::move(planes); }
+void ClothSolver::setSpheres(std::vector<SphereCollider> spheres) { state_->spheres = std::move(spheres); }
+void ClothSolver::setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at) {
+  state_->body = std::move(body);
+  pose_at_ = std::move(pose_at);
+}
+const MatrixX3dR& ClothSolver::positions() const { return state_->X; }
+const SolverConfig& ClothSolver::config() const { return state_->config; }
+int ClothSolver::threadsInUse() const { return state_->threads; }
+const ClothMaterial& ClothSolver::material() const { return state_->material; }
+
 void ClothSolver::buildConstraints(const TriangleMesh& rest) {
+  ClothState& state = *state_;
+  std::vector<ClothEdge>& edges = state.edges;
+  std::vector<ClothBend>& bends = state.bends;
   // Edges with their (up to two) opposite vertices.
   std::map<std::pair<int, int>, std::array<int, 2>> opposite;
   for (int f = 0; f < F_.rows(); ++f) {
@@ -99,12 +122,12 @@ void ClothSolver::buildConstraints(const TriangleMesh& rest) {
       }
     }
   }
-  edges_.clear();
-  bends_.clear();
+  edges.clear();
+  bends.clear();
   for (const auto& e : opposite) {
     const int a = e.first.first, b = e.first.second;
-    edges_.push_back({a, b, (rest.V.row(a) - rest.V.row(b)).norm()});
-    if (e.second[1] < 0 || material_.bend_stiffness_nm <= 0) continue;
+    edges.push_back({a, b, (rest.V.row(a) - rest.V.row(b)).norm()});
+    if (e.second[1] < 0 || state.material.bend_stiffness_nm <= 0) continue;
     // Isometric bending (Bergou et al. 2006): x0, x1 the edge, x2, x3 the opposite vertices.
     const Eigen::Vector3d x0 = rest.V.row(a), x1 = rest.V.row(b), x2 = rest.V.row(e.second[0]),
                           x3 = rest.V.row(e.second[1]);
@@ -112,29 +135,33 @@ void ClothSolver::buildConstraints(const TriangleMesh& rest) {
     const double c01 = cotangent(e0, e1), c02 = cotangent(e0, e2), c03 = cotangent(-e0, e3), c04 = cotangent(-e0, e4);
     const double area = 0.5 * (e0.cross(e1).norm() + e0.cross(e2).norm());
     if (area <= 0) continue;
-    Bend bend;
+    ClothBend bend;
     bend.v = {a, b, e.second[0], e.second[1]};
     bend.K = {c03 + c04, c01 + c02, -c01 - c03, -c02 - c04};
     bend.rest_curvature = (bend.K[0] * x0 + bend.K[1] * x1 + bend.K[2] * x2 + bend.K[3] * x3).norm();
-    bend.compliance = area / (3.0 * material_.bend_stiffness_nm);
-    bends_.push_back(bend);
+    bend.compliance = area / (3.0 * state.material.bend_stiffness_nm);
+    bends.push_back(bend);
   }
 }
 
 void ClothSolver::orderConstraints() {
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  std::vector<ClothEdge>& edges = state.edges;
+  std::vector<ClothBend>& bends = state.bends;
   // Gauss-Seidel propagates support along the order it visits constraints: visit them from where the cloth is
   // held towards where it hangs, so one sweep carries the load the whole way. Held = pinned vertices (hop
   // distance from them) or, with no pins, the top of the cloth (cloth on a body hangs from its highest parts).
-  const int n = static_cast<int>(X_.rows());
+  const int n = static_cast<int>(X.rows());
   std::vector<double> key(n);
-  if (!pinned_.empty()) {
+  if (!state.pinned.empty()) {
     std::vector<std::vector<int>> adj(n);
-    for (const Edge& e : edges_) {
+    for (const ClothEdge& e : edges) {
       adj[e.a].push_back(e.b);
       adj[e.b].push_back(e.a);
     }
     std::vector<int> hops(n, n), queue;
-    for (int v : pinned_) {
+    for (int v : state.pinned) {
       hops[v] = 0;
       queue.push_back(v);
     }
@@ -148,7 +175,7 @@ void ClothSolver::orderConstraints() {
     }
     for (int v = 0; v < n; ++v) key[v] = hops[v];
   } else {
-    for (int v = 0; v < n; ++v) key[v] = -X_(v, 1);
+    for (int v = 0; v < n; ++v) key[v] = -X(v, 1);
   }
   // Two halves for the two threads, split across the direction support flows in (so each half still sweeps from
   // where it is held): along the pins' longest extent (a flag's pole: top and bottom halves), or with no pins
@@ -156,19 +183,19 @@ void ClothSolver::orderConstraints() {
   // parallel with the other half's; those spanning both run after, in order. The split depends only on the
   // rest mesh, so results do not depend on the thread count.
   int axis = 0;
-  if (!pinned_.empty()) {
-    Eigen::Vector3d lo = X_.row(pinned_[0]).transpose(), hi = lo;
-    for (int v : pinned_) {
-      lo = lo.cwiseMin(X_.row(v).transpose());
-      hi = hi.cwiseMax(X_.row(v).transpose());
+  if (!state.pinned.empty()) {
+    Eigen::Vector3d lo = X.row(state.pinned[0]).transpose(), hi = lo;
+    for (int v : state.pinned) {
+      lo = lo.cwiseMin(X.row(v).transpose());
+      hi = hi.cwiseMax(X.row(v).transpose());
     }
     (hi - lo).maxCoeff(&axis);
   } else {
-    const Eigen::Vector3d extent = X_.colwise().maxCoeff() - X_.colwise().minCoeff();
+    const Eigen::Vector3d extent = X.colwise().maxCoeff() - X.colwise().minCoeff();
     axis = extent.z() > extent.x() ? 2 : 0;
   }
   std::vector<double> coord(n);
-  for (int v = 0; v < n; ++v) coord[v] = X_(v, axis);
+  for (int v = 0; v < n; ++v) coord[v] = X(v, axis);
   std::vector<double> sorted = coord;
   std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
   const double median = sorted[n / 2];
@@ -179,37 +206,41 @@ void ClothSolver::orderConstraints() {
     for (int v : verts) if (half[v] != p) return 2;
     return p;
   };
-  auto edge_part = [&](const Edge& e) { return part(std::array<int, 2>{e.a, e.b}); };
-  auto edge_key = [&](const Edge& e) { return std::min(key[e.a], key[e.b]); };
-  std::stable_sort(edges_.begin(), edges_.end(), [&](const Edge& x, const Edge& y) {
+  auto edge_part = [&](const ClothEdge& e) { return part(std::array<int, 2>{e.a, e.b}); };
+  auto edge_key = [&](const ClothEdge& e) { return std::min(key[e.a], key[e.b]); };
+  std::stable_sort(edges.begin(), edges.end(), [&](const ClothEdge& x, const ClothEdge& y) {
     const int px = edge_part(x), py = edge_part(y);
     return px != py ? px < py : edge_key(x) < edge_key(y);
   });
-  auto bend_key = [&](const Bend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
-  std::stable_sort(bends_.begin(), bends_.end(), [&](const Bend& x, const Bend& y) {
+  auto bend_key = [&](const ClothBend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
+  std::stable_sort(bends.begin(), bends.end(), [&](const ClothBend& x, const ClothBend& y) {
     const int px = part(x.v), py = part(y.v);
     return px != py ? px < py : bend_key(x) < bend_key(y);
   });
-  edge_part_begin_.fill(static_cast<int>(edges_.size()));
-  bend_part_begin_.fill(static_cast<int>(bends_.size()));
-  for (int k = static_cast<int>(edges_.size()) - 1; k >= 0; --k) {
-    for (int p = edge_part(edges_[k]); p >= 0; --p) edge_part_begin_[p] = k;
+  state.edge_part_begin.fill(static_cast<int>(edges.size()));
+  state.bend_part_begin.fill(static_cast<int>(bends.size()));
+  for (int k = static_cast<int>(edges.size()) - 1; k >= 0; --k) {
+    for (int p = edge_part(edges[k]); p >= 0; --p) state.edge_part_begin[p] = k;
   }
-  for (int k = static_cast<int>(bends_.size()) - 1; k >= 0; --k) {
-    for (int p = part(bends_[k].v); p >= 0; --p) bend_part_begin_[p] = k;
+  for (int k = static_cast<int>(bends.size()) - 1; k >= 0; --k) {
+    for (int p = part(bends[k].v); p >= 0; --p) state.bend_part_begin[p] = k;
   }
 }
 
 void ClothSolver::setPinned(const std::vector<int>& vertices) {
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  Eigen::VectorXd& mass = state.mass;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
   for (int v : vertices) {
-    if (v < 0 || v >= X_.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
+    if (v < 0 || v >= X.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
   }
-  inv_mass_ = mass_.cwiseInverse();
-  pinned_ = vertices;
-  pin_from_.resize(pinned_.size(), 3);
-  for (size_t k = 0; k < pinned_.size(); ++k) {
-    pin_from_.row(k) = X_.row(pinned_[k]);
-    inv_mass_[pinned_[k]] = 0.0;
+  inv_mass = mass.cwiseInverse();
+  state.pinned = vertices;
+  pin_from_.resize(state.pinned.size(), 3);
+  for (size_t k = 0; k < state.pinned.size(); ++k) {
+    pin_from_.row(k) = X.row(state.pinned[k]);
+    inv_mass[state.pinned[k]] = 0.0;
   }
   pin_to_ = pin_from_;
   orderConstraints();
@@ -218,10 +249,14 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
 }
 
 void ClothSolver::buildTethers() {
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
+  std::vector<ClothEdge>& edges = state.edges;
   // Each free vertex to its nearest pin along the cloth (Dijkstra over the rest edges from all pins at once).
-  const int n = static_cast<int>(X_.rows());
+  const int n = static_cast<int>(X.rows());
   std::vector<std::vector<std::pair<int, double>>> adj(n);
-  for (const Edge& e : edges_) {
+  for (const ClothEdge& e : edges) {
     adj[e.a].push_back({e.b, e.rest});
     adj[e.b].push_back({e.a, e.rest});
   }
@@ -229,7 +264,7 @@ void ClothSolver::buildTethers() {
   std::vector<int> nearest(n, -1);
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int v : pinned_) {
+  for (int v : state.pinned) {
     dist[v] = 0.0;
     nearest[v] = v;
     queue.push({0.0, v});
@@ -248,108 +283,123 @@ void ClothSolver::buildTethers() {
   }
   tethers_.clear();
   for (int v = 0; v < n; ++v) {
-    if (inv_mass_[v] != 0.0 && nearest[v] >= 0) tethers_.push_back({v, nearest[v], dist[v]});
+    if (inv_mass[v] != 0.0 && nearest[v] >= 0) tethers_.push_back({v, nearest[v], dist[v]});
   }
 }
 
 void ClothSolver::solveTethers() {
-#pragma omp parallel for schedule(static) num_threads(threads_)
+  ClothState& state = *state_;
+  MatrixX3dR& P = state.P;
+#pragma omp parallel for schedule(static) num_threads(state.threads)
   for (size_t k = 0; k < tethers_.size(); ++k) {
     const Tether& t = tethers_[k];
-    const Eigen::Vector3d d = P_.row(t.vertex) - P_.row(t.pin);
+    const Eigen::Vector3d d = P.row(t.vertex) - P.row(t.pin);
     const double len = d.norm();
-    if (len > t.max_m) P_.row(t.vertex) = P_.row(t.pin) + (t.max_m / len) * d.transpose();
+    if (len > t.max_m) P.row(t.vertex) = P.row(t.pin) + (t.max_m / len) * d.transpose();
   }
 }
 
 void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
   for (size_t w = 0; w < windows.size(); ++w) {
     TrackingWindow& t = windows[w];
     const std::string what = "tracking window " + std::to_string(w);
     if (t.vertices.size() != t.weights.size() || t.vertices.empty()) throw InputError(what + ": vertices and weights differ in number or are empty");
     double sum = 0.0;
     for (size_t k = 0; k < t.vertices.size(); ++k) {
-      if (t.vertices[k] < 0 || t.vertices[k] >= X_.rows()) throw InputError(what + ": vertex out of range");
+      if (t.vertices[k] < 0 || t.vertices[k] >= X.rows()) throw InputError(what + ": vertex out of range");
       if (!(t.weights[k] >= 0) || !std::isfinite(t.weights[k])) throw InputError(what + ": negative or non-finite weight");
       sum += t.weights[k];
     }
     if (!(sum > 0)) throw InputError(what + ": weights sum to zero");
     for (double& x : t.weights) x /= sum;
   }
-  tracking_ = std::move(windows);
-  track_from_ = trackedAverages();
-  track_to_ = track_from_;
+  state.tracking = std::move(windows);
+  state.track_from = trackedAverages();
+  state.track_to = state.track_from;
 }
 
 void ClothSolver::setTrackingTargets(const MatrixX3dR& targets) {
-  if (targets.rows() != static_cast<int>(tracking_.size()) || !targets.allFinite()) {
-    throw InputError("tracking targets: expected " + std::to_string(tracking_.size()) + " finite rows, got " +
+  ClothState& state = *state_;
+  if (targets.rows() != static_cast<int>(state.tracking.size()) || !targets.allFinite()) {
+    throw InputError("tracking targets: expected " + std::to_string(state.tracking.size()) + " finite rows, got " +
                      std::to_string(targets.rows()));
   }
-  track_to_ = targets;
+  state.track_to = targets;
 }
 
 MatrixX3dR ClothSolver::trackedAverages() const {
-  MatrixX3dR A = MatrixX3dR::Zero(tracking_.size(), 3);
-  for (size_t w = 0; w < tracking_.size(); ++w) {
-    for (size_t k = 0; k < tracking_[w].vertices.size(); ++k) A.row(w) += tracking_[w].weights[k] * X_.row(tracking_[w].vertices[k]);
+  const ClothState& state = *state_;
+  const MatrixX3dR& X = state.X;
+  MatrixX3dR A = MatrixX3dR::Zero(state.tracking.size(), 3);
+  for (size_t w = 0; w < state.tracking.size(); ++w) {
+    for (size_t k = 0; k < state.tracking[w].vertices.size(); ++k) A.row(w) += state.tracking[w].weights[k] * X.row(state.tracking[w].vertices[k]);
   }
   return A;
 }
 
-void ClothSolver::solveTracking(double u) {
+void solveTracking(ClothState& state, double u) {
   // C = sum_k w_k p_k - target (per axis), grad_k = w_k: the XPBD step with zero compliance moves each vertex by
   // -w_k m_k^-1 C / sum_j w_j^2 m_j^-1. Pinned vertices (m^-1 = 0) stay.
-  for (size_t w = 0; w < tracking_.size(); ++w) {
-    const TrackingWindow& t = tracking_[w];
-    Eigen::RowVector3d c = -((1.0 - u) * track_from_.row(w) + u * track_to_.row(w));
+  MatrixX3dR& P = state.P;
+  const Eigen::VectorXd& inv_mass = state.inv_mass;
+  for (size_t w = 0; w < state.tracking.size(); ++w) {
+    const ClothSolver::TrackingWindow& t = state.tracking[w];
+    Eigen::RowVector3d c = -((1.0 - u) * state.track_from.row(w) + u * state.track_to.row(w));
     double denom = 0.0;
     for (size_t k = 0; k < t.vertices.size(); ++k) {
-      c += t.weights[k] * P_.row(t.vertices[k]);
-      denom += t.weights[k] * t.weights[k] * inv_mass_[t.vertices[k]];
+      c += t.weights[k] * P.row(t.vertices[k]);
+      denom += t.weights[k] * t.weights[k] * inv_mass[t.vertices[k]];
     }
     if (denom <= 0) continue;
     for (size_t k = 0; k < t.vertices.size(); ++k) {
-      P_.row(t.vertices[k]) -= (t.weights[k] * inv_mass_[t.vertices[k]] / denom) * c;
+      P.row(t.vertices[k]) -= (t.weights[k] * inv_mass[t.vertices[k]] / denom) * c;
     }
   }
 }
 
 void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
-  if (targets.rows() != static_cast<int>(pinned_.size()) || !targets.allFinite()) {
-    throw InputError("pin targets: expected " + std::to_string(pinned_.size()) + " finite rows, got " +
+  ClothState& state = *state_;
+  if (targets.rows() != static_cast<int>(state.pinned.size()) || !targets.allFinite()) {
+    throw InputError("pin targets: expected " + std::to_string(state.pinned.size()) + " finite rows, got " +
                      std::to_string(targets.rows()));
   }
   pin_to_ = targets;
 }
 
 void ClothSolver::applyForces(double h) {
-  const Eigen::Vector3d g = config_.gravity_m_s2;
-  const double damp = std::exp(-material_.damping_per_s * h);
-  const bool aero = config_.air_density_kg_m3 > 0 && (material_.drag > 0 || material_.lift > 0);
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
+  const Eigen::Vector3d g = state.config.gravity_m_s2;
+  const double damp = std::exp(-state.material.damping_per_s * h);
+  const bool aero = state.config.air_density_kg_m3 > 0 && (state.material.drag > 0 || state.material.lift > 0);
   if (aero) {
     // Per triangle, from the velocities before this substep's gravity (all triangles see the same state).
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(state.threads)
     for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
   }
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int i = 0; i < X_.rows(); ++i) {
-    if (inv_mass_[i] == 0.0) continue;
+#pragma omp parallel for schedule(static) num_threads(state.threads)
+  for (int i = 0; i < X.rows(); ++i) {
+    if (inv_mass[i] == 0.0) continue;
     Eigen::Vector3d v = Vel_.row(i).transpose();
     if (aero) {
       Eigen::Vector3d force = Eigen::Vector3d::Zero();
       for (int k = vertex_face_begin_[i]; k < vertex_face_begin_[i + 1]; ++k) {
         force += face_force_.row(vertex_faces_[k]);
       }
-      v += (h * inv_mass_[i] / 3.0) * force;
+      v += (h * inv_mass[i] / 3.0) * force;
     }
     Vel_.row(i) = (damp * (v + h * g)).transpose();
   }
 }
 
 Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
+  const ClothState& state = *state_;
+  const MatrixX3dR& X = state.X;
   const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
-  const Eigen::Vector3d xa = X_.row(a), xb = X_.row(b), xc = X_.row(c);
+  const Eigen::Vector3d xa = X.row(a), xb = X.row(b), xc = X.row(c);
   Eigen::Vector3d n = (xb - xa).cross(xc - xa);
   const double twice_area = n.norm();
   if (twice_area < 1e-20) return Eigen::Vector3d::Zero();
@@ -358,8 +408,8 @@ Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
   const double speed2 = v_rel.squaredNorm();
   if (speed2 < 1e-12) return Eigen::Vector3d::Zero();
   const double vn = v_rel.dot(n);
-  const double q = 0.5 * config_.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
-  Eigen::Vector3d force = q * material_.drag * std::abs(vn) * vn * n;
+  const double q = 0.5 * state.config.air_density_kg_m3 * 0.5 * twice_area;  // 1/2 rho A
+  Eigen::Vector3d force = q * state.material.drag * std::abs(vn) * vn * n;
   // Lift: perpendicular to the relative wind, in the plane of wind and normal, ~ cos(theta) sin(theta).
   const Eigen::Vector3d across = v_rel.cross(n).cross(v_rel);
   const double across_norm = across.norm();
@@ -367,191 +417,198 @@ Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
     const double speed = std::sqrt(speed2);
     const double cos_t = std::abs(vn) / speed;
     const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
-    force += q * material_.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
+    force += q * state.material.lift * speed2 * cos_t * sin_t * (across / across_norm) * (vn >= 0 ? 1.0 : -1.0);
   }
   return force;
 }
 
 void ClothSolver::solveStretch(double h, int begin, int end) {
-  const double alpha = material_.stretch_compliance / (h * h);
+  ClothState& state = *state_;
+  MatrixX3dR& P = state.P;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
+  std::vector<ClothEdge>& edges = state.edges;
+  const double alpha = state.material.stretch_compliance / (h * h);
   for (int k = begin; k < end; ++k) {
-    const Edge& e = edges_[k];
-    const double wa = inv_mass_[e.a], wb = inv_mass_[e.b];
+    const ClothEdge& e = edges[k];
+    const double wa = inv_mass[e.a], wb = inv_mass[e.b];
     const double w = wa + wb;
     if (w == 0.0) continue;
-    Eigen::Vector3d d = P_.row(e.a) - P_.row(e.b);
+    Eigen::Vector3d d = P.row(e.a) - P.row(e.b);
     const double len = d.norm();
     if (len < 1e-12) continue;
     d /= len;
     const double dlambda = -(len - e.rest + alpha * edge_lambda_[k]) / (w + alpha);
     edge_lambda_[k] += dlambda;
-    P_.row(e.a) += (wa * dlambda) * d.transpose();
-    P_.row(e.b) -= (wb * dlambda) * d.transpose();
+    P.row(e.a) += (wa * dlambda) * d.transpose();
+    P.row(e.b) -= (wb * dlambda) * d.transpose();
   }
 }
 
 void ClothSolver::solveBending(double h, int begin, int end) {
+  ClothState& state = *state_;
+  MatrixX3dR& P = state.P;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
+  std::vector<ClothBend>& bends = state.bends;
   const double inv_h2 = 1.0 / (h * h);
   for (int k = begin; k < end; ++k) {
-    const Bend& b = bends_[k];
+    const ClothBend& b = bends[k];
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     double wsum = 0.0;
     for (int k = 0; k < 4; ++k) {
-      c += b.K[k] * P_.row(b.v[k]).transpose();
-      wsum += inv_mass_[b.v[k]] * b.K[k] * b.K[k];
+      c += b.K[k] * P.row(b.v[k]).transpose();
+      wsum += inv_mass[b.v[k]] * b.K[k] * b.K[k];
     }
     const double norm = c.norm();
     if (wsum == 0.0 || norm < 1e-12) continue;
     const Eigen::Vector3d n = c / norm;  // dC/dx_k = K_k n
     const double dlambda = -(norm - b.rest_curvature) / (wsum + b.compliance * inv_h2);
-    for (int k = 0; k < 4; ++k) P_.row(b.v[k]) += (inv_mass_[b.v[k]] * b.K[k] * dlambda) * n.transpose();
+    for (int k = 0; k < 4; ++k) P.row(b.v[k]) += (inv_mass[b.v[k]] * b.K[k] * dlambda) * n.transpose();
   }
 }
 
 template <typename Work>
 void ClothSolver::inHalves(const Work& work) const {
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(state_->threads)
   for (int p = 0; p < 2; ++p) work(p);
 }
 
 void ClothSolver::solveCollisions(double u) {
-  const double thickness = material_.thickness_m;
-  const double mu = material_.friction;
-  const double h = config_.frame_dt_s / config_.substeps;
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  MatrixX3dR& P = state.P;
+  Eigen::VectorXd& inv_mass = state.inv_mass;
+  const double thickness = state.material.thickness_m;
+  const double mu = state.material.friction;
+  const double h = state.config.frame_dt_s / state.config.substeps;
   const double max_correction = kMaxCorrectionSpeed * h;  // 5 mm at 20 substeps of 1/30 s
   auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
     // A deep penetration (a limb closing on cloth) is resolved over several substeps: one large jump would tear
     // the cloth's edges and can throw a vertex through to the wrong side.
     const double depth = std::min(thickness - distance, max_correction);
     if (depth <= 0.0) return;
-    Eigen::Vector3d p = P_.row(i).transpose() + depth * normal;
+    Eigen::Vector3d p = P.row(i).transpose() + depth * normal;
     // Friction: remove (part of) the tangential motion relative to the collider surface.
-    Eigen::Vector3d rel = (p - X_.row(i).transpose()) - surface_motion;
+    Eigen::Vector3d rel = (p - X.row(i).transpose()) - surface_motion;
     rel -= rel.dot(normal) * normal;
     const double t = rel.norm();
     if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
-    P_.row(i) = p.transpose();
+    P.row(i) = p.transpose();
   };
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int i = 0; i < P_.rows(); ++i) {
-    if (inv_mass_[i] == 0.0) continue;
-    const Eigen::Vector3d x = P_.row(i).transpose();
-    for (const PlaneCollider& pl : planes_) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
-    for (const SphereCollider& s : spheres_) {
+#pragma omp parallel for schedule(static) num_threads(state.threads)
+  for (int i = 0; i < P.rows(); ++i) {
+    if (inv_mass[i] == 0.0) continue;
+    const Eigen::Vector3d x = P.row(i).transpose();
+    for (const PlaneCollider& pl : state.planes) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
+    for (const SphereCollider& s : state.spheres) {
       double d;
       Eigen::Vector3d n, m;
-      if (sphereContact(s, P_.row(i).transpose(), u, d, n, m)) respond(i, d, n, m);
+      if (sphereContact(state, s, P.row(i).transpose(), u, d, n, m)) respond(i, d, n, m);
     }
     BodyContact contact;
-    if (!body_ || !body_->query(i, P_.row(i).transpose(), contact)) continue;
+    if (!state.body || !state.body->query(i, P.row(i).transpose(), contact)) continue;
     if (!contact.pinched) {
       respond(i, contact.distance_m, contact.normal, contact.surface_motion_m);
     } else {
       // Caught between two body parts: onto their mid-surface, with friction against their mean motion.
       const double t = std::clamp(-contact.distance_m, -max_correction, max_correction);
-      P_.row(i) += t * contact.normal.transpose();
-      const Eigen::Vector3d rel = (P_.row(i) - X_.row(i)).transpose() - contact.surface_motion_m;
+      P.row(i) += t * contact.normal.transpose();
+      const Eigen::Vector3d rel = (P.row(i) - X.row(i)).transpose() - contact.surface_motion_m;
       const Eigen::Vector3d tangential = rel - rel.dot(contact.normal) * contact.normal;
       const double slide = tangential.norm();
-      if (slide > 1e-15) P_.row(i) -= std::min(1.0, mu * std::abs(t) / slide) * tangential.transpose();
+      if (slide > 1e-15) P.row(i) -= std::min(1.0, mu * std::abs(t) / slide) * tangential.transpose();
     }
   }
 }
 
 void ClothSolver::setQuality(int substeps, int stretch_iterations) {
-  SolverConfig c = config_;
+  ClothState& state = *state_;
+  SolverConfig c = state.config;
   c.substeps = substeps;
   c.stretch_iterations = stretch_iterations;
   validateSolverConfig(c);
-  config_ = c;
-  if (config_.method == SolverMethod::kProjective) buildImplicit();  // its matrix holds m / h^2
+  state.config = c;
+  if (state.config.method == SolverMethod::kProjective) buildImplicit();  // its matrix holds m / h^2
 }
 
 void ClothSolver::step() {
+  ClothState& state = *state_;
+  MatrixX3dR& X = state.X;
+  MatrixX3dR& P = state.P;
   const auto t0 = std::chrono::steady_clock::now();
-  const int n = config_.substeps;
-  const double h = config_.frame_dt_s / n;
-  late_contacts_ = 0;
+  const int n = state.config.substeps;
+  const double h = state.config.frame_dt_s / n;
+  state.late_contacts = 0;
   std::fill(held_in_step_.begin(), held_in_step_.end(), 0);
-  if (body_ && pose_at_) {
+  if (state.body && pose_at_) {
     const auto start = pose_at_(0.0);
-    body_->setPose(start);
-    body_->setPose(start);  // twice: no surface motion before the first substep
+    state.body->setPose(start);
+    state.body->setPose(start);  // twice: no surface motion before the first substep
     const auto end = pose_at_(1.0);
-    body_->selectCandidates(X_, kCandidateMargin + kMaxSpeed * config_.frame_dt_s, threads_, &end);
+    state.body->selectCandidates(X, kCandidateMargin + kMaxSpeed * state.config.frame_dt_s, state.threads, &end);
   }
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;
-    if (body_ && pose_at_) body_->setPose(pose_at_(u));
+    if (state.body && pose_at_) state.body->setPose(pose_at_(u));
     applyForces(h);
-    P_ = X_ + h * Vel_;
-    for (size_t k = 0; k < pinned_.size(); ++k) P_.row(pinned_[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (pd_ && body_) {
+    P = X + h * Vel_;
+    for (size_t k = 0; k < state.pinned.size(); ++k) P.row(state.pinned[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
+    if (pd_ && state.body) {
       // The implicit methods keep pinned vertices out of the body: a waistband pinned to the skinned body is
       // inside the hips' capsules when a leg lifts, and its edges to the cloth pushed out of them tore (README,
       // "Creases"). XPBD, the baseline, pins as it did.
-      for (const int i : pinned_) {
+      for (const int i : state.pinned) {
         BodyContact contact;
-        if (body_->query(i, P_.row(i).transpose(), contact) && !contact.pinched && contact.distance_m < 0.0) {
-          P_.row(i) += ((material_.thickness_m - contact.distance_m) * contact.normal).transpose();
+        if (state.body->query(i, P.row(i).transpose(), contact) && !contact.pinched && contact.distance_m < 0.0) {
+          P.row(i) += ((state.material.thickness_m - contact.distance_m) * contact.normal).transpose();
         }
       }
     }
-    if (config_.method == SolverMethod::kVbd) {
+    if (state.config.method == SolverMethod::kVbd) {
       solveVbd(h, u);
-    } else if (config_.method == SolverMethod::kNewton) {
+    } else if (state.config.method == SolverMethod::kNewton) {
       solveNewton(h, u);
     } else if (pd_) {
       solveProjective(h, u);
     } else {
       solveXpbd(h, u);
     }
-    if (pd_) {  // only VBD and Newton hold
-      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->held[i];
+    if (pd_ && !pd_->contact.held.empty()) {  // only VBD and Newton hold
+      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->contact.held[i];
     }
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(state.threads)
     for (int i = 0; i < Vel_.rows(); ++i) {
-      Vel_.row(i) = (P_.row(i) - X_.row(i)) / h;
+      Vel_.row(i) = (P.row(i) - X.row(i)) / h;
       const double speed = Vel_.row(i).norm();
       if (speed > kMaxSpeed) Vel_.row(i) *= kMaxSpeed / speed;
     }
-    X_.swap(P_);
+    X.swap(P);
   }
-  for (size_t k = 0; k < pinned_.size(); ++k) Vel_.row(pinned_[k]).setZero();
+  for (size_t k = 0; k < state.pinned.size(); ++k) Vel_.row(state.pinned[k]).setZero();
   pin_from_ = pin_to_;
-  track_from_ = track_to_;
-  for (SphereCollider& sphere : spheres_) sphere.center_m += config_.frame_dt_s * sphere.velocity_m_s;
+  state.track_from = state.track_to;
+  for (SphereCollider& sphere : state.spheres) sphere.center_m += state.config.frame_dt_s * sphere.velocity_m_s;
   stats_current_ = false;
   thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  threads_ = thread_choice_.threads();
-}
-
-bool ClothSolver::sphereContact(const SphereCollider& s, const Eigen::Vector3d& x, double u, double& d,
-                                Eigen::Vector3d& n, Eigen::Vector3d& m) const {
-  const Eigen::Vector3d r = x - (s.center_m + u * config_.frame_dt_s * s.velocity_m_s);
-  const double len = r.norm();
-  if (len < 1e-12) return false;
-  d = len - s.radius_m;
-  n = r / len;
-  m = (config_.frame_dt_s / config_.substeps) * s.velocity_m_s;
-  return true;
+  state.threads = thread_choice_.threads();
 }
 
 void ClothSolver::solveXpbd(double h, double u) {
-  edge_lambda_.setZero(edges_.size());
-  for (int it = 0; it < config_.stretch_iterations; ++it) {
-    if (config_.long_range_attachments) solveTethers();
-    inHalves([&](int p) { solveStretch(h, edge_part_begin_[p], edge_part_begin_[p + 1]); });
-    solveStretch(h, edge_part_begin_[2], edge_part_begin_[3]);
+  ClothState& state = *state_;
+  std::vector<ClothEdge>& edges = state.edges;
+  edge_lambda_.setZero(edges.size());
+  for (int it = 0; it < state.config.stretch_iterations; ++it) {
+    if (state.config.long_range_attachments) solveTethers();
+    inHalves([&](int p) { solveStretch(h, state.edge_part_begin[p], state.edge_part_begin[p + 1]); });
+    solveStretch(h, state.edge_part_begin[2], state.edge_part_begin[3]);
     // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
     // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
-    if (it % 2 == 0 && it + 1 < config_.stretch_iterations) solveCollisions(u);
+    if (it % 2 == 0 && it + 1 < state.config.stretch_iterations) solveCollisions(u);
   }
-  if (!tracking_.empty()) solveTracking(u);
-  inHalves([&](int p) { solveBending(h, bend_part_begin_[p], bend_part_begin_[p + 1]); });
-  solveBending(h, bend_part_begin_[2], bend_part_begin_[3]);
+  if (!state.tracking.empty()) solveTracking(state, u);
+  inHalves([&](int p) { solveBending(h, state.bend_part_begin[p], state.bend_part_begin[p + 1]); });
+  solveBending(h, state.bend_part_begin[2], state.bend_part_begin[3]);
   solveCollisions(u);
 }
 
@@ -561,31 +618,38 @@ const StepStats& ClothSolver::lastStats() const {
 }
 
 void ClothSolver::reset(const MatrixX3dR& X) {
-  if (X.rows() != X_.rows() || !X.allFinite()) throw InputError("reset: expected " + std::to_string(X_.rows()) + " finite rows");
-  X_ = X;
+  ClothState& state = *state_;
+  if (X.rows() != state.X.rows() || !X.allFinite()) {
+    throw InputError("reset: expected " + std::to_string(state.X.rows()) + " finite rows");
+  }
+  state.X = X;
   Vel_.setZero();
-  for (size_t k = 0; k < pinned_.size(); ++k) pin_from_.row(k) = X_.row(pinned_[k]);
+  for (size_t k = 0; k < state.pinned.size(); ++k) pin_from_.row(k) = state.X.row(state.pinned[k]);
   pin_to_ = pin_from_;
-  if (!tracking_.empty()) {
-    track_from_ = trackedAverages();
-    track_to_ = track_from_;
+  if (!state.tracking.empty()) {
+    state.track_from = trackedAverages();
+    state.track_to = state.track_from;
   }
   stats_current_ = false;
 }
 
 void ClothSolver::updateStats() const {
+  const ClothState& state = *state_;
+  const MatrixX3dR& X = state.X;
+  const Eigen::VectorXd& inv_mass = state.inv_mass;
+  const std::vector<ClothEdge>& edges = state.edges;
   stats_ = StepStats();
   stats_current_ = true;
-  stats_.residual_m = residual_m_;
-  stats_.num_late_contacts = late_contacts_;
-  pinched_.assign(X_.rows(), 0);
-  for (int i = 0; i < X_.rows(); ++i) {
-    const Eigen::Vector3d x = X_.row(i).transpose();
+  stats_.residual_m = state.residual_m;
+  stats_.num_late_contacts = state.late_contacts;
+  pinched_.assign(X.rows(), 0);
+  for (int i = 0; i < X.rows(); ++i) {
+    const Eigen::Vector3d x = X.row(i).transpose();
     double depth = -std::numeric_limits<double>::infinity();
-    for (const PlaneCollider& pl : planes_) depth = std::max(depth, -(pl.normal.dot(x) - pl.offset_m));
-    for (const SphereCollider& s : spheres_) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
+    for (const PlaneCollider& pl : state.planes) depth = std::max(depth, -(pl.normal.dot(x) - pl.offset_m));
+    for (const SphereCollider& s : state.spheres) depth = std::max(depth, s.radius_m - (x - s.center_m).norm());
     BodyContact contact;
-    if (body_ && body_->query(i, x, contact)) {
+    if (state.body && state.body->query(i, x, contact)) {
       if (contact.pinched) {
         ++stats_.num_pinched;  // between two parts: not counted as inside the body
         pinched_[i] = 1;
@@ -597,18 +661,18 @@ void ClothSolver::updateStats() const {
     if (depth > 0.0) ++stats_.num_inside;
     if (depth > kDeepM) {
       ++stats_.num_deep;
-      if (!held_in_step_[i] && inv_mass_[i] != 0.0) ++stats_.num_deep_unheld;
+      if (!held_in_step_[i] && inv_mass[i] != 0.0) ++stats_.num_deep_unheld;
     }
   }
   stats_.num_held = static_cast<int>(std::count(held_in_step_.begin(), held_in_step_.end(), 1));
-  for (size_t k = 0; k < edges_.size(); ++k) {
-    const Edge& e = edges_[k];
-    const double strain = e.rest > 0 ? std::abs((X_.row(e.a) - X_.row(e.b)).norm() / e.rest - 1.0) : 0.0;
+  for (size_t k = 0; k < edges.size(); ++k) {
+    const ClothEdge& e = edges[k];
+    const double strain = e.rest > 0 ? std::abs((X.row(e.a) - X.row(e.b)).norm() / e.rest - 1.0) : 0.0;
     strain_[k] = strain;
     stats_.max_stretch = std::max(stats_.max_stretch, strain);
     const bool held = pinched_[e.a] || pinched_[e.b] || held_in_step_[e.a] || held_in_step_[e.b];
     if (!held) stats_.max_stretch_unheld = std::max(stats_.max_stretch_unheld, strain);
-    stats_.mean_stretch += strain / edges_.size();
+    stats_.mean_stretch += strain / edges.size();
   }
   if (!strain_.empty()) {
     const auto p99 = strain_.begin() + (99 * strain_.size()) / 100;
@@ -618,15 +682,21 @@ void ClothSolver::updateStats() const {
 }
 
 double ClothSolver::kineticEnergy() const {
+  const ClothState& state = *state_;
+  const MatrixX3dR& X = state.X;
+  const Eigen::VectorXd& mass = state.mass;
   double e = 0.0;
-  for (int i = 0; i < X_.rows(); ++i) e += 0.5 * mass_[i] * Vel_.row(i).squaredNorm();
+  for (int i = 0; i < X.rows(); ++i) e += 0.5 * mass[i] * Vel_.row(i).squaredNorm();
   return e;
 }
 
 double ClothSolver::mechanicalEnergy() const {
+  const ClothState& state = *state_;
+  const MatrixX3dR& X = state.X;
+  const Eigen::VectorXd& mass = state.mass;
   double e = 0.0;
-  for (int i = 0; i < X_.rows(); ++i) {
-    e += mass_[i] * (0.5 * Vel_.row(i).squaredNorm() - config_.gravity_m_s2.dot(X_.row(i).transpose()));
+  for (int i = 0; i < X.rows(); ++i) {
+    e += mass[i] * (0.5 * Vel_.row(i).squaredNorm() - state.config.gravity_m_s2.dot(X.row(i).transpose()));
   }
   return e;
 }

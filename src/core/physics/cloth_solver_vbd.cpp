@@ -8,42 +8,26 @@
 #include <set>
 
 #include "cloth_solver_projective.h"
+#include "solver/cloth_state.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
 
-namespace {
-
-/// The sum of term(k) over k in [0, n), in a fixed number of chunks added in order: the same bits on any number of
-/// threads (the solver's thread count follows the load, and reruns must repeat bit for bit).
-template <class Term>
-double orderedSum(int n, int threads, const Term& term) {
-  constexpr int kChunks = 64;
-  std::array<double, kChunks> part{};
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int c = 0; c < kChunks; ++c) {
-    double sum = 0.0;
-    for (int k = static_cast<int>(int64_t{n} * c / kChunks); k < int64_t{n} * (c + 1) / kChunks; ++k) sum += term(k);
-    part[c] = sum;
-  }
-  double sum = 0.0;
-  for (const double p : part) sum += p;
-  return sum;
-}
-
-}  // namespace
-
 void ClothSolver::buildVbd() {
   // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
   // a colour's vertices read only other colours' positions, so they update in parallel, in any order, exactly.
+  const ClothState& state = *state_;
   Implicit& pd = *pd_;
-  const int n = static_cast<int>(X_.rows());
+  const Eigen::VectorXd& inv_mass = state.inv_mass;
+  const std::vector<ClothEdge>& edges = state.edges;
+  const std::vector<ClothBend>& bends = state.bends;
+  const int n = static_cast<int>(state.X.rows());
   std::vector<std::set<int>> neighbours(n);
-  for (const Edge& e : edges_) {
+  for (const ClothEdge& e : edges) {
     neighbours[e.a].insert(e.b);
     neighbours[e.b].insert(e.a);
   }
-  for (const Bend& b : bends_) {
+  for (const ClothBend& b : bends) {
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < 4; ++j) {
         if (i != j) neighbours[b.v[i]].insert(b.v[j]);
@@ -64,25 +48,25 @@ void ClothSolver::buildVbd() {
   }
   pd.colour_begin.assign(colours + 1, 0);
   for (int v = 0; v < n; ++v) {
-    if (inv_mass_[v] != 0.0) ++pd.colour_begin[colour[v] + 1];
+    if (inv_mass[v] != 0.0) ++pd.colour_begin[colour[v] + 1];
   }
   for (int c = 0; c < colours; ++c) pd.colour_begin[c + 1] += pd.colour_begin[c];
   pd.colour_vertex.resize(pd.colour_begin[colours]);
   std::vector<int> fill(pd.colour_begin.begin(), pd.colour_begin.end() - 1);
   for (int v = 0; v < n; ++v) {
-    if (inv_mass_[v] != 0.0) pd.colour_vertex[fill[colour[v]]++] = v;
+    if (inv_mass[v] != 0.0) pd.colour_vertex[fill[colour[v]]++] = v;
   }
   // Aggregates for the coarse level: seeds in vertex order, each taking the unassigned free vertices within two
   // rings of it (about 19 vertices on a regular mesh: ~530 aggregates on the 10k shirt).
   pd.aggregate_of.assign(n, -1);
   pd.aggregates = 0;
   std::vector<std::vector<int>> ring(n);
-  for (const Edge& e : edges_) {
+  for (const ClothEdge& e : edges) {
     ring[e.a].push_back(e.b);
     ring[e.b].push_back(e.a);
   }
   for (int v = 0; v < n; ++v) {
-    if (inv_mass_[v] == 0.0 || pd.aggregate_of[v] >= 0) continue;
+    if (inv_mass[v] == 0.0 || pd.aggregate_of[v] >= 0) continue;
     const int a = pd.aggregates++;
     pd.aggregate_of[v] = a;
     std::vector<int> frontier = {v};
@@ -90,7 +74,7 @@ void ClothSolver::buildVbd() {
       std::vector<int> next;
       for (const int u : frontier) {
         for (const int w : ring[u]) {
-          if (inv_mass_[w] != 0.0 && pd.aggregate_of[w] < 0) pd.aggregate_of[w] = a, next.push_back(w);
+          if (inv_mass[w] != 0.0 && pd.aggregate_of[w] < 0) pd.aggregate_of[w] = a, next.push_back(w);
         }
       }
       frontier.swap(next);
@@ -103,30 +87,30 @@ void ClothSolver::buildVbd() {
     const int a = pd.aggregate_of[pd.vertex_of[r]];
     pd.coarse_vertex_block[r] = pd.coarse.block(a, a);
   }
-  pd.coarse_edge_blocks.resize(edges_.size());
-  for (size_t e = 0; e < edges_.size(); ++e) {
-    const int a = aggregateRow(edges_[e].a), b = aggregateRow(edges_[e].b);
+  pd.coarse_edge_blocks.resize(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const int a = aggregateRow(edges[e].a), b = aggregateRow(edges[e].b);
     pd.coarse_edge_blocks[e] = {pd.coarse.block(a, b), pd.coarse.block(b, a)};
   }
-  pd.coarse_bend_blocks.resize(bends_.size());
-  for (size_t b = 0; b < bends_.size(); ++b) {
+  pd.coarse_bend_blocks.resize(bends.size());
+  for (size_t b = 0; b < bends.size(); ++b) {
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < 4; ++j) {
-        pd.coarse_bend_blocks[b][4 * i + j] = pd.coarse.block(aggregateRow(bends_[b].v[i]), aggregateRow(bends_[b].v[j]));
+        pd.coarse_bend_blocks[b][4 * i + j] = pd.coarse.block(aggregateRow(bends[b].v[i]), aggregateRow(bends[b].v[j]));
       }
     }
   }
-  pd.edge_inside.assign(edges_.size(), 0);
+  pd.edge_inside.assign(edges.size(), 0);
   pd.coarse_edges_fixed.clear();
-  for (size_t e = 0; e < edges_.size(); ++e) {
-    const int a = aggregateRow(edges_[e].a);
-    pd.edge_inside[e] = a >= 0 && a == aggregateRow(edges_[e].b);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const int a = aggregateRow(edges[e].a);
+    pd.edge_inside[e] = a >= 0 && a == aggregateRow(edges[e].b);
     if (!pd.edge_inside[e]) pd.coarse_edges_fixed.push_back(static_cast<int>(e));
   }
-  pd.bend_inside.assign(bends_.size(), 0);
+  pd.bend_inside.assign(bends.size(), 0);
   pd.coarse_bends_fixed.clear();
-  for (size_t b = 0; b < bends_.size(); ++b) {
-    const Bend& bend = bends_[b];
+  for (size_t b = 0; b < bends.size(); ++b) {
+    const ClothBend& bend = bends[b];
     const int a = aggregateRow(bend.v[0]);
     bool inside = a >= 0;
     double sum = 0.0, size = 0.0;
@@ -138,16 +122,16 @@ void ClothSolver::buildVbd() {
     pd.bend_inside[b] = inside && std::abs(sum) <= 1e-12 * size;
     if (!pd.bend_inside[b]) pd.coarse_bends_fixed.push_back(static_cast<int>(b));
   }
-  pd.edge_listed.assign(edges_.size(), 0);
-  pd.bend_listed.assign(bends_.size(), 0);
-  pd.coarse_edges.reserve(edges_.size());  // (the held vertices' are added per substep, without allocating)
-  pd.coarse_bends.reserve(bends_.size());
+  pd.edge_listed.assign(edges.size(), 0);
+  pd.bend_listed.assign(bends.size(), 0);
+  pd.coarse_edges.reserve(edges.size());  // (the held vertices' are added per substep, without allocating)
+  pd.coarse_bends.reserve(bends.size());
   pd.coarse.finish(pd.aggregates);
   pd.coarse_ldlt.analyzePattern(pd.coarse.matrix);
   pd.vertex_springs.resize(pd.edge_inc.size());
   for (size_t k = 0; k < pd.edge_inc.size(); ++k) {
     const auto [e, sign] = pd.edge_inc[k];
-    pd.vertex_springs[k] = {sign > 0 ? edges_[e].b : edges_[e].a, edges_[e].rest};
+    pd.vertex_springs[k] = {sign > 0 ? edges[e].b : edges[e].a, edges[e].rest};
   }
   pd.step_check_m2.assign(n, std::numeric_limits<double>::infinity());
   for (int v = 0; v < n; ++v) {
@@ -161,22 +145,22 @@ void ClothSolver::buildVbd() {
   for (int v = 0; v < n; ++v) {
     for (int k = pd.bend_begin[v]; k < pd.bend_begin[v + 1]; ++k) {
       const auto [bi, slot] = pd.bend_inc[k];
-      const double K = bends_[bi].K[slot];
-      pd.vertex_bends[k] = {bi, K, pd.k_bend[bi] * K, bends_[bi].rest_curvature};
+      const double K = bends[bi].K[slot];
+      pd.vertex_bends[k] = {bi, K, pd.k_bend[bi] * K, bends[bi].rest_curvature};
       pd.bend_hessian[v] += pd.k_bend[bi] * K * K;
     }
   }
   pd.gradient.setZero(n, 3);
-  pd.edge_force.setZero(edges_.size(), 3);
-  pd.bend_force.setZero(bends_.size(), 3);
-  pd.bend_curvature.setZero(bends_.size(), 3);
+  pd.edge_force.setZero(edges.size(), 3);
+  pd.bend_force.setZero(bends.size(), 3);
+  pd.bend_curvature.setZero(bends.size(), 3);
   pd.prolonged_step.setZero(n, 3);
   pd.coarse_rhs.setZero(3 * pd.aggregates);
   pd.coarse_step.setZero(3 * pd.aggregates);
   pd.coarse_force.setZero(3 * pd.aggregates);
   pd.x_iter.setZero(n, 3);
   pd.x_prev.setZero(n, 3);
-  const int window = config_.anderson_window;
+  const int window = state.config.anderson_window;
   pd.anderson_dr.setZero(window > 0 ? 3 * n : 0, window);
   pd.anderson_dg.setZero(window > 0 ? 3 * n : 0, window);
   for (Eigen::VectorXd* v : {&pd.anderson_r, &pd.anderson_r_prev, &pd.anderson_g_prev, &pd.anderson_plain}) {
@@ -184,100 +168,34 @@ void ClothSolver::buildVbd() {
   }
 }
 
-double ClothSolver::vertexEnergy(int i, const Eigen::Vector3d& x, double h) const {
-  const Implicit& pd = *pd_;
-  const double inv_h2 = 1.0 / (h * h);
-  double e = 0.5 * mass_[i] * inv_h2 * (x - pd.y.row(i).transpose()).squaredNorm();
-  if (pd.active[i]) {
-    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-    const double depth = material_.thickness_m - (n.dot(x) - pd.plane_offset[i]);
-    if (depth > 0.0) e += 0.5 * pd.k_contact[i] * depth * depth;
-    Eigen::Vector3d slide = x - X_.row(i).transpose() - pd.plane_motion.row(i).transpose();
-    slide -= slide.dot(n) * n;
-    e += material_.friction * pd.normal_force[i] * frictionPotential(slide.norm(), kFrictionStaticSpeed * h);
-  }
-  return e;
-}
-
-double ClothSolver::implicitEnergy(const MatrixX3dR& x, double h) const {
-  const Implicit& pd = *pd_;
-  const double vertices = orderedSum(static_cast<int>(pd.vertex_of.size()), threads_, [&](int r) {
-    const int i = pd.vertex_of[r];
-    return pd.held[i] ? 0.0 : vertexEnergy(i, x.row(i).transpose(), h);
-  });
-  const double springs = orderedSum(static_cast<int>(edges_.size()), threads_, [&](int e) {
-    const double stretch = (x.row(edges_[e].a) - x.row(edges_[e].b)).norm() - edges_[e].rest;
-    return 0.5 * pd.k_edge * stretch * stretch;
-  });
-  const double bending = orderedSum(static_cast<int>(bends_.size()), threads_, [&](int b) {
-    const Bend& bend = bends_[b];
-    Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 4; ++j) curvature += bend.K[j] * x.row(bend.v[j]).transpose();
-    const double off = curvature.norm() - bend.rest_curvature;
-    return 0.5 * pd.k_bend[b] * off * off;
-  });
-  return vertices + springs + bending;
-}
-
-void ClothSolver::selectContactPlanes(double u) {
-  // Contact planes where each vertex starts the substep or where inertia takes it (the nearer, or the start's if it
-  // is inside a part), linearised once, as the penalty's set is. Each body part is a surface of its own. Cloth
-  // between two is held where it is with hold_pinched (moved with the parts; the torn edges near closing arms went
-  // from 1,132 % to 192 %), never on their mid-surface as XPBD holds it (a shirt tore, 48 % mean strain over 60
-  // frames); against both surfaces at once it was squeezed out faster (README).
-  Implicit& pd = *pd_;
-  const int rows = static_cast<int>(pd.vertex_of.size());
-  const double reach = material_.thickness_m + kContactReachM;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int r = 0; r < rows; ++r) {
-    const int i = pd.vertex_of[r];
-    BodyContact pinch;
-    pd.held[i] = config_.hold_pinched && body_ && body_->query(i, X_.row(i).transpose(), pinch) && pinch.pinched;
-    if (pd.held[i]) {
-      pd.active[i] = 0;
-      P_.row(i) = X_.row(i) + pinch.surface_motion_m.transpose();
-      continue;
-    }
-    Eigen::Vector3d n, m, n2, m2;
-    double d, o, d2, o2;
-    nearestSurface(i, P_.row(i).transpose(), u, d, n, m, o);  // d = inf if there is none
-    // A vertex that starts inside a part leaves it by its start's nearest surface: past the part's axis the
-    // prediction's is the far one. A vertex released 27 mm inside a forearm, carried on by the velocity of its held
-    // move, left by the far side and tore its edges to 750 % (CMU 01_01, long sleeves, frame 141).
-    if (nearestSurface(i, X_.row(i).transpose(), u, d2, n2, m2, o2) && (d2 < d || d2 < 0.0)) {
-      d = d2, n = n2, m = m2, o = o2;
-    }
-    pd.active[i] = d < reach;
-    if (pd.active[i]) {
-      pd.plane_normal.row(i) = n.transpose();
-      pd.plane_motion.row(i) = m.transpose();
-      pd.plane_offset[i] = o;
-    }
-  }
-}
-
 void ClothSolver::solveVbd(double h, double u) {
+  ClothState& state = *state_;
   Implicit& pd = *pd_;
+  MatrixX3dR& P = state.P;
+  const MatrixX3dR& X = state.X;
+  const Eigen::VectorXd& mass = state.mass;
+  const std::vector<ClothEdge>& edges = state.edges;
+  const std::vector<ClothBend>& bends = state.bends;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const double inv_h2 = 1.0 / (h * h);
-  const double thickness = material_.thickness_m;
-  const double mu = material_.friction;
+  const double thickness = state.material.thickness_m;
+  const double mu = state.material.friction;
   const double static_slip = kFrictionStaticSpeed * h;
-  selectContactPlanes(u);
-  pd.y = P_;
+  selectContactPlanes(state, pd.vertex_of, state.config.hold_pinched, u, pd.contact);
+  pd.y = P;
   const MatrixX3dR& y = pd.y;
-  pd.x_prev = P_;
+  pd.x_prev = P;
   double omega = 1.0;
-  const double rho = config_.chebyshev_rho;
+  const double rho = state.config.chebyshev_rho;
   // The energy's gradient and (positive) Hessian at vertex i, the other vertices held: inertia, incident springs
   // and bending.
   const auto elasticTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
-    const Eigen::Vector3d x = P_.row(i).transpose();
-    g = mass_[i] * inv_h2 * (x - y.row(i).transpose());
-    H = (mass_[i] * inv_h2 + pd.bend_hessian[i]) * Eigen::Matrix3d::Identity();  // bending: Gauss-Newton, k K^2 I
+    const Eigen::Vector3d x = P.row(i).transpose();
+    g = mass[i] * inv_h2 * (x - y.row(i).transpose());
+    H = (mass[i] * inv_h2 + pd.bend_hessian[i]) * Eigen::Matrix3d::Identity();  // bending: Gauss-Newton, k K^2 I
     for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
       const auto& spring = pd.vertex_springs[e];
-      const Eigen::Vector3d d = x - P_.row(spring.other).transpose();
+      const Eigen::Vector3d d = x - P.row(spring.other).transpose();
       if (d.squaredNorm() < 1e-24) continue;
       Eigen::Vector3d ge;
       Eigen::Matrix3d He;
@@ -295,28 +213,28 @@ void ClothSolver::solveVbd(double h, double u) {
   };
   // Each bend's curvature sum_j K_j x_j, from the positions (the sweeps then keep it current as vertices move).
   const auto computeCurvatures = [&]() {
-    const int num_bends = static_cast<int>(bends_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_)
+    const int num_bends = static_cast<int>(bends.size());
+#pragma omp parallel for schedule(static) num_threads(state.threads)
     for (int b = 0; b < num_bends; ++b) {
-      const Bend& bend = bends_[b];
+      const ClothBend& bend = bends[b];
       Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
-      for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P_.row(bend.v[j]).transpose();
+      for (int j = 0; j < 4; ++j) curvature += bend.K[j] * P.row(bend.v[j]).transpose();
       pd.bend_curvature.row(b) = curvature.transpose();
     }
   };
   // Vertex i's depth past its contact plane (by the thickness; > 0 = penetrating, the penalty acting).
   const auto depthOf = [&](int i) {
-    return thickness - (pd.plane_normal.row(i).dot(P_.row(i)) - pd.plane_offset[i]);
+    return thickness - (pd.contact.normal.row(i).dot(P.row(i)) - pd.contact.offset[i]);
   };
   // Friction against the plane's motion, with the normal force lagged from the last substep (IPC, Li et al. 2020):
   // mu lambda f0(|slip|), a fixed potential over the substep, in both pieces. With the current penetration's force
   // instead, friction switched with the piece and the sweeps settled on a different path (37 mm from Newton's
   // solution of the same substeps on the walk, against 25 before the pieces were solved exactly).
   const auto frictionTerms = [&](int i, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
-    const double force = mu * pd.normal_force[i];
+    const double force = mu * pd.contact.normal_force[i];
     if (force <= 0.0) return;
-    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-    Eigen::Vector3d slip = (P_.row(i) - X_.row(i) - pd.plane_motion.row(i)).transpose();
+    const Eigen::Vector3d n = pd.contact.normal.row(i).transpose();
+    Eigen::Vector3d slip = (P.row(i) - X.row(i) - pd.contact.motion.row(i)).transpose();
     slip -= slip.dot(n) * n;
     const double w = force * frictionWeight(slip.norm(), static_slip);
     g += w * slip;
@@ -325,8 +243,8 @@ void ClothSolver::solveVbd(double h, double u) {
   // The contact plane's penalty k/2 depth^2, added as the quadratic of the in-contact piece, extended to where
   // vertex i is (depth may be negative: the piece's gradient then points into the plane).
   const auto contactTerms = [&](int i, double depth, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
-    const Eigen::Vector3d n = pd.plane_normal.row(i).transpose();
-    const double k = pd.k_contact[i];
+    const Eigen::Vector3d n = pd.contact.normal.row(i).transpose();
+    const double k = pd.contact.stiffness[i];
     g -= k * depth * n;
     H += k * n * n.transpose();
   };
@@ -334,16 +252,16 @@ void ClothSolver::solveVbd(double h, double u) {
   // listed spring's and bend's force once, inertia, friction and contact per vertex, then gathered in a fixed order.
   // Springs and bends inside an aggregate add nothing to its sum and are left out (on the 10k shirt 63 % of the
   // springs and 37 % of the bends).
-  const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.held[v]; };
+  const auto movable = [&](int v) { return pd.row_of[v] >= 0 && !pd.contact.held[v]; };
   const auto computeCoarseForce = [&]() {
     const int num_edges = static_cast<int>(pd.coarse_edges.size());
     const int num_bends = static_cast<int>(pd.coarse_bends.size());
-#pragma omp parallel num_threads(threads_)
+#pragma omp parallel num_threads(state.threads)
     {
 #pragma omp for schedule(static) nowait
       for (int k = 0; k < num_edges; ++k) {
-        const Edge& edge = edges_[pd.coarse_edges[k]];
-        const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
+        const ClothEdge& edge = edges[pd.coarse_edges[k]];
+        const Eigen::Vector3d d = (P.row(edge.a) - P.row(edge.b)).transpose();
         const double len = d.norm();
         const double scale = len < 1e-12 ? 0.0 : pd.k_edge * (len - edge.rest) / len;
         pd.edge_force.row(k) = (scale * d).transpose();
@@ -353,18 +271,18 @@ void ClothSolver::solveVbd(double h, double u) {
         const int b = pd.coarse_bends[k];
         const Eigen::Vector3d curvature = pd.bend_curvature.row(b).transpose();
         const double len = curvature.norm();
-        const double keep = len > 1e-12 ? bends_[b].rest_curvature / len : 0.0;
+        const double keep = len > 1e-12 ? bends[b].rest_curvature / len : 0.0;
         pd.bend_force.row(k) = (pd.k_bend[b] * (1.0 - keep) * curvature).transpose();
       }
 #pragma omp for schedule(static)
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        if (pd.held[i]) {
+        if (pd.contact.held[i]) {
           pd.gradient.row(i).setZero();
           continue;
         }
-        Eigen::Vector3d g = mass_[i] * inv_h2 * (P_.row(i) - y.row(i)).transpose();
-        if (pd.active[i]) {
+        Eigen::Vector3d g = mass[i] * inv_h2 * (P.row(i) - y.row(i)).transpose();
+        if (pd.contact.active[i]) {
           Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // (the contact terms' Hessian, unused)
           frictionTerms(i, g, H);
           const double depth = depthOf(i);
@@ -382,12 +300,12 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.coarse_rhs.segment<3>(3 * pd.aggregate_of[i]) -= pd.gradient.row(i).transpose();
     }
     for (int k = 0; k < num_edges; ++k) {
-      const Edge& edge = edges_[pd.coarse_edges[k]];
+      const ClothEdge& edge = edges[pd.coarse_edges[k]];
       add(edge.a, -pd.edge_force.row(k).transpose());
       add(edge.b, pd.edge_force.row(k).transpose());
     }
     for (int k = 0; k < num_bends; ++k) {
-      const Bend& bend = bends_[pd.coarse_bends[k]];
+      const ClothBend& bend = bends[pd.coarse_bends[k]];
       for (int j = 0; j < 4; ++j) add(bend.v[j], -bend.K[j] * pd.bend_force.row(k).transpose());
     }
   };
@@ -399,21 +317,21 @@ void ClothSolver::solveVbd(double h, double u) {
     Eigen::Vector3d g;
     Eigen::Matrix3d H;
     elasticTerms(i, g, H);
-    if (!pd.active[i]) return -solveSpd3(H, g);
+    if (!pd.contact.active[i]) return -solveSpd3(H, g);
     frictionTerms(i, g, H);
     const Eigen::Vector3d free = -solveSpd3(H, g);
     const double depth = depthOf(i);
-    if (depth - pd.plane_normal.row(i).dot(free) <= 0.0) return free;
+    if (depth - pd.contact.normal.row(i).dot(free) <= 0.0) return free;
     contactTerms(i, depth, g, H);
     return -solveSpd3(H, g);
   };
   // Vertex i's share of the energy with it moved by dx, the other vertices held: what its step must lower.
   const auto localEnergy = [&](int i, const Eigen::Vector3d& dx) {
-    const Eigen::Vector3d x = P_.row(i).transpose() + dx;
-    double e = vertexEnergy(i, x, h);
+    const Eigen::Vector3d x = P.row(i).transpose() + dx;
+    double e = vertexEnergy(state, pd, pd.contact, i, x, h);
     for (int k = pd.edge_begin[i]; k < pd.edge_begin[i + 1]; ++k) {
       const auto& spring = pd.vertex_springs[k];
-      const double stretch = (x - P_.row(spring.other).transpose()).norm() - spring.rest;
+      const double stretch = (x - P.row(spring.other).transpose()).norm() - spring.rest;
       e += 0.5 * pd.k_edge * stretch * stretch;
     }
     for (int k = pd.bend_begin[i]; k < pd.bend_begin[i + 1]; ++k) {
@@ -428,7 +346,7 @@ void ClothSolver::solveVbd(double h, double u) {
   // aggregates' piecewise-constant prolongation (an aggregate's block sums its vertices' blocks; a spring inside
   // one cancels). The Hessian's anisotropy is what lets the coarse step move the soft modes: an isotropic k I per
   // spring, as first built, resists an aggregate's sideways drift against its neighbours as much as a stretch.
-  const bool coarse = config_.coarse_correction && pd.aggregates > 0;
+  const bool coarse = state.config.coarse_correction && pd.aggregates > 0;
   if (coarse) {
     // This substep's listed springs and bends: the fixed ones and those inside an aggregate with a held vertex
     // (its share is left out of the sum, and its step is zero, so neither cancels).
@@ -436,7 +354,7 @@ void ClothSolver::solveVbd(double h, double u) {
     pd.coarse_bends = pd.coarse_bends_fixed;
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
-      if (!pd.held[i]) continue;
+      if (!pd.contact.held[i]) continue;
       for (int e = pd.edge_begin[i]; e < pd.edge_begin[i + 1]; ++e) {
         const int edge = pd.edge_inc[e].first;
         if (pd.edge_inside[edge] && !pd.edge_listed[edge]) pd.edge_listed[edge] = 1, pd.coarse_edges.push_back(edge);
@@ -455,8 +373,8 @@ void ClothSolver::solveVbd(double h, double u) {
     pd.coarse.setZero();
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
-      Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
-      if (!pd.held[i] && pd.active[i]) {
+      Eigen::Matrix3d H = mass[i] * inv_h2 * Eigen::Matrix3d::Identity();
+      if (!pd.contact.held[i] && pd.contact.active[i]) {
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
         frictionTerms(i, g, H);
         // The penalty's Hessian where it acts, as in s^T H s below: with it for every vertex near a surface the
@@ -467,10 +385,10 @@ void ClothSolver::solveVbd(double h, double u) {
       pd.coarse.add(pd.coarse_vertex_block[r], H);
     }
     for (const int e : pd.coarse_edges) {  // (those inside an aggregate add zero to its block)
-      const Edge& edge = edges_[e];
+      const ClothEdge& edge = edges[e];
       const bool a = movable(edge.a), b = movable(edge.b);
       if (!a && !b) continue;
-      const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
+      const Eigen::Vector3d d = (P.row(edge.a) - P.row(edge.b)).transpose();
       if (d.squaredNorm() < 1e-24) continue;
       Eigen::Vector3d ge;
       Eigen::Matrix3d He;
@@ -486,7 +404,7 @@ void ClothSolver::solveVbd(double h, double u) {
       if (a && b) pd.coarse.add(pd.coarse_edge_blocks[e][0], -He), pd.coarse.add(pd.coarse_edge_blocks[e][1], -He);
     }
     for (const int bi : pd.coarse_bends) {
-      const Bend& bend = bends_[bi];
+      const ClothBend& bend = bends[bi];
       for (int i = 0; i < 4; ++i) {
         if (!movable(bend.v[i])) continue;
         for (int j = 0; j < 4; ++j) {
@@ -502,42 +420,42 @@ void ClothSolver::solveVbd(double h, double u) {
   }
   // s^T H s of the coarse step s (prolonged: each vertex moves by its aggregate's) with the Hessian at the iterate.
   const auto coarseCurvature = [&]() {
-    const int n = static_cast<int>(X_.rows());
-#pragma omp parallel for schedule(static) num_threads(threads_)
+    const int n = static_cast<int>(X.rows());
+#pragma omp parallel for schedule(static) num_threads(state.threads)
     for (int v = 0; v < n; ++v) {
-      if (pd.row_of[v] >= 0 && !pd.held[v]) {
+      if (pd.row_of[v] >= 0 && !pd.contact.held[v]) {
         pd.prolonged_step.row(v) = pd.coarse_step.segment<3>(3 * pd.aggregate_of[v]).transpose();
       } else {
         pd.prolonged_step.row(v).setZero();
       }
     }
     const auto stepOf = [&](int v) -> Eigen::Vector3d { return pd.prolonged_step.row(v).transpose(); };
-    const double vertices = orderedSum(rows, threads_, [&](int r) {
+    const double vertices = orderedSum(rows, state.threads, [&](int r) {
       const int i = pd.vertex_of[r];
-      if (pd.held[i]) return 0.0;
+      if (pd.contact.held[i]) return 0.0;
       const Eigen::Vector3d si = stepOf(i);
-      Eigen::Matrix3d H = mass_[i] * inv_h2 * Eigen::Matrix3d::Identity();
-      if (pd.active[i]) {
+      Eigen::Matrix3d H = mass[i] * inv_h2 * Eigen::Matrix3d::Identity();
+      if (pd.contact.active[i]) {
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
         frictionTerms(i, g, H);
         if (depthOf(i) > 0.0) contactTerms(i, 0.0, g, H);
       }
       return si.dot(H * si);
     });
-    const double springs = orderedSum(static_cast<int>(pd.coarse_edges.size()), threads_, [&](int k) {
-      const Edge& edge = edges_[pd.coarse_edges[k]];
+    const double springs = orderedSum(static_cast<int>(pd.coarse_edges.size()), state.threads, [&](int k) {
+      const ClothEdge& edge = edges[pd.coarse_edges[k]];
       const Eigen::Vector3d ds = stepOf(edge.a) - stepOf(edge.b);
       if (ds.isZero()) return 0.0;
-      const Eigen::Vector3d d = (P_.row(edge.a) - P_.row(edge.b)).transpose();
+      const Eigen::Vector3d d = (P.row(edge.a) - P.row(edge.b)).transpose();
       const double len = d.norm();
       if (len < 1e-12) return 0.0;
       const double along = d.dot(ds) / len;
       // ds^T k (dd^T + max(0, 1 - l0/l)(I - dd^T)) ds
       return pd.k_edge * (along * along + std::max(0.0, 1.0 - edge.rest / len) * (ds.squaredNorm() - along * along));
     });
-    const double bending = orderedSum(static_cast<int>(pd.coarse_bends.size()), threads_, [&](int k) {
+    const double bending = orderedSum(static_cast<int>(pd.coarse_bends.size()), state.threads, [&](int k) {
       const int bi = pd.coarse_bends[k];
-      const Bend& bend = bends_[bi];
+      const ClothBend& bend = bends[bi];
       Eigen::Vector3d dc = Eigen::Vector3d::Zero();
       for (int j = 0; j < 4; ++j) dc += bend.K[j] * stepOf(bend.v[j]);
       return pd.k_bend[bi] * dc.squaredNorm();
@@ -548,9 +466,9 @@ void ClothSolver::solveVbd(double h, double u) {
   // from the last m pairs of changes of residual r = G(x) - x and of G(x), the next iterate is
   // G(x_k) - dG theta with theta minimising |r_k - dR theta|; kept if the energy is below the last kept
   // iterate's, else G(x_k) (Peng et al. 2018; a plain iteration never raised it in 1,200 on the walk).
-  const int window = config_.anderson_window;
-  const int dofs = 3 * static_cast<int>(X_.rows());
-  Eigen::Map<Eigen::VectorXd> x(P_.data(), dofs);
+  const int window = state.config.anderson_window;
+  const int dofs = 3 * static_cast<int>(X.rows());
+  Eigen::Map<Eigen::VectorXd> x(P.data(), dofs);
   const Eigen::Map<const Eigen::VectorXd> x_start(pd.x_iter.data(), dofs);
   int history = 0, slot = 0;
   bool extrapolated = false;
@@ -572,23 +490,23 @@ void ClothSolver::solveVbd(double h, double u) {
     return true;
   };
   const int colours = static_cast<int>(pd.colour_begin.size()) - 1;
-  for (int it = 0; it < config_.stretch_iterations; ++it) {
+  for (int it = 0; it < state.config.stretch_iterations; ++it) {
     if (window > 0) {
-      double e = implicitEnergy(P_, h);
+      double e = implicitEnergy(state, pd, pd.contact, P, h);
       if (extrapolated && e > kept_energy) {
         x = pd.anderson_plain;
         history = 0;
-        e = implicitEnergy(P_, h);
+        e = implicitEnergy(state, pd, pd.contact, P, h);
       }
       kept_energy = e;
     }
-    pd.x_iter = P_;
+    pd.x_iter = P;
     computeCurvatures();  // the coarse step and the extrapolation moved every vertex
     for (int c = 0; c < colours; ++c) {
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(state.threads)
       for (int k = pd.colour_begin[c]; k < pd.colour_begin[c + 1]; ++k) {
         const int i = pd.colour_vertex[k];
-        if (pd.held[i]) continue;
+        if (pd.contact.held[i]) continue;
         Eigen::Vector3d dx = vertexStep(i);
         if (!dx.allFinite()) continue;
         if (dx.squaredNorm() > pd.step_check_m2[i]) {
@@ -599,7 +517,7 @@ void ClothSolver::solveVbd(double h, double u) {
           while (localEnergy(i, dx) > before && halvings < kStepHalvings) dx *= 0.5, ++halvings;
           if (halvings == kStepHalvings && localEnergy(i, dx) > before) continue;
         }
-        P_.row(i) += dx.transpose();
+        P.row(i) += dx.transpose();
         // No two vertices of a colour share a bend, so its curvature is updated by one thread at a time.
         for (int b = pd.bend_begin[i]; b < pd.bend_begin[i + 1]; ++b) {
           pd.bend_curvature.row(pd.vertex_bends[b].bend) += pd.vertex_bends[b].K * dx.transpose();
@@ -626,7 +544,7 @@ void ClothSolver::solveVbd(double h, double u) {
       const double alpha = descent > 0.0 && curvature > 0.0 ? std::min(1.0, descent / curvature) : 0.0;
       for (int r = 0; r < rows; ++r) {
         const int i = pd.vertex_of[r];
-        if (!pd.held[i]) P_.row(i) += alpha * pd.coarse_step.segment<3>(3 * pd.aggregate_of[i]).transpose();
+        if (!pd.contact.held[i]) P.row(i) += alpha * pd.coarse_step.segment<3>(3 * pd.aggregate_of[i]).transpose();
       }
     }
     if (window > 0) {
@@ -649,30 +567,21 @@ void ClothSolver::solveVbd(double h, double u) {
       omega = it == kChebyshevDelay ? 2.0 / (2.0 - rho * rho) : 4.0 / (4.0 - rho * rho * omega);
     }
     double moved = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : moved)
+#pragma omp parallel for schedule(static) num_threads(state.threads) reduction(max : moved)
     for (int r = 0; r < rows; ++r) {
       const int i = pd.vertex_of[r];
-      if (pd.held[i]) continue;
-      const Eigen::RowVector3d next = omega * (P_.row(i) - pd.x_prev.row(i)) + pd.x_prev.row(i);
+      if (pd.contact.held[i]) continue;
+      const Eigen::RowVector3d next = omega * (P.row(i) - pd.x_prev.row(i)) + pd.x_prev.row(i);
       moved = std::max(moved, (next - pd.x_iter.row(i)).norm());
       pd.x_prev.row(i) = pd.x_iter.row(i);
-      P_.row(i) = next;
+      P.row(i) = next;
     }
-    residual_m_ = moved;
+    state.residual_m = moved;
   }
-  if (extrapolated && implicitEnergy(P_, h) > kept_energy) x = pd.anderson_plain;
-  recordNormalForces();
-  if (!tracking_.empty()) solveTracking(u);
-  pushOutLateContacts(h, u);
-}
-
-void ClothSolver::recordNormalForces() {
-  Implicit& pd = *pd_;
-  const double thickness = material_.thickness_m;
-  for (const int i : pd.vertex_of) {
-    const double depth = thickness - (pd.plane_normal.row(i).dot(P_.row(i)) - pd.plane_offset[i]);
-    pd.normal_force[i] = pd.active[i] && depth > 0.0 ? pd.k_contact[i] * depth : 0.0;
-  }
+  if (extrapolated && implicitEnergy(state, pd, pd.contact, P, h) > kept_energy) x = pd.anderson_plain;
+  recordNormalForces(state, pd.vertex_of, pd.contact);
+  if (!state.tracking.empty()) solveTracking(state, u);
+  pushOutLateContacts(state, pd.vertex_of, &pd.contact.held, pd.contact.active, h, u);
 }
 
 }  // namespace gp

@@ -145,6 +145,8 @@ void validateSolverConfig(const SolverConfig& config);
 SolverMethod parseSolverMethod(const std::string& name);
 const char* solverMethodName(SolverMethod method);
 
+struct ClothState;
+
 class ClothSolver {
  public:
   /// Rest mesh (positions = initial state, SMPL-like y-up frame [m]). Throws InputError on a bad mesh or config.
@@ -157,7 +159,7 @@ class ClothSolver {
   void setPinned(const std::vector<int>& vertices);
   /// Targets of the pinned vertices at the end of the next step (#pinned x 3, in setPinned's order).
   void setPinTargets(const MatrixX3dR& targets);
-  const std::vector<int>& pinned() const { return pinned_; }
+  const std::vector<int>& pinned() const;
 
   /// One tracking window: vertices and weights (normalized to sum to 1 when set).
   struct TrackingWindow {
@@ -173,15 +175,12 @@ class ClothSolver {
   MatrixX3dR trackedAverages() const;
 
   void setWind(const Eigen::Vector3d& wind_m_s) { wind_ = wind_m_s; }
-  void setPlanes(std::vector<PlaneCollider> planes) { planes_ = std::move(planes); }
-  void setSpheres(std::vector<SphereCollider> spheres) { spheres_ = std::move(spheres); }
+  void setPlanes(std::vector<PlaneCollider> planes);
+  void setSpheres(std::vector<SphereCollider> spheres);
   /// The body's skinning transforms at fraction u in [0, 1] of the next step.
   using BodyPoseAt = std::function<std::array<Eigen::Isometry3d, kNumJoints>(double u)>;
   /// The body collider and its motion over each step.
-  void setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at) {
-    body_ = std::move(body);
-    pose_at_ = std::move(pose_at);
-  }
+  void setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at);
 
   /// Advances one frame (config.frame_dt_s).
   void step();
@@ -192,7 +191,7 @@ class ClothSolver {
   /// Puts the cloth at X (#V x 3) at rest (zero velocity); pinned vertices and their targets move there too.
   void reset(const MatrixX3dR& X);
 
-  const MatrixX3dR& positions() const { return X_; }
+  const MatrixX3dR& positions() const;
   const MatrixX3dR& velocities() const { return Vel_; }
   const MatrixX3iR& faces() const { return F_; }
   /// Figures of the last step, computed on the first call after it (a body query per vertex and a partial sort
@@ -204,22 +203,12 @@ class ClothSolver {
   double mechanicalEnergy() const;
   /// Kinetic energy alone [J] (a statistic of chaotic scenes that should not depend on the step).
   double kineticEnergy() const;
-  const SolverConfig& config() const { return config_; }
+  const SolverConfig& config() const;
   /// Threads the last step ran on (config.threads, or 1 when adapt_threads found that faster).
-  int threadsInUse() const { return threads_; }
-  const ClothMaterial& material() const { return material_; }
+  int threadsInUse() const;
+  const ClothMaterial& material() const;
 
  private:
-  struct Edge {
-    int a, b;
-    double rest;
-  };
-  struct Bend {
-    std::array<int, 4> v;
-    std::array<double, 4> K;
-    double rest_curvature;
-    double compliance;
-  };
   void buildConstraints(const TriangleMesh& rest);
   void buildTethers();
   void solveTethers();
@@ -233,61 +222,27 @@ class ClothSolver {
   void solveBending(double h, int begin, int end);
   void solveCollisions(double u);
   void solveXpbd(double h, double u);
-  void solveTracking(double u);
   void updateStats() const;
-  /// Point x of vertex i projected out of every collider by the thickness (p); returns the smallest distance to a
-  /// surface (-inf if pinched between body parts), with that surface's normal and motion over the substep.
-  double contactProjection(int i, const Eigen::Vector3d& x, double u, Eigen::Vector3d& p, Eigen::Vector3d& normal,
-                           Eigen::Vector3d& motion) const;
-  /// Point x against sphere s where it is at substep end u: signed distance d, outward normal n, the surface's
-  /// motion over the substep m. False at the centre (no direction).
-  bool sphereContact(const SphereCollider& s, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n,
-                     Eigen::Vector3d& m) const;
-  /// The nearest surface to point x of vertex i, every collider's on its own and the body's parts apart from each
-  /// other (BodyCollider::queryParts; never pinched): signed distance d, unit normal n, the surface's motion over
-  /// the substep m, and the plane's offset o (n . y - o is the distance of a point y near x, to first order).
-  /// False if there is none.
-  bool nearestSurface(int i, const Eigen::Vector3d& x, double u, double& d, Eigen::Vector3d& n, Eigen::Vector3d& m,
-                      double& o) const;
   struct Implicit;
   void buildImplicit();
   void solveProjective(double h, double u);
   void buildVbd();
   void solveVbd(double h, double u);
-  /// VBD and Newton: which vertices are held and which are in contact this substep, and their contact planes.
-  void selectContactPlanes(double u);
-  /// VBD and Newton: each vertex's penalty force at the solve's end, the next substep's friction normal force.
-  void recordNormalForces();
-  /// VBD and Newton: the energy they minimise over a substep of length h, at positions x (inertia, springs,
-  /// bending, the contact penalty where a vertex is past its plane, friction's potential; held vertices left out).
-  double implicitEnergy(const MatrixX3dR& x, double h) const;
-  /// Its terms of vertex i alone, at position x: inertia, the contact penalty and friction's potential.
-  double vertexEnergy(int i, const Eigen::Vector3d& x, double h) const;
   void buildNewton();
   void solveNewton(double h, double u);
-  /// Vertices still inside a surface after an implicit solve are pushed out (at most XPBD's correction speed);
-  /// those not in the solve's contact set are counted as late.
-  void pushOutLateContacts(double h, double u);
 
-  std::unique_ptr<Implicit> pd_;  ///< the implicit methods' (projective, VBD) matrices and buffers
-  double residual_m_ = 0.0;
-  int late_contacts_ = 0;
-
-  ClothMaterial material_;
-  SolverConfig config_;
+  /// The positions, masses, constraints, pins, tracking windows and colliders each substep's method reads and
+  /// moves (src/core/physics/solver/cloth_state.h).
+  std::unique_ptr<ClothState> state_;
+  std::unique_ptr<Implicit> pd_;  ///< the implicit methods' (projective, VBD, Newton) matrices and buffers
   MatrixX3iR F_;
-  MatrixX3dR X_, X_prev_, Vel_, P_;
-  Eigen::VectorXd inv_mass_, mass_;
-  std::vector<Edge> edges_;
+  MatrixX3dR Vel_;
   Eigen::VectorXd edge_lambda_;
-  std::vector<Bend> bends_;
   mutable std::vector<double> strain_;  ///< per edge, for the statistics
   mutable std::vector<char> pinched_;   ///< per vertex, for the statistics
   std::vector<char> held_in_step_;      ///< per vertex: held by the solver in a substep of the last step
-  std::array<int, 4> edge_part_begin_{}, bend_part_begin_{};  ///< halves 0 and 1, then spanning ones, then end
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
-  std::vector<int> pinned_;
   /// Long-range attachment: a free vertex never farther from its nearest pin than the path between them along
   /// the rest cloth.
   struct Tether {
@@ -296,17 +251,11 @@ class ClothSolver {
   };
   std::vector<Tether> tethers_;
   MatrixX3dR pin_from_, pin_to_;
-  std::vector<TrackingWindow> tracking_;
-  MatrixX3dR track_from_, track_to_;
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
-  std::vector<PlaneCollider> planes_;
-  std::vector<SphereCollider> spheres_;
-  std::shared_ptr<BodyCollider> body_;
   BodyPoseAt pose_at_;
-  int threads_ = 1;                         ///< for this step
-  AdaptiveThreads thread_choice_;           ///< times the steps, chooses threads_
+  AdaptiveThreads thread_choice_;           ///< times the steps, chooses the threads
   mutable StepStats stats_;
-  mutable bool stats_current_ = true;  ///< stats_ describes X_ (false after a step until lastStats())
+  mutable bool stats_current_ = true;  ///< stats_ describes the positions (false after a step until lastStats())
 };
 
 }  // namespace gp
