@@ -5,11 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <queue>
 
-#include "cloth_solver_projective.h"
 #include "solver/cloth_state.h"
-#include "solver/contact_planes.h"
+#include "solver/substep_method.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
@@ -83,7 +81,8 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   face_force_.setZero(F_.rows(), 3);
   buildConstraints(rest);
   orderConstraints();
-  buildImplicit();
+  method_ = makeSubstepMethod(state.config);
+  method_->build(state);
   strain_.resize(state.edges.size());
   held_in_step_.assign(X.rows(), 0);
 }
@@ -244,59 +243,7 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
   }
   pin_to_ = pin_from_;
   orderConstraints();
-  buildTethers();
-  buildImplicit();
-}
-
-void ClothSolver::buildTethers() {
-  ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
-  std::vector<ClothEdge>& edges = state.edges;
-  // Each free vertex to its nearest pin along the cloth (Dijkstra over the rest edges from all pins at once).
-  const int n = static_cast<int>(X.rows());
-  std::vector<std::vector<std::pair<int, double>>> adj(n);
-  for (const ClothEdge& e : edges) {
-    adj[e.a].push_back({e.b, e.rest});
-    adj[e.b].push_back({e.a, e.rest});
-  }
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> nearest(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int v : state.pinned) {
-    dist[v] = 0.0;
-    nearest[v] = v;
-    queue.push({0.0, v});
-  }
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (const auto& [w, len] : adj[v]) {
-      if (d + len < dist[w]) {
-        dist[w] = d + len;
-        nearest[w] = nearest[v];
-        queue.push({dist[w], w});
-      }
-    }
-  }
-  tethers_.clear();
-  for (int v = 0; v < n; ++v) {
-    if (inv_mass[v] != 0.0 && nearest[v] >= 0) tethers_.push_back({v, nearest[v], dist[v]});
-  }
-}
-
-void ClothSolver::solveTethers() {
-  ClothState& state = *state_;
-  MatrixX3dR& P = state.P;
-#pragma omp parallel for schedule(static) num_threads(state.threads)
-  for (size_t k = 0; k < tethers_.size(); ++k) {
-    const Tether& t = tethers_[k];
-    const Eigen::Vector3d d = P.row(t.vertex) - P.row(t.pin);
-    const double len = d.norm();
-    if (len > t.max_m) P.row(t.vertex) = P.row(t.pin) + (t.max_m / len) * d.transpose();
-  }
+  method_->build(state);
 }
 
 void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
@@ -422,104 +369,6 @@ Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
   return force;
 }
 
-void ClothSolver::solveStretch(double h, int begin, int end) {
-  ClothState& state = *state_;
-  MatrixX3dR& P = state.P;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
-  std::vector<ClothEdge>& edges = state.edges;
-  const double alpha = state.material.stretch_compliance / (h * h);
-  for (int k = begin; k < end; ++k) {
-    const ClothEdge& e = edges[k];
-    const double wa = inv_mass[e.a], wb = inv_mass[e.b];
-    const double w = wa + wb;
-    if (w == 0.0) continue;
-    Eigen::Vector3d d = P.row(e.a) - P.row(e.b);
-    const double len = d.norm();
-    if (len < 1e-12) continue;
-    d /= len;
-    const double dlambda = -(len - e.rest + alpha * edge_lambda_[k]) / (w + alpha);
-    edge_lambda_[k] += dlambda;
-    P.row(e.a) += (wa * dlambda) * d.transpose();
-    P.row(e.b) -= (wb * dlambda) * d.transpose();
-  }
-}
-
-void ClothSolver::solveBending(double h, int begin, int end) {
-  ClothState& state = *state_;
-  MatrixX3dR& P = state.P;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
-  std::vector<ClothBend>& bends = state.bends;
-  const double inv_h2 = 1.0 / (h * h);
-  for (int k = begin; k < end; ++k) {
-    const ClothBend& b = bends[k];
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    double wsum = 0.0;
-    for (int k = 0; k < 4; ++k) {
-      c += b.K[k] * P.row(b.v[k]).transpose();
-      wsum += inv_mass[b.v[k]] * b.K[k] * b.K[k];
-    }
-    const double norm = c.norm();
-    if (wsum == 0.0 || norm < 1e-12) continue;
-    const Eigen::Vector3d n = c / norm;  // dC/dx_k = K_k n
-    const double dlambda = -(norm - b.rest_curvature) / (wsum + b.compliance * inv_h2);
-    for (int k = 0; k < 4; ++k) P.row(b.v[k]) += (inv_mass[b.v[k]] * b.K[k] * dlambda) * n.transpose();
-  }
-}
-
-template <typename Work>
-void ClothSolver::inHalves(const Work& work) const {
-#pragma omp parallel for schedule(static) num_threads(state_->threads)
-  for (int p = 0; p < 2; ++p) work(p);
-}
-
-void ClothSolver::solveCollisions(double u) {
-  ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
-  MatrixX3dR& P = state.P;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
-  const double thickness = state.material.thickness_m;
-  const double mu = state.material.friction;
-  const double h = state.config.frame_dt_s / state.config.substeps;
-  const double max_correction = kMaxCorrectionSpeed * h;  // 5 mm at 20 substeps of 1/30 s
-  auto respond = [&](int i, double distance, const Eigen::Vector3d& normal, const Eigen::Vector3d& surface_motion) {
-    // A deep penetration (a limb closing on cloth) is resolved over several substeps: one large jump would tear
-    // the cloth's edges and can throw a vertex through to the wrong side.
-    const double depth = std::min(thickness - distance, max_correction);
-    if (depth <= 0.0) return;
-    Eigen::Vector3d p = P.row(i).transpose() + depth * normal;
-    // Friction: remove (part of) the tangential motion relative to the collider surface.
-    Eigen::Vector3d rel = (p - X.row(i).transpose()) - surface_motion;
-    rel -= rel.dot(normal) * normal;
-    const double t = rel.norm();
-    if (t > 1e-15) p -= std::min(1.0, mu * depth / t) * rel;
-    P.row(i) = p.transpose();
-  };
-#pragma omp parallel for schedule(static) num_threads(state.threads)
-  for (int i = 0; i < P.rows(); ++i) {
-    if (inv_mass[i] == 0.0) continue;
-    const Eigen::Vector3d x = P.row(i).transpose();
-    for (const PlaneCollider& pl : state.planes) respond(i, pl.normal.dot(x) - pl.offset_m, pl.normal, Eigen::Vector3d::Zero());
-    for (const SphereCollider& s : state.spheres) {
-      double d;
-      Eigen::Vector3d n, m;
-      if (sphereContact(state, s, P.row(i).transpose(), u, d, n, m)) respond(i, d, n, m);
-    }
-    BodyContact contact;
-    if (!state.body || !state.body->query(i, P.row(i).transpose(), contact)) continue;
-    if (!contact.pinched) {
-      respond(i, contact.distance_m, contact.normal, contact.surface_motion_m);
-    } else {
-      // Caught between two body parts: onto their mid-surface, with friction against their mean motion.
-      const double t = std::clamp(-contact.distance_m, -max_correction, max_correction);
-      P.row(i) += t * contact.normal.transpose();
-      const Eigen::Vector3d rel = (P.row(i) - X.row(i)).transpose() - contact.surface_motion_m;
-      const Eigen::Vector3d tangential = rel - rel.dot(contact.normal) * contact.normal;
-      const double slide = tangential.norm();
-      if (slide > 1e-15) P.row(i) -= std::min(1.0, mu * std::abs(t) / slide) * tangential.transpose();
-    }
-  }
-}
-
 void ClothSolver::setQuality(int substeps, int stretch_iterations) {
   ClothState& state = *state_;
   SolverConfig c = state.config;
@@ -527,7 +376,7 @@ void ClothSolver::setQuality(int substeps, int stretch_iterations) {
   c.stretch_iterations = stretch_iterations;
   validateSolverConfig(c);
   state.config = c;
-  if (state.config.method == SolverMethod::kProjective) buildImplicit();  // its matrix holds m / h^2
+  method_->qualityChanged(state);
 }
 
 void ClothSolver::step() {
@@ -552,10 +401,7 @@ void ClothSolver::step() {
     applyForces(h);
     P = X + h * Vel_;
     for (size_t k = 0; k < state.pinned.size(); ++k) P.row(state.pinned[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (pd_ && state.body) {
-      // The implicit methods keep pinned vertices out of the body: a waistband pinned to the skinned body is
-      // inside the hips' capsules when a leg lifts, and its edges to the cloth pushed out of them tore (README,
-      // "Creases"). XPBD, the baseline, pins as it did.
+    if (method_->pushesPinsOutOfBody() && state.body) {
       for (const int i : state.pinned) {
         BodyContact contact;
         if (state.body->query(i, P.row(i).transpose(), contact) && !contact.pinched && contact.distance_m < 0.0) {
@@ -563,17 +409,9 @@ void ClothSolver::step() {
         }
       }
     }
-    if (state.config.method == SolverMethod::kVbd) {
-      solveVbd(h, u);
-    } else if (state.config.method == SolverMethod::kNewton) {
-      solveNewton(h, u);
-    } else if (pd_) {
-      solveProjective(h, u);
-    } else {
-      solveXpbd(h, u);
-    }
-    if (pd_ && !pd_->contact.held.empty()) {  // only VBD and Newton hold
-      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= pd_->contact.held[i];
+    method_->substep(state, h, u);
+    if (const std::vector<char>* held = method_->held()) {
+      for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= (*held)[i];
     }
     // Cloth never moves faster than this; a larger velocity is a collision or constraint artefact, and clamping
     // it keeps one bad projection from tunnelling a vertex through a collider in the next substep.
@@ -592,24 +430,6 @@ void ClothSolver::step() {
   stats_current_ = false;
   thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   state.threads = thread_choice_.threads();
-}
-
-void ClothSolver::solveXpbd(double h, double u) {
-  ClothState& state = *state_;
-  std::vector<ClothEdge>& edges = state.edges;
-  edge_lambda_.setZero(edges.size());
-  for (int it = 0; it < state.config.stretch_iterations; ++it) {
-    if (state.config.long_range_attachments) solveTethers();
-    inHalves([&](int p) { solveStretch(h, state.edge_part_begin[p], state.edge_part_begin[p + 1]); });
-    solveStretch(h, state.edge_part_begin[2], state.edge_part_begin[3]);
-    // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the
-    // same number of vertices inside (measured); none between sweeps lets the shirt slide off at 10 substeps.
-    if (it % 2 == 0 && it + 1 < state.config.stretch_iterations) solveCollisions(u);
-  }
-  if (!state.tracking.empty()) solveTracking(state, u);
-  inHalves([&](int p) { solveBending(h, state.bend_part_begin[p], state.bend_part_begin[p + 1]); });
-  solveBending(h, state.bend_part_begin[2], state.bend_part_begin[3]);
-  solveCollisions(u);
 }
 
 const StepStats& ClothSolver::lastStats() const {

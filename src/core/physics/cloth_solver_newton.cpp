@@ -43,14 +43,13 @@ class SingleThreadedBlas {
 };
 }  // namespace
 
-void ClothSolver::buildNewton() {
-  const ClothState& state = *state_;
+void ImplicitMethods::buildNewton(const ClothState& state) {
   const std::vector<ClothEdge>& edges = state.edges;
   const std::vector<ClothBend>& bends = state.bends;
   // The Hessian's pattern: a 3x3 block per free vertex, per edge between two free vertices and per pair of free
   // vertices in a bending stencil; each block's place in the compressed values found once, so that assembly
   // writes in place.
-  Implicit& pd = *pd_;
+  ImplicitState& pd = *pd_;
   const int rows = static_cast<int>(pd.vertex_of.size());
   const auto block = [&](int vi, int vj) { return pd.hessian.block(pd.row_of[vi], pd.row_of[vj]); };
   pd.diagonal_block.resize(rows);
@@ -72,9 +71,8 @@ void ClothSolver::buildNewton() {
   pd.newton_trial.setZero(state.X.rows(), 3);
 }
 
-void ClothSolver::solveNewton(double h, double u) {
-  ClothState& state = *state_;
-  Implicit& pd = *pd_;
+void ImplicitMethods::solveNewton(ClothState& state, double h, double u) {
+  ImplicitState& pd = *pd_;
   MatrixX3dR& P = state.P;
   const MatrixX3dR& X = state.X;
   const Eigen::VectorXd& mass = state.mass;

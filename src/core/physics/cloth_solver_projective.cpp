@@ -27,13 +27,11 @@ const char* solverMethodName(SolverMethod method) {
   return "?";
 }
 
-void ClothSolver::buildImplicit() {
+void ImplicitMethods::build(const ClothState& state) {
   // The system matrix depends on the rest mesh, the step and which vertices are free: built here, factored per
   // substep only when the set of vertices in contact changed.
-  ClothState& state = *state_;
-  if (state.config.method == SolverMethod::kXpbd) return;
-  pd_ = std::make_unique<Implicit>();
-  Implicit& pd = *pd_;
+  pd_ = std::make_unique<ImplicitState>();
+  ImplicitState& pd = *pd_;
   buildImplicitSystem(state, pd);
   const std::vector<ClothEdge>& edges = state.edges;
   const std::vector<ClothBend>& bends = state.bends;
@@ -74,9 +72,9 @@ void ClothSolver::buildImplicit() {
     // does not need the penalty raised to the springs' stiffness).
     initContactPlanes(state, pd.k_edge, state.config.contact_stiffness_n_m, pd.contact);
     if (state.config.method == SolverMethod::kVbd) {
-      buildVbd();
+      buildVbd(state);
     } else {
-      buildNewton();
+      buildNewton(state);
     }
     t.clear();
   }
@@ -96,9 +94,26 @@ void ClothSolver::buildImplicit() {
   pd.work[1].setZero(rows, 2);
 }
 
-void ClothSolver::solveProjective(double h, double u) {
-  ClothState& state = *state_;
-  Implicit& pd = *pd_;
+void ImplicitMethods::qualityChanged(const ClothState& state) {
+  if (state.config.method == SolverMethod::kProjective) build(state);  // its matrix holds m / h^2
+}
+
+void ImplicitMethods::substep(ClothState& state, double h, double u) {
+  if (state.config.method == SolverMethod::kVbd) {
+    solveVbd(state, h, u);
+  } else if (state.config.method == SolverMethod::kNewton) {
+    solveNewton(state, h, u);
+  } else {
+    solveProjective(state, h, u);
+  }
+}
+
+const std::vector<char>* ImplicitMethods::held() const {
+  return pd_->contact.held.empty() ? nullptr : &pd_->contact.held;  // only VBD and Newton hold
+}
+
+void ImplicitMethods::solveProjective(ClothState& state, double h, double u) {
+  ImplicitState& pd = *pd_;
   MatrixX3dR& P = state.P;
   const MatrixX3dR& X = state.X;
   const Eigen::VectorXd& mass = state.mass;

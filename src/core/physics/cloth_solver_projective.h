@@ -1,6 +1,6 @@
 #pragma once
-// Internal to ClothSolver: the implicit methods' state, projective and VBD (kept out of cloth_solver.h, which many
-// files include, with the sparse Cholesky headers it needs).
+// Internal to ClothSolver: the implicit methods (projective, VBD, Newton), still one class sharing one state until
+// each has a class of its own.
 
 #include <array>
 #include <utility>
@@ -9,9 +9,11 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
-#include "garment_prediction/core/physics/cloth_solver.h"
+#include <memory>
+
 #include "solver/contact_planes.h"
 #include "solver/implicit_system.h"
+#include "solver/substep_method.h"
 
 namespace gp {
 
@@ -28,7 +30,7 @@ constexpr double kCoarseTransverseStrain = 1e-4;
 constexpr double kStepCheckFraction = 0.1;
 constexpr int kStepHalvings = 4;
 
-struct ClothSolver::Implicit : ImplicitSystem {
+struct ImplicitState : ImplicitSystem {
   using SpMat = Eigen::SparseMatrix<double>;
   SpMat A0, A;                 ///< without and with this substep's contact penalties
   std::vector<int> diagonal;   ///< per row: the index of its diagonal entry in A's values
@@ -94,6 +96,23 @@ struct ClothSolver::Implicit : ImplicitSystem {
   Eigen::CholmodSupernodalLLT<SpMat> newton_llt;
   Eigen::VectorXd newton_gradient, newton_step;
   MatrixX3dR newton_trial;
+};
+
+class ImplicitMethods final : public SubstepMethod {
+ public:
+  void build(const ClothState& state) override;
+  void qualityChanged(const ClothState& state) override;
+  void substep(ClothState& state, double h, double u) override;
+  const std::vector<char>* held() const override;
+
+ private:
+  void solveProjective(ClothState& state, double h, double u);
+  void buildVbd(const ClothState& state);
+  void solveVbd(ClothState& state, double h, double u);
+  void buildNewton(const ClothState& state);
+  void solveNewton(ClothState& state, double h, double u);
+
+  std::unique_ptr<ImplicitState> pd_;
 };
 
 }  // namespace gp

@@ -13,11 +13,10 @@
 
 namespace gp {
 
-void ClothSolver::buildVbd() {
+void ImplicitMethods::buildVbd(const ClothState& state) {
   // Greedy colouring in vertex order of the graph whose edges join vertices sharing an edge or a bending stencil:
   // a colour's vertices read only other colours' positions, so they update in parallel, in any order, exactly.
-  const ClothState& state = *state_;
-  Implicit& pd = *pd_;
+  ImplicitState& pd = *pd_;
   const Eigen::VectorXd& inv_mass = state.inv_mass;
   const std::vector<ClothEdge>& edges = state.edges;
   const std::vector<ClothBend>& bends = state.bends;
@@ -168,9 +167,8 @@ void ClothSolver::buildVbd() {
   }
 }
 
-void ClothSolver::solveVbd(double h, double u) {
-  ClothState& state = *state_;
-  Implicit& pd = *pd_;
+void ImplicitMethods::solveVbd(ClothState& state, double h, double u) {
+  ImplicitState& pd = *pd_;
   MatrixX3dR& P = state.P;
   const MatrixX3dR& X = state.X;
   const Eigen::VectorXd& mass = state.mass;

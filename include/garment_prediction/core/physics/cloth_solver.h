@@ -146,6 +146,7 @@ SolverMethod parseSolverMethod(const std::string& name);
 const char* solverMethodName(SolverMethod method);
 
 struct ClothState;
+class SubstepMethod;
 
 class ClothSolver {
  public:
@@ -210,47 +211,23 @@ class ClothSolver {
 
  private:
   void buildConstraints(const TriangleMesh& rest);
-  void buildTethers();
-  void solveTethers();
   void orderConstraints();
   void applyForces(double h);
   Eigen::Vector3d aerodynamicForce(int face) const;
-  /// Runs work(0) and work(1) (the two halves' constraints) on up to two threads.
-  template <typename Work>
-  void inHalves(const Work& work) const;
-  void solveStretch(double h, int begin, int end);
-  void solveBending(double h, int begin, int end);
-  void solveCollisions(double u);
-  void solveXpbd(double h, double u);
   void updateStats() const;
-  struct Implicit;
-  void buildImplicit();
-  void solveProjective(double h, double u);
-  void buildVbd();
-  void solveVbd(double h, double u);
-  void buildNewton();
-  void solveNewton(double h, double u);
 
   /// The positions, masses, constraints, pins, tracking windows and colliders each substep's method reads and
   /// moves (src/core/physics/solver/cloth_state.h).
   std::unique_ptr<ClothState> state_;
-  std::unique_ptr<Implicit> pd_;  ///< the implicit methods' (projective, VBD, Newton) matrices and buffers
+  std::unique_ptr<SubstepMethod> method_;  ///< config.method's (solver/substep_method.h)
   MatrixX3iR F_;
   MatrixX3dR Vel_;
-  Eigen::VectorXd edge_lambda_;
   mutable std::vector<double> strain_;  ///< per edge, for the statistics
   mutable std::vector<char> pinched_;   ///< per vertex, for the statistics
   std::vector<char> held_in_step_;      ///< per vertex: held by the solver in a substep of the last step
   std::vector<int> vertex_face_begin_, vertex_faces_;        ///< faces around each vertex (CSR)
   MatrixX3dR face_force_;                                    ///< aerodynamic force per face this substep
-  /// Long-range attachment: a free vertex never farther from its nearest pin than the path between them along
-  /// the rest cloth.
-  struct Tether {
-    int vertex, pin;
-    double max_m;
-  };
-  std::vector<Tether> tethers_;
-  MatrixX3dR pin_from_, pin_to_;
+  MatrixX3dR pin_from_, pin_to_;                             ///< the pins' targets at the step's start and end
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
   BodyPoseAt pose_at_;
   AdaptiveThreads thread_choice_;           ///< times the steps, chooses the threads

@@ -1,0 +1,15 @@
+// The factory of the substep methods (substep_method.h).
+
+#include "substep_method.h"
+
+#include "../cloth_solver_projective.h"
+#include "xpbd_method.h"
+
+namespace gp {
+
+std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config) {
+  if (config.method == SolverMethod::kXpbd) return std::make_unique<XpbdMethod>();
+  return std::make_unique<ImplicitMethods>();
+}
+
+}  // namespace gp
