@@ -39,6 +39,24 @@ void validateSolverConfig(const SolverConfig& c) {
   }
 }
 
+SolverMethod parseSolverMethod(const std::string& name) {
+  if (name == "xpbd") return SolverMethod::kXpbd;
+  if (name == "projective") return SolverMethod::kProjective;
+  if (name == "vbd") return SolverMethod::kVbd;
+  if (name == "newton") return SolverMethod::kNewton;
+  throw InputError("solver: unknown method '" + name + "' (xpbd, projective, vbd, newton)");
+}
+
+const char* solverMethodName(SolverMethod method) {
+  switch (method) {
+    case SolverMethod::kXpbd: return "xpbd";
+    case SolverMethod::kProjective: return "projective";
+    case SolverMethod::kVbd: return "vbd";
+    case SolverMethod::kNewton: return "newton";
+  }
+  return "?";
+}
+
 ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
     : state_(std::make_unique<ClothState>()) {
   ClothState& state = *state_;

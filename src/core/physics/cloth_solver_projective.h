@@ -1,6 +1,5 @@
 #pragma once
-// Internal to ClothSolver: the implicit methods (projective, VBD, Newton), still one class sharing one state until
-// each has a class of its own.
+// Internal to ClothSolver: VBD and Newton, still one class sharing one state until each has a class of its own.
 
 #include <array>
 #include <utility>
@@ -32,16 +31,8 @@ constexpr int kStepHalvings = 4;
 
 struct ImplicitState : ImplicitSystem {
   using SpMat = Eigen::SparseMatrix<double>;
-  SpMat A0, A;                 ///< without and with this substep's contact penalties
-  std::vector<int> diagonal;   ///< per row: the index of its diagonal entry in A's values
-  Eigen::SimplicialLDLT<SpMat> ldlt;
-  std::vector<char> active, factored_active;  ///< per vertex: in contact this substep, at the last factorisation
-  std::vector<std::array<double, 4>> bend_diagonal;  ///< per bend: its share D of the matrix's diagonal
-  MatrixX3dR p_edge, p_bend, p_contact, x_prev;
-  Eigen::MatrixXd rhs, solution;  ///< rows x 3
-  Eigen::VectorXd inv_d;          ///< 1 / the factor's diagonal D
-  Eigen::MatrixXd work[2];        ///< the two threads' solves in place: x (rows x 1), y and z (rows x 2)
   // VBD only.
+  MatrixX3dR x_prev;  ///< the iterate before the last (Chebyshev)
   std::vector<int> colour_begin, colour_vertex;  ///< free vertices grouped by colour (CSR)
   MatrixX3dR x_iter;                             ///< the iterate at the start of the current iteration
   ContactPlanes contact;  ///< VBD and Newton
@@ -101,12 +92,10 @@ struct ImplicitState : ImplicitSystem {
 class ImplicitMethods final : public SubstepMethod {
  public:
   void build(const ClothState& state) override;
-  void qualityChanged(const ClothState& state) override;
   void substep(ClothState& state, double h, double u) override;
   const std::vector<char>* held() const override;
 
  private:
-  void solveProjective(ClothState& state, double h, double u);
   void buildVbd(const ClothState& state);
   void solveVbd(ClothState& state, double h, double u);
   void buildNewton(const ClothState& state);

@@ -3,12 +3,14 @@
 #include "substep_method.h"
 
 #include "../cloth_solver_projective.h"
+#include "projective_method.h"
 #include "xpbd_method.h"
 
 namespace gp {
 
 std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config) {
   if (config.method == SolverMethod::kXpbd) return std::make_unique<XpbdMethod>();
+  if (config.method == SolverMethod::kProjective) return std::make_unique<ProjectiveMethod>();
   return std::make_unique<ImplicitMethods>();
 }
 
