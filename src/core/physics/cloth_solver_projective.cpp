@@ -1,4 +1,4 @@
-// VBD and Newton, still one class (cloth_solver_projective.h).
+// Newton, still in the transitional class (cloth_solver_projective.h).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,20 +15,10 @@ void ImplicitMethods::build(const ClothState& state) {
   buildImplicitSystem(state, pd);
   // Both minimise one energy with one contact model (contact_planes.h).
   initContactPlanes(state, pd.k_edge, state.config.contact_stiffness_n_m, pd.contact);
-  if (state.config.method == SolverMethod::kVbd) {
-    buildVbd(state);
-  } else {
-    buildNewton(state);
-  }
+  buildNewton(state);
 }
 
-void ImplicitMethods::substep(ClothState& state, double h, double u) {
-  if (state.config.method == SolverMethod::kVbd) {
-    solveVbd(state, h, u);
-  } else {
-    solveNewton(state, h, u);
-  }
-}
+void ImplicitMethods::substep(ClothState& state, double h, double u) { solveNewton(state, h, u); }
 
 const std::vector<char>* ImplicitMethods::held() const { return &pd_->contact.held; }
 

@@ -4,6 +4,7 @@
 
 #include "../cloth_solver_projective.h"
 #include "projective_method.h"
+#include "vbd_method.h"
 #include "xpbd_method.h"
 
 namespace gp {
@@ -11,6 +12,7 @@ namespace gp {
 std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config) {
   if (config.method == SolverMethod::kXpbd) return std::make_unique<XpbdMethod>();
   if (config.method == SolverMethod::kProjective) return std::make_unique<ProjectiveMethod>();
+  if (config.method == SolverMethod::kVbd) return std::make_unique<VbdMethod>();
   return std::make_unique<ImplicitMethods>();
 }
 
