@@ -57,10 +57,9 @@ add_library(garment_prediction_core
   src/core/physics/cloth_scene.cpp
   src/core/physics/cloth_sequence.cpp
   src/core/physics/cloth_solver.cpp
-  src/core/physics/cloth_solver_projective.cpp
-  src/core/physics/cloth_solver_newton.cpp
   src/core/physics/solver/contact_planes.cpp
   src/core/physics/solver/implicit_system.cpp
+  src/core/physics/solver/newton_method.cpp
   src/core/physics/solver/projective_method.cpp
   src/core/physics/solver/substep_method.cpp
   src/core/physics/solver/vbd_coarse.cpp

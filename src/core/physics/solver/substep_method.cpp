@@ -2,7 +2,7 @@
 
 #include "substep_method.h"
 
-#include "../cloth_solver_projective.h"
+#include "newton_method.h"
 #include "projective_method.h"
 #include "vbd_method.h"
 #include "xpbd_method.h"
@@ -13,7 +13,7 @@ std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config) {
   if (config.method == SolverMethod::kXpbd) return std::make_unique<XpbdMethod>();
   if (config.method == SolverMethod::kProjective) return std::make_unique<ProjectiveMethod>();
   if (config.method == SolverMethod::kVbd) return std::make_unique<VbdMethod>();
-  return std::make_unique<ImplicitMethods>();
+  return std::make_unique<NewtonMethod>();
 }
 
 }  // namespace gp
