@@ -407,15 +407,15 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   vbd.method = gp::SolverMethod::kVbd;
   vbd.substeps = 4;
   vbd.stretch_iterations = 20;
-  vbd.hold_pinched = !shipped.solver.hold_pinched;
-  vbd.coarse_correction = !shipped.solver.coarse_correction;
+  vbd.vbd.hold_pinched = !shipped.solver.vbd.hold_pinched;
+  vbd.vbd.coarse_correction = !shipped.solver.vbd.coarse_correction;
   std::ofstream(dir + "/solver.yaml") << gp::solverSettingYaml(vbd);
   const gp::SolverConfig read = gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver;
   EXPECT_EQ(read.method, gp::SolverMethod::kVbd);
   EXPECT_EQ(read.substeps, 4);
   EXPECT_EQ(read.stretch_iterations, 20);
-  EXPECT_EQ(read.hold_pinched, vbd.hold_pinched);
-  EXPECT_EQ(read.coarse_correction, vbd.coarse_correction);
+  EXPECT_EQ(read.vbd.hold_pinched, vbd.vbd.hold_pinched);
+  EXPECT_EQ(read.vbd.coarse_correction, vbd.vbd.coarse_correction);
   EXPECT_EQ(gp::solverSettingYaml(read), gp::solverSettingYaml(vbd));
   auto refused = [&](const std::string& text, const std::string& needle) {
     std::ofstream(dir + "/solver.yaml") << text;
@@ -429,6 +429,13 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
     }
     EXPECT_EQ(c.substeps, shipped.solver.substeps) << "a refused file changes nothing";
   };
+  // A dataset made before the solver had one Config per method wrote its holding and coarse level as flat keys.
+  std::ofstream(dir + "/solver.yaml") << "method: vbd\nsubsteps: 4\nstretch_iterations: 20\nhold_pinched: true\n"
+                                         "coarse_correction: false\nanderson_window: 2\n";
+  const gp::SolverConfig old = gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver;
+  EXPECT_TRUE(old.vbd.hold_pinched && old.newton.hold_pinched);
+  EXPECT_FALSE(old.vbd.coarse_correction);
+  EXPECT_EQ(old.vbd.anderson_window, 2);
   refused("method: vbd\nsubsteps: 0\n", "substeps");
   refused("method: multigrid\n", "multigrid");
   refused("method: vbd\nsweeps: 20\n", "sweeps");

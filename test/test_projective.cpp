@@ -2,6 +2,7 @@
 // claims to, contact holds and the result does not depend on the thread count.
 
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -63,7 +64,7 @@ std::unique_ptr<gp::ClothSolver> heldCornerSheet(bool hold, gp::SolverMethod met
   corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
   gp::SolverConfig c = projective(4, 10, method);
   c.gravity_m_s2.setZero();
-  c.hold_pinched = hold;
+  c.vbd.hold_pinched = hold;
   c.threads = 1;
   auto solver = std::make_unique<gp::ClothSolver>(gp_test::quad(corners), softSheet(), c);  // faces 0 2 1, 1 2 3
   solver->setPinned({1, 2, 3});
@@ -81,7 +82,7 @@ TEST_P(ImplicitSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
   const gp::TriangleMesh sheet = tiltedSheet(n);
   const gp::ClothMaterial m = softSheet();
   gp::SolverConfig c = projective(1, 600, GetParam());
-  c.chebyshev_rho = 0.99;
+  c.projective.chebyshev_rho = c.vbd.chebyshev_rho = 0.99;
   auto solver = pinnedTop(sheet, m, c, n);
   const double h = c.frame_dt_s, k = 1.0 / m.stretch_compliance;
   Eigen::VectorXd mass = Eigen::VectorXd::Zero(sheet.V.rows());
@@ -162,8 +163,8 @@ TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
     gp::ClothMaterial m = softSheet();
     m.stretch_compliance = 1e-4;
     gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
-    c.coarse_correction = coarse;
-    c.chebyshev_rho = 0.0;
+    c.vbd.coarse_correction = coarse;
+    c.vbd.chebyshev_rho = 0.0;
     auto solver = pinnedTop(tiltedSheet(24), m, c, 24);
     for (int f = 0; f < 30; ++f) solver->step();
     EXPECT_TRUE(solver->positions().allFinite());
@@ -183,7 +184,7 @@ TEST(VbdSolver, ItsCoarseStepMovesTheSoftModesTowardsNewtonsSolutionOfTheSameSte
                                               -Eigen::Vector3d::UnitY());
   const gp::ClothMaterial m;
   gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
-  c.chebyshev_rho = 0.0;
+  c.vbd.chebyshev_rho = 0.0;
   c.threads = 1;
   gp::SolverConfig n = c;
   n.method = gp::SolverMethod::kNewton;
@@ -217,8 +218,8 @@ struct Hammock {
   }
   gp::SolverConfig vbd(int sweeps, int anderson_window) const {
     gp::SolverConfig c = projective(1, sweeps, gp::SolverMethod::kVbd);
-    c.chebyshev_rho = 0.0;
-    c.anderson_window = anderson_window;
+    c.vbd.chebyshev_rho = 0.0;
+    c.vbd.anderson_window = anderson_window;
     c.threads = 1;
     return c;
   }
@@ -291,7 +292,7 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   auto run = [&](bool hold, gp::MatrixX3dR& after_release) {
     gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
     c.gravity_m_s2.setZero();
-    c.hold_pinched = hold;
+    c.vbd.hold_pinched = hold;
     c.threads = 1;  // four vertices: a second thread only waits
     gp::ClothMaterial m = softSheet();
     m.friction = 0.3;
@@ -342,10 +343,10 @@ TEST(VbdSolver, OnASheetHeldByAPinchedRowTheCoarseLevelStillCarriesTheLoad) {
   pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // (apart at rest)
   const auto firstFrame = [&](gp::SolverMethod method, int iterations, bool coarse, int& held) {
     gp::SolverConfig c = projective(1, iterations, method);
-    c.chebyshev_rho = 0.0;
+    c.vbd.chebyshev_rho = 0.0;
     c.gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, 9.81);
-    c.hold_pinched = true;
-    c.coarse_correction = coarse;
+    c.vbd.hold_pinched = c.newton.hold_pinched = true;
+    c.vbd.coarse_correction = coarse;
     c.threads = 1;
     gp::ClothSolver solver(sheet, gp::ClothMaterial(), c);
     solver.setBody(body, [&](double) { return pose; });
@@ -523,7 +524,7 @@ TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.
   for (const int window : {0, 5}) {
     gp::SolverConfig c = projective(1, 2, gp::SolverMethod::kVbd);
-    c.anderson_window = window;
+    c.vbd.anderson_window = window;
     auto few = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
     c.stretch_iterations = 20;
     auto many = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
@@ -548,14 +549,21 @@ TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
 
 TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {
   gp::SolverConfig c = projective(1, 1);
-  c.chebyshev_rho = 1.0;
+  c.projective.chebyshev_rho = 1.0;
   EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.chebyshev_rho = 0.5;
-  c.contact_stiffness_n_m = 0.0;
+  c.projective.chebyshev_rho = 0.5;
+  c.vbd.chebyshev_rho = -0.1;  // every method's settings, not only the configured one's
   EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.contact_stiffness_n_m = 1000.0;
+  c.vbd.chebyshev_rho = 0.5;
+  c.projective.contact_stiffness_n_m = 0.0;
+  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
+  c.projective.contact_stiffness_n_m = 1000.0;
+  c.newton.contact_stiffness_n_m = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
+  c.newton.contact_stiffness_n_m = 1000.0;
+  EXPECT_NO_THROW(gp::validateSolverConfig(c));
   for (const int window : {-1, gp::kMaxAndersonWindow + 1}) {
-    c.anderson_window = window;
+    c.vbd.anderson_window = window;
     try {
       gp::validateSolverConfig(c);
       FAIL() << "anderson_window " << window << " was accepted";

@@ -35,7 +35,7 @@ std::unique_ptr<gp::ClothSolver> hangingSheet(int n, double tilt_rad, int subste
   gp::SolverConfig config;
   config.substeps = substeps;
   config.air_density_kg_m3 = air_density;
-  config.long_range_attachments = long_range_attachments;
+  config.xpbd.long_range_attachments = long_range_attachments;
   auto solver = std::make_unique<gp::ClothSolver>(grid, cotton(), config);
   std::vector<int> top;
   for (int i = 0; i < n; ++i) top.push_back(i);
@@ -64,7 +64,7 @@ gp::SceneConfig heldVbdShirtScene(int substeps, int iterations) {
   config.solver.method = gp::SolverMethod::kVbd;
   config.solver.substeps = substeps;
   config.solver.stretch_iterations = iterations;
-  config.solver.hold_pinched = true;
+  config.solver.vbd.hold_pinched = true;
   config.solver.threads = 1;
   config.solver.adapt_threads = false;
   return config;
@@ -377,8 +377,10 @@ TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
   flag.seed = 3;
   flag.wind_mean_m_s = Eigen::Vector3d(4.0, 1.0, 2.0);
   flag.solver.method = gp::SolverMethod::kVbd;
-  flag.solver.chebyshev_rho = 0.7;
-  flag.solver.coarse_correction = false;
+  flag.solver.vbd.chebyshev_rho = 0.7;
+  flag.solver.vbd.coarse_correction = false;
+  flag.solver.vbd.anderson_window = 3;
+  flag.solver.newton.contact_stiffness_n_m = 3500.0;
   flag.solver.frame_dt_s = 1.0 / 24.0;
   for (const gp::SceneConfig& config : {garment, flag}) {
     const std::string path = gp_test::tmpPath("scene_" + config.name + "_recorded.yaml");
@@ -392,6 +394,38 @@ TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
     EXPECT_EQ(a.solver().positions(), b.solver().positions()) << config.name << ":\n" << gp::sceneToYaml(config);
     EXPECT_EQ(gp::sceneToYaml(reread), gp::sceneToYaml(config));
   }
+}
+
+TEST(ClothScene, SolverKeysOfBeforeThePerMethodSettingsAreReadIntoEveryMethodThatHasThem) {
+  // Sequence files written before the solver had one Config per method store its settings as flat keys, one value
+  // for every method that used it; they must load (and so re-simulate) as they did. A method's own map, later in
+  // the file, overrides them.
+  const std::string path = gp_test::tmpPath("scene_flat_solver_keys.yaml");
+  std::ofstream(path) << "kind: flag\nsolver: vbd\nchebyshev_rho: 0.7\ncontact_stiffness_n_m: 3000\n"
+                         "coarse_correction: false\nanderson_window: 3\nhold_pinched: true\n"
+                         "long_range_attachments: false\nnewton: {hold_pinched: false}\n";
+  const gp::SolverConfig s = gp::loadScene(path, GP_SOURCE_DIR).solver;
+  EXPECT_EQ(s.method, gp::SolverMethod::kVbd);
+  EXPECT_EQ(s.projective.chebyshev_rho, 0.7);
+  EXPECT_EQ(s.vbd.chebyshev_rho, 0.7);
+  EXPECT_EQ(s.projective.contact_stiffness_n_m, 3000.0);
+  EXPECT_EQ(s.vbd.contact_stiffness_n_m, 3000.0);
+  EXPECT_EQ(s.newton.contact_stiffness_n_m, 3000.0);
+  EXPECT_FALSE(s.vbd.coarse_correction);
+  EXPECT_EQ(s.vbd.anderson_window, 3);
+  EXPECT_TRUE(s.vbd.hold_pinched);
+  EXPECT_FALSE(s.newton.hold_pinched) << "the newton map read after the flat key";
+  EXPECT_FALSE(s.xpbd.long_range_attachments);
+  EXPECT_TRUE(gp::holdsPinched(s));
+  std::ofstream(path) << "kind: flag\nvbd: {sweeps: 3}\n";
+  try {
+    gp::loadScene(path, GP_SOURCE_DIR);
+    ADD_FAILURE() << "an unknown setting of a method was accepted";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'vbd.sweeps'"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "kind: flag\nprojective: 0.5\n";
+  EXPECT_THROW(gp::loadScene(path, GP_SOURCE_DIR), gp::FileError);
 }
 
 TEST(ClothScene, MotionStartPlaysTheMotionFromThatTime) {
@@ -587,9 +621,9 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
   // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces. (With friction taking the
   // penetration's current force it cycled: 0.52 against 0.03 mm; the lagged force removed most of that.)
   gp::SceneConfig config = heldVbdShirtScene(4, 100);
-  config.solver.coarse_correction = false;
-  config.solver.chebyshev_rho = 0.0;
-  config.solver.anderson_window = 0;
+  config.solver.vbd.coarse_correction = false;
+  config.solver.vbd.chebyshev_rho = 0.0;
+  config.solver.vbd.anderson_window = 0;
   gp::ClothScene scene(config);
   std::vector<double> residual_mm;
   for (int f = 0; f < 30; ++f) {

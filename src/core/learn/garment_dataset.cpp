@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/motion/procedural_motion.h"
+#include "garment_prediction/core/physics/solver_config_yaml.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/fnv_hash.h"
 #include "garment_prediction/core/util/file_limits.h"
@@ -228,11 +229,12 @@ std::vector<DatasetSequenceSpec> loadPlan(const std::string& path) {
 
 std::string solverSettingYaml(const SolverConfig& solver) {
   YAML::Emitter out;
+  out.SetDoublePrecision(17);  // every double reads back to the same bits
   out << YAML::BeginMap << YAML::Key << "method" << YAML::Value << solverMethodName(solver.method) << YAML::Key
       << "substeps" << YAML::Value << solver.substeps << YAML::Key << "stretch_iterations" << YAML::Value
-      << solver.stretch_iterations << YAML::Key << "hold_pinched" << YAML::Value << solver.hold_pinched << YAML::Key
-      << "coarse_correction" << YAML::Value << solver.coarse_correction << YAML::Key << "anderson_window"
-      << YAML::Value << solver.anderson_window << YAML::EndMap;
+      << solver.stretch_iterations;
+  emitMethodConfigs(out, solver);
+  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
@@ -246,10 +248,7 @@ void readSolverSetting(const std::string& path, SolverConfig& solver) {
       if (key == "method") c.method = parseSolverMethod(kv.second.as<std::string>());
       else if (key == "substeps") c.substeps = kv.second.as<int>();
       else if (key == "stretch_iterations") c.stretch_iterations = kv.second.as<int>();
-      else if (key == "hold_pinched") c.hold_pinched = kv.second.as<bool>();
-      else if (key == "coarse_correction") c.coarse_correction = kv.second.as<bool>();
-      else if (key == "anderson_window") c.anderson_window = kv.second.as<int>();
-      else throw FileError(path + ": unknown key '" + key + "'");
+      else if (!readMethodConfigKey(key, kv.second, path, c)) throw FileError(path + ": unknown key '" + key + "'");
     }
     validateSolverConfig(c);
   } catch (const YAML::Exception& e) {

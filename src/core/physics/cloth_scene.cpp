@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/physics/body_collider.h"
+#include "garment_prediction/core/physics/solver_config_yaml.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/file_limits.h"
 #include "garment_prediction/core/util/yaml_file.h"
@@ -81,12 +82,7 @@ std::string sceneToYaml(const SceneConfig& c) {
   out << YAML::Key << "solver" << YAML::Value << solverMethodName(c.solver.method);
   out << YAML::Key << "substeps" << YAML::Value << c.solver.substeps;
   out << YAML::Key << "stretch_iterations" << YAML::Value << c.solver.stretch_iterations;
-  out << YAML::Key << "chebyshev_rho" << YAML::Value << c.solver.chebyshev_rho;
-  out << YAML::Key << "contact_stiffness_n_m" << YAML::Value << c.solver.contact_stiffness_n_m;
-  out << YAML::Key << "coarse_correction" << YAML::Value << c.solver.coarse_correction;
-  out << YAML::Key << "anderson_window" << YAML::Value << c.solver.anderson_window;
-  out << YAML::Key << "hold_pinched" << YAML::Value << c.solver.hold_pinched;
-  out << YAML::Key << "long_range_attachments" << YAML::Value << c.solver.long_range_attachments;
+  emitMethodConfigs(out, c.solver);
   emitVector(out, "gravity_m_s2", c.solver.gravity_m_s2);
   out << YAML::Key << "air_density_kg_m3" << YAML::Value << c.solver.air_density_kg_m3;
   if (c.kind == SceneKind::kGarment) {
@@ -157,12 +153,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "substeps") c.solver.substeps = v.as<int>();
       else if (key == "stretch_iterations") c.solver.stretch_iterations = v.as<int>();
       else if (key == "solver") c.solver.method = parseSolverMethod(v.as<std::string>());
-      else if (key == "chebyshev_rho") c.solver.chebyshev_rho = v.as<double>();
-      else if (key == "contact_stiffness_n_m") c.solver.contact_stiffness_n_m = v.as<double>();
-      else if (key == "coarse_correction") c.solver.coarse_correction = v.as<bool>();
-      else if (key == "anderson_window") c.solver.anderson_window = v.as<int>();
-      else if (key == "hold_pinched") c.solver.hold_pinched = v.as<bool>();
-      else if (key == "long_range_attachments") c.solver.long_range_attachments = v.as<bool>();
+      else if (readMethodConfigKey(key, v, path, c.solver)) continue;  // the methods' settings, either form
       else if (key == "materials") c.materials_path = resolve(v.as<std::string>(), package_dir);
       else if (key == "gravity_m_s2") c.solver.gravity_m_s2 = readVector(v, path, key);
       else if (key == "air_density_kg_m3") c.solver.air_density_kg_m3 = v.as<double>();

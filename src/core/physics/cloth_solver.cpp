@@ -23,40 +23,6 @@ constexpr double kDeepM = 0.002;  // StepStats::num_deep counts vertices deeper 
 constexpr double kCandidateMargin = 0.05;
 }  // namespace
 
-void validateSolverConfig(const SolverConfig& c) {
-  if (!(c.frame_dt_s > 0) || !std::isfinite(c.frame_dt_s)) throw InputError("solver: frame_dt_s must be positive");
-  if (c.substeps < 1) throw InputError("solver: substeps must be at least 1");
-  if (c.stretch_iterations < 1) throw InputError("solver: stretch_iterations must be at least 1");
-  if (c.threads < 1) throw InputError("solver: threads must be at least 1");
-  if (!c.gravity_m_s2.allFinite()) throw InputError("solver: gravity is not finite");
-  if (!(c.air_density_kg_m3 >= 0)) throw InputError("solver: air_density_kg_m3 must be non-negative");
-  if (!(c.chebyshev_rho >= 0 && c.chebyshev_rho < 1)) throw InputError("solver: chebyshev_rho must be in [0, 1)");
-  if (c.anderson_window < 0 || c.anderson_window > kMaxAndersonWindow) {
-    throw InputError("solver: anderson_window must be in [0, " + std::to_string(kMaxAndersonWindow) + "]");
-  }
-  if (!(c.contact_stiffness_n_m > 0) || !std::isfinite(c.contact_stiffness_n_m)) {
-    throw InputError("solver: contact_stiffness_n_m must be positive");
-  }
-}
-
-SolverMethod parseSolverMethod(const std::string& name) {
-  if (name == "xpbd") return SolverMethod::kXpbd;
-  if (name == "projective") return SolverMethod::kProjective;
-  if (name == "vbd") return SolverMethod::kVbd;
-  if (name == "newton") return SolverMethod::kNewton;
-  throw InputError("solver: unknown method '" + name + "' (xpbd, projective, vbd, newton)");
-}
-
-const char* solverMethodName(SolverMethod method) {
-  switch (method) {
-    case SolverMethod::kXpbd: return "xpbd";
-    case SolverMethod::kProjective: return "projective";
-    case SolverMethod::kVbd: return "vbd";
-    case SolverMethod::kNewton: return "newton";
-  }
-  return "?";
-}
-
 ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material, const SolverConfig& config)
     : state_(std::make_unique<ClothState>()) {
   ClothState& state = *state_;

@@ -36,14 +36,14 @@ struct Quality {
   gp::SolverMethod method = gp::SolverMethod::kXpbd;
   int substeps = 0;
   int iterations = 0;  ///< 0: the scene's
-  bool hold_pinched = false;  ///< SolverConfig::hold_pinched (VBD holds cloth caught between body parts)
+  bool hold_pinched = false;  ///< VbdConfig and NewtonConfig::hold_pinched (holds cloth caught between body parts)
 };
 
 SimRun runScene(gp::SceneConfig config, const Quality& q, int frames) {
   config.solver.method = q.method;
   config.solver.substeps = q.substeps;
   if (q.iterations > 0) config.solver.stretch_iterations = q.iterations;
-  config.solver.hold_pinched = q.hold_pinched;
+  config.solver.vbd.hold_pinched = config.solver.newton.hold_pinched = q.hold_pinched;
   gp::ClothScene scene(config);
   SimRun run;
   double seconds = 0.0;

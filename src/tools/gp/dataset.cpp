@@ -41,7 +41,7 @@ void runDataset(const DatasetOptions& o) {
   if (!o.method.empty()) base.solver.method = parseSolverMethod(o.method);
   if (o.substeps > 0) base.solver.substeps = o.substeps;
   if (o.stretch_iterations > 0) base.solver.stretch_iterations = o.stretch_iterations;
-  if (o.hold_pinched) base.solver.hold_pinched = true;
+  if (o.hold_pinched) base.solver.vbd.hold_pinched = base.solver.newton.hold_pinched = true;
   validateSolverConfig(base.solver);
   fs::create_directories(o.out);
   // Every sequence of a dataset comes from one solver setting: a resumed run with another is refused (the
@@ -78,7 +78,7 @@ void runDataset(const DatasetOptions& o) {
               "x %d iterations%s)\n",
               o.out.c_str(), plan.size(), todo.size(), frames, ramp_frames, o.config.motion_frames,
               solverMethodName(base.solver.method), base.solver.substeps, base.solver.stretch_iterations,
-              base.solver.hold_pinched ? ", held where pinched" : "");
+              holdsPinched(base.solver) ? ", held where pinched" : "");
   const auto t0 = std::chrono::steady_clock::now();
   Progress progress("dataset " + o.garment, static_cast<long>(todo.size()) * frames);
   long done = 0;

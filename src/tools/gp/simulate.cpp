@@ -36,14 +36,17 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.resolution > 0) c.grid_x = c.grid_y = o.resolution;
   if (o.threads > 0) c.solver.threads = o.threads;
   if (o.fixed_threads) c.solver.adapt_threads = false;
-  if (o.no_coarse) c.solver.coarse_correction = false;
-  if (o.hold_pinched) c.solver.hold_pinched = true;
+  if (o.no_coarse) c.solver.vbd.coarse_correction = false;
+  if (o.hold_pinched) c.solver.vbd.hold_pinched = c.solver.newton.hold_pinched = true;
   if (!o.motion.empty()) c.motion = o.motion;
   if (!o.joint_map.empty()) c.joint_map_path = o.joint_map;
   if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
-  if (o.chebyshev_rho >= 0) c.solver.chebyshev_rho = o.chebyshev_rho;
-  if (o.contact_stiffness > 0) c.solver.contact_stiffness_n_m = o.contact_stiffness;
-  if (o.anderson_window >= 0) c.solver.anderson_window = o.anderson_window;
+  if (o.chebyshev_rho >= 0) c.solver.projective.chebyshev_rho = c.solver.vbd.chebyshev_rho = o.chebyshev_rho;
+  if (o.contact_stiffness > 0) {
+    c.solver.projective.contact_stiffness_n_m = c.solver.vbd.contact_stiffness_n_m =
+        c.solver.newton.contact_stiffness_n_m = o.contact_stiffness;
+  }
+  if (o.anderson_window >= 0) c.solver.vbd.anderson_window = o.anderson_window;
   gp::validateSolverConfig(c.solver);
   return c;
 }
@@ -184,7 +187,7 @@ void simulate(const SimulateOptions& o) {
         << 1000.0 * seconds / o.frames << ',' << max_stretch << ',' << mean_stretch << ',' << p99_stretch << ','
         << 1000.0 * max_penetration << ',' << max_inside << ',' << max_pinched << ',' << 1000.0 * max_offset << ','
         << max_deep << ',' << max_stretch_unheld << ',' << gp::solverMethodName(config.solver.method) << ','
-        << 1000.0 * max_residual << ',' << late_contacts << ',' << (config.solver.hold_pinched ? 1 : 0) << ','
+        << 1000.0 * max_residual << ',' << late_contacts << ',' << (gp::holdsPinched(config.solver) ? 1 : 0) << ','
         << max_held << ',' << max_deep_unheld;
     gp::appendCsvRow(o.summary_csv,
                      "scene,motion,vertices,frames,substeps,stretch_iterations,ms_per_frame,max_strain,mean_strain,"
@@ -212,7 +215,7 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--resolution", o->resolution, "grid scenes: N x N vertices");
   cmd->add_option("--method", o->method, "override the scene's solver: xpbd, projective, vbd or newton");
   cmd->add_option("--chebyshev-rho", o->chebyshev_rho, "projective, vbd: Chebyshev spectral radius estimate (0 = off)");
-  cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd: contact penalty [N/m]");
+  cmd->add_option("--contact-stiffness", o->contact_stiffness, "projective, vbd, newton: contact penalty [N/m]");
   cmd->add_option("--anderson-window", o->anderson_window, "vbd: Anderson acceleration's history (0 = off)");
   cmd->add_option("--threads", o->threads, "solver threads at most (the result does not depend on it)");
   cmd->add_flag("--hold-pinched", o->hold_pinched, "vbd, newton: cloth pinched between body parts moves with them");

@@ -74,11 +74,12 @@ DatasetSequenceSpec evaluationSequenceSpec(const std::string& motion, const std:
 /// Reads and parses a plan file; throws FileError naming it if it is missing or malformed.
 std::vector<DatasetSequenceSpec> loadPlan(const std::string& path);
 
-/// solver.yaml's text: the method, substeps, iterations, holding and coarse level of `solver` (the settings that
-/// change the cloth; thread counts do not).
+/// solver.yaml's text: the method, substeps, iterations and every method's settings of `solver` (the settings that
+/// change the cloth; thread counts do not; the form of solver_config_yaml.h).
 std::string solverSettingYaml(const SolverConfig& solver);
-/// Reads a solver.yaml into those fields of `solver`; throws FileError naming the file and key if it is malformed
-/// or its setting invalid (validateSolverConfig).
+/// Reads a solver.yaml into those fields of `solver`, this form or the flat keys of datasets made before the solver
+/// had one Config per method (hold_pinched, coarse_correction, anderson_window); throws FileError naming the file
+/// and key if it is malformed or its setting invalid (validateSolverConfig).
 void readSolverSetting(const std::string& path, SolverConfig& solver);
 /// The garment scene a dataset's physics was simulated with: `scene_path` (loadScene) with the setting of the
 /// dataset's solver.yaml where it has one.

@@ -46,7 +46,7 @@ class SingleThreadedBlas {
 void NewtonMethod::build(const ClothState& state) {
   // Each block's place in the compressed values found once, so that assembly writes in place.
   buildImplicitSystem(state, system_);
-  initContactPlanes(state, system_.k_edge, state.config.contact_stiffness_n_m, contact_);
+  initContactPlanes(state, system_.k_edge, config_.contact_stiffness_n_m, contact_);
   const std::vector<ClothEdge>& edges = state.edges;
   const std::vector<ClothBend>& bends = state.bends;
   const int rows = static_cast<int>(system_.vertex_of.size());
@@ -72,7 +72,7 @@ void NewtonMethod::build(const ClothState& state) {
 }
 
 void NewtonMethod::substep(ClothState& state, double h, double u) {
-  selectContactPlanes(state, system_.vertex_of, state.config.hold_pinched, u, contact_);
+  selectContactPlanes(state, system_.vertex_of, config_.hold_pinched, u, contact_);
   system_.y = state.P;
   for (int it = 0; it < state.config.stretch_iterations; ++it) {
     assemble(state, h);

@@ -17,6 +17,7 @@ namespace gp {
 
 class NewtonMethod final : public SubstepMethod {
  public:
+  explicit NewtonMethod(const NewtonConfig& config) : config_(config) {}
   /// The Hessian's pattern (a 3x3 block per free vertex, per edge between two free vertices and per pair of free
   /// vertices in a bending stencil), analysed.
   void build(const ClothState& state) override;
@@ -30,6 +31,7 @@ class NewtonMethod final : public SubstepMethod {
   /// Backtracking along step_ from state.P until the energy falls enough (Armijo); false if no step length does.
   bool lineSearch(ClothState& state, double h);
 
+  NewtonConfig config_;
   ImplicitSystem system_;
   ContactPlanes contact_;
   BlockMatrix hessian_;                             ///< 3 rows per free vertex

@@ -72,7 +72,7 @@ void ProjectiveMethod::substep(ClothState& state, double h, double u) {
   system_.y = P;
   x_prev_ = P;
   double omega = 1.0;
-  const double rho = state.config.chebyshev_rho;
+  const double rho = config_.chebyshev_rho;
   for (int it = 0; it < state.config.stretch_iterations; ++it) {
     localStep(state, h, u);
     globalStep(state.threads);
@@ -111,7 +111,7 @@ void ProjectiveMethod::selectContacts(const ClothState& state, double u) {
   if (active_ != factored_active_) {  // also before the first factorisation (factored_active_ is empty)
     std::copy(A0_.valuePtr(), A0_.valuePtr() + A0_.nonZeros(), A_.valuePtr());
     for (int r = 0; r < rows; ++r) {
-      if (active_[system_.vertex_of[r]]) A_.valuePtr()[diagonal_[r]] += state.config.contact_stiffness_n_m;
+      if (active_[system_.vertex_of[r]]) A_.valuePtr()[diagonal_[r]] += config_.contact_stiffness_n_m;
     }
     ldlt_.factorize(A_);
     if (ldlt_.info() != Eigen::Success) throw InputError("projective solver: the system matrix is not positive definite");
@@ -129,7 +129,7 @@ void ProjectiveMethod::localStep(const ClothState& state, double h, double u) {
   const std::vector<ClothBend>& bends = state.bends;
   const int rows = static_cast<int>(system_.vertex_of.size());
   const double inv_h2 = 1.0 / (h * h);
-  const double w_contact = state.config.contact_stiffness_n_m;
+  const double w_contact = config_.contact_stiffness_n_m;
   const double mu = state.material.friction;
 #pragma omp parallel num_threads(state.threads)
   {

@@ -16,6 +16,7 @@ namespace gp {
 
 class ProjectiveMethod final : public SubstepMethod {
  public:
+  explicit ProjectiveMethod(const ProjectiveConfig& config) : config_(config) {}
   /// The system matrix (inertia m / h^2, springs, bending's diagonal), its pattern analysed.
   void build(const ClothState& state) override;
   void qualityChanged(const ClothState& state) override { build(state); }  // its matrix holds m / h^2
@@ -31,6 +32,7 @@ class ProjectiveMethod final : public SubstepMethod {
   /// Global: rhs_ solved with the factor into solution_.
   void globalStep(int threads);
 
+  ProjectiveConfig config_;
   ImplicitSystem system_;
   SpMat A0_, A_;               ///< without and with this substep's contact penalties
   std::vector<int> diagonal_;  ///< per row: the index of its diagonal entry in A_'s values

@@ -10,10 +10,13 @@
 namespace gp {
 
 std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config) {
-  if (config.method == SolverMethod::kXpbd) return std::make_unique<XpbdMethod>();
-  if (config.method == SolverMethod::kProjective) return std::make_unique<ProjectiveMethod>();
-  if (config.method == SolverMethod::kVbd) return std::make_unique<VbdMethod>();
-  return std::make_unique<NewtonMethod>();
+  switch (config.method) {
+    case SolverMethod::kXpbd: return std::make_unique<XpbdMethod>(config.xpbd);
+    case SolverMethod::kProjective: return std::make_unique<ProjectiveMethod>(config.projective);
+    case SolverMethod::kVbd: return std::make_unique<VbdMethod>(config.vbd);
+    case SolverMethod::kNewton: return std::make_unique<NewtonMethod>(config.newton);
+  }
+  return nullptr;
 }
 
 }  // namespace gp

@@ -32,7 +32,7 @@ class SubstepMethod {
   virtual const std::vector<char>* held() const { return nullptr; }
 };
 
-/// The method config.method names, with its settings.
+/// The method config.method names, with its own settings (config.xpbd, .projective, .vbd or .newton).
 std::unique_ptr<SubstepMethod> makeSubstepMethod(const SolverConfig& config);
 
 }  // namespace gp

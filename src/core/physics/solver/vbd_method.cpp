@@ -11,7 +11,7 @@ namespace gp {
 
 void VbdMethod::build(const ClothState& state) {
   buildImplicitSystem(state, system_);
-  initContactPlanes(state, system_.k_edge, state.config.contact_stiffness_n_m, contact_);
+  initContactPlanes(state, system_.k_edge, config_.contact_stiffness_n_m, contact_);
   buildColouring(state);
   buildAggregates(state);
   buildCoarsePattern(state);
@@ -19,7 +19,7 @@ void VbdMethod::build(const ClothState& state) {
   const int n = static_cast<int>(state.X.rows());
   x_iter_.setZero(n, 3);
   x_prev_.setZero(n, 3);
-  const int window = state.config.anderson_window;
+  const int window = config_.anderson_window;
   anderson_dr_.setZero(window > 0 ? 3 * n : 0, window);
   anderson_dg_.setZero(window > 0 ? 3 * n : 0, window);
   for (Eigen::VectorXd* v : {&anderson_r_, &anderson_r_prev_, &anderson_g_prev_, &anderson_plain_}) {
@@ -190,18 +190,18 @@ void VbdMethod::buildVertexTables(const ClothState& state) {
 void VbdMethod::substep(ClothState& state, double h, double u) {
   MatrixX3dR& P = state.P;
   const int rows = static_cast<int>(system_.vertex_of.size());
-  selectContactPlanes(state, system_.vertex_of, state.config.hold_pinched, u, contact_);
+  selectContactPlanes(state, system_.vertex_of, config_.hold_pinched, u, contact_);
   system_.y = P;
   x_prev_ = P;
   double omega = 1.0;
-  const double rho = state.config.chebyshev_rho;
-  coarse_on_ = state.config.coarse_correction && aggregates_ > 0;
+  const double rho = config_.chebyshev_rho;
+  coarse_on_ = config_.coarse_correction && aggregates_ > 0;
   if (coarse_on_) prepareCoarse(state, h);
   // Anderson acceleration of the iteration x -> G(x) (a sweep and the coarse correction): from the last m pairs of
   // changes of residual r = G(x) - x and of G(x), the next iterate is G(x_k) - dG theta with theta minimising
   // |r_k - dR theta|; kept if the energy is below the last kept iterate's, else G(x_k) (Peng et al. 2018; a plain
   // iteration never raised it in 1,200 on the walk).
-  const int window = state.config.anderson_window;
+  const int window = config_.anderson_window;
   const int dofs = 3 * static_cast<int>(state.X.rows());
   PositionsMap x(P.data(), dofs);
   const Eigen::Map<const Eigen::VectorXd> x_start(x_iter_.data(), dofs);

@@ -30,6 +30,7 @@ constexpr int kStepHalvings = 4;
 
 class VbdMethod final : public SubstepMethod {
  public:
+  explicit VbdMethod(const VbdConfig& config) : config_(config) {}
   /// The colouring, the aggregates and the coarse matrix's pattern, the per-vertex tables.
   void build(const ClothState& state) override;
   void substep(ClothState& state, double h, double u) override;
@@ -81,6 +82,7 @@ class VbdMethod final : public SubstepMethod {
   /// system has no finite solution (x unchanged).
   bool extrapolate(PositionsMap& x, int history) const;
 
+  VbdConfig config_;
   ImplicitSystem system_;
   ContactPlanes contact_;
   MatrixX3dR x_prev_;  ///< the iterate before the last (Chebyshev)

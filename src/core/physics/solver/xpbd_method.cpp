@@ -54,7 +54,7 @@ void XpbdMethod::substep(ClothState& state, double h, double u) {
   const int iterations = state.config.stretch_iterations;
   edge_lambda_.setZero(state.edges.size());
   for (int it = 0; it < iterations; ++it) {
-    if (state.config.long_range_attachments) solveTethers(state);
+    if (config_.long_range_attachments) solveTethers(state);
     inHalves(state.threads, [&](int p) { solveStretch(state, h, edge_part[p], edge_part[p + 1]); });
     solveStretch(state, h, edge_part[2], edge_part[3]);
     // Contacts between sweeps, every other one: after each sweep cost 40 % more time on the 10k shirt for the

@@ -12,6 +12,7 @@ namespace gp {
 
 class XpbdMethod final : public SubstepMethod {
  public:
+  explicit XpbdMethod(const XpbdConfig& config) : config_(config) {}
   /// The tethers from the pins (Kim et al. 2012).
   void build(const ClothState& state) override;
   void substep(ClothState& state, double h, double u) override;
@@ -32,6 +33,7 @@ class XpbdMethod final : public SubstepMethod {
   template <typename Work>
   static void inHalves(int threads, const Work& work);
 
+  XpbdConfig config_;
   std::vector<Tether> tethers_;
   Eigen::VectorXd edge_lambda_;  ///< per edge: the substep's accumulated multiplier
 };
