@@ -59,6 +59,7 @@ add_library(garment_prediction_core
   src/core/physics/cloth_solver.cpp
   src/core/physics/solver_config.cpp
   src/core/physics/solver_config_yaml.cpp
+  src/core/physics/solver/cloth_constraints.cpp
   src/core/physics/solver/contact_planes.cpp
   src/core/physics/solver/implicit_system.cpp
   src/core/physics/solver/newton_method.cpp

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
 
+#include "solver/cloth_constraints.h"
 #include "solver/cloth_state.h"
 #include "solver/substep_method.h"
 #include "garment_prediction/core/util/error.h"
@@ -13,10 +13,6 @@
 namespace gp {
 
 namespace {
-double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-  const double s = u.cross(v).norm();
-  return s > 1e-20 ? u.dot(v) / s : 0.0;
-}
 constexpr double kMaxSpeed = 10.0;         // [m/s]
 constexpr double kDeepM = 0.002;  // StepStats::num_deep counts vertices deeper than this [m]
 // Body parts considered per vertex each frame: those it can reach at the speed limit, plus a margin [m].
@@ -63,8 +59,8 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
     for (int k = 0; k < 3; ++k) vertex_faces_[fill[F_(f, k)]++] = f;
   }
   face_force_.setZero(F_.rows(), 3);
-  buildConstraints(rest);
-  orderConstraints();
+  buildConstraints(rest, state.material, state.edges, state.bends);
+  orderConstraints(state);
   method_ = makeSubstepMethod(state.config);
   method_->build(state);
   strain_.resize(state.edges.size());
@@ -85,161 +81,32 @@ const SolverConfig& ClothSolver::config() const { return state_->config; }
 int ClothSolver::threadsInUse() const { return state_->threads; }
 const ClothMaterial& ClothSolver::material() const { return state_->material; }
 
-void ClothSolver::buildConstraints(const TriangleMesh& rest) {
-  ClothState& state = *state_;
-  std::vector<ClothEdge>& edges = state.edges;
-  std::vector<ClothBend>& bends = state.bends;
-  // Edges with their (up to two) opposite vertices.
-  std::map<std::pair<int, int>, std::array<int, 2>> opposite;
-  for (int f = 0; f < F_.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = F_(f, k), b = F_(f, (k + 1) % 3), c = F_(f, (k + 2) % 3);
-      auto it = opposite.find({std::min(a, b), std::max(a, b)});
-      if (it == opposite.end()) {
-        opposite[{std::min(a, b), std::max(a, b)}] = {c, -1};
-      } else if (it->second[1] < 0) {
-        it->second[1] = c;
-      } else {
-        throw InputError("cloth rest mesh: edge " + std::to_string(a) + "-" + std::to_string(b) +
-                         " has more than two faces");
-      }
-    }
-  }
-  edges.clear();
-  bends.clear();
-  for (const auto& e : opposite) {
-    const int a = e.first.first, b = e.first.second;
-    edges.push_back({a, b, (rest.V.row(a) - rest.V.row(b)).norm()});
-    if (e.second[1] < 0 || state.material.bend_stiffness_nm <= 0) continue;
-    // Isometric bending (Bergou et al. 2006): x0, x1 the edge, x2, x3 the opposite vertices.
-    const Eigen::Vector3d x0 = rest.V.row(a), x1 = rest.V.row(b), x2 = rest.V.row(e.second[0]),
-                          x3 = rest.V.row(e.second[1]);
-    const Eigen::Vector3d e0 = x1 - x0, e1 = x2 - x0, e2 = x3 - x0, e3 = x2 - x1, e4 = x3 - x1;
-    const double c01 = cotangent(e0, e1), c02 = cotangent(e0, e2), c03 = cotangent(-e0, e3), c04 = cotangent(-e0, e4);
-    const double area = 0.5 * (e0.cross(e1).norm() + e0.cross(e2).norm());
-    if (area <= 0) continue;
-    ClothBend bend;
-    bend.v = {a, b, e.second[0], e.second[1]};
-    bend.K = {c03 + c04, c01 + c02, -c01 - c03, -c02 - c04};
-    bend.rest_curvature = (bend.K[0] * x0 + bend.K[1] * x1 + bend.K[2] * x2 + bend.K[3] * x3).norm();
-    bend.compliance = area / (3.0 * state.material.bend_stiffness_nm);
-    bends.push_back(bend);
-  }
-}
-
-void ClothSolver::orderConstraints() {
-  ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
-  std::vector<ClothEdge>& edges = state.edges;
-  std::vector<ClothBend>& bends = state.bends;
-  // Gauss-Seidel propagates support along the order it visits constraints: visit them from where the cloth is
-  // held towards where it hangs, so one sweep carries the load the whole way. Held = pinned vertices (hop
-  // distance from them) or, with no pins, the top of the cloth (cloth on a body hangs from its highest parts).
-  const int n = static_cast<int>(X.rows());
-  std::vector<double> key(n);
-  if (!state.pinned.empty()) {
-    std::vector<std::vector<int>> adj(n);
-    for (const ClothEdge& e : edges) {
-      adj[e.a].push_back(e.b);
-      adj[e.b].push_back(e.a);
-    }
-    std::vector<int> hops(n, n), queue;
-    for (int v : state.pinned) {
-      hops[v] = 0;
-      queue.push_back(v);
-    }
-    for (size_t q = 0; q < queue.size(); ++q) {
-      for (int w : adj[queue[q]]) {
-        if (hops[w] > hops[queue[q]] + 1) {
-          hops[w] = hops[queue[q]] + 1;
-          queue.push_back(w);
-        }
-      }
-    }
-    for (int v = 0; v < n; ++v) key[v] = hops[v];
-  } else {
-    for (int v = 0; v < n; ++v) key[v] = -X(v, 1);
-  }
-  // Two halves for the two threads, split across the direction support flows in (so each half still sweeps from
-  // where it is held): along the pins' longest extent (a flag's pole: top and bottom halves), or with no pins
-  // along the longest horizontal extent (a garment: left and right). Constraints within one half run in
-  // parallel with the other half's; those spanning both run after, in order. The split depends only on the
-  // rest mesh, so results do not depend on the thread count.
-  int axis = 0;
-  if (!state.pinned.empty()) {
-    Eigen::Vector3d lo = X.row(state.pinned[0]).transpose(), hi = lo;
-    for (int v : state.pinned) {
-      lo = lo.cwiseMin(X.row(v).transpose());
-      hi = hi.cwiseMax(X.row(v).transpose());
-    }
-    (hi - lo).maxCoeff(&axis);
-  } else {
-    const Eigen::Vector3d extent = X.colwise().maxCoeff() - X.colwise().minCoeff();
-    axis = extent.z() > extent.x() ? 2 : 0;
-  }
-  std::vector<double> coord(n);
-  for (int v = 0; v < n; ++v) coord[v] = X(v, axis);
-  std::vector<double> sorted = coord;
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double median = sorted[n / 2];
-  std::vector<int> half(n);
-  for (int v = 0; v < n; ++v) half[v] = coord[v] < median ? 0 : 1;
-  auto part = [&](const auto& verts) {
-    int p = half[verts[0]];
-    for (int v : verts) if (half[v] != p) return 2;
-    return p;
-  };
-  auto edge_part = [&](const ClothEdge& e) { return part(std::array<int, 2>{e.a, e.b}); };
-  auto edge_key = [&](const ClothEdge& e) { return std::min(key[e.a], key[e.b]); };
-  std::stable_sort(edges.begin(), edges.end(), [&](const ClothEdge& x, const ClothEdge& y) {
-    const int px = edge_part(x), py = edge_part(y);
-    return px != py ? px < py : edge_key(x) < edge_key(y);
-  });
-  auto bend_key = [&](const ClothBend& b) { return std::min(key[b.v[0]], key[b.v[1]]); };
-  std::stable_sort(bends.begin(), bends.end(), [&](const ClothBend& x, const ClothBend& y) {
-    const int px = part(x.v), py = part(y.v);
-    return px != py ? px < py : bend_key(x) < bend_key(y);
-  });
-  state.edge_part_begin.fill(static_cast<int>(edges.size()));
-  state.bend_part_begin.fill(static_cast<int>(bends.size()));
-  for (int k = static_cast<int>(edges.size()) - 1; k >= 0; --k) {
-    for (int p = edge_part(edges[k]); p >= 0; --p) state.edge_part_begin[p] = k;
-  }
-  for (int k = static_cast<int>(bends.size()) - 1; k >= 0; --k) {
-    for (int p = part(bends[k].v); p >= 0; --p) state.bend_part_begin[p] = k;
-  }
-}
-
 void ClothSolver::setPinned(const std::vector<int>& vertices) {
   ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
-  Eigen::VectorXd& mass = state.mass;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
   for (int v : vertices) {
-    if (v < 0 || v >= X.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
+    if (v < 0 || v >= state.X.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
   }
-  inv_mass = mass.cwiseInverse();
+  state.inv_mass = state.mass.cwiseInverse();
   state.pinned = vertices;
   pin_from_.resize(state.pinned.size(), 3);
   for (size_t k = 0; k < state.pinned.size(); ++k) {
-    pin_from_.row(k) = X.row(state.pinned[k]);
-    inv_mass[state.pinned[k]] = 0.0;
+    pin_from_.row(k) = state.X.row(state.pinned[k]);
+    state.inv_mass[state.pinned[k]] = 0.0;
   }
   pin_to_ = pin_from_;
-  orderConstraints();
-  method_->build(state);
+  orderConstraints(state);
+  method_->build(state);  // which vertices are free changed
 }
 
 void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
   ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
   for (size_t w = 0; w < windows.size(); ++w) {
     TrackingWindow& t = windows[w];
     const std::string what = "tracking window " + std::to_string(w);
     if (t.vertices.size() != t.weights.size() || t.vertices.empty()) throw InputError(what + ": vertices and weights differ in number or are empty");
     double sum = 0.0;
     for (size_t k = 0; k < t.vertices.size(); ++k) {
-      if (t.vertices[k] < 0 || t.vertices[k] >= X.rows()) throw InputError(what + ": vertex out of range");
+      if (t.vertices[k] < 0 || t.vertices[k] >= state.X.rows()) throw InputError(what + ": vertex out of range");
       if (!(t.weights[k] >= 0) || !std::isfinite(t.weights[k])) throw InputError(what + ": negative or non-finite weight");
       sum += t.weights[k];
     }
@@ -261,11 +128,11 @@ void ClothSolver::setTrackingTargets(const MatrixX3dR& targets) {
 }
 
 MatrixX3dR ClothSolver::trackedAverages() const {
-  const ClothState& state = *state_;
-  const MatrixX3dR& X = state.X;
-  MatrixX3dR A = MatrixX3dR::Zero(state.tracking.size(), 3);
-  for (size_t w = 0; w < state.tracking.size(); ++w) {
-    for (size_t k = 0; k < state.tracking[w].vertices.size(); ++k) A.row(w) += state.tracking[w].weights[k] * X.row(state.tracking[w].vertices[k]);
+  const std::vector<TrackingWindow>& tracking = state_->tracking;
+  MatrixX3dR A = MatrixX3dR::Zero(tracking.size(), 3);
+  for (size_t w = 0; w < tracking.size(); ++w) {
+    const TrackingWindow& t = tracking[w];
+    for (size_t k = 0; k < t.vertices.size(); ++k) A.row(w) += t.weights[k] * state_->X.row(t.vertices[k]);
   }
   return A;
 }
@@ -300,9 +167,8 @@ void ClothSolver::setPinTargets(const MatrixX3dR& targets) {
 }
 
 void ClothSolver::applyForces(double h) {
-  ClothState& state = *state_;
-  MatrixX3dR& X = state.X;
-  Eigen::VectorXd& inv_mass = state.inv_mass;
+  const ClothState& state = *state_;
+  const Eigen::VectorXd& inv_mass = state.inv_mass;
   const Eigen::Vector3d g = state.config.gravity_m_s2;
   const double damp = std::exp(-state.material.damping_per_s * h);
   const bool aero = state.config.air_density_kg_m3 > 0 && (state.material.drag > 0 || state.material.lift > 0);
@@ -312,7 +178,7 @@ void ClothSolver::applyForces(double h) {
     for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
   }
 #pragma omp parallel for schedule(static) num_threads(state.threads)
-  for (int i = 0; i < X.rows(); ++i) {
+  for (int i = 0; i < Vel_.rows(); ++i) {
     if (inv_mass[i] == 0.0) continue;
     Eigen::Vector3d v = Vel_.row(i).transpose();
     if (aero) {
@@ -385,7 +251,7 @@ void ClothSolver::step() {
     applyForces(h);
     P = X + h * Vel_;
     for (size_t k = 0; k < state.pinned.size(); ++k) P.row(state.pinned[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
-    if (method_->pushesPinsOutOfBody() && state.body) {
+    if (method_->pushesPinsOutOfBody() && state.body) {  // (the implicit methods: why in substep_method.h)
       for (const int i : state.pinned) {
         BodyContact contact;
         if (state.body->query(i, P.row(i).transpose(), contact) && !contact.pinched && contact.distance_m < 0.0) {
@@ -486,11 +352,9 @@ void ClothSolver::updateStats() const {
 }
 
 double ClothSolver::kineticEnergy() const {
-  const ClothState& state = *state_;
-  const MatrixX3dR& X = state.X;
-  const Eigen::VectorXd& mass = state.mass;
+  const Eigen::VectorXd& mass = state_->mass;
   double e = 0.0;
-  for (int i = 0; i < X.rows(); ++i) e += 0.5 * mass[i] * Vel_.row(i).squaredNorm();
+  for (int i = 0; i < Vel_.rows(); ++i) e += 0.5 * mass[i] * Vel_.row(i).squaredNorm();
   return e;
 }
 

@@ -137,8 +137,6 @@ class ClothSolver {
   const ClothMaterial& material() const;
 
  private:
-  void buildConstraints(const TriangleMesh& rest);
-  void orderConstraints();
   void applyForces(double h);
   Eigen::Vector3d aerodynamicForce(int face) const;
   void updateStats() const;
