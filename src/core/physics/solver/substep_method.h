@@ -11,7 +11,10 @@ namespace gp {
 
 class SubstepMethod {
  public:
+  SubstepMethod() = default;
   virtual ~SubstepMethod() = default;
+  SubstepMethod(const SubstepMethod&) = delete;
+  SubstepMethod& operator=(const SubstepMethod&) = delete;
 
   /// Builds what depends on the rest constraints (in their order) and on which vertices are free: called when the
   /// solver is made and whenever its pins change.
