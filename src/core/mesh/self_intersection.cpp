@@ -31,9 +31,7 @@ long countSelfIntersections(const MatrixX3dR& V, const MatrixX3iR& F, long* face
   for (int f = 0; f < F.rows(); ++f) {
     const Mesh::Vertex_index a(F(f, 0)), b(F(f, 1)), c(F(f, 2));
     if (CGAL::collinear(mesh.point(a), mesh.point(b), mesh.point(c))) continue;
-    if (mesh.add_face(a, b, c) == Mesh::null_face()) {
-      throw InputError("self-intersection count: face " + std::to_string(f) + " makes the mesh non-manifold");
-    }
+    mesh.add_face(a, b, c);  // null (left out) where a skipped neighbour left a vertex no face graph can hold
   }
   std::vector<std::pair<Face, Face>> pairs;
   CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(pairs));

@@ -10,7 +10,8 @@
 
 namespace gp {
 
-ClothQualityMeter::ClothQualityMeter(const TriangleMesh& rest) : F_(rest.F) {
+ClothQualityMeter::ClothQualityMeter(const TriangleMesh& rest)
+    : F_(rest.F), num_vertices_(static_cast<int>(rest.V.rows())) {
   validateMesh(rest, "cloth rest mesh");
   const MeshTopology topology = buildTopology(rest.F, static_cast<int>(rest.V.rows()));
   for (int e = 0; e < topology.numEdges(); ++e) {
@@ -24,10 +25,9 @@ ClothQualityMeter::ClothQualityMeter(const TriangleMesh& rest) : F_(rest.F) {
 }
 
 ClothQuality ClothQualityMeter::measure(const MatrixX3dR& X, bool self_intersections) const {
-  const int num_vertices = F_.size() > 0 ? F_.maxCoeff() + 1 : 0;
-  if (X.rows() < num_vertices) {
+  if (X.rows() != num_vertices_) {
     throw InputError("cloth quality: " + std::to_string(X.rows()) + " positions for a mesh of " +
-                     std::to_string(num_vertices) + " vertices");
+                     std::to_string(num_vertices_) + " vertices");
   }
   ClothQuality q;
   for (size_t e = 0; e < edges_.size(); ++e) {

@@ -8,7 +8,8 @@ namespace gp {
 
 /// Face pairs of F (#F x 3 over V, #V x 3 [m]) that intersect beyond what they share (faces sharing an edge or a
 /// vertex count only if they cross elsewhere). Degenerate faces (zero area) are left out: CGAL has no answer
-/// for them and a cloth frame may hold a collapsed triangle. `faces_involved`, if given, is set to the number of
+/// for them and a cloth frame may hold a collapsed triangle (as is a face that leaving them out makes non-manifold:
+/// the count is then a lower bound, never an abort of the run that asked). `faces_involved`, if given, is set to the number of
 /// distinct faces in those pairs. Throws InputError if V is not finite or F indexes past V.
 long countSelfIntersections(const MatrixX3dR& V, const MatrixX3iR& F, long* faces_involved = nullptr);
 

@@ -31,6 +31,7 @@ class ClothQualityMeter {
 
  private:
   MatrixX3iR F_;
+  int num_vertices_;
   std::vector<std::array<int, 2>> edges_;
   std::vector<double> rest_m_;
   mutable std::vector<double> strain_;
