@@ -88,6 +88,7 @@ add_library(garment_prediction_core
   src/core/mesh/mesh_topology.cpp
   src/core/mesh/mesh_transfer.cpp
   src/core/mesh/self_intersection.cpp
+  src/core/mesh/spatial_order.cpp
   src/core/motion/motion.cpp
   src/core/motion/motion_source.cpp
   src/core/multiprecision/multiprecision_mesh.cpp
@@ -203,6 +204,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_hostile_files.cpp
     test/test_io.cpp
     test/test_learn.cpp
+    test/test_mesh.cpp
     test/test_motion.cpp
     test/test_retarget.cpp
     test/test_multiprecision.cpp

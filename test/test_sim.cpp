@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <numeric>
 
 #include <random>
 
@@ -102,6 +103,57 @@ TEST(ClothSolver, PinnedSheetUnderGravityStretchesLittle) {
   // Measured: 0.0 % at 40 substeps for a 24 x 24 cotton sheet (0.5 % without the long-range attachments).
   EXPECT_LT(solver->lastStats().max_stretch, 0.02);
   EXPECT_TRUE(solver->positions().allFinite());
+}
+
+TEST(ClothSolver, ItsResultDoesNotDependOnTheMeshsVertexOrder) {
+  // The solver numbers the vertices its own way (along a space-filling curve): the same sheet given in a shuffled
+  // order must give the same motion, every figure in the caller's order (pins, a tracking window, a reset).
+  const int n = 10;
+  const gp::TriangleMesh grid = gp::makeGrid(n, n, 1.0, 1.0, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d(0.0, -0.6, 0.8));
+  std::vector<int> to(grid.V.rows());  // vertex i of the grid is vertex to[i] of the shuffled copy
+  std::iota(to.begin(), to.end(), 0);
+  std::shuffle(to.begin(), to.end(), std::mt19937(7));
+  gp::TriangleMesh shuffled = grid;
+  for (int i = 0; i < grid.V.rows(); ++i) shuffled.V.row(to[i]) = grid.V.row(i);
+  for (int f = 0; f < grid.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) shuffled.F(f, k) = to[grid.F(f, k)];
+  }
+  for (const gp::SolverMethod method : {gp::SolverMethod::kXpbd, gp::SolverMethod::kVbd}) {
+    gp::SolverConfig config;
+    config.method = method;
+    config.substeps = 4;
+    config.stretch_iterations = 5;
+    gp::ClothSolver a(grid, cotton(), config), b(shuffled, cotton(), config);
+    std::vector<int> pins_a, pins_b;
+    for (int i = 0; i < n; ++i) pins_a.push_back(i), pins_b.push_back(to[i]);
+    a.setPinned(pins_a);
+    b.setPinned(pins_b);
+    EXPECT_EQ(b.pinned(), pins_b);
+    a.setTracking({{{n * n - 1, n * n - 2}, {1.0, 1.0}}});
+    b.setTracking({{{to[n * n - 1], to[n * n - 2]}, {1.0, 1.0}}});
+    const auto shuffledOf = [&](const gp::MatrixX3dR& X) {
+      gp::MatrixX3dR Y(X.rows(), 3);
+      for (int i = 0; i < X.rows(); ++i) Y.row(to[i]) = X.row(i);
+      return Y;
+    };
+    for (int frame = 0; frame < 40; ++frame) {
+      if (frame == 20) {  // a reset to a moved sheet, and the tracked corner pulled aside
+        const gp::MatrixX3dR moved = a.positions().array() + 0.01;
+        a.reset(moved);
+        b.reset(shuffledOf(moved));
+      }
+      const gp::MatrixX3dR target = a.trackedAverages().array() + 0.002;
+      a.setTrackingTargets(target);
+      b.setTrackingTargets(target);
+      a.step();
+      b.step();
+    }
+    EXPECT_TRUE(b.positions() == shuffledOf(a.positions())) << gp::solverMethodName(method);
+    EXPECT_TRUE(b.velocities() == shuffledOf(a.velocities())) << gp::solverMethodName(method);
+    EXPECT_TRUE(b.faces() == shuffled.F);
+    EXPECT_GT((a.positions() - grid.V).rowwise().norm().maxCoeff(), 0.1) << "the sheet must have swung";
+  }
 }
 
 TEST(ClothSolver, MoreSubstepsConverge) {

@@ -8,6 +8,7 @@
 #include "solver/cloth_constraints.h"
 #include "solver/cloth_state.h"
 #include "solver/substep_method.h"
+#include "garment_prediction/core/mesh/spatial_order.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
@@ -30,54 +31,80 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   thread_choice_ = AdaptiveThreads(state.config.threads, state.config.adapt_threads);
   state.threads = thread_choice_.threads();
   F_ = rest.F;
-  state.F = rest.F;
+  // The solver's own numbering: the vertices along a space-filling curve, the faces by their first vertex there.
+  // The threads' shares of a sweep are then regions of the cloth rather than interleaved vertices whose writes
+  // invalidate each other's cache lines (the shirt's own order made two threads no faster than one).
+  const int n = static_cast<int>(rest.V.rows());
+  to_outer_ = mortonOrder(rest.V);
+  to_inner_.resize(n);
+  for (int k = 0; k < n; ++k) to_inner_[to_outer_[k]] = k;
+  TriangleMesh inner;
+  inner.V.resize(n, 3);
+  for (int k = 0; k < n; ++k) inner.V.row(k) = rest.V.row(to_outer_[k]);
+  inner.F.resize(rest.F.rows(), 3);
+  for (int f = 0; f < rest.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) inner.F(f, k) = to_inner_[rest.F(f, k)];
+  }
+  state.F = inner.F;
+  const MatrixX3iR& F = state.F;
   MatrixX3dR& X = state.X;
-  X = rest.V;
+  X = inner.V;
   state.P = X;
-  Vel_.setZero(X.rows(), 3);
+  Vel_.setZero(n, 3);
   // Lumped masses: a third of each incident triangle.
   Eigen::VectorXd& mass = state.mass;
-  mass.setZero(X.rows());
-  for (int f = 0; f < F_.rows(); ++f) {
-    const Eigen::Vector3d a = X.row(F_(f, 0)), b = X.row(F_(f, 1)), c = X.row(F_(f, 2));
+  mass.setZero(n);
+  for (int f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
     const double m = state.material.density_kg_m2 * 0.5 * (b - a).cross(c - a).norm() / 3.0;
-    for (int k = 0; k < 3; ++k) mass[F_(f, k)] += m;
+    for (int k = 0; k < 3; ++k) mass[F(f, k)] += m;
   }
-  for (int v = 0; v < X.rows(); ++v) {
+  for (int v = 0; v < n; ++v) {
     // Its inverse mass would be infinite, and the vertex NaN within a few steps.
-    if (!(mass[v] > 0)) throw InputError("cloth rest mesh: vertex " + std::to_string(v) + " is in no face");
+    if (!(mass[v] > 0)) throw InputError("cloth rest mesh: vertex " + std::to_string(to_outer_[v]) + " is in no face");
   }
   state.inv_mass = mass.cwiseInverse();
   // Faces around each vertex (CSR), to gather per-triangle forces without two threads writing one vertex.
-  vertex_face_begin_.assign(X.rows() + 1, 0);
-  for (int f = 0; f < F_.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F_(f, k) + 1];
+  vertex_face_begin_.assign(n + 1, 0);
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) ++vertex_face_begin_[F(f, k) + 1];
   }
-  for (int v = 0; v < X.rows(); ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
-  vertex_faces_.resize(3 * F_.rows());
+  for (int v = 0; v < n; ++v) vertex_face_begin_[v + 1] += vertex_face_begin_[v];
+  vertex_faces_.resize(3 * F.rows());
   std::vector<int> fill(vertex_face_begin_.begin(), vertex_face_begin_.end() - 1);
-  for (int f = 0; f < F_.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) vertex_faces_[fill[F_(f, k)]++] = f;
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) vertex_faces_[fill[F(f, k)]++] = f;
   }
-  face_force_.setZero(F_.rows(), 3);
-  buildConstraints(rest, state.material, state.edges, state.bends);
+  face_force_.setZero(F.rows(), 3);
+  buildConstraints(inner, state.material, state.edges, state.bends);
   orderConstraints(state);
   method_ = makeSubstepMethod(state.config);
   method_->build(state);
   strain_.resize(state.edges.size());
-  held_in_step_.assign(X.rows(), 0);
+  held_in_step_.assign(n, 0);
+  publish();
 }
 
 ClothSolver::~ClothSolver() = default;
 
-const std::vector<int>& ClothSolver::pinned() const { return state_->pinned; }
+const std::vector<int>& ClothSolver::pinned() const { return pinned_; }
 void ClothSolver::setPlanes(std::vector<PlaneCollider> planes) { state_->planes = std::move(planes); }
 void ClothSolver::setSpheres(std::vector<SphereCollider> spheres) { state_->spheres = std::move(spheres); }
 void ClothSolver::setBody(std::shared_ptr<BodyCollider> body, BodyPoseAt pose_at) {
   state_->body = std::move(body);
   pose_at_ = std::move(pose_at);
 }
-const MatrixX3dR& ClothSolver::positions() const { return state_->X; }
+const MatrixX3dR& ClothSolver::positions() const { return X_out_; }
+
+void ClothSolver::publish() {
+  const int n = static_cast<int>(to_outer_.size());
+  X_out_.resize(n, 3);
+  Vel_out_.resize(n, 3);
+  for (int k = 0; k < n; ++k) {
+    X_out_.row(to_outer_[k]) = state_->X.row(k);
+    Vel_out_.row(to_outer_[k]) = Vel_.row(k);
+  }
+}
 const SolverConfig& ClothSolver::config() const { return state_->config; }
 int ClothSolver::threadsInUse() const { return state_->threads; }
 const ClothMaterial& ClothSolver::material() const { return state_->material; }
@@ -88,7 +115,9 @@ void ClothSolver::setPinned(const std::vector<int>& vertices) {
     if (v < 0 || v >= state.X.rows()) throw InputError("pinned vertex " + std::to_string(v) + " is out of range");
   }
   state.inv_mass = state.mass.cwiseInverse();
-  state.pinned = vertices;
+  pinned_ = vertices;
+  state.pinned.clear();
+  for (const int v : vertices) state.pinned.push_back(to_inner_[v]);
   pin_from_.resize(state.pinned.size(), 3);
   for (size_t k = 0; k < state.pinned.size(); ++k) {
     pin_from_.row(k) = state.X.row(state.pinned[k]);
@@ -113,6 +142,7 @@ void ClothSolver::setTracking(std::vector<TrackingWindow> windows) {
     }
     if (!(sum > 0)) throw InputError(what + ": weights sum to zero");
     for (double& x : t.weights) x /= sum;
+    for (int& v : t.vertices) v = to_inner_[v];
   }
   state.tracking = std::move(windows);
   state.track_from = trackedAverages();
@@ -176,7 +206,7 @@ void ClothSolver::applyForces(double h) {
   if (aero) {
     // Per triangle, from the velocities before this substep's gravity (all triangles see the same state).
 #pragma omp parallel for schedule(static) num_threads(state.threads)
-    for (int f = 0; f < F_.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
+    for (int f = 0; f < state.F.rows(); ++f) face_force_.row(f) = aerodynamicForce(f).transpose();
   }
 #pragma omp parallel for schedule(static) num_threads(state.threads)
   for (int i = 0; i < Vel_.rows(); ++i) {
@@ -196,7 +226,7 @@ void ClothSolver::applyForces(double h) {
 Eigen::Vector3d ClothSolver::aerodynamicForce(int f) const {
   const ClothState& state = *state_;
   const MatrixX3dR& X = state.X;
-  const int a = F_(f, 0), b = F_(f, 1), c = F_(f, 2);
+  const int a = state.F(f, 0), b = state.F(f, 1), c = state.F(f, 2);
   const Eigen::Vector3d xa = X.row(a), xb = X.row(b), xc = X.row(c);
   Eigen::Vector3d n = (xb - xa).cross(xc - xa);
   const double twice_area = n.norm();
@@ -239,7 +269,9 @@ void ClothSolver::step() {
   const double h = state.config.frame_dt_s / n;
   state.late_contacts = 0;
   state.self_crossed = 0;
+  state.times = StepTimes();
   std::fill(held_in_step_.begin(), held_in_step_.end(), 0);
+  PartClock clock;
   if (state.body && pose_at_) {
     const auto start = pose_at_(0.0);
     state.body->setPose(start);
@@ -250,6 +282,7 @@ void ClothSolver::step() {
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;
     if (state.body && pose_at_) state.body->setPose(pose_at_(u));
+    clock.lap(state.times.contact_ms);
     applyForces(h);
     P = X + h * Vel_;
     for (size_t k = 0; k < state.pinned.size(); ++k) P.row(state.pinned[k]) = (1.0 - u) * pin_from_.row(k) + u * pin_to_.row(k);
@@ -262,6 +295,7 @@ void ClothSolver::step() {
       }
     }
     method_->substep(state, h, u);
+    clock = PartClock();  // the body's pose at the next substep is the contact's
     if (const std::vector<char>* held = method_->held()) {
       for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= (*held)[i];
     }
@@ -279,8 +313,10 @@ void ClothSolver::step() {
   pin_from_ = pin_to_;
   state.track_from = state.track_to;
   for (SphereCollider& sphere : state.spheres) sphere.center_m += state.config.frame_dt_s * sphere.velocity_m_s;
+  publish();
   stats_current_ = false;
-  thread_choice_.record(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  state.times.step_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  thread_choice_.record(state.times.step_ms);
   state.threads = thread_choice_.threads();
 }
 
@@ -294,7 +330,7 @@ void ClothSolver::reset(const MatrixX3dR& X) {
   if (X.rows() != state.X.rows() || !X.allFinite()) {
     throw InputError("reset: expected " + std::to_string(state.X.rows()) + " finite rows");
   }
-  state.X = X;
+  for (int k = 0; k < X.rows(); ++k) state.X.row(k) = X.row(to_outer_[k]);
   Vel_.setZero();
   method_->positionsReset();
   for (size_t k = 0; k < state.pinned.size(); ++k) pin_from_.row(k) = state.X.row(state.pinned[k]);
@@ -303,6 +339,7 @@ void ClothSolver::reset(const MatrixX3dR& X) {
     state.track_from = trackedAverages();
     state.track_to = state.track_from;
   }
+  publish();
   stats_current_ = false;
 }
 
@@ -318,6 +355,7 @@ void ClothSolver::updateStats() const {
   stats_.num_self_pairs = state.self_pairs;
   stats_.num_self_pressed = state.self_pressed;
   stats_.num_self_crossed = state.self_crossed;
+  stats_.times = state.times;
   pinched_.assign(X.rows(), 0);
   for (int i = 0; i < X.rows(); ++i) {
     const Eigen::Vector3d x = X.row(i).transpose();

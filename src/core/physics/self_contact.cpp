@@ -216,9 +216,12 @@ void SelfContactFinder::findEdgeEdge(const MatrixX3dR& X, double radius_m, int t
     const Cell clo = cellOf(lo);
     forEachCell(clo, cellOf(hi), [&](const Cell& cell) {
       const std::uint32_t k = bucketOf(cell);
-      for (int j = bucket_begin_[k]; j < bucket_begin_[k + 1]; ++j) {
+      // A bucket's edges are in ascending order: the later ones start past e.
+      const auto items = bucket_items_.begin();
+      const int first = static_cast<int>(
+          std::upper_bound(items + bucket_begin_[k], items + bucket_begin_[k + 1], e) - items);
+      for (int j = first; j < bucket_begin_[k + 1]; ++j) {
         const int g = bucket_items_[j];
-        if (g <= e) continue;
         const Eigen::Vector3d glo = edge_lo_.row(g), ghi = edge_hi_.row(g);
         if (!boxesOverlap(lo, hi, glo, ghi)) continue;
         // The overlap's low corner's cell, by the floor's monotony the larger of the two boxes' low cells.

@@ -65,6 +65,8 @@ struct TruthFigures {
   int motion_frames = 0, preroll_frames = 0;
   long over_1_5_total = 0, edges = 0;
   int max_self_pairs = 0, max_self_pressed = 0, self_crossed = 0;
+  gp::StepTimes times;  ///< summed over the frames
+  int timed_frames = 0;
 
   /// After frame `done` of a garment scene: the pre-roll's end or a motion frame, self-intersections counted every
   /// `every` frames (0: never) and at the pre-roll's end.
@@ -92,12 +94,25 @@ struct TruthFigures {
     max_self_pairs = std::max(max_self_pairs, stats.num_self_pairs);
     max_self_pressed = std::max(max_self_pressed, stats.num_self_pressed);
     self_crossed += stats.num_self_crossed;
+    times.contact_ms += stats.times.contact_ms;
+    times.self_ms += stats.times.self_ms;
+    times.sweeps_ms += stats.times.sweeps_ms;
+    times.coarse_ms += stats.times.coarse_ms;
+    times.step_ms += stats.times.step_ms;
+    ++timed_frames;
   }
+  /// The mean of a part's time over the frames [ms].
+  double perFrame(double sum_ms) const { return timed_frames > 0 ? sum_ms / timed_frames : 0.0; }
   void print(const SimulateOptions& o, const gp::SceneConfig& config, const gp::ClothSequence& seq) const {
     if (config.solver.method == gp::SolverMethod::kVbd && config.solver.vbd.self_collision) {
       std::printf("  self-contact: at most %d pairs in a substep, %d of them pressed; %d found crossed at a substep's "
                   "start over the run (pushed back to their side)\n", max_self_pairs, max_self_pressed, self_crossed);
     }
+    std::printf("  time per frame: body contact %.1f ms, self-contact search %.1f, sweeps %.1f, coarse level %.1f, "
+                "the rest %.1f (of %.1f)\n", perFrame(times.contact_ms), perFrame(times.self_ms),
+                perFrame(times.sweeps_ms), perFrame(times.coarse_ms),
+                perFrame(times.step_ms - times.contact_ms - times.self_ms - times.sweeps_ms - times.coarse_ms),
+                perFrame(times.step_ms));
     if (!meter) return;
     auto pairs = [](long n) { return n < 0 ? std::string("not counted") : std::to_string(n); };
     if (o.frames < preroll_frames) {
@@ -136,12 +151,15 @@ void appendTruthRow(const SimulateOptions& o, const gp::SceneConfig& config, con
       << ms_per_frame << ',' << preroll.edges_over_2 << ',' << preroll.edges_over_1_5 << ',' << preroll.p99_strain
       << ',' << preroll.self_intersections << ',' << worst.edges_over_2 << ',' << worst_over_1_5 << ','
       << mean_over_1_5 << ',' << worst.p99_strain << ',' << worst.self_intersections << ',' << truth.max_self_pairs << ','
-      << o.self_intersections_every;
+      << o.self_intersections_every << ',' << truth.perFrame(truth.times.contact_ms) << ','
+      << truth.perFrame(truth.times.self_ms) << ',' << truth.perFrame(truth.times.sweeps_ms) << ','
+      << truth.perFrame(truth.times.coarse_ms) << ',' << s.threads;
   gp::appendCsvRow(o.truth_csv,
                    "scene,motion,body,vertices,preroll_frames,motion_frames,method,substeps,iterations,"
                    "self_collision,arm_clearance_m,ms_per_frame,preroll_edges_over_2,preroll_edges_over_1_5,"
                    "preroll_p99_strain,preroll_self_intersections,worst_edges_over_2,worst_share_over_1_5,"
-                   "mean_share_over_1_5,worst_p99_strain,worst_self_intersections,max_self_pairs,counted_every",
+                   "mean_share_over_1_5,worst_p99_strain,worst_self_intersections,max_self_pairs,counted_every,"
+                   "contact_ms,self_ms,sweeps_ms,coarse_ms,threads",
                    row.str());
 }
 

@@ -45,6 +45,16 @@
 
 namespace gp {
 
+/// Where a step's time went [ms], each part summed over its substeps (VBD's parts; the other methods fill
+/// contact_ms only). What is left of the step's time is the driver's (forces, pins, velocities).
+struct StepTimes {
+  double contact_ms = 0.0;  ///< the body: its pose and candidate parts, each substep's contact planes and push-out
+  double self_ms = 0.0;     ///< VBD's self-contact search and the colouring redone with its pairs
+  double sweeps_ms = 0.0;   ///< VBD's sweeps (and the curvatures they start from)
+  double coarse_ms = 0.0;   ///< VBD's coarse level: its matrix, factorisation and corrections
+  double step_ms = 0.0;     ///< the whole step
+};
+
 /// What the last step did (for tests and diagnostics).
 struct StepStats {
   double max_stretch = 0.0;        ///< max over edges of |len / rest - 1| after the step
@@ -76,6 +86,7 @@ struct StepStats {
   int num_self_pressed = 0;
   /// Pairs found crossed at a substep's start (their side kept from the substep before), summed over the step.
   int num_self_crossed = 0;
+  StepTimes times;
 };
 
 struct ClothState;
@@ -125,8 +136,9 @@ class ClothSolver {
   /// Puts the cloth at X (#V x 3) at rest (zero velocity); pinned vertices and their targets move there too.
   void reset(const MatrixX3dR& X);
 
+  /// The vertices in the rest mesh's order (the solver numbers them its own way inside).
   const MatrixX3dR& positions() const;
-  const MatrixX3dR& velocities() const { return Vel_; }
+  const MatrixX3dR& velocities() const { return Vel_out_; }
   const MatrixX3iR& faces() const { return F_; }
   /// Figures of the last step, computed on the first call after it (a body query per vertex and a partial sort
   /// over the edges: work a real-time loop that never reads them should not pay). Not to be called concurrently
@@ -146,13 +158,20 @@ class ClothSolver {
   void applyForces(double h);
   Eigen::Vector3d aerodynamicForce(int face) const;
   void updateStats() const;
+  /// positions() and velocities() from the solver's numbering.
+  void publish();
 
   /// The positions, masses, constraints, pins, tracking windows and colliders each substep's method reads and
   /// moves (src/core/physics/solver/cloth_state.h).
   std::unique_ptr<ClothState> state_;
   std::unique_ptr<SubstepMethod> method_;  ///< config.method's (solver/substep_method.h)
-  MatrixX3iR F_;
-  MatrixX3dR Vel_;
+  MatrixX3iR F_;     ///< the rest mesh's faces, in its numbering
+  MatrixX3dR Vel_;   ///< in the solver's numbering, as everything in state_
+  /// The solver's numbering (mortonOrder of the rest positions): to_outer_[k] is the rest mesh's index of the
+  /// solver's vertex k, to_inner_ the inverse.
+  std::vector<int> to_outer_, to_inner_;
+  MatrixX3dR X_out_, Vel_out_;  ///< positions() and velocities()
+  std::vector<int> pinned_;     ///< setPinned's, in the rest mesh's numbering
   mutable std::vector<double> strain_;  ///< per edge, for the statistics
   mutable std::vector<char> pinched_;   ///< per vertex, for the statistics
   std::vector<char> held_in_step_;      ///< per vertex: held by the solver in a substep of the last step

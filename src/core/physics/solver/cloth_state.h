@@ -3,6 +3,7 @@
 // the positions, masses, constraints, pins, tracking windows and colliders — and what the methods report back.
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -61,6 +62,21 @@ struct ClothState {
   /// VBD with self_collision: the last substep's self-contact pairs, those pressed at its end, and the pairs found
   /// crossed at a substep's start, summed over the step (the driver zeroes it).
   int self_pairs = 0, self_pressed = 0, self_crossed = 0;
+  StepTimes times;  ///< summed over the step's substeps (the driver zeroes it)
+};
+
+/// Adds the milliseconds since the last lap (or construction) to a part's sum at each lap.
+class PartClock {
+ public:
+  PartClock() : last_(std::chrono::steady_clock::now()) {}
+  void lap(double& part_ms) {
+    const auto now = std::chrono::steady_clock::now();
+    part_ms += std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
 };
 
 /// The tracking windows as hard linear constraints on P, targets interpolated to u in [0, 1] over the frame: one

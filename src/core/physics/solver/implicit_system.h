@@ -134,6 +134,12 @@ struct BlockMatrix {
       for (int r = 0; r < 3; ++r) values[entry[b][c] + r] += M(r, c);
     }
   }
+  /// add(b, s I), without the zeros.
+  void addScaledIdentity(int b, double s) {
+    if (b < 0) return;
+    double* values = matrix.valuePtr();
+    for (int c = 0; c < 3; ++c) values[entry[b][c] + c] += s;
+  }
 
  private:
   std::map<std::pair<int, int>, int> index_;

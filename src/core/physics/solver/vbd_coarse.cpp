@@ -52,6 +52,7 @@ void VbdMethod::prepareCoarse(const ClothState& state, double h) {
   }
   for (size_t k = coarse_edges_fixed_.size(); k < coarse_edges_.size(); ++k) edge_listed_[coarse_edges_[k]] = 0;
   for (size_t k = coarse_bends_fixed_.size(); k < coarse_bends_.size(); ++k) bend_listed_[coarse_bends_[k]] = 0;
+  listGatherTerms(state);
   coarse_.setZero();
   for (int r = 0; r < rows; ++r) {
     const int i = system_.vertex_of[r];
@@ -91,14 +92,39 @@ void VbdMethod::prepareCoarse(const ClothState& state, double h) {
       if (!movable(bend.v[i])) continue;
       for (int j = 0; j < 4; ++j) {
         if (!movable(bend.v[j])) continue;
-        coarse_.add(coarse_bend_blocks_[bi][4 * i + j],
-                    system_.k_bend[bi] * bend.K[i] * bend.K[j] * Eigen::Matrix3d::Identity());
+        coarse_.addScaledIdentity(coarse_bend_blocks_[bi][4 * i + j], system_.k_bend[bi] * bend.K[i] * bend.K[j]);
       }
     }
   }
   coarse_ldlt_.factorize(coarse_.matrix);
   if (coarse_ldlt_.info() != Eigen::Success) throw InputError("vbd: the coarse matrix is not positive definite");
   coarse_inv_d_ = coarse_ldlt_.vectorD().cwiseInverse();
+}
+
+void VbdMethod::listGatherTerms(const ClothState& state) {
+  // Each term in the order the sum over aggregates once took them one by one (springs, then bends), so every
+  // aggregate adds its terms in that order on whichever thread: the same bits.
+  const auto movable = [&](int v) { return system_.row_of[v] >= 0 && !contact_.held[v]; };
+  const int num_edges = static_cast<int>(coarse_edges_.size());
+  const auto forEachTerm = [&](const auto& f) {
+    for (int k = 0; k < num_edges; ++k) {
+      const ClothEdge& edge = state.edges[coarse_edges_[k]];
+      if (movable(edge.a)) f(edge.a, k, -1.0);
+      if (movable(edge.b)) f(edge.b, k, 1.0);
+    }
+    for (int k = 0; k < static_cast<int>(coarse_bends_.size()); ++k) {
+      const ClothBend& bend = state.bends[coarse_bends_[k]];
+      for (int j = 0; j < 4; ++j) {
+        if (movable(bend.v[j])) f(bend.v[j], num_edges + k, -bend.K[j]);
+      }
+    }
+  };
+  gather_begin_.assign(aggregates_ + 1, 0);
+  forEachTerm([&](int v, int, double) { ++gather_begin_[aggregate_of_[v] + 1]; });
+  for (int a = 0; a < aggregates_; ++a) gather_begin_[a + 1] += gather_begin_[a];
+  gather_.resize(gather_begin_[aggregates_]);
+  gather_fill_.assign(gather_begin_.begin(), gather_begin_.end() - 1);
+  forEachTerm([&](int v, int row, double w) { gather_[gather_fill_[aggregate_of_[v]]++] = {row, w}; });
 }
 
 void VbdMethod::computeCoarseForce(const ClothState& state, double h) {
@@ -111,7 +137,6 @@ void VbdMethod::computeCoarseForce(const ClothState& state, double h) {
   const std::vector<ClothBend>& bends = state.bends;
   const int rows = static_cast<int>(system_.vertex_of.size());
   const double inv_h2 = 1.0 / (h * h);
-  const auto movable = [&](int v) { return system_.row_of[v] >= 0 && !contact_.held[v]; };
   const int num_edges = static_cast<int>(coarse_edges_.size());
   const int num_bends = static_cast<int>(coarse_bends_.size());
 #pragma omp parallel num_threads(state.threads)
@@ -122,7 +147,7 @@ void VbdMethod::computeCoarseForce(const ClothState& state, double h) {
       const Eigen::Vector3d d = (P.row(edge.a) - P.row(edge.b)).transpose();
       const double len = d.norm();
       const double scale = len < 1e-12 ? 0.0 : system_.k_edge * (len - edge.rest) / len;
-      edge_force_.row(k) = (scale * d).transpose();
+      term_force_.row(k) = (scale * d).transpose();
     }
 #pragma omp for schedule(static) nowait
     for (int k = 0; k < num_bends; ++k) {
@@ -130,7 +155,7 @@ void VbdMethod::computeCoarseForce(const ClothState& state, double h) {
       const Eigen::Vector3d curvature = bend_curvature_.row(b).transpose();
       const double len = curvature.norm();
       const double keep = len > 1e-12 ? bends[b].rest_curvature / len : 0.0;
-      bend_force_.row(k) = (system_.k_bend[b] * (1.0 - keep) * curvature).transpose();
+      term_force_.row(num_edges + k) = (system_.k_bend[b] * (1.0 - keep) * curvature).transpose();
     }
 #pragma omp for schedule(static)
     for (int r = 0; r < rows; ++r) {
@@ -152,23 +177,18 @@ void VbdMethod::computeCoarseForce(const ClothState& state, double h) {
       }
       gradient_.row(i) = g.transpose();
     }
-  }
-  coarse_rhs_.setZero();
-  const auto add = [&](int v, const Eigen::Vector3d& f) {
-    if (movable(v)) coarse_rhs_.segment<3>(3 * aggregate_of_[v]) += f;
-  };
-  for (int r = 0; r < rows; ++r) {
-    const int i = system_.vertex_of[r];
-    coarse_rhs_.segment<3>(3 * aggregate_of_[i]) -= gradient_.row(i).transpose();
-  }
-  for (int k = 0; k < num_edges; ++k) {
-    const ClothEdge& edge = edges[coarse_edges_[k]];
-    add(edge.a, -edge_force_.row(k).transpose());
-    add(edge.b, edge_force_.row(k).transpose());
-  }
-  for (int k = 0; k < num_bends; ++k) {
-    const ClothBend& bend = bends[coarse_bends_[k]];
-    for (int j = 0; j < 4; ++j) add(bend.v[j], -bend.K[j] * bend_force_.row(k).transpose());
+    // Per aggregate: minus its vertices' gradients, then its terms of the springs and bends (listGatherTerms).
+#pragma omp for schedule(static)
+    for (int a = 0; a < aggregates_; ++a) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int k = aggregate_row_begin_[a]; k < aggregate_row_begin_[a + 1]; ++k) {
+        sum -= gradient_.row(system_.vertex_of[aggregate_rows_[k]]).transpose();
+      }
+      for (int k = gather_begin_[a]; k < gather_begin_[a + 1]; ++k) {
+        sum += gather_[k].weight * term_force_.row(gather_[k].row).transpose();
+      }
+      coarse_rhs_.segment<3>(3 * a) = sum;
+    }
   }
 }
 
@@ -242,6 +262,7 @@ void VbdMethod::coarseCorrection(ClothState& state, double h) {
   // after 20 frames at 60 sweeps per substep).
   const double descent = coarse_force_.dot(coarse_step_), curvature = coarseCurvature(state, h);
   const double alpha = descent > 0.0 && curvature > 0.0 ? std::min(1.0, descent / curvature) : 0.0;
+#pragma omp parallel for schedule(static) num_threads(state.threads)
   for (int r = 0; r < rows; ++r) {
     const int i = system_.vertex_of[r];
     if (!contact_.held[i]) P.row(i) += alpha * coarse_step_.segment<3>(3 * aggregate_of_[i]).transpose();

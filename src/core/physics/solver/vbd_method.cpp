@@ -176,8 +176,16 @@ void VbdMethod::buildCoarsePattern(const ClothState& state) {
   coarse_ldlt_.analyzePattern(coarse_.matrix);
   const int n = static_cast<int>(state.X.rows());
   gradient_.setZero(n, 3);
-  edge_force_.setZero(edges.size(), 3);
-  bend_force_.setZero(bends.size(), 3);
+  term_force_.setZero(edges.size() + bends.size(), 3);
+  // Each aggregate's rows, in row order.
+  aggregate_row_begin_.assign(aggregates_ + 1, 0);
+  for (const int v : system_.vertex_of) ++aggregate_row_begin_[aggregate_of_[v] + 1];
+  for (int a = 0; a < aggregates_; ++a) aggregate_row_begin_[a + 1] += aggregate_row_begin_[a];
+  aggregate_rows_.resize(system_.vertex_of.size());
+  gather_fill_.assign(aggregate_row_begin_.begin(), aggregate_row_begin_.end() - 1);
+  for (size_t r = 0; r < system_.vertex_of.size(); ++r) {
+    aggregate_rows_[gather_fill_[aggregate_of_[system_.vertex_of[r]]]++] = static_cast<int>(r);
+  }
   prolonged_step_.setZero(n, 3);
   coarse_rhs_.setZero(3 * aggregates_);
   coarse_step_.setZero(3 * aggregates_);
@@ -216,10 +224,14 @@ void VbdMethod::buildVertexTables(const ClothState& state) {
 void VbdMethod::substep(ClothState& state, double h, double u) {
   MatrixX3dR& P = state.P;
   const int rows = static_cast<int>(system_.vertex_of.size());
+  StepTimes& times = state.times;
+  PartClock clock;
   selectContactPlanes(state, system_.vertex_of, config_.hold_pinched, u, contact_);
+  clock.lap(times.contact_ms);
   if (self_on_) {
     self_.select(state.X, config_.self_query_m, config_.self_edge_query_m, state.threads);
     colourVertices(state, true);  // a pair's vertices in different colours: the sweeps stay Gauss-Seidel
+    clock.lap(times.self_ms);
   }
   system_.y = P;
   x_prev_ = P;
@@ -227,6 +239,7 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
   const double rho = config_.chebyshev_rho;
   coarse_on_ = config_.coarse_correction && aggregates_ > 0;
   if (coarse_on_) prepareCoarse(state, h);
+  clock.lap(times.coarse_ms);
   // Anderson acceleration of the iteration x -> G(x) (a sweep and the coarse correction): from the last m pairs of
   // changes of residual r = G(x) - x and of G(x), the next iterate is G(x_k) - dG theta with theta minimising
   // |r_k - dR theta|; kept if the energy is below the last kept iterate's, else G(x_k) (Peng et al. 2018; a plain
@@ -251,7 +264,9 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     x_iter_ = P;
     computeCurvatures(state);  // the coarse step and the extrapolation moved every vertex
     sweep(state, h);
+    clock.lap(times.sweeps_ms);
     if (coarse_on_) coarseCorrection(state, h);
+    clock.lap(times.coarse_ms);
     if (window > 0) {
       anderson_plain_ = x;
       anderson_r_ = x - x_start;
@@ -289,6 +304,7 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     state.self_pressed = self_.pressed(P);
     state.self_crossed += self_.crossed();
   }
+  clock.lap(times.sweeps_ms);
   recordNormalForces(state, system_.vertex_of, contact_);
   if (!state.tracking.empty()) solveTracking(state, u);
   if (!self_on_) {
@@ -301,6 +317,7 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     }
     pushOutLateContacts(state, push_out_, &contact_.held, contact_.active, h, u);
   }
+  clock.lap(times.contact_ms);
 }
 
 bool VbdMethod::extrapolate(PositionsMap& x, int history) const {

@@ -92,6 +92,8 @@ class VbdMethod final : public SubstepMethod {
   /// This substep's springs and bends of the coarse level and its matrix (the Galerkin product of the Hessian at
   /// the first iterate), factored.
   void prepareCoarse(const ClothState& state, double h);
+  /// This substep's terms of each aggregate's force (gather_): every listed spring and bend at each movable vertex.
+  void listGatherTerms(const ClothState& state);
   /// Minus the energy's gradient summed per aggregate (coarse_rhs_).
   void computeCoarseForce(const ClothState& state, double h);
   /// s^T H s of the prolonged coarse step s with the Hessian at the iterate.
@@ -151,7 +153,15 @@ class VbdMethod final : public SubstepMethod {
   std::vector<int> coarse_edges_fixed_, coarse_bends_fixed_, coarse_edges_, coarse_bends_;
   std::vector<char> edge_inside_, bend_inside_;  ///< per spring, bend: inside one aggregate (all its vertices free)
   std::vector<char> edge_listed_, bend_listed_;  ///< marks while the held ones are added
-  MatrixX3dR edge_force_, bend_force_;  ///< per listed spring (at its first end) and bend: its force, for the gradient
+  /// Per listed spring (at its first end), then per listed bend: its force, for the gradient.
+  MatrixX3dR term_force_;
+  std::vector<int> aggregate_row_begin_, aggregate_rows_;  ///< each aggregate's system rows, in order (CSR)
+  struct GatherTerm {
+    int row;        ///< of term_force_
+    double weight;  ///< the force's weight at the vertex (-1 or 1 for a spring's ends, -K for a bend's)
+  };
+  std::vector<int> gather_begin_, gather_fill_;  ///< gather_ per aggregate (CSR), this substep's
+  std::vector<GatherTerm> gather_;
   MatrixX3dR prolonged_step_;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)
   Eigen::VectorXd coarse_rhs_, coarse_step_;  ///< 3 rows per aggregate
   Eigen::VectorXd coarse_force_;              ///< minus the gradient summed per aggregate

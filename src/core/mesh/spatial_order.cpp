@@ -1,0 +1,44 @@
+#include "garment_prediction/core/mesh/spatial_order.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+
+namespace gp {
+namespace {
+
+/// The 10 low bits of v spread to every third bit.
+uint32_t spreadBits(uint32_t v) {
+  v &= 0x3ffu;
+  v = (v | (v << 16)) & 0x030000ffu;
+  v = (v | (v << 8)) & 0x0300f00fu;
+  v = (v | (v << 4)) & 0x030c30c3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+}  // namespace
+
+std::vector<int> mortonOrder(const MatrixX3dR& X) {
+  const int n = static_cast<int>(X.rows());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  if (n == 0) return order;
+  const Eigen::RowVector3d lo = X.colwise().minCoeff();
+  const double extent = std::max((X.colwise().maxCoeff() - lo).maxCoeff(), 1e-12);
+  std::vector<uint32_t> code(n);
+  for (int i = 0; i < n; ++i) {
+    uint32_t c = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double u = (X(i, a) - lo[a]) / extent;
+      const double t = std::isfinite(u) ? std::clamp(u, 0.0, 1.0) : 0.0;
+      c |= spreadBits(static_cast<uint32_t>(t * 1023.0)) << a;
+    }
+    code[i] = c;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+  return order;
+}
+
+}  // namespace gp
