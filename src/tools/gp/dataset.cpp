@@ -26,6 +26,8 @@ struct DatasetOptions {
   SrDatasetConfig sr;
   GarmentDatasetConfig config;
   std::vector<std::string> only;
+  /// --shard K/N: the plan entries whose index is K modulo N (processes side by side; no division).
+  std::string shard;
   /// --garment: the truth's solver instead of the scene's (all unset: the scene's).
   std::string method;
   int substeps = 0, stretch_iterations = 0;
@@ -69,9 +71,19 @@ void runDataset(const DatasetOptions& o) {
   }
   const int ramp_frames = preRollFrames(base);
   const int frames = ramp_frames + o.config.motion_frames;
+  int shard = 0, shards = 1;
+  if (!o.shard.empty()) {
+    char slash = 0;
+    std::istringstream in(o.shard);
+    if (!(in >> shard >> slash >> shards) || slash != '/' || !in.eof() || shards < 1 || shard < 0 || shard >= shards) {
+      throw InputError("--shard " + o.shard + ": expected K/N with 0 <= K < N");
+    }
+  }
   std::vector<const DatasetSequenceSpec*> todo;
-  for (const DatasetSequenceSpec& s : plan) {
-    const bool wanted = o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end();
+  for (size_t k = 0; k < plan.size(); ++k) {
+    const DatasetSequenceSpec& s = plan[k];
+    const bool wanted = (o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end()) &&
+                        static_cast<int>(k % shards) == shard;
     if (wanted && !fs::exists(o.out + "/" + s.name + ".h5")) todo.push_back(&s);
   }
   std::printf("%s: %zu sequences in the plan, %zu to simulate (%d frames each: %d pre-roll + %d motion; %s, %d substeps "
@@ -92,7 +104,7 @@ void runDataset(const DatasetOptions& o) {
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string division_path = o.out + "/division.h5";
-  if (!fs::exists(division_path) && o.only.empty()) {
+  if (!fs::exists(division_path) && o.only.empty() && o.shard.empty()) {
     std::vector<ClothSequence> training;
     for (const DatasetSequenceSpec& s : plan) {
       if (!s.validation) training.push_back(loadSequence(o.out + "/" + s.name + ".h5"));
@@ -144,6 +156,8 @@ Command addDataset(CLI::App& app) {
   cmd->add_option("--low-fraction", o->config.division.low_fraction, "share of vertices labelled low")
       ->capture_default_str();
   cmd->add_option("--only", o->only, "simulate only these plan entries (no division)");
+  cmd->add_option("--shard", o->shard, "K/N: simulate only the plan entries whose index is K modulo N (no division; "
+                                       "N processes side by side, then one without it for the division)");
   cmd->add_option("--method", o->method, "--garment: the truth's solver instead of the scene's (xpbd, vbd, ...)");
   cmd->add_option("--substeps", o->substeps, "--garment: the truth's substeps instead of the scene's");
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "--garment: its sweeps per substep instead of the scene's");
