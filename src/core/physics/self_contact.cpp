@@ -146,6 +146,12 @@ void SelfContactFinder::findPointTriangle(const MatrixX3dR& X, double radius_m, 
   for (std::uint32_t b = 0; b <= bucket_mask_; ++b) bucket_begin_[b + 1] += bucket_begin_[b];
   fill_.assign(bucket_begin_.begin(), bucket_begin_.end() - 1);
   for (int v = 0; v < num_vertices_; ++v) bucket_items_[fill_[entries_[v]]++] = v;
+  // Each bucket's vertices with their positions and cells, in one run: the search reads them in order.
+  bucket_vertices_.resize(num_vertices_);
+  for (int j = 0; j < num_vertices_; ++j) {
+    const int v = bucket_items_[j];
+    bucket_vertices_[j] = {X(v, 0), X(v, 1), X(v, 2), v, vertex_cell_[v]};
+  }
   const double r2 = radius_m * radius_m;
   const auto visit = [&](int f, std::vector<PointTriangleContact>& out) {
     const int ia = F_(f, 0), ib = F_(f, 1), ic = F_(f, 2);
@@ -155,10 +161,14 @@ void SelfContactFinder::findPointTriangle(const MatrixX3dR& X, double radius_m, 
     forEachCell(cellOf(lo), cellOf(hi), [&](const Cell& cell) {
       const std::uint32_t k = bucketOf(cell);
       for (int j = bucket_begin_[k]; j < bucket_begin_[k + 1]; ++j) {
-        const int i = bucket_items_[j];
-        if (!sameCell(vertex_cell_[i], cell)) continue;  // another cell of the same bucket
-        const Eigen::Vector3d p = X.row(i);
-        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+        const BucketVertex& item = bucket_vertices_[j];
+        if (item.x < lo.x() || item.x > hi.x() || item.y < lo.y() || item.y > hi.y() || item.z < lo.z() ||
+            item.z > hi.z()) {
+          continue;
+        }
+        if (!sameCell(item.cell, cell)) continue;  // another cell of the same bucket
+        const int i = item.index;
+        const Eigen::Vector3d p(item.x, item.y, item.z);
         if (i == ia || i == ib || i == ic) continue;
         const Eigen::Vector3d w = closestPointBarycentric(p, a, b, c);
         const double d2 = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();

@@ -67,6 +67,13 @@ class SelfContactFinder {
   std::vector<std::uint32_t> entries_;            ///< scratch: each vertex's bucket, or each edge's (no repeats)
   std::vector<int> entry_begin_, fill_;           ///< scratch: the edges' runs in entries_, the buckets' fill
   std::vector<Cell> vertex_cell_;
+  /// A vertex as the vertex-triangle search reads it from its bucket.
+  struct BucketVertex {
+    double x, y, z;
+    int index;
+    Cell cell;
+  };
+  std::vector<BucketVertex> bucket_vertices_;  ///< parallel to bucket_items_ (vertex-triangle search)
   MatrixX3dR edge_lo_, edge_hi_;  ///< each edge's box
   std::vector<Cell> edge_cell_;   ///< the cell of its low corner
   std::vector<PointTriangleContact> point_triangle_;
