@@ -238,8 +238,10 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
   double omega = 1.0;
   const double rho = config_.chebyshev_rho;
   coarse_on_ = config_.coarse_correction && aggregates_ > 0;
-  if (coarse_on_) prepareCoarse(state, h);
-  clock.lap(times.coarse_ms);
+  if (coarse_on_) {
+    prepareCoarse(state, h);
+    clock.lap(times.coarse_ms);
+  }
   // Anderson acceleration of the iteration x -> G(x) (a sweep and the coarse correction): from the last m pairs of
   // changes of residual r = G(x) - x and of G(x), the next iterate is G(x_k) - dG theta with theta minimising
   // |r_k - dR theta|; kept if the energy is below the last kept iterate's, else G(x_k) (Peng et al. 2018; a plain
@@ -265,8 +267,10 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     computeCurvatures(state);  // the coarse step and the extrapolation moved every vertex
     sweep(state, h);
     clock.lap(times.sweeps_ms);
-    if (coarse_on_) coarseCorrection(state, h);
-    clock.lap(times.coarse_ms);
+    if (coarse_on_) {
+      coarseCorrection(state, h);
+      clock.lap(times.coarse_ms);
+    }
     if (window > 0) {
       anderson_plain_ = x;
       anderson_r_ = x - x_start;
