@@ -1,12 +1,14 @@
 // gp bench truth: what physics itself cannot repeat. A garment scene's run against the same run started from its
 // rest garment moved by seeded noise of at most a few micrometres (per vertex, every motion frame: mean, p99 and the
-// worst frame's mean), and against the run at half the step (twice the substeps), so a model's error stands beside
-// the truth's own floor.
+// worst frame's mean), against the run at half the step (twice the substeps), and against runs at other settings
+// (--setting: what a cheaper truth costs), so a model's error stands beside the truth's own floor.
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "commands.h"
@@ -27,7 +29,20 @@ struct BenchTruthOptions {
   int motion_frames = 150, seeds = 3;
   double noise_um = 10.0;
   bool halved_step = true;
+  /// Other solver settings, "SxI" (substeps x sweeps): each run's distance to the truth, beside its time.
+  std::vector<std::string> settings;
 };
+
+/// "SxI" as (substeps, sweeps); InputError naming it otherwise.
+std::pair<int, int> parseSetting(const std::string& text) {
+  std::istringstream in(text);
+  int substeps = 0, sweeps = 0;
+  char x = 0;
+  if (!(in >> substeps >> x >> sweeps) || x != 'x' || !in.eof() || substeps < 1 || sweeps < 1) {
+    throw InputError("bench truth: --setting " + text + ": expected SxI, substeps x sweeps (2x10)");
+  }
+  return {substeps, sweeps};
+}
 
 struct Apart {
   double mean_mm = 0.0, p99_mm = 0.0, worst_frame_mm = 0.0;
@@ -55,6 +70,7 @@ void benchTruth(const BenchTruthOptions& o) {
   if (o.seeds < 1 || o.motion_frames < 1 || !(o.noise_um > 0)) {
     throw InputError("bench truth: --seeds and --motion-frames must be at least 1, --noise-um positive");
   }
+  for (const std::string& text : o.settings) parseSetting(text);  // refused before hours of simulation
   std::ostringstream csv;
   csv << "scene,motion,body,vertices,motion_frames,substeps,iterations,variant,seed,mean_mm,p99_mm,worst_frame_mm,"
          "ms_per_frame\n";
@@ -102,6 +118,18 @@ void benchTruth(const BenchTruthOptions& o) {
                   c.solver.substeps, a.mean_mm, a.p99_mm, a.worst_frame_mm);
       row(c, "half step", 0, a, half_ms);
     }
+    for (const std::string& text : o.settings) {
+      SceneConfig c = base;
+      std::tie(c.solver.substeps, c.solver.stretch_iterations) = parseSetting(text);
+      validateSolverConfig(c.solver);
+      double setting_ms = 0.0;
+      const ClothSequence cheaper = run(c, text, setting_ms);
+      const Apart a = apart(reference, cheaper, first);
+      std::printf("%s: at %d x %d: %.2f mm mean from the truth, p99 %.2f mm, worst frame %.2f mm; %.0f ms a frame\n",
+                  name.c_str(), c.solver.substeps, c.solver.stretch_iterations, a.mean_mm, a.p99_mm, a.worst_frame_mm,
+                  setting_ms);
+      row(c, "another setting", 0, a, setting_ms);
+    }
   }
   writeFileAtomically(o.out, [&](std::ostream& out) { out << csv.str(); });
   std::printf("wrote %s\n", o.out.c_str());
@@ -121,6 +149,8 @@ Command addBenchTruth(CLI::App& bench) {
   cmd->add_option("--seeds", o->seeds, "noisy starts, seeds 1..N")->capture_default_str();
   cmd->add_option("--noise-um", o->noise_um, "at most this far each start vertex is moved [um]")->capture_default_str();
   cmd->add_flag("!--no-halved-step", o->halved_step, "leave out the run at half the step");
+  cmd->add_option("--setting", o->settings, "SxI: also a run at S substeps x I sweeps, its distance to the truth "
+                                            "(what a cheaper setting costs), repeatable");
   cmd->add_option("--out", o->out, "output CSV")->capture_default_str();
   return {cmd, [o] { benchTruth(*o); }};
 }

@@ -28,6 +28,7 @@ struct SimulateOptions {
   /// After this many frames, continue at refine_substeps x refine_iterations (0: the run's own) (-1: never).
   int refine_from = -1, refine_substeps = 0, refine_iterations = 0;
   bool fixed_threads = false, no_coarse = false, hold_pinched = false, self_collision = false;
+  bool busy_core = false;  ///< another thread spinning on one core while it runs
   bool no_self_collision = false;
 };
 
@@ -153,13 +154,13 @@ void appendTruthRow(const SimulateOptions& o, const gp::SceneConfig& config, con
       << mean_over_1_5 << ',' << worst.p99_strain << ',' << worst.self_intersections << ',' << truth.max_self_pairs << ','
       << o.self_intersections_every << ',' << truth.perFrame(truth.times.contact_ms) << ','
       << truth.perFrame(truth.times.self_ms) << ',' << truth.perFrame(truth.times.sweeps_ms) << ','
-      << truth.perFrame(truth.times.coarse_ms) << ',' << s.threads;
+      << truth.perFrame(truth.times.coarse_ms) << ',' << s.threads << ',' << (o.busy_core ? 1 : 0);
   gp::appendCsvRow(o.truth_csv,
                    "scene,motion,body,vertices,preroll_frames,motion_frames,method,substeps,iterations,"
                    "self_collision,arm_clearance_m,ms_per_frame,preroll_edges_over_2,preroll_edges_over_1_5,"
                    "preroll_p99_strain,preroll_self_intersections,worst_edges_over_2,worst_share_over_1_5,"
                    "mean_share_over_1_5,worst_p99_strain,worst_self_intersections,max_self_pairs,counted_every,"
-                   "contact_ms,self_ms,sweeps_ms,coarse_ms,threads",
+                   "contact_ms,self_ms,sweeps_ms,coarse_ms,threads,busy_core",
                    row.str());
 }
 
@@ -223,7 +224,8 @@ void simulate(const SimulateOptions& o) {
   if (o.refine_substeps < 0 || o.refine_iterations < 0) {
     throw gp::InputError("--refine-substeps and --refine-iterations must not be negative");
   }
-  gp::ClothSequence seq = gp::simulateScene(config, o.frames, onFrame);
+  gp::ClothSequence seq;
+  withOneCoreBusy(o.busy_core, [&] { seq = gp::simulateScene(config, o.frames, onFrame); });
   progress.finish();
   if (o.refine_from > 0) {
     // The file's scene is the run's start; a reader repeating the run must know it changed.
@@ -305,6 +307,7 @@ Command addSimulate(CLI::App& app) {
                   "garment scenes: append the truth's figures (pre-roll's end, worst motion frame) as a CSV row");
   cmd->add_flag("--no-coarse", o->no_coarse, "vbd: without the coarse-level correction");
   cmd->add_flag("--fixed-threads", o->fixed_threads, "always run on --threads (no fallback to one thread under load)");
+  cmd->add_flag("--busy-core", o->busy_core, "time it with another thread spinning on one core (a loaded machine)");
   cmd->add_option("--refine-from", o->refine_from,
                   "after this many frames, continue at --refine-substeps x --refine-iterations (against the same run "
                   "without it: the step's and the sweeps' error from a common state)");
