@@ -1,7 +1,6 @@
 // Mesh utilities: the spatial order of points.
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -34,8 +33,16 @@ TEST(MortonOrder, IsAPermutationWhoseQuartersAreCompactRegions) {
     }
     EXPECT_LE((hi - lo).maxCoeff(), n / 2 - 1) << "quarter " << q << " spans " << lo << " to " << hi;
   }
+  // A non-finite point takes the low side; the others keep their order.
   X(5, 1) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(gp::mortonOrder(X).size(), static_cast<size_t>(n * n));
+  std::vector<int> with_nan = gp::mortonOrder(X);
+  std::vector<int> rest_of = with_nan;
+  rest_of.erase(std::remove(rest_of.begin(), rest_of.end(), 5), rest_of.end());
+  std::vector<int> expected = order;
+  expected.erase(std::remove(expected.begin(), expected.end(), 5), expected.end());
+  EXPECT_EQ(rest_of, expected);
+  std::sort(with_nan.begin(), with_nan.end());
+  for (int k = 0; k < n * n; ++k) ASSERT_EQ(with_nan[k], k);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Cloth physics: energy, stretch, collisions, determinism, scene and material validation, sequence files.
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <numeric>
@@ -119,12 +120,20 @@ TEST(ClothSolver, ItsResultDoesNotDependOnTheMeshsVertexOrder) {
   for (int f = 0; f < grid.F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) shuffled.F(f, k) = to[grid.F(f, k)];
   }
-  for (const gp::SolverMethod method : {gp::SolverMethod::kXpbd, gp::SolverMethod::kVbd}) {
+  for (const bool self : {false, true}) {
+    const gp::SolverMethod method = self ? gp::SolverMethod::kVbd : gp::SolverMethod::kXpbd;
     gp::SolverConfig config;
     config.method = method;
     config.substeps = 4;
     config.stretch_iterations = 5;
+    config.vbd.self_collision = self;
     gp::ClothSolver a(grid, cotton(), config), b(shuffled, cotton(), config);
+    // A ball the sheet swings into: contact, and with VBD the sheet's folds against themselves.
+    gp::SphereCollider ball;
+    ball.center_m = Eigen::Vector3d(0.5, 1.4, 0.25);
+    ball.radius_m = 0.2;
+    a.setSpheres({ball});
+    b.setSpheres({ball});
     std::vector<int> pins_a, pins_b;
     for (int i = 0; i < n; ++i) pins_a.push_back(i), pins_b.push_back(to[i]);
     a.setPinned(pins_a);
@@ -148,7 +157,14 @@ TEST(ClothSolver, ItsResultDoesNotDependOnTheMeshsVertexOrder) {
       b.setTrackingTargets(target);
       a.step();
       b.step();
+      const gp::StepStats &sa = a.lastStats(), &sb = b.lastStats();
+      ASSERT_EQ(sa.max_stretch, sb.max_stretch) << "frame " << frame;
+      ASSERT_EQ(sa.p99_stretch, sb.p99_stretch) << "frame " << frame;
+      ASSERT_EQ(sa.max_penetration_m, sb.max_penetration_m) << "frame " << frame;
+      ASSERT_EQ(sa.num_inside, sb.num_inside) << "frame " << frame;
+      ASSERT_EQ(sa.num_self_pairs, sb.num_self_pairs) << "frame " << frame;
     }
+    if (self) EXPECT_GT(a.lastStats().num_self_pairs, 0) << "the sheet must have met itself";
     EXPECT_TRUE(b.positions() == shuffledOf(a.positions())) << gp::solverMethodName(method);
     EXPECT_TRUE(b.velocities() == shuffledOf(a.velocities())) << gp::solverMethodName(method);
     EXPECT_TRUE(b.faces() == shuffled.F);

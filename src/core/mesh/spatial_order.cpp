@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 
 namespace gp {
@@ -25,8 +26,16 @@ std::vector<int> mortonOrder(const MatrixX3dR& X) {
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   if (n == 0) return order;
-  const Eigen::RowVector3d lo = X.colwise().minCoeff();
-  const double extent = std::max((X.colwise().maxCoeff() - lo).maxCoeff(), 1e-12);
+  // The cube from the finite coordinates' low corner, as wide as their largest extent.
+  double lo[3], extent = 1e-12;
+  for (int a = 0; a < 3; ++a) {
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(X(i, a))) low = std::min(low, X(i, a)), high = std::max(high, X(i, a));
+    }
+    lo[a] = low <= high ? low : 0.0;
+    if (low <= high) extent = std::max(extent, high - low);
+  }
   std::vector<uint32_t> code(n);
   for (int i = 0; i < n; ++i) {
     uint32_t c = 0;
@@ -37,7 +46,17 @@ std::vector<int> mortonOrder(const MatrixX3dR& X) {
     }
     code[i] = c;
   }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+  const double lowest = -std::numeric_limits<double>::infinity();
+  // Ties (points in one cell) by position, so the order does not depend on the points' own order unless two
+  // coincide.
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (code[a] != code[b]) return code[a] < code[b];
+    for (int k = 0; k < 3; ++k) {
+      const double xa = std::isfinite(X(a, k)) ? X(a, k) : lowest, xb = std::isfinite(X(b, k)) ? X(b, k) : lowest;
+      if (xa != xb) return xa < xb;
+    }
+    return a < b;
+  });
   return order;
 }
 

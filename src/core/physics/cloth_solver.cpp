@@ -31,9 +31,9 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
   thread_choice_ = AdaptiveThreads(state.config.threads, state.config.adapt_threads);
   state.threads = thread_choice_.threads();
   F_ = rest.F;
-  // The solver's own numbering: the vertices along a space-filling curve, the faces by their first vertex there.
-  // The threads' shares of a sweep are then regions of the cloth rather than interleaved vertices whose writes
-  // invalidate each other's cache lines (the shirt's own order made two threads no faster than one).
+  // The solver's own numbering: the vertices along a space-filling curve (the faces keep their order). The threads'
+  // shares of a sweep are then regions of the cloth rather than interleaved vertices whose writes invalidate each
+  // other's cache lines.
   const int n = static_cast<int>(rest.V.rows());
   to_outer_ = mortonOrder(rest.V);
   to_inner_.resize(n);
@@ -76,7 +76,7 @@ ClothSolver::ClothSolver(const TriangleMesh& rest, const ClothMaterial& material
     for (int k = 0; k < 3; ++k) vertex_faces_[fill[F(f, k)]++] = f;
   }
   face_force_.setZero(F.rows(), 3);
-  buildConstraints(inner, state.material, state.edges, state.bends);
+  buildConstraints(inner, state.material, state.edges, state.bends, &to_outer_);
   orderConstraints(state);
   method_ = makeSubstepMethod(state.config);
   method_->build(state);
@@ -279,8 +279,10 @@ void ClothSolver::step() {
     const auto end = pose_at_(1.0);
     state.body->selectCandidates(X, kCandidateMargin + kMaxSpeed * state.config.frame_dt_s, state.threads, &end);
   }
+  clock.lap(state.times.contact_ms);
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;
+    clock = PartClock();
     if (state.body && pose_at_) state.body->setPose(pose_at_(u));
     clock.lap(state.times.contact_ms);
     applyForces(h);
@@ -295,7 +297,6 @@ void ClothSolver::step() {
       }
     }
     method_->substep(state, h, u);
-    clock = PartClock();  // the body's pose at the next substep is the contact's
     if (const std::vector<char>* held = method_->held()) {
       for (size_t i = 0; i < held_in_step_.size(); ++i) held_in_step_[i] |= (*held)[i];
     }

@@ -79,6 +79,11 @@ void benchTruth(const BenchTruthOptions& o) {
     if (base.kind != SceneKind::kGarment) throw InputError("bench truth: " + name + " is not a garment scene");
     if (!o.motion.empty()) base.motion = o.motion;
     if (o.plan_shape >= 0) base.betas = datasetBodyShape(o.plan_shape);
+    for (const std::string& text : o.settings) {
+      SolverConfig solver = base.solver;
+      std::tie(solver.substeps, solver.stretch_iterations) = parseSetting(text);
+      validateSolverConfig(solver);
+    }
     const int first = preRollFrames(base), frames = first + o.motion_frames;
     auto run = [&](const SceneConfig& c, const std::string& label, double& ms) {
       Progress progress("bench truth " + name + " " + label, frames);

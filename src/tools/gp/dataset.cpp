@@ -32,6 +32,7 @@ struct DatasetOptions {
   std::string method;
   int substeps = 0, stretch_iterations = 0;
   bool hold_pinched = false;
+  int threads = 0;  ///< the solver's threads at most, fixed (0: the scene's, adapting to the load)
 };
 
 void runDataset(const DatasetOptions& o) {
@@ -44,6 +45,7 @@ void runDataset(const DatasetOptions& o) {
   if (o.substeps > 0) base.solver.substeps = o.substeps;
   if (o.stretch_iterations > 0) base.solver.stretch_iterations = o.stretch_iterations;
   if (o.hold_pinched) base.solver.vbd.hold_pinched = base.solver.newton.hold_pinched = true;
+  if (o.threads > 0) base.solver.threads = o.threads, base.solver.adapt_threads = false;
   validateSolverConfig(base.solver);
   fs::create_directories(o.out);
   // Every sequence of a dataset comes from one solver setting: a resumed run with another is refused (the
@@ -162,6 +164,8 @@ Command addDataset(CLI::App& app) {
   cmd->add_option("--substeps", o->substeps, "--garment: the truth's substeps instead of the scene's");
   cmd->add_option("--stretch-iterations", o->stretch_iterations, "--garment: its sweeps per substep instead of the scene's");
   cmd->add_flag("--hold-pinched", o->hold_pinched, "--garment: cloth pinched between body parts moves with them");
+  cmd->add_option("--threads", o->threads, "--garment: the solver on this many threads, fixed (the sequences do not "
+                                           "depend on it; 1 for processes side by side)")->check(CLI::PositiveNumber);
   return {cmd, [o] {
             if (!o->scene.empty()) {
               runSrDataset(o->scene, o->out, o->sr);

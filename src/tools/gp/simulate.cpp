@@ -136,7 +136,7 @@ struct TruthFigures {
 /// The truth's figures of a garment run (docs/bench/truth.csv, scripts/truth_figures): the pre-roll's end and the
 /// worst motion frame.
 void appendTruthRow(const SimulateOptions& o, const gp::SceneConfig& config, const gp::ClothSequence& seq,
-                    double ms_per_frame, const TruthFigures& truth) {
+                    double ms_per_frame, const TruthFigures& truth, int one_thread_frames) {
   const gp::SolverConfig& s = config.solver;
   const gp::ClothQuality& preroll = truth.preroll_end;
   const gp::ClothQuality& worst = truth.motion_worst;
@@ -154,13 +154,14 @@ void appendTruthRow(const SimulateOptions& o, const gp::SceneConfig& config, con
       << mean_over_1_5 << ',' << worst.p99_strain << ',' << worst.self_intersections << ',' << truth.max_self_pairs << ','
       << o.self_intersections_every << ',' << truth.perFrame(truth.times.contact_ms) << ','
       << truth.perFrame(truth.times.self_ms) << ',' << truth.perFrame(truth.times.sweeps_ms) << ','
-      << truth.perFrame(truth.times.coarse_ms) << ',' << s.threads << ',' << (o.busy_core ? 1 : 0);
+      << truth.perFrame(truth.times.coarse_ms) << ',' << s.threads << ',' << one_thread_frames << ','
+      << (o.busy_core ? 1 : 0);
   gp::appendCsvRow(o.truth_csv,
                    "scene,motion,body,vertices,preroll_frames,motion_frames,method,substeps,iterations,"
                    "self_collision,arm_clearance_m,ms_per_frame,preroll_edges_over_2,preroll_edges_over_1_5,"
                    "preroll_p99_strain,preroll_self_intersections,worst_edges_over_2,worst_share_over_1_5,"
                    "mean_share_over_1_5,worst_p99_strain,worst_self_intersections,max_self_pairs,counted_every,"
-                   "contact_ms,self_ms,sweeps_ms,coarse_ms,threads,busy_core",
+                   "contact_ms,self_ms,sweeps_ms,coarse_ms,threads,one_thread_frames,busy_core",
                    row.str());
 }
 
@@ -259,7 +260,7 @@ void simulate(const SimulateOptions& o) {
               1000.0 * stats_seconds / o.frames);
   if (!o.truth_csv.empty()) {
     if (!truth.meter) throw gp::InputError("--truth-csv: garment scenes only");
-    appendTruthRow(o, config, seq, 1000.0 * seconds / o.frames, truth);
+    appendTruthRow(o, config, seq, 1000.0 * seconds / o.frames, truth, one_thread_frames);
   }
   if (!o.summary_csv.empty()) {
     std::ostringstream row;

@@ -45,12 +45,15 @@
 
 namespace gp {
 
-/// Where a step's time went [ms], each part summed over its substeps (VBD's parts; the other methods fill
-/// contact_ms only). What is left of the step's time is the driver's (forces, pins, velocities).
+/// Where a step's time went [ms], each part summed over its substeps. The other methods than VBD fill contact_ms
+/// with the driver's share only (the body's pose and candidate parts). What is left of the step's time is the
+/// driver's (forces, pins, velocities) and, for those methods, their substeps'.
 struct StepTimes {
-  double contact_ms = 0.0;  ///< the body: its pose and candidate parts, each substep's contact planes and push-out
+  /// The body: its pose and candidate parts; VBD's contact planes, tracking windows and push-out after the solve
+  double contact_ms = 0.0;
   double self_ms = 0.0;     ///< VBD's self-contact search and the colouring redone with its pairs
-  double sweeps_ms = 0.0;   ///< VBD's sweeps (and the curvatures they start from)
+  /// VBD's sweeps, the curvatures they start from, the acceleration's energy checks and the pairs' statistics
+  double sweeps_ms = 0.0;
   double coarse_ms = 0.0;   ///< VBD's coarse level: its matrix, factorisation and corrections
   double step_ms = 0.0;     ///< the whole step
 };

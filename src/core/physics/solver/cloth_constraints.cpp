@@ -20,7 +20,8 @@ double cotangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
 }  // namespace
 
 void buildConstraints(const TriangleMesh& rest, const ClothMaterial& material, std::vector<ClothEdge>& edges,
-                      std::vector<ClothBend>& bends) {
+                      std::vector<ClothBend>& bends, const std::vector<int>* name_of) {
+  const auto name = [&](int v) { return std::to_string(name_of ? (*name_of)[v] : v); };
   // Edges with their (up to two) opposite vertices.
   const MatrixX3iR& F = rest.F;
   std::map<std::pair<int, int>, std::array<int, 2>> opposite;
@@ -33,8 +34,7 @@ void buildConstraints(const TriangleMesh& rest, const ClothMaterial& material, s
       } else if (it->second[1] < 0) {
         it->second[1] = c;
       } else {
-        throw InputError("cloth rest mesh: edge " + std::to_string(a) + "-" + std::to_string(b) +
-                         " has more than two faces");
+        throw InputError("cloth rest mesh: edge " + name(a) + "-" + name(b) + " has more than two faces");
       }
     }
   }

@@ -27,12 +27,13 @@ struct ClothBend {
   double compliance;
 };
 
+/// Every vertex index and row here is in the solver's numbering (ClothSolver's to_outer_ names them for the caller).
 struct ClothState {
   ClothMaterial material;
   SolverConfig config;  ///< as constructed, with setQuality's substeps and iterations
   int threads = 1;      ///< for this step (config.threads, or 1 when AdaptiveThreads found that faster)
 
-  MatrixX3iR F;  ///< the rest mesh's faces
+  MatrixX3iR F;  ///< the rest mesh's faces, renumbered
   MatrixX3dR X;  ///< positions at the substep's start (#V x 3) [m]
   /// The substep's positions: in, the inertial prediction X + h v with the pinned vertices at their targets; out,
   /// where the method leaves them (#V x 3) [m].

@@ -102,8 +102,8 @@ void VbdMethod::prepareCoarse(const ClothState& state, double h) {
 }
 
 void VbdMethod::listGatherTerms(const ClothState& state) {
-  // Each term in the order the sum over aggregates once took them one by one (springs, then bends), so every
-  // aggregate adds its terms in that order on whichever thread: the same bits.
+  // Each aggregate's terms in one fixed order (its springs, then its bends), whichever thread sums them: the same
+  // bits on any number of threads.
   const auto movable = [&](int v) { return system_.row_of[v] >= 0 && !contact_.held[v]; };
   const int num_edges = static_cast<int>(coarse_edges_.size());
   const auto forEachTerm = [&](const auto& f) {

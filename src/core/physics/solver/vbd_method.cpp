@@ -182,7 +182,8 @@ void VbdMethod::buildCoarsePattern(const ClothState& state) {
   for (const int v : system_.vertex_of) ++aggregate_row_begin_[aggregate_of_[v] + 1];
   for (int a = 0; a < aggregates_; ++a) aggregate_row_begin_[a + 1] += aggregate_row_begin_[a];
   aggregate_rows_.resize(system_.vertex_of.size());
-  gather_fill_.assign(aggregate_row_begin_.begin(), aggregate_row_begin_.end() - 1);
+  gather_.reserve(2 * edges.size() + 4 * bends.size());  // (listGatherTerms fills it per substep, not allocating)
+  gather_fill_.assign(aggregate_row_begin_.begin(), aggregate_row_begin_.end() - 1);  // (as scratch here)
   for (size_t r = 0; r < system_.vertex_of.size(); ++r) {
     aggregate_rows_[gather_fill_[aggregate_of_[system_.vertex_of[r]]]++] = static_cast<int>(r);
   }

@@ -160,7 +160,7 @@ class VbdMethod final : public SubstepMethod {
     int row;        ///< of term_force_
     double weight;  ///< the force's weight at the vertex (-1 or 1 for a spring's ends, -K for a bend's)
   };
-  std::vector<int> gather_begin_, gather_fill_;  ///< gather_ per aggregate (CSR), this substep's
+  std::vector<int> gather_begin_, gather_fill_;  ///< gather_ per aggregate (CSR), this substep's; fill: scratch
   std::vector<GatherTerm> gather_;
   MatrixX3dR prolonged_step_;  ///< per vertex: the coarse step of its aggregate (zero if pinned or held)
   Eigen::VectorXd coarse_rhs_, coarse_step_;  ///< 3 rows per aggregate
