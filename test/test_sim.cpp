@@ -21,6 +21,7 @@
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/body/smpl_body.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
+#include "garment_prediction/core/physics/sequence_distance.h"
 #include "test_util.h"
 
 namespace {
@@ -659,6 +660,32 @@ TEST(ClothSequence, RoundTripAndValidation) {
   seq.frames[2].resize(3, 3);
   EXPECT_THROW(gp::saveSequence(seq, gp_test::tmpPath("bad_seq.h5")), gp::InputError);
   EXPECT_THROW(gp::loadSequence(gp_test::sourcePath("models/mannequin.h5")), gp::FileError);
+}
+
+TEST(SequenceDistance, CountsFromTheFirstFrameAskedInMillimetres) {
+  // 100 vertices, 4 frames; b is a moved 2 mm along x from frame 1 on, and one vertex 102 mm in frame 3. From frame
+  // 2: 2 frames, mean (199 x 2 + 102) / 200 = 2.5 mm, the 99th percentile 2 mm (the one far vertex is the top
+  // 0.5 %), the worst frame's mean 3 mm. Counted from frame 0 or in metres, or the percentile over the frames'
+  // means, the figures differ.
+  gp::ClothSequence a;
+  a.rest.V = gp::MatrixX3dR::Zero(100, 3);
+  for (int t = 0; t < 4; ++t) a.frames.push_back(gp::MatrixX3fR::Random(100, 3));
+  gp::ClothSequence b = a;
+  for (int t = 1; t < 4; ++t) b.frames[t].col(0).array() += 0.002f;
+  b.frames[3](7, 0) -= 0.002f;
+  b.frames[3](7, 1) = a.frames[3](7, 1) + 0.102f;
+  const gp::SequenceDistance d = gp::sequenceDistance(a, b, 2);
+  EXPECT_EQ(d.frames, 2);
+  EXPECT_NEAR(d.mean_mm, 2.5, 1e-3);
+  EXPECT_NEAR(d.p99_mm, 2.0, 1e-3);
+  EXPECT_NEAR(d.worst_frame_mm, 3.0, 1e-3);
+  ASSERT_EQ(d.frame_mean_mm.size(), 2u);
+  EXPECT_NEAR(d.frame_mean_mm[0], 2.0, 1e-3);
+  EXPECT_NEAR(gp::sequenceDistance(a, b, 0).frame_mean_mm[0], 0.0, 1e-9);
+  EXPECT_THROW(gp::sequenceDistance(a, b, 4), gp::InputError);
+  gp::ClothSequence fewer = b;
+  fewer.rest.V = gp::MatrixX3dR::Zero(99, 3);
+  EXPECT_THROW(gp::sequenceDistance(a, fewer, 0), gp::InputError);
 }
 
 }  // namespace

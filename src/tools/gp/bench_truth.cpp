@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "garment_prediction/core/learn/garment_dataset.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/sequence_distance.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/progress.h"
@@ -42,28 +43,6 @@ std::pair<int, int> parseSetting(const std::string& text) {
     throw InputError("bench truth: --setting " + text + ": expected SxI, substeps x sweeps (2x10)");
   }
   return {substeps, sweeps};
-}
-
-struct Apart {
-  double mean_mm = 0.0, p99_mm = 0.0, worst_frame_mm = 0.0;
-};
-
-/// Per-vertex distances between two runs of one cloth over frames [first, T).
-Apart apart(const ClothSequence& a, const ClothSequence& b, int first) {
-  std::vector<float> all;
-  Apart r;
-  double sum = 0.0;
-  for (size_t t = first; t < a.frames.size() && t < b.frames.size(); ++t) {
-    const Eigen::VectorXf d = 1000.0f * (a.frames[t] - b.frames[t]).rowwise().norm();
-    all.insert(all.end(), d.data(), d.data() + d.size());
-    sum += d.cast<double>().sum();
-    r.worst_frame_mm = std::max(r.worst_frame_mm, static_cast<double>(d.mean()));
-  }
-  if (all.empty()) throw InputError("bench truth: no motion frames to compare");
-  r.mean_mm = sum / all.size();
-  std::nth_element(all.begin(), all.begin() + all.size() * 99 / 100, all.end());
-  r.p99_mm = all[all.size() * 99 / 100];
-  return r;
 }
 
 void benchTruth(const BenchTruthOptions& o) {
@@ -97,7 +76,8 @@ void benchTruth(const BenchTruthOptions& o) {
     const ClothSequence reference = run(base, "reference", ms);
     const std::string motion = base.motion.substr(base.motion.find_last_of('/') + 1);
     const std::string body = o.plan_shape >= 0 ? "plan shape " + std::to_string(o.plan_shape) : "scene's";
-    auto row = [&](const SceneConfig& c, const std::string& variant, int seed, const Apart& a, double row_ms) {
+    auto row = [&](const SceneConfig& c, const std::string& variant, int seed, const SequenceDistance& a,
+                   double row_ms) {
       csv << name << ',' << motion << ',' << body << ',' << reference.rest.V.rows() << ',' << o.motion_frames << ','
           << c.solver.substeps << ',' << c.solver.stretch_iterations << ',' << variant << ',' << seed << ','
           << a.mean_mm << ',' << a.p99_mm << ',' << a.worst_frame_mm << ',' << row_ms << '\n';
@@ -108,7 +88,7 @@ void benchTruth(const BenchTruthOptions& o) {
       c.start_noise_seed = static_cast<unsigned>(seed);
       double seed_ms = 0.0;
       const ClothSequence moved = run(c, "seed " + std::to_string(seed), seed_ms);
-      const Apart a = apart(reference, moved, first);
+      const SequenceDistance a = sequenceDistance(reference, moved, first);
       std::printf("%s: start moved by at most %.0f um (seed %d): %.2f mm mean, p99 %.2f mm, worst frame %.2f mm\n",
                   name.c_str(), o.noise_um, seed, a.mean_mm, a.p99_mm, a.worst_frame_mm);
       row(c, "start noise " + std::to_string(static_cast<int>(o.noise_um)) + " um", seed, a, seed_ms);
@@ -118,7 +98,7 @@ void benchTruth(const BenchTruthOptions& o) {
       c.solver.substeps *= 2;
       double half_ms = 0.0;
       const ClothSequence halved = run(c, "half step", half_ms);
-      const Apart a = apart(reference, halved, first);
+      const SequenceDistance a = sequenceDistance(reference, halved, first);
       std::printf("%s: at half the step (%d substeps): %.2f mm mean, p99 %.2f mm, worst frame %.2f mm\n", name.c_str(),
                   c.solver.substeps, a.mean_mm, a.p99_mm, a.worst_frame_mm);
       row(c, "half step", 0, a, half_ms);
@@ -129,7 +109,7 @@ void benchTruth(const BenchTruthOptions& o) {
       validateSolverConfig(c.solver);
       double setting_ms = 0.0;
       const ClothSequence cheaper = run(c, text, setting_ms);
-      const Apart a = apart(reference, cheaper, first);
+      const SequenceDistance a = sequenceDistance(reference, cheaper, first);
       std::printf("%s: at %d x %d: %.2f mm mean from the truth, p99 %.2f mm, worst frame %.2f mm; %.0f ms a frame\n",
                   name.c_str(), c.solver.substeps, c.solver.stretch_iterations, a.mean_mm, a.p99_mm, a.worst_frame_mm,
                   setting_ms);

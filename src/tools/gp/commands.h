@@ -72,6 +72,7 @@ Command addMakeGarment(CLI::App& app);
 Command addBodyInfo(CLI::App& app);
 Command addRetarget(CLI::App& app);
 Command addSimulate(CLI::App& app);
+Command addCompare(CLI::App& app);
 Command addMultiprecision(CLI::App& app);
 Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);
