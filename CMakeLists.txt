@@ -135,7 +135,7 @@ target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PR
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
 add_executable(gp src/tools/gp.cpp src/tools/gp/make_body.cpp src/tools/gp/make_garment.cpp
-  src/tools/gp/body_info.cpp src/tools/gp/retarget.cpp src/tools/gp/simulate.cpp src/tools/gp/compare.cpp src/tools/gp/multiprecision.cpp
+  src/tools/gp/body_info.cpp src/tools/gp/retarget.cpp src/tools/gp/simulate.cpp src/tools/gp/compare.cpp src/tools/gp/quality.cpp src/tools/gp/multiprecision.cpp
   src/tools/gp/bench_skin.cpp src/tools/gp/bench_sim.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
   src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/eval_sr.cpp src/tools/gp/bench_stream.cpp src/tools/gp/bench_truth.cpp
   src/tools/malloc_count.cpp)

@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   using namespace gp::cli;
   const std::vector<Command> commands = {
-      addMakeBody(app),      addMakeGarment(app), addBodyInfo(app),     addRetarget(app),   addSimulate(app), addCompare(app),
+      addMakeBody(app),      addMakeGarment(app), addBodyInfo(app),     addRetarget(app),   addSimulate(app), addCompare(app), addQuality(app),
       addMultiprecision(app), addDataset(app),    addTrainGcn(app),     addTrainMlp(app),   addTrainSr(app),
       addEvalGcn(app),       addBenchSkin(*bench), addBenchSim(*bench), addBenchStream(*bench),
       addBenchTruth(*bench)};

@@ -73,6 +73,7 @@ Command addBodyInfo(CLI::App& app);
 Command addRetarget(CLI::App& app);
 Command addSimulate(CLI::App& app);
 Command addCompare(CLI::App& app);
+Command addQuality(CLI::App& app);
 Command addMultiprecision(CLI::App& app);
 Command addDataset(CLI::App& app);
 Command addTrainGcn(CLI::App& app);
