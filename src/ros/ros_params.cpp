@@ -177,6 +177,8 @@ SequencePlayerConfig sequencePlayerConfigFromParams(const ros::NodeHandle& pnh) 
   get(pnh, "medium_rgba", c.medium_rgba);
   get(pnh, "high_rgba", c.high_rgba);
   get(pnh, "cloth_rgba", c.cloth_rgba);
+  get(pnh, "body_model", c.body_model);
+  get(pnh, "body_rgba", c.body_rgba);
   return c;
 }
 

@@ -1,5 +1,6 @@
 #include "garment_prediction/ros/sequence_player.h"
 
+#include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/h5_io.h"
 #include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
@@ -32,6 +33,12 @@ SequencePlayer::SequencePlayer(ros::NodeHandle& nh, const SequencePlayerConfig& 
   cloth_color_ = makeColor(config_.cloth_rgba);
   mesh_pub_ = nh.advertise<garment_prediction::TriangleMesh>("mesh", 2);
   marker_pub_ = nh.advertise<visualization_msgs::Marker>("marker", 2);
+  if (!config_.body_model.empty()) {
+    if (sequence_.poses.empty()) throw gp::InputError(config_.file + " has no poses to show body_model with");
+    body_ = std::make_unique<gp::SmplBody>(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model)));
+    body_color_ = makeColor(config_.body_rgba);
+    body_pub_ = nh.advertise<visualization_msgs::Marker>("body_marker", 2);
+  }
   const double period_s = 1.0 / (sequence_.fps * config_.speed);
   timer_ = nh.createSteadyTimer(ros::WallDuration(period_s), &SequencePlayer::onTick, this);
   ROS_INFO("sequence_player: %s, %zu frames of %d vertices at %.1f Hz%s", config_.file.c_str(), sequence_.frames.size(),
@@ -39,7 +46,8 @@ SequencePlayer::SequencePlayer(ros::NodeHandle& nh, const SequencePlayerConfig& 
 }
 
 void SequencePlayer::onTick(const ros::SteadyTimerEvent&) {
-  const gp::MatrixX3fR& V = sequence_.frames[frame_];
+  const size_t shown = frame_;
+  const gp::MatrixX3fR& V = sequence_.frames[shown];
   if (config_.hold_frame < 0) frame_ = (frame_ + 1) % sequence_.frames.size();
   std_msgs::Header header;
   header.stamp = ros::Time::now();
@@ -51,6 +59,14 @@ void SequencePlayer::onTick(const ros::SteadyTimerEvent&) {
   if (marker_pub_.getNumSubscribers() > 0) {
     fillTriangleMarker(V, sequence_.rest.F, header, "sequence", 0, cloth_color_, marker_msg_);
     marker_pub_.publish(marker_msg_);
+  }
+  if (body_ && body_pub_.getNumSubscribers() > 0) {
+    const gp::SmplPose& pose = sequence_.poses[shown];
+    body_->setShape(pose.betas);
+    body_->posedVertices(pose, body_->skeleton(pose), V_body_d_);
+    V_body_ = V_body_d_.cast<float>();
+    fillTriangleMarker(V_body_, body_->model().faces, header, "body", 0, body_color_, body_msg_);
+    body_pub_.publish(body_msg_);
   }
 }
 
