@@ -108,17 +108,17 @@ add_library(garment_prediction_core
   src/core/body/smpl_pose.cpp
   src/core/body/sparse_weights.cpp
   src/core/mesh/triangle_mesh.cpp
-  src/core/learn/garment_dataset.cpp
-  src/core/learn/gcn_dataset.cpp
-  src/core/learn/gcn_features.cpp
-  src/core/learn/gcn_model.cpp
-  src/core/learn/gcn_predictor.cpp
-  src/core/learn/packed_dense.cpp
-  src/core/learn/geometry_image.cpp
-  src/core/learn/square_parameterization.cpp
-  src/core/learn/sr_dataset.cpp
-  src/core/learn/subgraph_aggregation.cpp
-  src/core/learn/subgraph_sampler.cpp)
+  src/core/learn/dataset/garment_dataset.cpp
+  src/core/learn/dataset/gcn_dataset.cpp
+  src/core/learn/gcn/gcn_features.cpp
+  src/core/learn/gcn/gcn_model.cpp
+  src/core/learn/gcn/gcn_predictor.cpp
+  src/core/learn/gcn/packed_dense.cpp
+  src/core/learn/sr/geometry_image.cpp
+  src/core/learn/sr/square_parameterization.cpp
+  src/core/learn/dataset/sr_dataset.cpp
+  src/core/learn/gcn/subgraph_aggregation.cpp
+  src/core/learn/gcn/subgraph_sampler.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
 target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(garment_prediction_core
@@ -129,8 +129,8 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
-add_library(garment_prediction_learn src/core/learn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp
-  src/core/learn/sr_model.cpp src/core/learn/sr_predictor.cpp src/core/learn/sr_trainer.cpp)
+add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp
+  src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
@@ -218,8 +218,8 @@ if(CATKIN_ENABLE_TESTING)
   # test_hostile_files.cpp writes HDF5 files that claim what they do not hold.
   target_include_directories(test_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(test_core garment_prediction_learn ${TORCH_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
-  # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr_network.h).
-  target_include_directories(test_core PRIVATE src/tools src/core/learn)
+  # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr/sr_network.h).
+  target_include_directories(test_core PRIVATE src/tools src/core/learn/sr)
   target_compile_definitions(test_core PRIVATE
     GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
     GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")

@@ -19,7 +19,7 @@
 #include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
-#include "garment_prediction/core/learn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
 #include "garment_prediction/core/multiprecision/multiprecision_sequence.h"

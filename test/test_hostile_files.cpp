@@ -17,10 +17,10 @@
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/body/body_model.h"
-#include "garment_prediction/core/learn/gcn_model.h"
-#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/learn/mlp_baseline.h"
-#include "garment_prediction/core/learn/sr_model.h"
+#include "garment_prediction/core/learn/sr/sr_model.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/bvh_clip.h"
 #include "garment_prediction/core/motion/joint_map.h"

@@ -16,12 +16,12 @@
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/garment_dataset.h"
-#include "garment_prediction/core/learn/gcn_predictor.h"
-#include "garment_prediction/core/learn/gcn_trainer.h"
-#include "garment_prediction/core/learn/packed_dense.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/learn/gcn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn/gcn_trainer.h"
+#include "garment_prediction/core/learn/gcn/packed_dense.h"
 #include "garment_prediction/core/util/adaptive_threads.h"
-#include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
 #include "test_util.h"
@@ -409,6 +409,7 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   vbd.stretch_iterations = 20;
   vbd.vbd.hold_pinched = !shipped.solver.vbd.hold_pinched;
   vbd.vbd.coarse_correction = !shipped.solver.vbd.coarse_correction;
+  vbd.vbd.hold_release_stretch = shipped.solver.vbd.hold_release_stretch + 0.25;
   std::ofstream(dir + "/solver.yaml") << gp::solverSettingYaml(vbd);
   const gp::SolverConfig read = gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver;
   EXPECT_EQ(read.method, gp::SolverMethod::kVbd);
@@ -416,6 +417,7 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   EXPECT_EQ(read.stretch_iterations, 20);
   EXPECT_EQ(read.vbd.hold_pinched, vbd.vbd.hold_pinched);
   EXPECT_EQ(read.vbd.coarse_correction, vbd.vbd.coarse_correction);
+  EXPECT_EQ(read.vbd.hold_release_stretch, vbd.vbd.hold_release_stretch);
   EXPECT_EQ(gp::solverSettingYaml(read), gp::solverSettingYaml(vbd));
   auto refused = [&](const std::string& text, const std::string& needle) {
     std::ofstream(dir + "/solver.yaml") << text;
@@ -438,6 +440,7 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   EXPECT_EQ(old.vbd.anderson_window, 2);
   refused("method: vbd\nsubsteps: 0\n", "substeps");
   refused("method: multigrid\n", "multigrid");
+  refused("method: vbd\nvbd: {hold_release_stretch: 0.8}\n", "hold_release_stretch");
   refused("method: vbd\nsweeps: 20\n", "sweeps");
   refused("substeps: [4]\n", "solver.yaml");
   std::filesystem::remove_all(dir);

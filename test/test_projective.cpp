@@ -325,6 +325,50 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   EXPECT_GT((free - start - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 1e-3);
 }
 
+TEST(VbdSolver, AHeldVertexWhoseEdgeIsStretchedPastTheReleaseLimitSlidesOutOfThePinch) {
+  // The pinch of the test above, the parts sliding 1 cm per frame for 15 frames, vertex 0's edge to the pinned
+  // corner 10 cm across the slide stretching as the parts carry it. Held throughout, the edge reaches 1.8x; with
+  // hold_release_stretch 1.3 the vertex is held exactly while its edges are shorter (fails if every pinched vertex
+  // is released) and let go past it, so the edge ends between 1.2x and 1.35x (fails if the limit is not applied,
+  // or compared with squared lengths unsquared: released at 1.14x).
+  gp::MatrixX3dR corners(4, 3);
+  corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
+  const gp::TriangleMesh rest = gp_test::quad(corners);
+  auto run = [&](double release, Eigen::RowVector3d& at_frame_5) {
+    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    c.gravity_m_s2.setZero();
+    c.vbd.hold_pinched = true;
+    c.vbd.hold_release_stretch = release;
+    c.threads = 1;
+    gp::ClothSolver solver(rest, softSheet(), c);
+    solver.setPinned({1, 2, 3});
+    const gp::BodyPrimitive torso = gp_test::capsuleAlongX(0.0), arm = gp_test::capsuleAlongX(0.40, 1);
+    auto body = std::make_shared<gp::PrimitiveBodyCollider>(std::vector<gp::BodyPrimitive>{torso, arm}, 0.0, 0.02);
+    int frame = 0;
+    solver.setBody(body, [&](double u) {
+      auto pose = restPose();
+      const Eigen::Vector3d slide(0.01 * (frame + u), 0.0, 0.0);
+      pose[0].translation() = slide;
+      pose[1].translation() = slide + Eigen::Vector3d(0.0, -0.31, 0.0);
+      return pose;
+    });
+    double worst = 0.0;
+    for (; frame < 15; ++frame) {
+      solver.step();
+      if (frame == 4) at_frame_5 = solver.positions().row(0);
+      worst = std::max(worst, (solver.positions().row(0) - solver.positions().row(2)).norm() / 0.1);
+    }
+    return worst;
+  };
+  Eigen::RowVector3d held_5, released_5;
+  const double held = run(0.0, held_5), released = run(1.3, released_5);
+  EXPECT_GT(held, 1.75);
+  EXPECT_GT(released, 1.2) << "held until an edge nears the limit";
+  EXPECT_LT(released, 1.35);
+  EXPECT_NEAR((released_5 - corners.row(0) - Eigen::RowVector3d(0.05, 0.0, 0.0)).norm(), 0.0, 1e-9)
+      << "held while its edges are within the limit (1.12x at frame 5)";
+}
+
 TEST(VbdSolver, OnASheetHeldByAPinchedRowTheCoarseLevelStillCarriesTheLoad) {
   // Cotton hanging in its own plane (gravity along it) from its first row, which is pinched between two body parts
   // (5 mm inside both) and held: Newton's solution of the step leaves it where it is. One substep, VBD at 20 sweeps

@@ -294,6 +294,35 @@ TEST(ArmClearance, OpensArmsThatSinkIntoTheTrunkByTheLeastAngle) {
   EXPECT_EQ(gp::separateArms(body, down, c).pose_rad, out.pose_rad);
 }
 
+TEST(LegClearance, OpensLegsThatCloseOnEachOtherByTheLeastAngleOnBothHips) {
+  // The hips turned inward (left leg toward -x, right toward +x) by 0.2 rad cross the knees; opened, both hips
+  // turn back by one angle, the least that keeps the gap (fails if one hip alone is opened, the gap is taken
+  // between samples already touching at rest, or the angle overshoots).
+  gp::SmplBody body(gp_test::mannequin());
+  gp::SmplPose closed;
+  closed.pose_rad.segment<3>(3 * 1) = Eigen::Vector3d(0, 0, -0.2);
+  closed.pose_rad.segment<3>(3 * 2) = Eigen::Vector3d(0, 0, 0.2);
+  gp::LegClearanceConfig c;
+  c.clearance_m = 0.015;
+  EXPECT_LT(gp::legGap(body, closed, c.clearance_m), 0.0);
+  double opened = 0.0;
+  const gp::SmplPose out = gp::separateLegs(body, closed, c, &opened);
+  const double gap = gp::legGap(body, out, c.clearance_m);
+  EXPECT_GE(gap, c.clearance_m);
+  EXPECT_LT(gap, c.clearance_m + 1e-3);
+  EXPECT_GT(opened, 0.05);
+  EXPECT_LT(opened, 0.2 + 0.05);
+  // Both hips by the same angle: the pose stays symmetric.
+  EXPECT_NEAR(out.pose_rad[3 * 1 + 2], -out.pose_rad[3 * 2 + 2], 1e-9);
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    if (j == 1 || j == 2) continue;
+    EXPECT_EQ(out.pose_rad.segment<3>(3 * j), closed.pose_rad.segment<3>(3 * j)) << "joint " << j;
+  }
+  const gp::SmplPose rest;
+  EXPECT_EQ(gp::separateLegs(body, rest, c, &opened).pose_rad, rest.pose_rad) << "the rest pose is clear";
+  EXPECT_EQ(opened, 0.0);
+}
+
 }  // namespace
 
 namespace {

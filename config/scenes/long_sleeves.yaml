@@ -3,11 +3,12 @@ kind: garment
 material: cotton
 fps: 30
 # The truth's setting (docs/physics.md, "The garment truth"): VBD, 4 substeps x 20 sweeps, pinched cloth held with
-# the body parts, the cloth's contact with itself. cloth_sim_node runs its own live quality (config/cloth_sim.yaml).
+# the body parts until an edge of theirs passes 1.5x (then they slide out), the cloth's contact with itself.
+# cloth_sim_node runs its own live quality (config/cloth_sim.yaml).
 solver: vbd
 substeps: 4
 stretch_iterations: 20
-vbd: {hold_pinched: true, self_collision: true}
+vbd: {hold_pinched: true, hold_release_stretch: 1.5, self_collision: true}
 garment: models/long_sleeves.obj
 body_model: models/mannequin.h5
 motion: /usr/share/assimp/models/BVH/01_01.bvh

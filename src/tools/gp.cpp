@@ -13,7 +13,7 @@
 
 #include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/body/smpl_body.h"
-#include "garment_prediction/core/learn/gcn_dataset.h"
+#include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
 #include "gp/commands.h"

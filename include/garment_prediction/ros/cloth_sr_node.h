@@ -18,7 +18,7 @@
 #include <visualization_msgs/Marker.h>
 
 #include "garment_prediction/TriangleMesh.h"
-#include "garment_prediction/core/learn/sr_predictor.h"
+#include "garment_prediction/core/learn/sr/sr_predictor.h"
 #include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -12,39 +13,59 @@ namespace gp {
 
 namespace {
 constexpr int kShoulder[2] = {16, 17};  // SMPL's left and right shoulders
-constexpr int kAxisSamples = 9;         // points along an arm primitive's axis where its gap is taken
+constexpr int kHip[2] = {1, 2};         // and hips
+constexpr int kAxisSamples = 9;         // points along a limb primitive's axis where its gap is taken
 
 bool isArm(BodyRegion r) { return r == BodyRegion::kUpperArm || r == BodyRegion::kForearm || r == BodyRegion::kHand; }
 bool isTrunk(BodyRegion r) { return r == BodyRegion::kTorso || r == BodyRegion::kHips; }
+bool isLeg(BodyRegion r) { return r == BodyRegion::kThigh || r == BodyRegion::kShin || r == BodyRegion::kFoot; }
 
-/// Whether joint j hangs below `shoulder` in the kinematic tree (or is it).
-bool below(const BodyModel& model, int j, int shoulder) {
+/// Whether joint j hangs below `root` in the kinematic tree (or is it).
+bool below(const BodyModel& model, int j, int root) {
   for (; j >= 0; j = model.parents[j]) {
-    if (j == shoulder) return true;
+    if (j == root) return true;
   }
   return false;
 }
 
-/// The gap to the trunk of each sample along the axes of the arm primitives on `side` [m], posed by `skeleton`
-/// (nullptr: the rest pose, the T-pose).
+/// Which primitives a limb is, and which it is kept apart from.
+struct LimbPair {
+  int root;                                  ///< the limb's joint: the primitives of its regions below it
+  bool (*limb_region)(BodyRegion);
+  std::function<bool(const BodyPrimitive&)> other;
+};
+
+LimbPair armPair(const BodyModel&, int side) {
+  return {kShoulder[side], isArm, [](const BodyPrimitive& p) { return isTrunk(p.region); }};
+}
+
+LimbPair legPair(const BodyModel& model, int side) {
+  const int other_hip = kHip[1 - side];
+  return {kHip[side], isLeg, [&model, other_hip](const BodyPrimitive& p) {
+            return isLeg(p.region) && below(model, p.joint, other_hip);
+          }};
+}
+
+/// The gap to the other primitives of each sample along the axes of the limb's primitives [m], posed by
+/// `skeleton` (nullptr: the rest pose, the T-pose).
 std::vector<double> sampleGaps(const SmplBody& body, const std::vector<BodyPrimitive>& primitives,
-                               const Skeleton* skeleton, int side) {
+                               const Skeleton* skeleton, const LimbPair& pair) {
   auto posed = [&](int joint, const Eigen::Vector3d& x) -> Eigen::Vector3d {
     return skeleton ? Eigen::Vector3d(skeleton->skinning[joint] * x) : x;
   };
   std::vector<double> gaps;
-  for (const BodyPrimitive& arm : primitives) {
-    if (!isArm(arm.region) || !below(body.model(), arm.joint, kShoulder[side])) continue;
-    const Eigen::Vector3d a = posed(arm.joint, arm.a_m), b = posed(arm.joint, arm.b_m);
+  for (const BodyPrimitive& limb : primitives) {
+    if (!pair.limb_region(limb.region) || !below(body.model(), limb.joint, pair.root)) continue;
+    const Eigen::Vector3d a = posed(limb.joint, limb.a_m), b = posed(limb.joint, limb.b_m);
     for (int k = 0; k < kAxisSamples; ++k) {
       const double t = k / (kAxisSamples - 1.0);
       const Eigen::Vector3d p = a + t * (b - a);
-      const double r = arm.ra_m + t * (arm.rb_m - arm.ra_m);
+      const double r = limb.ra_m + t * (limb.rb_m - limb.ra_m);
       double gap = std::numeric_limits<double>::infinity();
-      for (const BodyPrimitive& trunk : primitives) {
-        if (!isTrunk(trunk.region)) continue;
-        gap = std::min(gap, roundConeDistance(p, posed(trunk.joint, trunk.a_m), posed(trunk.joint, trunk.b_m),
-                                              trunk.ra_m, trunk.rb_m) - r);
+      for (const BodyPrimitive& other : primitives) {
+        if (!pair.other(other)) continue;
+        gap = std::min(gap, roundConeDistance(p, posed(other.joint, other.a_m), posed(other.joint, other.b_m),
+                                              other.ra_m, other.rb_m) - r);
       }
       gaps.push_back(gap);
     }
@@ -54,9 +75,9 @@ std::vector<double> sampleGaps(const SmplBody& body, const std::vector<BodyPrimi
 
 /// The smallest gap at `skeleton` over the samples that are clear of the trunk at rest by `clearance_m` (the arm's
 /// root joins the trunk at the shoulder in every pose: no turn opens that).
-double gapAt(const SmplBody& body, const std::vector<BodyPrimitive>& primitives, const Skeleton& skeleton, int side,
-             const std::vector<double>& rest_gaps, double clearance_m) {
-  const std::vector<double> gaps = sampleGaps(body, primitives, &skeleton, side);
+double gapAt(const SmplBody& body, const std::vector<BodyPrimitive>& primitives, const Skeleton& skeleton,
+             const LimbPair& pair, const std::vector<double>& rest_gaps, double clearance_m) {
+  const std::vector<double> gaps = sampleGaps(body, primitives, &skeleton, pair);
   double gap = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < gaps.size(); ++k) {
     if (rest_gaps[k] >= clearance_m) gap = std::min(gap, gaps[k]);
@@ -64,11 +85,10 @@ double gapAt(const SmplBody& body, const std::vector<BodyPrimitive>& primitives,
   return gap;
 }
 
-/// `pose` with shoulder `side` turned by `angle` about the world axis `axis` (through the joint).
-SmplPose turnedShoulder(const SmplPose& pose, const Skeleton& skeleton, const BodyModel& model, int side,
-                        const Eigen::Vector3d& axis, double angle) {
+/// `pose` with joint j turned by `angle` about the world axis `axis` (through the joint).
+SmplPose turnedJoint(const SmplPose& pose, const Skeleton& skeleton, const BodyModel& model, int j,
+                     const Eigen::Vector3d& axis, double angle) {
   SmplPose out = pose;
-  const int j = kShoulder[side];
   const Eigen::Matrix3d parent = skeleton.world_T_joint[model.parents[j]].linear();
   const Eigen::Matrix3d local = axisAngleToMatrix(pose.pose_rad.segment<3>(3 * j));
   const Eigen::Matrix3d turn = axisAngleToMatrix(angle * axis);
@@ -80,7 +100,8 @@ SmplPose turnedShoulder(const SmplPose& pose, const Skeleton& skeleton, const Bo
 double armTrunkGap(const SmplBody& body, const SmplPose& pose, int side, double clearance_m) {
   if (body.model().primitives.empty()) return std::numeric_limits<double>::infinity();
   const std::vector<BodyPrimitive> primitives = shapedPrimitives(body.model().primitives, body.betas());
-  return gapAt(body, primitives, body.skeleton(pose), side, sampleGaps(body, primitives, nullptr, side), clearance_m);
+  const LimbPair pair = armPair(body.model(), side);
+  return gapAt(body, primitives, body.skeleton(pose), pair, sampleGaps(body, primitives, nullptr, pair), clearance_m);
 }
 
 SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClearanceConfig& config,
@@ -91,8 +112,9 @@ SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClear
   SmplPose out = pose;
   for (int side = 0; side < 2; ++side) {
     const Skeleton skeleton = body.skeleton(out);
-    const std::vector<double> rest_gaps = sampleGaps(body, primitives, nullptr, side);
-    auto gap = [&](const Skeleton& s) { return gapAt(body, primitives, s, side, rest_gaps, config.clearance_m); };
+    const LimbPair pair = armPair(body.model(), side);
+    const std::vector<double> rest_gaps = sampleGaps(body, primitives, nullptr, pair);
+    auto gap = [&](const Skeleton& s) { return gapAt(body, primitives, s, pair, rest_gaps, config.clearance_m); };
     if (gap(skeleton) >= config.clearance_m) continue;
     // Outward: the body's side (the root's x axis, SMPL's left is +x) across the arm's direction; the turn about
     // arm x outward moves the elbow toward it.
@@ -103,7 +125,7 @@ SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClear
     if (axis.norm() < 1e-6) continue;  // the arm points straight out: turning cannot open it
     const Eigen::Vector3d k = axis.normalized();
     auto gapOf = [&](double angle) {
-      return gap(body.skeleton(turnedShoulder(out, skeleton, body.model(), side, k, angle)));
+      return gap(body.skeleton(turnedJoint(out, skeleton, body.model(), kShoulder[side], k, angle)));
     };
     double lo = 0.0, hi = config.max_angle_rad;
     if (gapOf(hi) < config.clearance_m) {
@@ -115,10 +137,57 @@ SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClear
       }
       lo = hi;
     }
-    out = turnedShoulder(out, skeleton, body.model(), side, k, lo);
+    out = turnedJoint(out, skeleton, body.model(), kShoulder[side], k, lo);
     if (opened_rad) (*opened_rad)[side] = lo;
   }
   return out;
+}
+
+double legGap(const SmplBody& body, const SmplPose& pose, double clearance_m) {
+  if (body.model().primitives.empty()) return std::numeric_limits<double>::infinity();
+  const std::vector<BodyPrimitive> primitives = shapedPrimitives(body.model().primitives, body.betas());
+  const LimbPair pair = legPair(body.model(), 0);
+  return gapAt(body, primitives, body.skeleton(pose), pair, sampleGaps(body, primitives, nullptr, pair), clearance_m);
+}
+
+SmplPose separateLegs(const SmplBody& body, const SmplPose& pose, const LegClearanceConfig& config,
+                      double* opened_rad) {
+  if (opened_rad) *opened_rad = 0.0;
+  if (body.model().primitives.empty() || !(config.clearance_m > 0)) return pose;
+  const std::vector<BodyPrimitive> primitives = shapedPrimitives(body.model().primitives, body.betas());
+  const LimbPair pair = legPair(body.model(), 0);
+  const std::vector<double> rest_gaps = sampleGaps(body, primitives, nullptr, pair);
+  const Skeleton skeleton = body.skeleton(pose);
+  // Each hip about the axis across its thigh and the body's side (the root's x axis, SMPL's left is +x).
+  std::array<Eigen::Vector3d, 2> axes;
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d thigh =
+        (skeleton.jointPosition(kHip[side] + 3) - skeleton.jointPosition(kHip[side])).normalized();
+    const Eigen::Vector3d outward = (side == 0 ? 1.0 : -1.0) * skeleton.world_T_joint[0].linear().col(0);
+    const Eigen::Vector3d axis = thigh.cross(outward);
+    if (axis.norm() < 1e-6) return pose;  // a thigh points straight sideways: turning cannot open it
+    axes[side] = axis.normalized();
+  }
+  auto opened = [&](double angle) {
+    const SmplPose left = turnedJoint(pose, skeleton, body.model(), kHip[0], axes[0], angle);
+    return turnedJoint(left, skeleton, body.model(), kHip[1], axes[1], angle);
+  };
+  auto gapOf = [&](double angle) {
+    return gapAt(body, primitives, body.skeleton(opened(angle)), pair, rest_gaps, config.clearance_m);
+  };
+  if (gapOf(0.0) >= config.clearance_m) return pose;
+  double lo = 0.0, hi = config.max_angle_rad;
+  if (gapOf(hi) < config.clearance_m) {
+    lo = hi;
+  } else {
+    for (int s = 0; s < config.bisection_steps; ++s) {
+      const double mid = 0.5 * (lo + hi);
+      (gapOf(mid) >= config.clearance_m ? hi : lo) = mid;
+    }
+    lo = hi;
+  }
+  if (opened_rad) *opened_rad = lo;
+  return opened(lo);
 }
 
 }  // namespace gp

@@ -98,6 +98,7 @@ std::string sceneToYaml(const SceneConfig& c) {
     }
     out << YAML::Key << "fit_to_body" << YAML::Value << c.fit_to_body;
     out << YAML::Key << "arm_clearance_m" << YAML::Value << c.arm_clearance_m;
+    out << YAML::Key << "leg_clearance_m" << YAML::Value << c.leg_clearance_m;
     out << YAML::Key << "motion_start_s" << YAML::Value << c.motion_start_s;
     out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
     if (c.betas) {
@@ -187,6 +188,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "start_noise_seed") c.start_noise_seed = v.as<unsigned>();
       else if (key == "fit_to_body") c.fit_to_body = v.as<bool>();
       else if (key == "arm_clearance_m") c.arm_clearance_m = v.as<double>();
+      else if (key == "leg_clearance_m") c.leg_clearance_m = v.as<double>();
       else if (key == "motion_start_s") c.motion_start_s = v.as<double>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
       else if (key == "betas") {
@@ -218,6 +220,7 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.settle_s) && c.settle_s >= 0, "settle_s must be non-negative");
   require(std::isfinite(c.start_noise_m) && c.start_noise_m >= 0, "start_noise_m must be non-negative");
   require(std::isfinite(c.arm_clearance_m) && c.arm_clearance_m >= 0, "arm_clearance_m must be non-negative");
+  require(std::isfinite(c.leg_clearance_m) && c.leg_clearance_m >= 0, "leg_clearance_m must be non-negative");
   require(std::isfinite(c.motion_start_s) && c.motion_start_s >= 0, "motion_start_s must be non-negative");
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
@@ -331,7 +334,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
         skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
       }
       collider_ = makeBodyCollider(*body_);
-      for (SmplPose& p : motion_.frames) p = openedArms(p);
+      for (SmplPose& p : motion_.frames) p = openedLimbs(p);
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
       rest_ = TriangleMesh{skinned_.cast<double>(), skinner_->restMesh().F};
@@ -374,11 +377,19 @@ SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
   return interpolatePoses(rest, target, x * x * (3.0 - 2.0 * x));
 }
 
-SmplPose ClothScene::openedArms(const SmplPose& pose) const {
-  if (!(config_.arm_clearance_m > 0)) return pose;
-  ArmClearanceConfig c;
-  c.clearance_m = config_.arm_clearance_m;
-  return separateArms(*body_, pose, c);
+SmplPose ClothScene::openedLimbs(const SmplPose& pose) const {
+  SmplPose out = pose;
+  if (config_.arm_clearance_m > 0) {
+    ArmClearanceConfig c;
+    c.clearance_m = config_.arm_clearance_m;
+    out = separateArms(*body_, out, c);
+  }
+  if (config_.leg_clearance_m > 0) {
+    LegClearanceConfig c;
+    c.clearance_m = config_.leg_clearance_m;
+    out = separateLegs(*body_, out, c);
+  }
+  return out;
 }
 
 int preRollFrames(const SceneConfig& config) {
@@ -419,11 +430,11 @@ void ClothScene::drivePose(const SmplPose& pose) {
         return body_->skeleton(interpolatePoses(pose_, next_pose_, u)).skinning;
       });
     }
-    placeGarmentAtRest(openedArms(pose));
+    placeGarmentAtRest(openedLimbs(pose));
     solver_->reset(skinned_.cast<double>());
     drive_start_frame_ = frame_;
   }
-  driven_ = openedArms(pose);
+  driven_ = openedLimbs(pose);
 }
 
 void ClothScene::step() {

@@ -24,6 +24,10 @@ void validateSolverConfig(const SolverConfig& c) {
   if (c.vbd.anderson_window < 0 || c.vbd.anderson_window > kMaxAndersonWindow) {
     throw InputError("solver: vbd.anderson_window must be in [0, " + std::to_string(kMaxAndersonWindow) + "]");
   }
+  if (!(c.vbd.hold_release_stretch == 0.0 || c.vbd.hold_release_stretch > 1.0) ||
+      !std::isfinite(c.vbd.hold_release_stretch)) {
+    throw InputError("solver: vbd.hold_release_stretch must be 0 (always held) or more than 1");
+  }
   if (!(c.vbd.self_thickness_m > 0) || !std::isfinite(c.vbd.self_thickness_m)) {
     throw InputError("solver: vbd.self_thickness_m must be positive");
   }

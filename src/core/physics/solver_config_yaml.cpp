@@ -35,6 +35,7 @@ void emitMethodConfigs(YAML::Emitter& out, const SolverConfig& c) {
   out << YAML::Key << "coarse_correction" << YAML::Value << c.vbd.coarse_correction;
   out << YAML::Key << "anderson_window" << YAML::Value << c.vbd.anderson_window;
   out << YAML::Key << "hold_pinched" << YAML::Value << c.vbd.hold_pinched;
+  out << YAML::Key << "hold_release_stretch" << YAML::Value << c.vbd.hold_release_stretch;
   out << YAML::Key << "self_collision" << YAML::Value << c.vbd.self_collision;
   out << YAML::Key << "self_thickness_m" << YAML::Value << c.vbd.self_thickness_m;
   out << YAML::Key << "self_stiffness_n_m" << YAML::Value << c.vbd.self_stiffness_n_m;
@@ -68,6 +69,7 @@ bool readMethodConfigKey(const std::string& key, const YAML::Node& v, const std:
       else if (field == "coarse_correction") c.vbd.coarse_correction = x.as<bool>();
       else if (field == "anderson_window") c.vbd.anderson_window = x.as<int>();
       else if (field == "hold_pinched") c.vbd.hold_pinched = x.as<bool>();
+      else if (field == "hold_release_stretch") c.vbd.hold_release_stretch = x.as<double>();
       else if (field == "self_collision") c.vbd.self_collision = x.as<bool>();
       else if (field == "self_thickness_m") c.vbd.self_thickness_m = x.as<double>();
       else if (field == "self_query_m") c.vbd.self_query_m = x.as<double>();

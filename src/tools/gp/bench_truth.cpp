@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/sequence_distance.h"
 #include "garment_prediction/core/util/atomic_file.h"

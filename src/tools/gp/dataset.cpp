@@ -9,8 +9,8 @@
 #include "commands.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/garment_dataset.h"
-#include "garment_prediction/core/learn/sr_dataset.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/learn/dataset/sr_dataset.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/util/progress.h"
 

@@ -7,7 +7,7 @@
 #include "commands.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/sr_dataset.h"
+#include "garment_prediction/core/learn/dataset/sr_dataset.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {

@@ -13,8 +13,8 @@
 #include "commands.h"
 #include "garment_prediction/core/multiprecision/adaptive_loop.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/sr_predictor.h"
-#include "garment_prediction/core/learn/sr_trainer.h"
+#include "garment_prediction/core/learn/sr/sr_predictor.h"
+#include "garment_prediction/core/learn/sr/sr_trainer.h"
 #include "garment_prediction/core/mesh/mesh_topology.h"
 #include "garment_prediction/core/util/progress.h"
 

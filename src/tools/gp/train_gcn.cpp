@@ -10,7 +10,7 @@
 #include "commands.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/gcn_trainer.h"
+#include "garment_prediction/core/learn/gcn/gcn_trainer.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {

@@ -12,7 +12,7 @@
 #include "commands.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/sr_trainer.h"
+#include "garment_prediction/core/learn/sr/sr_trainer.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {

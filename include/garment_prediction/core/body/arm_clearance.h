@@ -29,4 +29,21 @@ double armTrunkGap(const SmplBody& body, const SmplPose& pose, int side, double 
 SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClearanceConfig& config,
                       std::array<double, 2>* opened_rad = nullptr);
 
+/// The legs' counterpart: a broad body's knees and thighs close on each other in a standing pose, and the two
+/// trouser legs' inner sides between them have no room (the trousers on the training plan's shape 0 tore there).
+struct LegClearanceConfig {
+  double clearance_m = 0.0;      ///< the gap kept between the left and right legs' primitives [m], >= 0 (0: off)
+  double max_angle_rad = 0.3;    ///< the most each hip is opened [rad]
+  int bisection_steps = 14;
+};
+
+/// Smallest gap between the left leg's primitives (thigh, shin, foot) and the right leg's at `pose` [m], over the
+/// samples along the left leg's axes clear of the right leg by `clearance_m` at rest; +inf without primitives.
+double legGap(const SmplBody& body, const SmplPose& pose, double clearance_m);
+
+/// `pose` with both hips opened outward by the same least angle (`opened_rad`, if given) so that
+/// legGap >= config.clearance_m; unchanged where it already is and for bodies without primitives.
+SmplPose separateLegs(const SmplBody& body, const SmplPose& pose, const LegClearanceConfig& config,
+                      double* opened_rad = nullptr);
+
 }  // namespace gp

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "garment_prediction/core/learn/gcn_dataset.h"
+#include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 
 namespace gp {
 

@@ -63,6 +63,9 @@ struct SceneConfig {
   /// of the mannequin sinks into its torso and pinches the cloth between them. The sequence records the opened
   /// poses (the body the cloth met) [m]; 0: the motion as it is.
   double arm_clearance_m = 0.0;
+  /// The same for the legs: both hips opened so that the left and right legs keep this gap (a broad body's knees
+  /// close on the cloth between them) [m]; 0: as they are.
+  double leg_clearance_m = 0.0;
   /// Where in the motion the scene starts (its first frame is the motion's frame nearest this time) [s]: later
   /// windows of one capture. Must be before the motion's end.
   double motion_start_s = 0.0;
@@ -125,8 +128,9 @@ class ClothScene {
   /// `target` blended from its rest pose (same root) by the ramp at `t_s` seconds after the start.
   SmplPose ramped(const SmplPose& target, double t_s) const;
   void placeGarmentAtRest(const SmplPose& pose);
-  /// `pose` with the arms apart from the trunk by config.arm_clearance_m (as it is if 0).
-  SmplPose openedArms(const SmplPose& pose) const;
+  /// `pose` with the arms apart from the trunk by config.arm_clearance_m and the legs from each other by
+  /// config.leg_clearance_m (each as it is if 0).
+  SmplPose openedLimbs(const SmplPose& pose) const;
 
   SceneConfig config_;
   TriangleMesh rest_;

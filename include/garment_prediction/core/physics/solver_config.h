@@ -73,6 +73,11 @@ struct VbdConfig {
   /// parts for that substep (their mean surface motion) and is released when they part ("flypaper", Baraff, Witkin
   /// and Kass 2003). Off: it is left to the nearest part's contact plane, and tears out of a closing gap.
   bool hold_pinched = false;
+  /// With hold_pinched: a pinched vertex with an edge longer than this times its rest length at the substep's start
+  /// is not held but left to its nearest part's contact plane, so cloth the parts carry apart slides out of the pinch
+  /// instead of tearing (held throughout, the long sleeves' armpits had edges over 2x in 52 of CMU 01_01's 150 motion
+  /// frames; released at 1.5, in none: docs/physics.md). 0: always held; else > 1.
+  double hold_release_stretch = 0.0;
   /// The cloth's contact with itself (self_contacts.h): at each substep's start, the vertex-triangle pairs closer
   /// than self_query_m and the edge-edge pairs closer than self_edge_query_m (SelfContactFinder), each held
   /// self_thickness_m apart along the direction between its closest points there by a penalty (in the sweeps, the

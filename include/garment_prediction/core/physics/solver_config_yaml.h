@@ -7,7 +7,7 @@
 //   xpbd: {long_range_attachments: true}
 //   projective: {chebyshev_rho: 0.9, contact_stiffness_n_m: 2000}
 //   vbd: {chebyshev_rho: 0.9, contact_stiffness_n_m: 2000, coarse_correction: true, anderson_window: 0,
-//         hold_pinched: false}
+//         hold_pinched: false, hold_release_stretch: 0, self_collision: false, ...}
 //   newton: {contact_stiffness_n_m: 2000, hold_pinched: false}
 // Files written before the solver had one Config per method hold them as flat keys instead, one value for every
 // method that has the setting; they are read that way: chebyshev_rho (projective, vbd), contact_stiffness_n_m

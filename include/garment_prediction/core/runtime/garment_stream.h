@@ -10,7 +10,7 @@
 #include <string>
 
 #include "garment_prediction/core/garment/garment_skinner.h"
-#include "garment_prediction/core/learn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/core/body/pose_gate.h"
 
 namespace gp {

@@ -101,7 +101,8 @@ void selectContactPlanes(ClothState& state, const std::vector<int>& vertices, bo
   for (int r = 0; r < rows; ++r) {
     const int i = vertices[r];
     BodyContact pinch;
-    planes.held[i] = hold_pinched && state.body && state.body->query(i, X.row(i).transpose(), pinch) && pinch.pinched;
+    planes.held[i] = hold_pinched && (planes.release.empty() || !planes.release[i]) && state.body &&
+                     state.body->query(i, X.row(i).transpose(), pinch) && pinch.pinched;
     if (planes.held[i]) {
       planes.active[i] = 0;
       P.row(i) = X.row(i) + pinch.surface_motion_m.transpose();

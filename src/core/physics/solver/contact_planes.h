@@ -45,6 +45,7 @@ bool nearestSurface(const ClothState& state, int i, const Eigen::Vector3d& x, do
 /// force is lagged from the last substep.
 struct ContactPlanes {
   std::vector<char> held;    ///< pinched at the substep's start and moved with the body (hold_pinched)
+  std::vector<char> release;  ///< per vertex, set by the method (empty: none): not held though pinched
   std::vector<char> active;  ///< in contact this substep: its plane below is set
   MatrixX3dR normal;         ///< the plane's unit normal
   MatrixX3dR motion;         ///< the surface's motion over the substep [m]

@@ -227,6 +227,7 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
   const int rows = static_cast<int>(system_.vertex_of.size());
   StepTimes& times = state.times;
   PartClock clock;
+  if (config_.hold_pinched && config_.hold_release_stretch > 0.0) markStretchedHolds(state);
   selectContactPlanes(state, system_.vertex_of, config_.hold_pinched, u, contact_);
   clock.lap(times.contact_ms);
   if (self_on_) {
@@ -323,6 +324,21 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     pushOutLateContacts(state, push_out_, &contact_.held, contact_.active, h, u);
   }
   clock.lap(times.contact_ms);
+}
+
+void VbdMethod::markStretchedHolds(const ClothState& state) {
+  const int n = static_cast<int>(state.X.rows());
+  const double limit2 = config_.hold_release_stretch * config_.hold_release_stretch;
+  contact_.release.resize(n);
+#pragma omp parallel for schedule(static) num_threads(state.threads)
+  for (int i = 0; i < n; ++i) {
+    char release = 0;
+    for (int e = system_.edge_begin[i]; e < system_.edge_begin[i + 1] && !release; ++e) {
+      const VertexSpring& spring = vertex_springs_[e];
+      release = (state.X.row(i) - state.X.row(spring.other)).squaredNorm() > limit2 * spring.rest * spring.rest;
+    }
+    contact_.release[i] = release;
+  }
 }
 
 bool VbdMethod::extrapolate(PositionsMap& x, int history) const {

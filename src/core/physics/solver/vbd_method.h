@@ -52,6 +52,9 @@ class VbdMethod final : public SubstepMethod {
   void buildAggregates(const ClothState& state);
   void buildCoarsePattern(const ClothState& state);
   void buildVertexTables(const ClothState& state);
+  /// contact_.release: the vertices with an edge longer than hold_release_stretch x its rest length at the
+  /// substep's start (state.X).
+  void markStretchedHolds(const ClothState& state);
 
   // Vertex i's local model at the iterate state.P (the other vertices held): the energy's gradient g and its
   // (positive) Hessian H, term by term.

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/gcn_trainer.h"
+#include "garment_prediction/core/learn/gcn/gcn_trainer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,9 +10,9 @@
 
 #include <torch/torch.h>
 
-#include "checkpoint.h"
+#include "../checkpoint.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
 namespace gp {
 

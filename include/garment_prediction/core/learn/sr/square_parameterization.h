@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "garment_prediction/core/learn/geometry_image.h"
+#include "garment_prediction/core/learn/sr/geometry_image.h"
 
 namespace gp {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "garment_prediction/core/learn/sr_dataset.h"
-#include "garment_prediction/core/learn/sr_model.h"
+#include "garment_prediction/core/learn/dataset/sr_dataset.h"
+#include "garment_prediction/core/learn/sr/sr_model.h"
 
 namespace gp {
 

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "garment_prediction/core/learn/gcn_features.h"
+#include "garment_prediction/core/learn/gcn/gcn_features.h"
 
 namespace gp {
 

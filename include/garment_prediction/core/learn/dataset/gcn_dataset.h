@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "garment_prediction/core/learn/garment_dataset.h"
-#include "garment_prediction/core/learn/gcn_features.h"
-#include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/learn/gcn/gcn_features.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
 #include "garment_prediction/core/mesh/mesh_transfer.h"
 
 namespace gp {

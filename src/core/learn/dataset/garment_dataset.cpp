@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/garment_dataset.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 
 #include <algorithm>
 #include <chrono>

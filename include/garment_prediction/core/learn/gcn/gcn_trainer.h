@@ -17,8 +17,8 @@
 #include <functional>
 #include <string>
 
-#include "garment_prediction/core/learn/gcn_dataset.h"
-#include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/learn/dataset/gcn_dataset.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
 
 namespace gp {
 

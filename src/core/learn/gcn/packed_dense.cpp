@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/packed_dense.h"
+#include "garment_prediction/core/learn/gcn/packed_dense.h"
 
 #include <algorithm>
 #include <cstddef>

@@ -6,7 +6,7 @@
 
 #include <torch/torch.h>
 
-#include "garment_prediction/core/learn/sr_model.h"
+#include "garment_prediction/core/learn/sr/sr_model.h"
 
 namespace gp {
 

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/gcn_dataset.h"
+#include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 
 #include <cmath>
 #include <filesystem>

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/sr_model.h"
+#include "garment_prediction/core/learn/sr/sr_model.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/geometry_image.h"
+#include "garment_prediction/core/learn/sr/geometry_image.h"
 
 #include <algorithm>
 #include <cmath>

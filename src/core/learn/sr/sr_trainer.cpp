@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/sr_trainer.h"
+#include "garment_prediction/core/learn/sr/sr_trainer.h"
 
 #include <chrono>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <fstream>
 #include <random>
 
-#include "checkpoint.h"
+#include "../checkpoint.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/geometry_image.h"
+#include "garment_prediction/core/learn/sr/geometry_image.h"
 #include "sr_network.h"
 
 namespace gp {

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/gcn_model.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/fnv_hash.h"
 #include "garment_prediction/core/util/h5_io.h"
-#include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
 namespace gp {
 

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/square_parameterization.h"
+#include "garment_prediction/core/learn/sr/square_parameterization.h"
 
 #include <cmath>
 #include <iostream>

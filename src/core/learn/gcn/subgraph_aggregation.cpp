@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/subgraph_aggregation.h"
+#include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
 #include <algorithm>
 #include <cstddef>

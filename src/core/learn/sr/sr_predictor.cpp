@@ -1,12 +1,12 @@
-#include "garment_prediction/core/learn/sr_predictor.h"
+#include "garment_prediction/core/learn/sr/sr_predictor.h"
 
 #include <chrono>
 #include <cmath>
 
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
-#include "garment_prediction/core/learn/gcn_model.h"
-#include "garment_prediction/core/learn/square_parameterization.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
+#include "garment_prediction/core/learn/sr/square_parameterization.h"
 
 namespace gp {
 

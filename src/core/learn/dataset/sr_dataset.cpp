@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/sr_dataset.h"
+#include "garment_prediction/core/learn/dataset/sr_dataset.h"
 
 #include <cmath>
 #include <fstream>
@@ -11,8 +11,8 @@
 
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/yaml_file.h"
-#include "garment_prediction/core/learn/garment_dataset.h"
-#include "garment_prediction/core/learn/geometry_image.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/learn/sr/geometry_image.h"
 
 namespace gp {
 

@@ -1,6 +1,6 @@
 #pragma once
 // The geometry-image super-resolution network (paper sec. 3.6, Fig. 4-6), its file and its inference. LibTorch
-// stays in the sources (src/core/learn/sr_network.h); this header is what a node or the CLI sees.
+// stays in the sources (src/core/learn/sr/sr_network.h); this header is what a node or the CLI sees.
 //
 // Input: `frames` coarse geometry images (3 x n x n [m], geometry_image.h) of consecutive frames; output: the fine
 // image (3 x sn x sn [m], s = scale) of the centre frame, or, in the causal mode, of the newest one (no lag).

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 
 #include <chrono>
 #include <utility>

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/subgraph_sampler.h"
+#include "garment_prediction/core/learn/gcn/subgraph_sampler.h"
 
 #include <algorithm>
 #include <cmath>

@@ -23,9 +23,9 @@
 
 #include <Eigen/Core>
 
-#include "garment_prediction/core/learn/gcn_features.h"
-#include "garment_prediction/core/learn/packed_dense.h"
-#include "garment_prediction/core/learn/subgraph_sampler.h"
+#include "garment_prediction/core/learn/gcn/gcn_features.h"
+#include "garment_prediction/core/learn/gcn/packed_dense.h"
+#include "garment_prediction/core/learn/gcn/subgraph_sampler.h"
 
 namespace gp {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "garment_prediction/core/learn/geometry_image.h"
-#include "garment_prediction/core/learn/sr_model.h"
+#include "garment_prediction/core/learn/sr/geometry_image.h"
+#include "garment_prediction/core/learn/sr/sr_model.h"
 
 namespace gp {
 

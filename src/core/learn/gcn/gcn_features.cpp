@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/gcn_features.h"
+#include "garment_prediction/core/learn/gcn/gcn_features.h"
 
 #include <algorithm>
 
