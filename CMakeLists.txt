@@ -133,13 +133,17 @@ add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core
   src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
+# ---- the bench: what the comparisons share (error metrics), above the core -----------------------------
+add_library(garment_prediction_bench src/bench/garment_errors.cpp)
+target_link_libraries(garment_prediction_bench PUBLIC garment_prediction_core)
+
 # ---- the gp CLI ---------------------------------------------------------------------------------------
 add_executable(gp src/tools/gp.cpp src/tools/gp/make_body.cpp src/tools/gp/make_garment.cpp
   src/tools/gp/body_info.cpp src/tools/gp/retarget.cpp src/tools/gp/simulate.cpp src/tools/gp/compare.cpp src/tools/gp/quality.cpp src/tools/gp/multiprecision.cpp
   src/tools/gp/bench_skin.cpp src/tools/gp/bench_sim.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
   src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/eval_sr.cpp src/tools/gp/bench_stream.cpp src/tools/gp/bench_truth.cpp
   src/tools/malloc_count.cpp)
-target_link_libraries(gp garment_prediction_learn CLI11::CLI11)
+target_link_libraries(gp garment_prediction_learn garment_prediction_bench CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(gp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -198,13 +202,15 @@ catkin_install_python(PROGRAMS scripts/convert_smpl_model.py DESTINATION ${CATKI
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_core
+    test/test_bench.cpp
     test/test_body.cpp
     test/test_contact.cpp
-    test/test_projective.cpp
+    test/test_implicit.cpp
     test/test_garment.cpp
     test/test_hostile_files.cpp
     test/test_io.cpp
-    test/test_learn.cpp
+    test/test_dataset.cpp
+    test/test_gcn.cpp
     test/test_mesh.cpp
     test/test_motion.cpp
     test/test_retarget.cpp
@@ -213,11 +219,12 @@ if(CATKIN_ENABLE_TESTING)
     test/test_sr.cpp
     test/test_stream.cpp
     test/test_truth.cpp
+    test/test_vbd.cpp
     test/test_main.cpp
     src/tools/malloc_count.cpp)
   # test_hostile_files.cpp writes HDF5 files that claim what they do not hold.
   target_include_directories(test_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(test_core garment_prediction_learn ${TORCH_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+  target_link_libraries(test_core garment_prediction_learn garment_prediction_bench ${TORCH_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
   # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr/sr_network.h).
   target_include_directories(test_core PRIVATE src/tools src/core/learn/sr)
   target_compile_definitions(test_core PRIVATE

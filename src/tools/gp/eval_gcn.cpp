@@ -11,13 +11,12 @@
 #include <sstream>
 
 #include "commands.h"
+#include "garment_prediction/bench/garment_errors.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/core/learn/mlp_baseline.h"
-#include "garment_prediction/core/body/mannequin.h"
-#include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
@@ -44,115 +43,39 @@ struct EvalOptions {
   int fine_frames = 40;    ///< SR datasets: fine frames timed
 };
 
-struct Errors {
-  double mean_mm = 0, p99_mm = 0, max_mm = 0, worst_frame_mm = 0;
-  double inside_pct = 0, inside_depth_mm = 0;  ///< vertices inside the body (HOOD's count) and their mean depth
-  double strain_error_pct = 0;                 ///< mean |edge strain - physics' edge strain| [% of rest length]
-  double at_100_mm = 0, at_end_mm = 0;         ///< mean error over frames 90-109 and over the last 20 frames
-  /// Mean error over the first and the last tenth of the frames after the pre-roll (at least 20 frames each): the
-  /// drift over a long rollout with the poses' own spread averaged out (20 frames of one pose can be 40 or 60 mm).
-  double first_tenth_mm = 0, last_tenth_mm = 0;
-  double high_mm = 0;                          ///< mean error over the vertices the division labels high
-};
-
-// The metrics below compare X[t] (or pred[t]) with frame first + t of the truth, from t = skip on (the frames
-// before are the pre-roll: ClothSequence::first_motion_frame).
-
-/// Inside-the-body share and mean depth over every 5th frame, with the mannequin's analytic distance.
-void penetration(const std::vector<MatrixX3fR>& X, const std::vector<SmplPose>& poses, size_t first, size_t skip,
-                 const SmplBody& body, Errors& e) {
-  PrimitiveBodyCollider collider(shapedPrimitives(body.model().primitives, body.betas()), MannequinConfig().blend_m);
-  long inside = 0, count = 0;
-  double depth = 0;
-  for (size_t t = skip; t < X.size(); t += 5) {
-    collider.setPose(body.skeleton(poses[first + t]).skinning);
-    const MatrixX3dR Xd = X[t].cast<double>();
-    collider.selectCandidates(Xd, 0.05, 2);
-    BodyContact c;
-    for (int i = 0; i < Xd.rows(); ++i) {
-      ++count;
-      if (collider.query(i, Xd.row(i).transpose(), c) && c.distance_m < 0) {
-        ++inside;
-        depth -= c.distance_m;
-      }
-    }
-  }
-  e.inside_pct = count ? 100.0 * inside / count : 0.0;
-  e.inside_depth_mm = inside ? 1000.0 * depth / inside : 0.0;
-}
-
-/// Mean absolute difference of edge strain against physics [%], over every 5th frame.
-double strainError(const std::vector<MatrixX3fR>& X, const std::vector<MatrixX3fR>& truth, size_t first, size_t skip,
-                   const TriangleMesh& mesh) {
-  double sum = 0;
-  long count = 0;
-  for (size_t t = skip; t < X.size() && first + t < truth.size(); t += 5) {
-    for (int f = 0; f < mesh.F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-        if (a > b) continue;  // interior edges once (border edges once too, either way)
-        const double rest = (mesh.V.row(a) - mesh.V.row(b)).norm();
-        const double s = (X[t].row(a) - X[t].row(b)).norm() / rest, s_true = (truth[first + t].row(a) - truth[first + t].row(b)).norm() / rest;
-        sum += std::abs(s - s_true);
-        ++count;
-      }
-    }
-  }
-  return count ? 100.0 * sum / count : 0.0;
-}
-
-/// Per-vertex errors [mm] of `pred` against `truth` (same rows), frames aligned from frame `first`.
-Errors errorsOf(const std::vector<MatrixX3fR>& pred, const std::vector<MatrixX3fR>& truth, size_t first, size_t skip,
-                const std::vector<Region>& labels = {}) {
-  std::vector<float> all;
-  std::vector<double> per_frame;
-  Errors e;
-  double sum = 0, high_sum = 0;
-  long high_n = 0;
-  for (size_t t = 0; t < pred.size() && first + t < truth.size(); ++t) {
-    const Eigen::VectorXf d = 1000.0f * (pred[t] - truth[first + t]).rowwise().norm();
-    per_frame.push_back(d.mean());
-    if (t < skip) continue;
-    for (size_t i = 0; i < labels.size(); ++i) {
-      if (labels[i] == Region::kHigh) {
-        high_sum += d[i];
-        ++high_n;
-      }
-    }
-    all.insert(all.end(), d.data(), d.data() + d.size());
-    sum += d.cast<double>().sum();
-    e.worst_frame_mm = std::max(e.worst_frame_mm, static_cast<double>(d.mean()));
-  }
-  auto window = [&](size_t begin, size_t end) {
-    double w = 0;
-    for (size_t t = begin; t < end; ++t) w += per_frame[t];
-    return end > begin ? w / (end - begin) : 0.0;
-  };
-  const size_t T = per_frame.size();
-  e.at_100_mm = window(std::min<size_t>(90, T), std::min<size_t>(110, T));
-  e.at_end_mm = window(T > 20 ? T - 20 : 0, T);
-  const size_t after_ramp = std::min<size_t>(skip, T), tenth = std::max<size_t>(20, (T - after_ramp) / 10);
-  e.first_tenth_mm = window(after_ramp, std::min(T, after_ramp + tenth));
-  e.last_tenth_mm = window(T > tenth ? T - tenth : 0, T);
-  e.high_mm = high_n ? high_sum / high_n : 0.0;
-  if (all.empty()) return e;
-  e.mean_mm = sum / all.size();
-  std::nth_element(all.begin(), all.begin() + static_cast<long>(0.99 * (all.size() - 1)), all.end());
-  e.p99_mm = all[static_cast<size_t>(0.99 * (all.size() - 1))];
-  e.max_mm = *std::max_element(all.begin(), all.end());
-  return e;
-}
-
 struct Row {
   std::string method, sequence;
   int vertices;
   double ms_median, ms_min, ms_max;
-  Errors err;
+  GarmentErrors err;
   int frames;
   double ms_busy = 0;  ///< median with one core busy (0: not measured)
 };
 
-void runEval(const EvalOptions& o) {
+/// The sequences a run scores, on the original mesh and on the division's, with the original vertices' regions.
+struct EvalData {
+  GcnDataset original, mp;
+  MultiPrecisionSequence division;
+  std::vector<Region> original_labels;  ///< where the division refines, and where it should pay
+};
+
+/// Adds a sequence to both datasets, its physics simulated once (`frames` in all) and kept at DIR/<name>.h5.
+void addSimulatedSequence(const EvalOptions& o, const DatasetSequenceSpec& spec, int frames, EvalData& data) {
+  const std::string path = o.dataset + "/" + spec.name + ".h5";
+  if (!std::filesystem::exists(path)) {
+    const SceneConfig base = loadDatasetScene(o.dataset, scenePath(data.original.garment_name), dataDir());
+    Progress sim("simulate " + spec.name, frames);
+    saveSequence(simulateScene(sceneForSequence(base, spec), frames,
+                               [&](int f, const ClothScene&, double) { sim.update(f); }),
+                 path);
+    sim.finish();
+  }
+  std::fprintf(stderr, "%s: the physics of %s\n", path.c_str(), spec.motion.c_str());
+  data.original.sequences.push_back(loadGcnSequence(path, spec, data.original, data.division));
+  data.mp.sequences.push_back(loadGcnSequence(path, spec, data.mp, data.division));
+}
+
+EvalData loadEvalData(const EvalOptions& o) {
   GcnDatasetOptions dopt;
   dopt.body_model_path = o.body;
   dopt.split = o.training ? GcnDatasetOptions::Split::kTraining : GcnDatasetOptions::Split::kValidation;
@@ -162,69 +85,61 @@ void runEval(const EvalOptions& o) {
   }
   dopt.multiprecision = false;
   std::fprintf(stderr, "loading the %s sequences of %s...\n", o.training ? "training" : "validation", o.dataset.c_str());
-  GcnDataset original = loadGcnDataset(o.dataset, dopt);
-  warnUnmarkedSequences(original);
+  EvalData data;
+  data.original = loadGcnDataset(o.dataset, dopt);
+  warnUnmarkedSequences(data.original);
   dopt.multiprecision = true;
-  GcnDataset mp = loadGcnDataset(o.dataset, dopt);
-  const MultiPrecisionSequence division = loadMultiPrecision(o.dataset + "/division.h5");
-  // The original vertices' regions: where the division refines, and where it should pay.
-  const std::vector<Region> original_labels = classifyVertices(division.original_degree, division.thresholds);
+  data.mp = loadGcnDataset(o.dataset, dopt);
+  data.division = loadMultiPrecision(o.dataset + "/division.h5");
+  data.original_labels = classifyVertices(data.division.original_degree, data.division.thresholds);
   if (!o.motion.empty()) {
     const DatasetSequenceSpec spec =
         evaluationSequenceSpec(o.motion, o.joint_map, o.motion_start_s, o.motion_frames, o.betas, o.motion_seed);
-    const std::string path = o.dataset + "/" + spec.name + ".h5";
-    if (!std::filesystem::exists(path)) {
-      const SceneConfig base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
-      const SceneConfig scene = sceneForSequence(base, spec);
-      const int frames = preRollFrames(scene) + o.motion_frames;
-      Progress sim("simulate " + spec.name, frames);
-      saveSequence(simulateScene(scene, frames, [&](int f, const ClothScene&, double) { sim.update(f); }), path);
-      sim.finish();
-    }
-    std::fprintf(stderr, "%s: the physics of %s\n", path.c_str(), o.motion.c_str());
-    original.sequences.push_back(loadGcnSequence(path, spec, original, division));
-    mp.sequences.push_back(loadGcnSequence(path, spec, mp, division));
+    const SceneConfig base = loadDatasetScene(o.dataset, scenePath(data.original.garment_name), dataDir());
+    addSimulatedSequence(o, spec, preRollFrames(sceneForSequence(base, spec)) + o.motion_frames, data);
   }
   if (o.long_frames > 0) {
-    // A long rollout for drift: random motion never trained on, its physics simulated once and kept.
+    // A long rollout for drift: random motion never trained on.
     DatasetSequenceSpec spec;
     spec.name = "long_random" + std::to_string(o.long_frames);
     spec.motion = "procedural:random";
     spec.procedural.kind = ProceduralKind::kRandom;
     spec.procedural.seed = 201;
-    spec.procedural.duration_s = o.long_frames / original.fps + 2.0;
+    spec.procedural.duration_s = o.long_frames / data.original.fps + 2.0;
     spec.betas = datasetBodyShape(0);
     spec.validation = true;
-    const std::string path = o.dataset + "/" + spec.name + ".h5";
-    if (!std::filesystem::exists(path)) {
-      const SceneConfig base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
-      Progress sim("simulate " + spec.name, o.long_frames);
-      saveSequence(simulateScene(sceneForSequence(base, spec), o.long_frames, [&](int f, const ClothScene&, double) { sim.update(f); }), path);
-      sim.finish();
-    }
-    original.sequences.push_back(loadGcnSequence(path, spec, original, division));
-    mp.sequences.push_back(loadGcnSequence(path, spec, mp, division));
+    addSimulatedSequence(o, spec, o.long_frames, data);
   }
-  struct Method {
-    std::string name;
-    const GcnDataset* data;
-    std::shared_ptr<const GcnModel> model;
-    std::shared_ptr<const MlpBaseline> mlp;
-    double body_clearance_m = -1;
-  };
+  return data;
+}
+
+struct Method {
+  std::string name;
+  const GcnDataset* data;
+  std::shared_ptr<const GcnModel> model;
+  std::shared_ptr<const MlpBaseline> mlp;
+  double body_clearance_m = -1;
+};
+
+/// Skinning, then each model the options name, each on the mesh it was trained on.
+std::vector<Method> evalMethods(const EvalOptions& o, const EvalData& data) {
+  const GcnDataset &original = data.original, &mp = data.mp;
   std::vector<Method> methods;
   methods.push_back({"skinning", &original, nullptr, nullptr});
   auto addModel = [&](const std::string& name, const std::string& path) {
     auto m = std::make_shared<const GcnModel>(loadGcnModel(path));
     const bool on_mp = m->garment_rest.V.rows() == mp.garment.V.rows() && m->garment_rest.F == mp.garment.F;
-    const bool on_original = m->garment_rest.V.rows() == original.garment.V.rows() && m->garment_rest.F == original.garment.F;
+    const bool on_original =
+        m->garment_rest.V.rows() == original.garment.V.rows() && m->garment_rest.F == original.garment.F;
     if (!on_mp && !on_original) {
       throw InputError(path + ": model of " + std::to_string(m->garment_rest.V.rows()) +
                        " vertices matches neither the dataset's multi-precision mesh (" +
                        std::to_string(mp.garment.V.rows()) + ") nor its original mesh (" +
                        std::to_string(original.garment.V.rows()) + ")");
     }
-    if (o.body_clearance_mm >= 0) methods.push_back({name + "_projected", on_mp ? &mp : &original, m, nullptr, 1e-3 * o.body_clearance_mm});
+    if (o.body_clearance_mm >= 0) {
+      methods.push_back({name + "_projected", on_mp ? &mp : &original, m, nullptr, 1e-3 * o.body_clearance_mm});
+    }
     methods.push_back({name, on_mp ? &mp : &original, std::move(m), nullptr});
   };
   if (!o.model.empty()) addModel("gcn", o.model);
@@ -238,101 +153,103 @@ void runEval(const EvalOptions& o) {
     }
     methods.push_back({"mlp_tailornet", &original, nullptr, std::move(mlp)});
   }
+  return methods;
+}
 
-  std::vector<Row> rows;
-  if (o.physics) {
-    // The ground truth's own cost (re-simulated with the dataset's solver setting: it must reproduce the stored
-    // truth) and the fast quality's error (the scene's solver at fewer substeps).
-    const SceneConfig base = loadScene(scenePath(original.garment_name), dataDir());
-    const SceneConfig truth_base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
-    for (const GcnSequence& truth : original.sequences) {
-      if (truth.spec.name.rfind("long_random", 0) == 0) continue;
-      for (const bool is_truth : {true, false}) {
-        SceneConfig c = sceneForSequence(is_truth ? truth_base : base, truth.spec);
-        if (!is_truth) {  // the live quality garment.launch runs (XPBD, 4 sweeps), at fewer substeps
-          c.solver.method = SolverMethod::kXpbd;
-          c.solver.stretch_iterations = 4;
-          c.solver.substeps = o.fast_substeps;
-        }
-        const int substeps = c.solver.substeps;
-        const auto t0 = std::chrono::steady_clock::now();
-        const ClothSequence sim = simulateScene(c, truth.frames());
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-                          truth.frames();
-        std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
-        SmplBody body(original.body_model);
-        body.setShape(truth.spec.betas);
-        const size_t skip = truth.firstScoredFrame() - 1;
-        Errors e = errorsOf(pred, truth.physics, 1, skip, original_labels);
-        penetration(pred, truth.poses, 1, skip, body, e);
-        e.strain_error_pct = strainError(pred, truth.physics, 1, skip, original.garment);
-        rows.push_back({is_truth ? "physics_truth" : "physics_fast", truth.spec.name,
-                        static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, static_cast<int>(pred.size() - skip)});
-        std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.spec.name.c_str(), substeps, ms,
-                     e.mean_mm);
+/// pred (frames 1.. of the truth, on the original mesh) scored against the truth.
+GarmentErrors scored(const std::vector<MatrixX3fR>& pred, const GcnSequence& truth, const EvalData& data) {
+  SmplBody body(data.original.body_model);
+  body.setShape(truth.spec.betas);
+  const size_t skip = truth.firstScoredFrame() - 1;
+  GarmentErrors e = garmentErrors(pred, truth.physics, 1, skip, data.original_labels);
+  addPenetration(pred, truth.poses, 1, skip, body, e);
+  e.strain_error_pct = strainErrorPct(pred, truth.physics, 1, skip, data.original.garment);
+  return e;
+}
+
+/// The ground truth's own cost (re-simulated with the dataset's solver setting: it must reproduce the stored truth)
+/// and the fast quality's error (the live quality garment.launch runs, XPBD at 4 sweeps, at fewer substeps).
+void addPhysicsRows(const EvalOptions& o, const EvalData& data, std::vector<Row>& rows) {
+  const GcnDataset& original = data.original;
+  const SceneConfig base = loadScene(scenePath(original.garment_name), dataDir());
+  const SceneConfig truth_base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
+  for (const GcnSequence& truth : original.sequences) {
+    if (truth.spec.name.rfind("long_random", 0) == 0) continue;
+    for (const bool is_truth : {true, false}) {
+      SceneConfig c = sceneForSequence(is_truth ? truth_base : base, truth.spec);
+      if (!is_truth) {
+        c.solver.method = SolverMethod::kXpbd;
+        c.solver.stretch_iterations = 4;
+        c.solver.substeps = o.fast_substeps;
       }
+      const auto t0 = std::chrono::steady_clock::now();
+      const ClothSequence sim = simulateScene(c, truth.frames());
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / truth.frames();
+      const std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
+      const GarmentErrors e = scored(pred, truth, data);
+      const int frames = static_cast<int>(pred.size() - (truth.firstScoredFrame() - 1));
+      rows.push_back({is_truth ? "physics_truth" : "physics_fast", truth.spec.name,
+                      static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, frames});
+      std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.spec.name.c_str(),
+                   c.solver.substeps, ms, e.mean_mm);
     }
   }
-  Progress progress("eval", static_cast<long>(methods.size() * original.sequences.size()));
-  long done = 0;
-  for (size_t s = 0; s < original.sequences.size(); ++s) {
-    const GcnSequence& truth = original.sequences[s];
-    for (const Method& m : methods) {
-      std::vector<MatrixX3fR> pred;
-      SmplBody body(original.body_model);
-      body.setShape(truth.spec.betas);
-      // Set up outside the clock (binding the garment is a one-off); pose to mesh at batch 1 inside it, as a node
-      // runs: skinning alone, or the GCN from a reset at the first pose.
-      GarmentSkinner skinner(body, original.garment);
-      GcnPredictorConfig config;
-      config.threads = o.threads;
-      config.body_clearance_m = m.body_clearance_m;
-      std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
-      pred.assign(truth.frames() - 1, MatrixX3fR());
-      BodyFrame frame;
-      MatrixX3fR residual;
-      auto timedRun = [&]() {
-        std::vector<double> ms;
-        for (int r = 0; r < o.repeats; ++r) {
-          if (predictor) predictor->reset(truth.poses[0]);
-          const auto t0 = std::chrono::steady_clock::now();
-          for (int t = 1; t < truth.frames(); ++t) {
-            if (predictor) {
-              predictor->step(truth.poses[t], pred[t - 1]);
-            } else if (m.mlp) {
-              makeBodyFrame(skinner, truth.poses[t], frame);
-              m.mlp->predict(truth.poses[t], residual);
-              positionsFromResidual(frame, residual, pred[t - 1]);
-            } else {
-              skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
-            }
-          }
-          ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-                       std::max<size_t>(1, pred.size()));
-        }
-        std::sort(ms.begin(), ms.end());
-        return ms;
-      };
-      double ms_busy = 0;
-      if (o.busy_core) withOneCoreBusy(true, [&] { ms_busy = timedRun()[o.repeats / 2]; });
-      const std::vector<double> ms = timedRun();
-      if (m.data == &mp) {
-        for (MatrixX3fR& X : pred) {
-          MatrixX3fR back;
-          division.original_from_mp.apply(X, back);
-          X = back;
+}
+
+/// One method on one sequence: pose to mesh at batch 1, as a node runs (skinning alone, the MLP, or the GCN from a
+/// reset at the first pose), timed over the repeats (and with a core busy), then scored on the original mesh.
+Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const GcnSequence& truth) {
+  SmplBody body(data.original.body_model);
+  body.setShape(truth.spec.betas);
+  // Set up outside the clock (binding the garment is a one-off).
+  GarmentSkinner skinner(body, data.original.garment);
+  GcnPredictorConfig config;
+  config.threads = o.threads;
+  config.body_clearance_m = m.body_clearance_m;
+  std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
+  std::vector<MatrixX3fR> pred(truth.frames() - 1);
+  BodyFrame frame;
+  MatrixX3fR residual;
+  auto timedRun = [&]() {
+    std::vector<double> ms;
+    for (int r = 0; r < o.repeats; ++r) {
+      if (predictor) predictor->reset(truth.poses[0]);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int t = 1; t < truth.frames(); ++t) {
+        if (predictor) {
+          predictor->step(truth.poses[t], pred[t - 1]);
+        } else if (m.mlp) {
+          makeBodyFrame(skinner, truth.poses[t], frame);
+          m.mlp->predict(truth.poses[t], residual);
+          positionsFromResidual(frame, residual, pred[t - 1]);
+        } else {
+          skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
         }
       }
-      const size_t skip = truth.firstScoredFrame() - 1;
-      Errors e = errorsOf(pred, truth.physics, 1, skip, original_labels);
-      penetration(pred, truth.poses, 1, skip, body, e);
-      e.strain_error_pct = strainError(pred, truth.physics, 1, skip, original.garment);
-      rows.push_back({m.name, truth.spec.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
-                      ms.back(), e, static_cast<int>(pred.size() - skip), ms_busy});
-      progress.update(++done);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+                   std::max<size_t>(1, pred.size()));
+    }
+    std::sort(ms.begin(), ms.end());
+    return ms;
+  };
+  double ms_busy = 0;
+  if (o.busy_core) withOneCoreBusy(true, [&] { ms_busy = timedRun()[o.repeats / 2]; });
+  const std::vector<double> ms = timedRun();
+  if (m.data == &data.mp) {
+    for (MatrixX3fR& X : pred) {
+      MatrixX3fR back;
+      data.division.original_from_mp.apply(X, back);
+      X = back;
     }
   }
-  progress.finish();
+  const int frames = static_cast<int>(pred.size() - (truth.firstScoredFrame() - 1));
+  return {m.name, truth.spec.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
+          ms.back(), scored(pred, truth, data), frames, ms_busy};
+}
+
+/// The rows printed, and as the benchmark CSV to o.out (if named).
+void writeRows(const EvalOptions& o, const std::string& garment, const std::vector<Row>& rows) {
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
          "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy,"
@@ -342,11 +259,12 @@ void runEval(const EvalOptions& o) {
               "at_end_mm");
   for (const Row& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f,%.3f,%.3f\n",
-                  r.method.c_str(), original.garment_name.c_str(), r.sequence.c_str(), r.vertices, r.ms_median,
-                  r.err.mean_mm, r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max,
-                  r.err.inside_pct, r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm,
-                  r.frames, r.ms_busy, r.err.high_mm, r.err.first_tenth_mm, r.err.last_tenth_mm);
+    std::snprintf(line, sizeof line,
+                  "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f,%.3f,%.3f\n",
+                  r.method.c_str(), garment.c_str(), r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm,
+                  r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max, r.err.inside_pct,
+                  r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm, r.frames,
+                  r.ms_busy, r.err.high_mm, r.err.first_tenth_mm, r.err.last_tenth_mm);
     csv << line;
     std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
                 r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
@@ -354,6 +272,23 @@ void runEval(const EvalOptions& o) {
                 r.err.at_100_mm, r.err.at_end_mm);
   }
   if (!o.out.empty()) writeBench(o.out, csv.str());
+}
+
+void runEval(const EvalOptions& o) {
+  const EvalData data = loadEvalData(o);
+  const std::vector<Method> methods = evalMethods(o, data);
+  std::vector<Row> rows;
+  if (o.physics) addPhysicsRows(o, data, rows);
+  Progress progress("eval", static_cast<long>(methods.size() * data.original.sequences.size()));
+  long done = 0;
+  for (const GcnSequence& truth : data.original.sequences) {
+    for (const Method& m : methods) {
+      rows.push_back(methodRow(o, data, m, truth));
+      progress.update(++done);
+    }
+  }
+  progress.finish();
+  writeRows(o, data.original.garment_name, rows);
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
-// The implicit methods of ClothSolver (projective dynamics, Vertex Block Descent): each solves the implicit step it
-// claims to, contact holds and the result does not depend on the thread count.
-
+// Vertex Block Descent's own: the coarse level, Anderson acceleration, cloth held where pinched and released,
+// its contact rules and its allocations.
 #include <cmath>
 #include <limits>
 #include <map>
@@ -11,44 +10,15 @@
 #include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/util/error.h"
 #include "malloc_count.h"
+#include "solver_fixtures.h"
 #include "test_util.h"
 
 namespace {
 
-/// A soft sheet (100 N/m edges), no bending, damping or air: the implicit equations are then the test's own.
-gp::ClothMaterial softSheet() {
-  gp::ClothMaterial m;
-  m.stretch_compliance = 1e-2;
-  m.bend_stiffness_nm = 0.0;
-  m.damping_per_s = 0.0;
-  m.friction = 0.0;
-  return m;
-}
-
-gp::TriangleMesh tiltedSheet(int n) {
-  const double tilt = 0.6;  // from vertical, so the sheet swings
-  return gp::makeGrid(n, n, 0.5, 0.5, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitX(),
-                      Eigen::Vector3d(0.0, -std::cos(tilt), std::sin(tilt)));
-}
-
-gp::SolverConfig projective(int substeps, int iterations, gp::SolverMethod method = gp::SolverMethod::kProjective) {
-  gp::SolverConfig c;
-  c.method = method;
-  c.substeps = substeps;
-  c.stretch_iterations = iterations;
-  c.air_density_kg_m3 = 0.0;
-  c.adapt_threads = false;
-  return c;
-}
-
-std::unique_ptr<gp::ClothSolver> pinnedTop(const gp::TriangleMesh& sheet, const gp::ClothMaterial& m,
-                                           const gp::SolverConfig& c, int n) {
-  auto solver = std::make_unique<gp::ClothSolver>(sheet, m, c);
-  std::vector<int> top;
-  for (int i = 0; i < n; ++i) top.push_back(i);
-  solver->setPinned(top);
-  return solver;
-}
+using gp_test::pinnedTop;
+using gp_test::softSheet;
+using gp_test::solverConfig;
+using gp_test::tiltedSheet;
 
 /// Every joint at rest.
 std::array<Eigen::Isometry3d, gp::kNumJoints> restPose() {
@@ -62,7 +32,7 @@ std::array<Eigen::Isometry3d, gp::kNumJoints> restPose() {
 std::unique_ptr<gp::ClothSolver> heldCornerSheet(bool hold, gp::SolverMethod method = gp::SolverMethod::kVbd) {
   gp::MatrixX3dR corners(4, 3);
   corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
-  gp::SolverConfig c = projective(4, 10, method);
+  gp::SolverConfig c = solverConfig(4, 10, method);
   c.gravity_m_s2.setZero();
   c.vbd.hold_pinched = hold;
   c.threads = 1;
@@ -71,90 +41,6 @@ std::unique_ptr<gp::ClothSolver> heldCornerSheet(bool hold, gp::SolverMethod met
   return solver;
 }
 
-class ImplicitSolver : public testing::TestWithParam<gp::SolverMethod> {};
-
-TEST_P(ImplicitSolver, ConvergedStepSatisfiesTheImplicitEulerEquations) {
-  // m (x - y) / h^2 + dE/dx = 0 for every free vertex, with y = x_n + h v_n + h^2 g and E the edge springs'
-  // k/2 (|d| - l)^2, evaluated here from the mesh alone. Fails on a wrong sign or weight in the right-hand
-  // side, a pinned neighbour left out of it, or the inertia weighted as BDF2's; for VBD on a wrong spring gradient
-  // or a vertex updated while a neighbour of its colour moves.
-  const int n = 6;
-  const gp::TriangleMesh sheet = tiltedSheet(n);
-  const gp::ClothMaterial m = softSheet();
-  gp::SolverConfig c = projective(1, 600, GetParam());
-  c.projective.chebyshev_rho = c.vbd.chebyshev_rho = 0.99;
-  auto solver = pinnedTop(sheet, m, c, n);
-  const double h = c.frame_dt_s, k = 1.0 / m.stretch_compliance;
-  Eigen::VectorXd mass = Eigen::VectorXd::Zero(sheet.V.rows());
-  std::map<std::pair<int, int>, double> rest;
-  for (int f = 0; f < sheet.F.rows(); ++f) {
-    const Eigen::Vector3d a = sheet.V.row(sheet.F(f, 0)), b = sheet.V.row(sheet.F(f, 1)), cc = sheet.V.row(sheet.F(f, 2));
-    for (int j = 0; j < 3; ++j) {
-      mass[sheet.F(f, j)] += m.density_kg_m2 * 0.5 * (b - a).cross(cc - a).norm() / 3.0;
-      const int u = sheet.F(f, j), v = sheet.F(f, (j + 1) % 3);
-      rest[{std::min(u, v), std::max(u, v)}] = (sheet.V.row(u) - sheet.V.row(v)).norm();
-    }
-  }
-  gp::MatrixX3dR x_prev = sheet.V, v_prev = gp::MatrixX3dR::Zero(sheet.V.rows(), 3);
-  for (int step = 0; step < 3; ++step) {
-    solver->step();
-    const gp::MatrixX3dR& x = solver->positions();
-    gp::MatrixX3dR r = gp::MatrixX3dR::Zero(x.rows(), 3);
-    for (int i = 0; i < x.rows(); ++i) {
-      const Eigen::RowVector3d y = x_prev.row(i) + h * v_prev.row(i) + h * h * c.gravity_m_s2.transpose();
-      r.row(i) = mass[i] * (x.row(i) - y) / (h * h);
-    }
-    for (const auto& [e, l] : rest) {
-      const Eigen::RowVector3d d = x.row(e.first) - x.row(e.second);
-      const Eigen::RowVector3d f = k * (d.norm() - l) * d.normalized();
-      r.row(e.first) += f;
-      r.row(e.second) -= f;
-    }
-    double worst = 0.0;
-    for (int i = n; i < x.rows(); ++i) worst = std::max(worst, r.row(i).norm() / (mass[i] * 9.81));
-    EXPECT_LT(worst, 1e-3) << "step " << step << ": largest force residual, in units of the vertex's weight";
-    v_prev = (x - x_prev) / h;
-    x_prev = x;
-  }
-}
-
-TEST_P(ImplicitSolver, SheetOnABallStaysOutsideAndThreadsChangeNothing) {
-  // Fails if the contact penalty or the push-out is lost (the sheet falls through the ball), or if a parallel
-  // loop's result depends on how it is split.
-  auto run = [&](int threads) {
-    gp::ClothMaterial m;  // cotton's defaults, with friction
-    gp::SolverConfig c = projective(4, 15, GetParam());
-    c.threads = threads;
-    const gp::TriangleMesh sheet = gp::makeGrid(16, 16, 1.0, 1.0, Eigen::Vector3d(-0.5, 0.6, -0.5),
-                                                Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
-    gp::ClothSolver solver(sheet, m, c);
-    gp::SphereCollider ball;
-    ball.center_m = Eigen::Vector3d(0.0, 0.25, 0.0);
-    ball.radius_m = 0.25;
-    solver.setSpheres({ball});
-    double worst_inside_m = 0.0;
-    for (int f = 0; f < 30; ++f) {
-      solver.step();
-      for (int i = 0; i < solver.positions().rows(); ++i) {
-        const double d = (solver.positions().row(i).transpose() - ball.center_m).norm() - ball.radius_m;
-        worst_inside_m = std::max(worst_inside_m, -d);
-      }
-    }
-    EXPECT_LE(worst_inside_m, 0.0) << "threads " << threads;
-    // The sheet, which starts 10 cm above the ball's top, came down onto it. (Its mean height, not its highest
-    // vertex: Newton leaves a 5 cm tent of compressed cotton standing at the centre, a local minimum of the
-    // energy that the sweeps' path does not find.)
-    EXPECT_LT(solver.positions().col(1).mean(), 0.55);
-    return solver.positions();
-  };
-  const gp::MatrixX3dR one = run(1), two = run(2);
-  EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
-}
-
-INSTANTIATE_TEST_SUITE_P(Methods, ImplicitSolver, testing::Values(gp::SolverMethod::kProjective, gp::SolverMethod::kVbd,
-                                                         gp::SolverMethod::kNewton),
-                         [](const testing::TestParamInfo<gp::SolverMethod>& i) { return gp::solverMethodName(i.param); });
-
 TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
   // A 24 x 24 sheet hanging from its top row, 1 substep of 10 sweeps per frame: local sweeps move the pins' support
   // a few rings each, so the sheet sags and stretches; the aggregates' correction carries it across the sheet in
@@ -162,7 +48,7 @@ TEST(VbdSolver, TheCoarseCorrectionCarriesTheLoadThatSweepsDoNot) {
   auto strain = [](bool coarse) {
     gp::ClothMaterial m = softSheet();
     m.stretch_compliance = 1e-4;
-    gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
+    gp::SolverConfig c = solverConfig(1, 10, gp::SolverMethod::kVbd);
     c.vbd.coarse_correction = coarse;
     c.vbd.chebyshev_rho = 0.0;
     auto solver = pinnedTop(tiltedSheet(24), m, c, 24);
@@ -183,7 +69,7 @@ TEST(VbdSolver, ItsCoarseStepMovesTheSoftModesTowardsNewtonsSolutionOfTheSameSte
   const gp::TriangleMesh sheet = gp::makeGrid(24, 24, 1.0, 1.0, Eigen::Vector3d(-0.5, 1.0, 0.0), Eigen::Vector3d::UnitX(),
                                               -Eigen::Vector3d::UnitY());
   const gp::ClothMaterial m;
-  gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
+  gp::SolverConfig c = solverConfig(1, 10, gp::SolverMethod::kVbd);
   c.vbd.chebyshev_rho = 0.0;
   c.threads = 1;
   gp::SolverConfig n = c;
@@ -217,7 +103,7 @@ struct Hammock {
     for (int i = 0; i < 24; ++i) sides.push_back(i), sides.push_back(23 * 24 + i);
   }
   gp::SolverConfig vbd(int sweeps, int anderson_window) const {
-    gp::SolverConfig c = projective(1, sweeps, gp::SolverMethod::kVbd);
+    gp::SolverConfig c = solverConfig(1, sweeps, gp::SolverMethod::kVbd);
     c.vbd.chebyshev_rho = 0.0;
     c.vbd.anderson_window = anderson_window;
     c.threads = 1;
@@ -290,7 +176,7 @@ TEST(VbdSolver, ClothPinchedBetweenBodyPartsMovesWithThemAndIsReleasedWhenTheyPa
   const gp::TriangleMesh rest = gp_test::quad(corners);
   const Eigen::RowVector3d start = rest.V.row(0);
   auto run = [&](bool hold, gp::MatrixX3dR& after_release) {
-    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    gp::SolverConfig c = solverConfig(4, 10, gp::SolverMethod::kVbd);
     c.gravity_m_s2.setZero();
     c.vbd.hold_pinched = hold;
     c.threads = 1;  // four vertices: a second thread only waits
@@ -335,7 +221,7 @@ TEST(VbdSolver, AHeldVertexWhoseEdgeIsStretchedPastTheReleaseLimitSlidesOutOfThe
   corners << 0, 0.045, 0, 0.3, 0.045, 0, 0, 0.045, 0.1, 0.3, 0.045, 0.1;
   const gp::TriangleMesh rest = gp_test::quad(corners);
   auto run = [&](double release, Eigen::RowVector3d& at_frame_5) {
-    gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+    gp::SolverConfig c = solverConfig(4, 10, gp::SolverMethod::kVbd);
     c.gravity_m_s2.setZero();
     c.vbd.hold_pinched = true;
     c.vbd.hold_release_stretch = release;
@@ -386,7 +272,7 @@ TEST(VbdSolver, OnASheetHeldByAPinchedRowTheCoarseLevelStillCarriesTheLoad) {
   auto pose = restPose();
   pose[1].translation() = Eigen::Vector3d(0.0, -0.31, 0.0);  // (apart at rest)
   const auto firstFrame = [&](gp::SolverMethod method, int iterations, bool coarse, int& held) {
-    gp::SolverConfig c = projective(1, iterations, method);
+    gp::SolverConfig c = solverConfig(1, iterations, method);
     c.vbd.chebyshev_rho = 0.0;
     c.gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, 9.81);
     c.vbd.hold_pinched = c.newton.hold_pinched = true;
@@ -488,7 +374,7 @@ TEST(VbdSolver, AVertexStartingInsideAPartLeavesItByTheSideItStartsOn) {
   gp::MatrixX3dR corners(4, 3);  // the pinned corners out of the capsule's reach
   corners << 0, 0.03, 0, 0.3, 0.03, 0, 0, 0.03, 0.3, 0.3, 0.03, 0.3;
   const gp::TriangleMesh rest = gp_test::quad(corners);
-  gp::SolverConfig c = projective(1, 10, gp::SolverMethod::kVbd);
+  gp::SolverConfig c = solverConfig(1, 10, gp::SolverMethod::kVbd);
   c.gravity_m_s2 = Eigen::Vector3d(0.0, -36.0, 0.0);
   c.threads = 1;
   gp::ClothSolver solver(rest, softSheet(), c);
@@ -516,7 +402,7 @@ TEST(VbdSolver, AVertexInACreaseBetweenTwoPartsEndsOutsideBoth) {
   gp::MatrixX3dR corners(4, 3);  // vertex 0 in the crease, the pinned corners out of both parts' reach
   corners << 0.0196, 0.040, 0, 0.3, 0.040, 0, 0.0196, 0.040, 0.3, 0.3, 0.040, 0.3;
   const gp::TriangleMesh rest = gp_test::quad(corners);
-  gp::SolverConfig c = projective(4, 10, gp::SolverMethod::kVbd);
+  gp::SolverConfig c = solverConfig(4, 10, gp::SolverMethod::kVbd);
   c.gravity_m_s2.setZero();
   c.threads = 1;
   gp::ClothSolver solver(rest, softSheet(), c);
@@ -544,7 +430,7 @@ TEST(VbdSolver, APinnedVertexWhoseTargetIsInsideThePartIsKeptOnItsSurface) {
   corners << 0, 0.03, 0, 0.3, 0.03, 0, 0, 0.03, 0.3, 0.3, 0.03, 0.3;
   const gp::TriangleMesh rest = gp_test::quad(corners);
   for (const gp::SolverMethod method : {gp::SolverMethod::kVbd, gp::SolverMethod::kXpbd}) {
-    gp::SolverConfig c = projective(2, 10, method);
+    gp::SolverConfig c = solverConfig(2, 10, method);
     c.gravity_m_s2.setZero();
     c.threads = 1;
     const gp::ClothMaterial material = softSheet();
@@ -567,7 +453,7 @@ TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
   // The sweeps and the coarse solve allocate nothing; refactoring the coarse matrix each substep does (the sparse
   // Cholesky's work space): the count must not grow with the sweeps, with Anderson acceleration or without.
   for (const int window : {0, 5}) {
-    gp::SolverConfig c = projective(1, 2, gp::SolverMethod::kVbd);
+    gp::SolverConfig c = solverConfig(1, 2, gp::SolverMethod::kVbd);
     c.vbd.anderson_window = window;
     auto few = pinnedTop(tiltedSheet(8), softSheet(), c, 8);
     c.stretch_iterations = 20;
@@ -576,54 +462,6 @@ TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
     many->step();
     EXPECT_EQ(gp::tools::allocationsOf([&] { few->step(); }), gp::tools::allocationsOf([&] { many->step(); }))
         << "anderson_window " << window;
-  }
-}
-
-TEST(ProjectiveSolver, AStepThatNeedsNoRefactorAllocatesNothing) {
-  // A hanging sheet with no collider keeps its contact set (empty), so the factor is reused; one thread, so that
-  // every allocation is on the counting thread. Fails on a temporary in the iterations or the solves.
-  const int n = 8;
-  gp::SolverConfig c = projective(2, 10);
-  c.threads = 1;
-  auto solver = pinnedTop(tiltedSheet(n), softSheet(), c, n);
-  solver->step();
-  solver->step();
-  EXPECT_EQ(gp::tools::allocationsOf([&] { solver->step(); }), 0);
-}
-
-TEST(ProjectiveSolver, BadSettingsAreRefusedByName) {
-  gp::SolverConfig c = projective(1, 1);
-  c.projective.chebyshev_rho = 1.0;
-  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.projective.chebyshev_rho = 0.5;
-  c.vbd.chebyshev_rho = -0.1;  // every method's settings, not only the configured one's
-  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.vbd.chebyshev_rho = 0.5;
-  c.projective.contact_stiffness_n_m = 0.0;
-  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.projective.contact_stiffness_n_m = 1000.0;
-  c.newton.contact_stiffness_n_m = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(gp::validateSolverConfig(c), gp::InputError);
-  c.newton.contact_stiffness_n_m = 1000.0;
-  EXPECT_NO_THROW(gp::validateSolverConfig(c));
-  for (const int window : {-1, gp::kMaxAndersonWindow + 1}) {
-    c.vbd.anderson_window = window;
-    try {
-      gp::validateSolverConfig(c);
-      FAIL() << "anderson_window " << window << " was accepted";
-    } catch (const gp::InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("anderson_window"), std::string::npos) << e.what();
-    }
-  }
-  try {
-    gp::parseSolverMethod("multigrid");
-    FAIL() << "an unknown method was accepted";
-  } catch (const gp::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("'multigrid'"), std::string::npos) << e.what();
-  }
-  for (const gp::SolverMethod m : {gp::SolverMethod::kXpbd, gp::SolverMethod::kProjective, gp::SolverMethod::kVbd,
-                                   gp::SolverMethod::kNewton}) {
-    EXPECT_EQ(gp::parseSolverMethod(gp::solverMethodName(m)), m);
   }
 }
 

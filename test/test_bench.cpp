@@ -1,0 +1,111 @@
+// The bench library: the error figures every gp eval row is made of.
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "garment_prediction/bench/garment_errors.h"
+#include "test_util.h"
+
+namespace {
+
+using gp::MatrixX3fR;
+
+/// T frames of n vertices on a line along x, 1 cm apart.
+std::vector<MatrixX3fR> lineFrames(int T, int n) {
+  MatrixX3fR X = MatrixX3fR::Zero(n, 3);
+  for (int i = 0; i < n; ++i) X(i, 0) = 0.01f * i;
+  return std::vector<MatrixX3fR>(T, X);
+}
+
+}  // namespace
+
+TEST(GarmentErrors, ScoresFromTheFirstMotionFrameWithTheFramesAligned) {
+  // pred[t] is truth[1 + t] moved 3 mm in y, except the pre-roll's frames (t < skip: 100 mm off, not scored) and
+  // one vertex of one scored frame, 23 mm off. Fails if the pre-roll is scored, the frames are misaligned
+  // (pred[t] against truth[t]), the mean is taken over frames rather than vertices, or the p99 is the max.
+  const int T = 60, n = 200;
+  const size_t first = 1, skip = 10;
+  std::vector<MatrixX3fR> truth = lineFrames(T + 1, n);
+  for (int t = 0; t <= T; ++t) truth[t].col(2).setConstant(0.5f * t);  // each frame elsewhere: alignment matters
+  std::vector<MatrixX3fR> pred(truth.begin() + 1, truth.end());
+  for (int t = 0; t < T; ++t) pred[t].col(1).array() += t < static_cast<int>(skip) ? 0.1f : 0.003f;
+  pred[30](7, 1) += 0.02f;
+  const gp::GarmentErrors e = gp::garmentErrors(pred, truth, first, skip);
+  const double scored = (T - skip) * n;
+  EXPECT_NEAR(e.mean_mm, 3.0 + 20.0 / scored, 1e-3);
+  EXPECT_NEAR(e.p99_mm, 3.0, 1e-3);
+  EXPECT_NEAR(e.max_mm, 23.0, 1e-3);
+  EXPECT_NEAR(e.worst_frame_mm, 3.0 + 20.0 / n, 1e-3);
+  EXPECT_NEAR(e.last_tenth_mm, 3.0, 1e-3);
+  EXPECT_EQ(e.high_mm, 0.0) << "no labels";
+  // High-region labels: the 23 mm vertex and one other, the rest low.
+  std::vector<gp::Region> labels(n, gp::Region::kLow);
+  labels[7] = labels[8] = gp::Region::kHigh;
+  EXPECT_NEAR(gp::garmentErrors(pred, truth, first, skip, labels).high_mm, 3.0 + 20.0 / (2 * (T - skip)), 1e-3);
+}
+
+TEST(GarmentErrors, StrainErrorIsTheMeanDifferenceOfEdgeStrainAgainstTheRestLengths) {
+  // A strip of triangles; the truth at rest, the prediction stretched 10 % along x: the edges along x are 10 % off,
+  // the diagonals about half that, those across y not at all. Fails if the strain is taken against the truth's
+  // lengths rather than the rest mesh's, or if scored frames before skip count.
+  gp::TriangleMesh mesh;
+  const int cols = 6;
+  mesh.V.resize(2 * cols, 3);
+  for (int i = 0; i < cols; ++i) {
+    mesh.V.row(2 * i) << 0.01 * i, 0.0, 0.0;
+    mesh.V.row(2 * i + 1) << 0.01 * i, 0.01, 0.0;
+  }
+  mesh.F.resize(2 * (cols - 1), 3);
+  for (int i = 0; i + 1 < cols; ++i) {
+    mesh.F.row(2 * i) << 2 * i, 2 * i + 2, 2 * i + 1;
+    mesh.F.row(2 * i + 1) << 2 * i + 1, 2 * i + 2, 2 * i + 3;
+  }
+  const MatrixX3fR rest = mesh.V.cast<float>();
+  MatrixX3fR stretched = rest;
+  stretched.col(0) *= 1.1f;
+  const std::vector<MatrixX3fR> truth(21, rest);
+  std::vector<MatrixX3fR> pred(20, stretched);
+  EXPECT_NEAR(gp::strainErrorPct(std::vector<MatrixX3fR>(20, rest), truth, 1, 0, mesh), 0.0, 1e-9);
+  // The expected figure, edge by edge.
+  double sum = 0;
+  int edges = 0;
+  for (int f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      if (a > b) continue;
+      const double l = (mesh.V.row(a) - mesh.V.row(b)).norm();
+      sum += std::abs((stretched.row(a) - stretched.row(b)).norm() / l - 1.0);
+      ++edges;
+    }
+  }
+  const double pct = gp::strainErrorPct(pred, truth, 1, 0, mesh);
+  EXPECT_NEAR(pct, 100.0 * sum / edges, 1e-4);
+  EXPECT_GT(pct, 4.0);
+  for (int t = 0; t < 10; ++t) pred[t] = rest;  // the pre-roll's frames (every 5th is read) are not scored
+  EXPECT_NEAR(gp::strainErrorPct(pred, truth, 1, 10, mesh), pct, 1e-9);
+}
+
+TEST(GarmentErrors, PenetrationCountsTheVerticesInsideTheBodyAndTheirDepth) {
+  // The mannequin in its rest pose; half the vertices at its pelvis (inside the hips), half 2 m away. Fails if the
+  // share is not of vertices, the depth sign is wrong, or frames before skip are read.
+  gp::SmplBody body(gp_test::mannequin());
+  const int T = 20, n = 100;
+  const Eigen::Vector3d pelvis = body.restJoints().row(0).transpose();
+  MatrixX3fR X(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = i < n / 2 ? pelvis : pelvis + Eigen::Vector3d(2.0, 0.0, 0.0);
+    X.row(i) = p.transpose().cast<float>();
+  }
+  std::vector<MatrixX3fR> pred(T, X);
+  for (int t = 0; t < 5; ++t) pred[t].setZero();  // not scored
+  const std::vector<gp::SmplPose> poses(T + 1);
+  gp::GarmentErrors e;
+  gp::addPenetration(pred, poses, 1, 5, body, e);
+  EXPECT_NEAR(e.inside_pct, 50.0, 1e-9);
+  EXPECT_GT(e.inside_depth_mm, 20.0) << "the pelvis is deep inside the hips";
+  gp::GarmentErrors none;
+  gp::addPenetration(std::vector<MatrixX3fR>(T, MatrixX3fR::Constant(n, 3, 5.0f)), poses, 1, 0, body, none);
+  EXPECT_EQ(none.inside_pct, 0.0);
+  EXPECT_EQ(none.inside_depth_mm, 0.0);
+}
