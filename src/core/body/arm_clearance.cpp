@@ -95,6 +95,18 @@ SmplPose turnedJoint(const SmplPose& pose, const Skeleton& skeleton, const BodyM
   out.pose_rad.segment<3>(3 * j) = matrixToAxisAngle(parent.transpose() * turn * parent * local);
   return out;
 }
+/// The least angle in [0, max_rad] (to the bisection's resolution) at which gapOf(angle) >= clearance_m, the gap
+/// growing with the angle; max_rad if none.
+template <class GapOf>
+double leastOpening(const GapOf& gapOf, double clearance_m, double max_rad, int bisection_steps) {
+  double lo = 0.0, hi = max_rad;
+  if (gapOf(hi) < clearance_m) return hi;
+  for (int s = 0; s < bisection_steps; ++s) {
+    const double mid = 0.5 * (lo + hi);
+    (gapOf(mid) >= clearance_m ? hi : lo) = mid;
+  }
+  return hi;
+}
 }  // namespace
 
 double armTrunkGap(const SmplBody& body, const SmplPose& pose, int side, double clearance_m) {
@@ -127,18 +139,9 @@ SmplPose separateArms(const SmplBody& body, const SmplPose& pose, const ArmClear
     auto gapOf = [&](double angle) {
       return gap(body.skeleton(turnedJoint(out, skeleton, body.model(), kShoulder[side], k, angle)));
     };
-    double lo = 0.0, hi = config.max_angle_rad;
-    if (gapOf(hi) < config.clearance_m) {
-      lo = hi;
-    } else {
-      for (int s = 0; s < config.bisection_steps; ++s) {
-        const double mid = 0.5 * (lo + hi);
-        (gapOf(mid) >= config.clearance_m ? hi : lo) = mid;
-      }
-      lo = hi;
-    }
-    out = turnedJoint(out, skeleton, body.model(), kShoulder[side], k, lo);
-    if (opened_rad) (*opened_rad)[side] = lo;
+    const double angle = leastOpening(gapOf, config.clearance_m, config.max_angle_rad, config.bisection_steps);
+    out = turnedJoint(out, skeleton, body.model(), kShoulder[side], k, angle);
+    if (opened_rad) (*opened_rad)[side] = angle;
   }
   return out;
 }
@@ -176,18 +179,9 @@ SmplPose separateLegs(const SmplBody& body, const SmplPose& pose, const LegClear
     return gapAt(body, primitives, body.skeleton(opened(angle)), pair, rest_gaps, config.clearance_m);
   };
   if (gapOf(0.0) >= config.clearance_m) return pose;
-  double lo = 0.0, hi = config.max_angle_rad;
-  if (gapOf(hi) < config.clearance_m) {
-    lo = hi;
-  } else {
-    for (int s = 0; s < config.bisection_steps; ++s) {
-      const double mid = 0.5 * (lo + hi);
-      (gapOf(mid) >= config.clearance_m ? hi : lo) = mid;
-    }
-    lo = hi;
-  }
-  if (opened_rad) *opened_rad = lo;
-  return opened(lo);
+  const double angle = leastOpening(gapOf, config.clearance_m, config.max_angle_rad, config.bisection_steps);
+  if (opened_rad) *opened_rad = angle;
+  return opened(angle);
 }
 
 }  // namespace gp
