@@ -108,6 +108,7 @@ add_library(garment_prediction_core
   src/core/body/smpl_pose.cpp
   src/core/body/sparse_weights.cpp
   src/core/mesh/triangle_mesh.cpp
+  src/core/physics/scene_run.cpp
   src/core/learn/dataset/garment_dataset.cpp
   src/core/learn/dataset/gcn_dataset.cpp
   src/core/learn/gcn/gcn_features.cpp

@@ -13,6 +13,7 @@
 
 #include "commands.h"
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/physics/scene_run.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/sequence_distance.h"
 #include "garment_prediction/core/util/atomic_file.h"

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/scene_run.h"
 #include "garment_prediction/core/multiprecision/multiprecision_sequence.h"
 
 namespace gp {
@@ -90,16 +91,6 @@ SceneConfig loadDatasetScene(const std::string& dataset_dir, const std::string& 
 /// parameters.
 SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec& spec);
 
-/// Called after every simulated frame with the count done, the scene and the step's time [s]; it may change the
-/// scene's solver quality for the frames after (ClothSolver::setQuality).
-using SimulationCallback = std::function<void(int frames_done, ClothScene& scene, double step_s)>;
-
-/// An empty sequence of `scene` (built from `config`): its metadata and rest mesh, no frames yet.
-ClothSequence emptySequence(const SceneConfig& config, const ClothScene& scene);
-
-/// Runs `config` for `frames` frames and returns the sequence (poses included for garment scenes). Throws
-/// InputError naming the frame if the simulation blows up.
-ClothSequence simulateScene(const SceneConfig& config, int frames, const SimulationCallback& on_frame = {});
 
 /// The division of a garment from its training sequences: P frames drawn evenly from them all (from each one's
 /// first_motion_frame; skip_frames for a file made before the marker), the
