@@ -22,6 +22,7 @@
 #include "garment_prediction/core/body/smpl_body.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/physics/sequence_distance.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "test_util.h"
 
 namespace {
@@ -383,6 +384,43 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
   EXPECT_EQ(wrong_sign, 0);
   EXPECT_LT(diff[diff.size() / 2], 0.001);
   EXPECT_THROW(gp::MeshBodyCollider({body.restVertices(), model->faces}, gp::SparseWeights()), gp::InputError);
+}
+
+TEST(PrimitiveBodyCollider, TheTemplateMeshLiesOnItsPrimitives) {
+  // The body rviz shows (the mannequin's mesh) and the body the cloth meets (its round cones) at rest: on the
+  // template every mesh vertex within 2.5 mm of the cones' surface (fails if the collider's blend or candidate
+  // choice drifts from the mesh's union). Printed, not asserted: the same on the training plan's shape 0, where the
+  // mesh's shape blend shapes and the cones' shape directions part (docs/physics.md, known limits).
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
+  auto outside = [&](const gp::Betas& betas, double& worst_m, int& over_4mm) {
+    gp::SmplBody body(model);
+    body.setShape(betas);
+    gp::SmplPose pose;
+    pose.betas = betas;
+    const gp::Skeleton skeleton = body.skeleton(pose);
+    gp::MatrixX3dR V;
+    body.posedVertices(pose, skeleton, V);
+    gp::PrimitiveBodyCollider cones(gp::shapedPrimitives(model->primitives, betas), gp::MannequinConfig().blend_m);
+    cones.setPose(skeleton.skinning);
+    cones.selectCandidates(V, 0.05);
+    worst_m = 0.0;
+    over_4mm = 0;
+    for (int i = 0; i < V.rows(); ++i) {
+      gp::BodyContact c;
+      ASSERT_TRUE(cones.query(i, V.row(i).transpose(), c)) << "vertex " << i;
+      worst_m = std::max(worst_m, std::abs(c.distance_m));
+      over_4mm += c.distance_m > 0.004;
+    }
+  };
+  double worst = 0.0;
+  int over = 0;
+  outside(gp::Betas::Zero(), worst, over);
+  EXPECT_LT(worst, 0.0025);
+  EXPECT_EQ(over, 0);
+  const gp::Betas shape0 = gp::datasetBodyShape(0);
+  outside(shape0, worst, over);
+  std::printf("mannequin mesh against its cones on the plan's shape 0: %d of %ld vertices more than 4 mm outside, "
+              "at most %.1f mm off\n", over, static_cast<long>(model->v_template.rows()), 1e3 * worst);
 }
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
