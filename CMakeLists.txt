@@ -56,6 +56,7 @@ add_library(garment_prediction_core
   src/core/physics/cloth_quality.cpp
   src/core/physics/cloth_scene.cpp
   src/core/physics/cloth_sequence.cpp
+  src/core/physics/layered_grading.cpp
   src/core/physics/sequence_distance.cpp
   src/core/physics/cloth_solver.cpp
   src/core/physics/solver_config.cpp
@@ -70,6 +71,7 @@ add_library(garment_prediction_core
   src/core/physics/solver/self_contacts.cpp
   src/core/physics/solver/vbd_method.cpp
   src/core/physics/solver/xpbd_method.cpp
+  src/core/mesh/vertex_smoothing.cpp
   src/core/mesh/closest_point.cpp
   src/core/mesh/curvature.cpp
   src/core/multiprecision/deformation_degree.cpp

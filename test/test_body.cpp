@@ -187,6 +187,30 @@ TEST(Mannequin, RegressorReproducesJointsAndFollowsShape) {
   EXPECT_NEAR(V.col(1).maxCoeff() - V.col(1).minCoeff(), s * (V0.col(1).maxCoeff() - V0.col(1).minCoeff()), 1e-9);
 }
 
+TEST(Mannequin, RegressedJointsMoveWithEveryShapeAsTheConesAtThemDo) {
+  // A cone that starts at a joint is posed about that joint: for every shape coefficient the regressed joint must land
+  // where the cone's own shape direction puts its end, or the posed cones part at the joints. Fails on a regressor
+  // that only reproduces the template's joints (the model shipped before this test: 1.5 mm apart).
+  gp::SmplBody body(gp_test::mannequin());
+  const auto J0 = gp::mannequinRestJoints();
+  const std::vector<gp::BodyPrimitive>& cones = body.model().primitives;
+  int compared = 0;
+  for (int k = 0; k < 8; ++k) {
+    gp::Betas betas = gp::Betas::Zero();
+    betas[k] = 1.0;
+    body.setShape(betas);
+    const std::vector<gp::BodyPrimitive> shaped = gp::shapedPrimitives(cones, betas);
+    for (size_t c = 0; c < cones.size(); ++c) {
+      const int j = cones[c].joint;
+      if ((cones[c].a_m - J0.row(j).transpose()).norm() > 1e-12) continue;
+      ++compared;
+      EXPECT_LT((shaped[c].a_m - body.restJoints().row(j).transpose()).norm(), 1e-9)
+          << "beta" << k << ", " << gp::smplJointNames()[j];
+    }
+  }
+  EXPECT_GE(compared, 8 * 12);
+}
+
 TEST(Mannequin, GirthCoefficientThickensTheBody) {
   gp::SmplBody body(gp_test::mannequin());
   const auto& V0 = body.model().v_template;

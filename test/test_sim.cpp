@@ -386,13 +386,21 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
   EXPECT_THROW(gp::MeshBodyCollider({body.restVertices(), model->faces}, gp::SparseWeights()), gp::InputError);
 }
 
-TEST(PrimitiveBodyCollider, TheTemplateMeshLiesOnItsPrimitives) {
-  // The body rviz shows (the mannequin's mesh) and the body the cloth meets (its round cones) at rest: on the
-  // template every mesh vertex within 2.5 mm of the cones' surface (fails if the collider's blend or candidate
-  // choice drifts from the mesh's union). Printed, not asserted: the same on the training plan's shape 0, where the
-  // mesh's shape blend shapes and the cones' shape directions part (docs/physics.md, known limits).
+TEST(PrimitiveBodyCollider, TheShapedMeshLiesOnItsShapedPrimitives) {
+  // The body rviz shows (the mannequin's mesh) and the body the cloth meets (its round cones), shaped alike: on the
+  // template, the training plan's two shapes and every used beta at -1.5 and +1.5, few mesh vertices more than 4 mm
+  // outside the shaped cones (where cloth on the cones would show the mesh through it) and no face turned over on
+  // the plan's shapes. Fails on blend shapes that are not fitted to the cones (the positional and radial fields
+  // alone: 336 vertices over 4 mm on shape 0, up to 13.7 mm at the head and shoulders), on an unsmoothed fit (19
+  // faces turned over at the crotch on shape 0) and on a collider whose blend or candidate choice drifts from the
+  // mesh's union.
   auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
-  auto outside = [&](const gp::Betas& betas, double& worst_m, int& over_4mm) {
+  const gp::MatrixX3dR& T = model->v_template;
+  auto faceNormal = [](const gp::MatrixX3dR& V, const Eigen::Vector3i& f) {
+    const Eigen::Vector3d a = V.row(f[0]), b = V.row(f[1]), c = V.row(f[2]);
+    return Eigen::Vector3d((b - a).cross(c - a));
+  };
+  auto check = [&](const gp::Betas& betas, const std::string& name, int max_over_4mm, int max_flipped) {
     gp::SmplBody body(model);
     body.setShape(betas);
     gp::SmplPose pose;
@@ -403,24 +411,39 @@ TEST(PrimitiveBodyCollider, TheTemplateMeshLiesOnItsPrimitives) {
     gp::PrimitiveBodyCollider cones(gp::shapedPrimitives(model->primitives, betas), gp::MannequinConfig().blend_m);
     cones.setPose(skeleton.skinning);
     cones.selectCandidates(V, 0.05);
-    worst_m = 0.0;
-    over_4mm = 0;
+    double outside_m = 0.0, inside_m = 0.0;
+    int over_4mm = 0;
     for (int i = 0; i < V.rows(); ++i) {
       gp::BodyContact c;
-      ASSERT_TRUE(cones.query(i, V.row(i).transpose(), c)) << "vertex " << i;
-      worst_m = std::max(worst_m, std::abs(c.distance_m));
+      ASSERT_TRUE(cones.query(i, V.row(i).transpose(), c)) << name << ", vertex " << i;
+      outside_m = std::max(outside_m, c.distance_m);
+      inside_m = std::max(inside_m, -c.distance_m);
       over_4mm += c.distance_m > 0.004;
     }
+    int flipped = 0;
+    for (int f = 0; f < model->faces.rows(); ++f) {
+      const Eigen::Vector3i face = model->faces.row(f);
+      flipped += faceNormal(V, face).dot(faceNormal(T, face)) <= 0.0;
+    }
+    std::printf("mannequin mesh on its cones, %s: %d vertices more than 4 mm outside, at most %.1f mm outside and "
+                "%.1f mm inside, %d faces turned over\n", name.c_str(), over_4mm, 1e3 * outside_m, 1e3 * inside_m,
+                flipped);
+    EXPECT_LE(over_4mm, max_over_4mm) << name;
+    EXPECT_LT(outside_m, 0.02) << name;
+    EXPECT_LT(inside_m, 0.025) << name;
+    EXPECT_LE(flipped, max_flipped) << name;
   };
-  double worst = 0.0;
-  int over = 0;
-  outside(gp::Betas::Zero(), worst, over);
-  EXPECT_LT(worst, 0.0025);
-  EXPECT_EQ(over, 0);
-  const gp::Betas shape0 = gp::datasetBodyShape(0);
-  outside(shape0, worst, over);
-  std::printf("mannequin mesh against its cones on the plan's shape 0: %d of %ld vertices more than 4 mm outside, "
-              "at most %.1f mm off\n", over, static_cast<long>(model->v_template.rows()), 1e3 * worst);
+  check(gp::Betas::Zero(), "template", 0, 0);
+  check(gp::datasetBodyShape(0), "plan shape 0", 15, 0);
+  check(gp::datasetBodyShape(1), "plan shape 1", 15, 0);
+  for (int k = 0; k < 8; ++k) {
+    for (const double beta : {-1.5, 1.5}) {
+      gp::Betas b = gp::Betas::Zero();
+      b[k] = beta;
+      // At these extremes the thighs' overlap at the crotch moves too far for a linear blend shape.
+      check(b, "beta" + std::to_string(k) + (beta < 0 ? " -1.5" : " +1.5"), 30, 12);
+    }
+  }
 }
 
 TEST(ClothScene, GarmentStaysFiniteAndBoundedThroughTenThousandFramesOfCmuWalk) {
@@ -759,8 +782,10 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
   // The coarse shirt on CMU 01_01 with 100 plain sweeps per substep (no coarse level, no acceleration): the largest
   // move in the last sweep, a frame's residual, must have died out. Fails if a vertex's local step linearises the
   // contact penalty on the side of its plane it is on (the free step then takes it inside, the in-contact step back
-  // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces. (With friction taking the
-  // penetration's current force it cycled: 0.52 against 0.03 mm; the lagged force removed most of that.)
+  // towards the plane): median over the 30 frames 0.057 mm so, 0.026 mm solved by pieces when this test was written;
+  // 0.038 and 0.047 mm today on two body models whose joints differ by 1e-12 m (the figure is that chaotic, so the
+  // bound sits between it and the wrong linearisation's). (With friction taking the penetration's current force it
+  // cycled: 0.52 against 0.03 mm; the lagged force removed most of that.)
   gp::SceneConfig config = heldVbdShirtScene(4, 100);
   config.solver.vbd.coarse_correction = false;
   config.solver.vbd.chebyshev_rho = 0.0;
@@ -772,5 +797,6 @@ TEST(ClothScene, VbdSweepsOnAGarmentConvergeInsteadOfCyclingAcrossContactPlanes)
     residual_mm.push_back(1e3 * scene.solver().lastStats().residual_m);
   }
   std::nth_element(residual_mm.begin(), residual_mm.begin() + 15, residual_mm.end());
-  EXPECT_LT(residual_mm[15], 0.04) << "median residual [mm]";
+  std::printf("coarse shirt, 100 plain VBD sweeps: median last-sweep residual %.3f mm\n", residual_mm[15]);
+  EXPECT_LT(residual_mm[15], 0.052) << "median residual [mm]";
 }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -19,10 +20,13 @@
 #include "garment_prediction/core/physics/cloth_quality.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
+#include "garment_prediction/core/physics/layered_grading.h"
+#include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/physics/self_contact.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/h5_io.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "test_util.h"
 
 namespace {
@@ -250,6 +254,65 @@ TEST(ClothScene, FitsTheGarmentToTheBodyItIsSimulatedOn) {
   }
   EXPECT_LT(inside[0], 20);
   EXPECT_GT(inside[1], 200);
+}
+
+/// Two 20 cm sheets (11 x 11 vertices) in planes z = 0 and z = 1 cm, as one mesh: the lower's vertices first.
+gp::TriangleMesh twoSheets() {
+  const gp::TriangleMesh a = gp::makeGrid(11, 11, 0.2, 0.2, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                          Eigen::Vector3d::UnitY());
+  gp::TriangleMesh m;
+  m.V.resize(2 * a.V.rows(), 3);
+  m.F.resize(2 * a.F.rows(), 3);
+  m.V << a.V, a.V.rowwise() + Eigen::RowVector3d(0.0, 0.0, 0.01);
+  m.F << a.F, a.F.array() + static_cast<int>(a.V.rows());
+  return m;
+}
+
+TEST(LayeredGrading, ALayerMovedThroughAnotherStopsBesideIt) {
+  // The upper sheet's far half moved 2 cm down (through the lower), the lower kept: moved straight, they cross; graded
+  // in steps each stays on its side (fails if a pair's side is taken where it ends, or if nothing is projected), and
+  // the upper's near half, which meets nothing, goes where it was sent.
+  const gp::TriangleMesh from = twoSheets();
+  const int n = static_cast<int>(from.V.rows()) / 2;
+  gp::MatrixX3dR to = from.V;
+  for (int i = n; i < 2 * n; ++i) to(i, 2) -= 0.02 * std::clamp((from.V(i, 0) - 0.05) / 0.1, 0.0, 1.0);
+  ASSERT_GT(gp::countSelfIntersections(to, from.F), 0);
+  gp::LayeredGradingConfig config;
+  config.smoothing_iterations = 0;
+  const gp::MatrixX3dR X = gp::gradeWithoutCrossing(from.V, to, from.F, config);
+  EXPECT_EQ(gp::countSelfIntersections(X, from.F), 0);
+  for (int i = n; i < 2 * n; ++i) {
+    // Above the lower sheet (which it pushed down by as much as it was held up) by the thickness, within the
+    // projection's tolerance.
+    EXPECT_GT(X(i, 2) - X(i - n, 2), 0.0029) << "vertex " << i;
+    if (from.V(i, 0) < 0.04) EXPECT_EQ(X.row(i), to.row(i)) << "vertex " << i;
+  }
+}
+
+TEST(LayeredGrading, NothingMovedIsNothingChangedAndBadInputIsRefused) {
+  const gp::TriangleMesh from = twoSheets();
+  EXPECT_TRUE(gp::gradeWithoutCrossing(from.V, from.V, from.F) == from.V);
+  // A uniform move keeps the layers' gap: nothing is projected, and the smoothing leaves a uniform field.
+  const gp::MatrixX3dR shifted = from.V.rowwise() + Eigen::RowVector3d(0.01, -0.02, 0.03);
+  EXPECT_LT((gp::gradeWithoutCrossing(from.V, shifted, from.F) - shifted).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_THROW(gp::gradeWithoutCrossing(from.V, from.V.topRows(5), from.F), gp::InputError);
+  gp::MatrixX3dR nan = from.V;
+  nan(3, 1) = std::nan("");
+  EXPECT_THROW(gp::gradeWithoutCrossing(from.V, nan, from.F), gp::InputError);
+  gp::LayeredGradingConfig bad;
+  bad.steps = 0;
+  EXPECT_THROW(gp::gradeWithoutCrossing(from.V, shifted, from.F, bad), gp::InputError);
+}
+
+TEST(ClothScene, GradedTrousersDoNotCrossThemselvesOnNarrowerHips) {
+  // The trousers' legs touch at the midline down to the knees; the plan's shape 0 brings its legs 3 cm closer. Graded
+  // vertex by vertex the two legs' inner sides pass through each other and the crotch folds (218 self-intersecting
+  // face pairs, 76 faces turned over): the rest garment must come out as the template does, free of crossings.
+  gp::SceneConfig c = gp::loadScene(gp_test::sourcePath("config/scenes/trousers.yaml"), gp_test::sourcePath(""));
+  c.betas = gp::datasetBodyShape(0);
+  c.motion = "procedural:walk";
+  const gp::ClothScene scene(c);
+  EXPECT_EQ(gp::countSelfIntersections(scene.restMesh().V, scene.restMesh().F), 0);
 }
 
 }  // namespace

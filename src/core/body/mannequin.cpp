@@ -1,11 +1,13 @@
 #include "garment_prediction/core/body/mannequin.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Dense>
 
 #include "garment_prediction/core/mesh/mesh_processing.h"
+#include "garment_prediction/core/mesh/vertex_smoothing.h"
 #include "garment_prediction/core/body/sparse_weights.h"
 
 namespace gp {
@@ -96,6 +98,130 @@ Eigen::VectorXd primitiveAffinity(const std::vector<BodyPrimitive>& prims, const
   const double sum = a.sum();
   if (sum > 0) a /= sum;
   return a;
+}
+
+Vec3 unionNormal(const std::vector<BodyPrimitive>& prims, double blend_m, const Vec3& p) {
+  constexpr double kH = 1e-6;
+  Vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    Vec3 e = Vec3::Zero();
+    e[a] = kH;
+    g[a] = unionDistance(prims, p + e, blend_m) - unionDistance(prims, p - e, blend_m);
+  }
+  return g.normalized();
+}
+
+/// Where the template's vertex v lands on the shaped primitives: the guess moved along v's normal n (the nearest
+/// root, so a vertex never jumps to another part) until it is as far from the shaped surface as v is from the
+/// template's, the mesh's own offset kept.
+Vec3 ontoShapedSurface(const std::vector<BodyPrimitive>& shaped, double blend_m, double offset_m, const Vec3& guess,
+                       const Vec3& n) {
+  auto f = [&](double t) { return unionDistance(shaped, guess + t * n, blend_m) - offset_m; };
+  const double f0 = f(0.0);
+  if (f0 == 0.0) return guess;
+  constexpr double kStep = 5e-4, kReach = 0.05;
+  for (double t = kStep; t <= kReach; t += kStep) {
+    for (const double sign : {1.0, -1.0}) {
+      double lo = sign * (t - kStep), hi = sign * t;
+      if ((f(hi) > 0) == (f0 > 0)) continue;
+      double flo = f(lo);
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const double fm = f(mid);
+        if ((fm > 0) == (flo > 0)) {
+          lo = mid;
+          flo = fm;
+        } else {
+          hi = mid;
+        }
+      }
+      return guess + 0.5 * (lo + hi) * n;
+    }
+  }
+  // In a crease (armpit, crotch) the normal can miss the moved surface: then the nearest point of it.
+  Vec3 p = guess;
+  for (int it = 0; it < 20; ++it) {
+    const double d = unionDistance(shaped, p, blend_m) - offset_m;
+    if (std::abs(d) < 1e-7) break;
+    p -= d * unionNormal(shaped, blend_m, p);
+  }
+  return p;
+}
+
+/// Replaces each guessed blend shape (the positional and radial fields) by the least-squares line through the
+/// guess put onto the primitives shaped by that beta alone at +-0.5, +-1 and +-1.5, so the shaped mesh stays on the
+/// shaped cones over the range of shapes used, not only at one of them. The correction to the guess is smoothed
+/// over two rings: in the creases (crotch, armpits) neighbours land on different parts, and unsmoothed their faces
+/// turn over.
+void fitShapeDirsToPrimitives(BodyModel& m, double blend_m) {
+  const int V = static_cast<int>(m.v_template.rows());
+  const std::array<double, 6> samples = {-1.5, -1.0, -0.5, 0.5, 1.0, 1.5};
+  // Height, leg length and arm length move the cones by a piecewise affine map that the mesh's field already is;
+  // girth, torso girth, shoulders, hips and head grow radii or bend space across a cone, and are fitted.
+  for (const int k : {1, 2, 5, 6, 7}) {
+    std::array<std::vector<BodyPrimitive>, samples.size()> shaped;
+    for (size_t s = 0; s < samples.size(); ++s) {
+      Eigen::Matrix<double, kNumBetas, 1> betas = Eigen::Matrix<double, kNumBetas, 1>::Zero();
+      betas[k] = samples[s];
+      shaped[s] = shapedPrimitives(m.primitives, betas);
+    }
+    MatrixX3dR correction(V, 3);
+    for (int i = 0; i < V; ++i) {
+      const Vec3 v = m.v_template.row(i).transpose();
+      const Vec3 dir = m.shapedirs.block<3, 1>(3 * i, k);
+      const double offset = unionDistance(m.primitives, v, blend_m);
+      const Vec3 n = unionNormal(m.primitives, blend_m, v);
+      Vec3 fit = Vec3::Zero();
+      double norm = 0.0;
+      for (size_t s = 0; s < samples.size(); ++s) {
+        fit += samples[s] * (ontoShapedSurface(shaped[s], blend_m, offset, v + samples[s] * dir, n) - v);
+        norm += samples[s] * samples[s];
+      }
+      correction.row(i) = (fit / norm - dir).transpose();
+    }
+    correction = smoothedOverEdges(correction, m.faces, 2);
+    for (int i = 0; i < V; ++i) m.shapedirs.block<3, 1>(3 * i, k) += correction.row(i).transpose();
+  }
+}
+
+/// For each joint, the affine combination of a band of nearby vertices closest to uniform that reproduces the joint
+/// exactly and moves it with each shape coefficient exactly as the primitives' fields move it (so regressed joints
+/// follow any affine change of the mesh, and the cones posed about them stay where their shape put them).
+Eigen::MatrixXd jointRegressor(const BodyModel& m, const Eigen::Matrix<double, kNumJoints, 3, Eigen::RowMajor>& J) {
+  const int V = static_cast<int>(m.v_template.rows());
+  const Landmarks l = landmarks(J);
+  std::vector<int> betas;
+  for (int k = 0; k < kNumBetas; ++k) {
+    if (!m.shapedirs.col(k).isZero()) betas.push_back(k);
+  }
+  const int rows = 4 + 3 * static_cast<int>(betas.size());
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(kNumJoints, V);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Vec3 c = J.row(j).transpose();
+    Eigen::VectorXd dist(V);
+    for (int i = 0; i < V; ++i) dist[i] = (m.v_template.row(i).transpose() - c).norm();
+    const double nearest = dist.minCoeff();
+    std::vector<int> band;
+    for (double radius = 1.25 * nearest; static_cast<int>(band.size()) < 2 * rows; radius *= 1.15) {
+      band.clear();
+      for (int i = 0; i < V; ++i) {
+        if (dist[i] <= radius && (jointSide(j) == 0 || jointSide(j) * m.v_template(i, 0) > 0)) band.push_back(i);
+      }
+    }
+    const int n = static_cast<int>(band.size());
+    Eigen::MatrixXd A(rows, n);
+    Eigen::VectorXd b(rows);
+    b.head<4>() << c, 1.0;
+    for (int k = 0; k < n; ++k) A.col(k).head<4>() << m.v_template.row(band[k]).transpose(), 1.0;
+    for (size_t s = 0; s < betas.size(); ++s) {
+      b.segment<3>(4 + 3 * s) = positionalShapeDir(l, c, betas[s]);
+      for (int k = 0; k < n; ++k) A.col(k).segment<3>(4 + 3 * s) = m.shapedirs.block<3, 1>(3 * band[k], betas[s]);
+    }
+    const Eigen::VectorXd u = Eigen::VectorXd::Constant(n, 1.0 / n);
+    const Eigen::VectorXd w = u + A.completeOrthogonalDecomposition().solve(b - A * u);
+    for (int k = 0; k < n; ++k) R(j, band[k]) = w[k];
+  }
+  return R;
 }
 
 void addCone(std::vector<BodyPrimitive>& out, int joint, BodyRegion region, const Vec3& a, const Vec3& b, double ra,
@@ -208,7 +334,6 @@ std::vector<BodyPrimitive> mannequinPrimitives() {
 }
 
 BodyModel buildMannequin(const MannequinConfig& config) {
-  const auto J = mannequinRestJoints();
   const std::vector<BodyPrimitive> prims = mannequinPrimitives();
   const ImplicitFunction sdf = [&](const Vec3& x) { return unionDistance(prims, x, config.blend_m); };
 
@@ -217,7 +342,12 @@ BodyModel buildMannequin(const MannequinConfig& config) {
   const double edge = edgeLengthForVertexCount(approx_area_m2, config.target_vertices);
   TriangleMesh surface = meshImplicitSurface(sdf, Vec3(0.0, 0.0, 0.01), 1.6, 0.6 * edge, 0.002);
   surface = remeshIsotropic(surface, edgeLengthForVertexCount(surfaceArea(surface), config.target_vertices), 5);
+  return buildMannequinOn(surface, config);
+}
 
+BodyModel buildMannequinOn(const TriangleMesh& surface, const MannequinConfig& config) {
+  const auto J = mannequinRestJoints();
+  const std::vector<BodyPrimitive> prims = mannequinPrimitives();
   BodyModel m;
   m.v_template = surface.V;
   m.faces = surface.F;
@@ -243,36 +373,14 @@ BodyModel buildMannequin(const MannequinConfig& config) {
     m.shapedirs.block<3, 1>(3 * i, 1) += 0.12 * radial_all;
     m.shapedirs.block<3, 1>(3 * i, 2) += 0.12 * radial_torso;
   }
+  fitShapeDirsToPrimitives(m, config.blend_m);
   const SparseWeights sparse = sparsifyWeights(m.weights);
   m.weights.setZero();
   for (int i = 0; i < V; ++i) {
     for (int k = 0; k < kMaxInfluences; ++k) m.weights(i, sparse.joint(i, k)) += sparse.weight(i, k);
   }
 
-  // Joint regressor: for each joint, the affine combination of a band of nearby vertices closest to uniform
-  // that reproduces the joint exactly (so regressed joints follow any affine change of the mesh exactly).
-  m.j_regressor.setZero(kNumJoints, V);
-  for (int j = 0; j < kNumJoints; ++j) {
-    const Vec3 c = J.row(j).transpose();
-    Eigen::VectorXd dist(V);
-    for (int i = 0; i < V; ++i) dist[i] = (surface.V.row(i).transpose() - c).norm();
-    const double nearest = dist.minCoeff();
-    std::vector<int> band;
-    for (double radius = 1.25 * nearest; band.size() < 16; radius *= 1.15) {
-      band.clear();
-      for (int i = 0; i < V; ++i) {
-        if (dist[i] <= radius && (jointSide(j) == 0 || jointSide(j) * surface.V(i, 0) > 0)) band.push_back(i);
-      }
-    }
-    const int n = static_cast<int>(band.size());
-    Eigen::MatrixXd A(4, n);
-    for (int k = 0; k < n; ++k) A.col(k) << surface.V.row(band[k]).transpose(), 1.0;
-    const Eigen::VectorXd u = Eigen::VectorXd::Constant(n, 1.0 / n);
-    Eigen::Vector4d b;
-    b << c, 1.0;
-    const Eigen::VectorXd w = u + A.transpose() * (A * A.transpose()).ldlt().solve(b - A * u);
-    for (int k = 0; k < n; ++k) m.j_regressor(j, band[k]) = w[k];
-  }
+  m.j_regressor = jointRegressor(m, J);
 
   m.posedirs.setZero(3 * V, kPoseFeatureDim);
   m.parents = kSmplParents;

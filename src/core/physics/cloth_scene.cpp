@@ -11,6 +11,7 @@
 
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/solver_config_yaml.h"
+#include "garment_prediction/core/physics/layered_grading.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/file_limits.h"
 #include "garment_prediction/core/util/yaml_file.h"
@@ -324,9 +325,12 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       if (config_.betas) {
         for (SmplPose& p : motion_.frames) p.betas = *config_.betas;
       }
+      MatrixX3dR template_placed;
       if (config_.fit_to_body) {
         body_->setShape(Betas::Zero());
         skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
+        placeGarmentAtRest(motion_.frames.front());
+        template_placed = skinned_.cast<double>();
         body_->setShape(motion_.frames.front().betas);
         skinner_->refreshShape();
       } else {
@@ -338,6 +342,11 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
       // Start in the rest pose at the motion's first root placement: the skinned rest garment.
       placeGarmentAtRest(motion_.frames.front());
       rest_ = TriangleMesh{skinned_.cast<double>(), skinner_->restMesh().F};
+      if (config_.fit_to_body) {
+        LayeredGradingConfig grading;
+        grading.thickness_m = config_.solver.vbd.self_thickness_m;
+        rest_.V = gradeWithoutCrossing(template_placed, rest_.V, rest_.F, grading);
+      }
       solver_ = std::make_unique<ClothSolver>(rest_, material, config_.solver);
       if (config_.pin_band_m > 0) {
         const double top = skinner_->restMesh().V.col(1).maxCoeff();

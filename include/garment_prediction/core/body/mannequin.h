@@ -31,4 +31,12 @@ std::vector<BodyPrimitive> mannequinPrimitives();
 /// process (CGAL's surface mesher breaks ties by memory address, so a second build in one process may differ).
 BodyModel buildMannequin(const MannequinConfig& config = MannequinConfig());
 
+/// The body model on a given mesh of the primitives' surface (within a few mm of it): weights, regressor, blend
+/// shapes and primitives made again without remeshing, so garments and models made on that mesh stay valid (the
+/// mesher's output differs between CGAL versions and machines). The shape blend shapes are fitted to the
+/// primitives: each is the central difference of the vertices, moved by the beta's field at -1 and +1 and put back
+/// at their template distance from the primitives shaped by it, so the mesh rviz shows stays on the body the cloth
+/// meets for any shape (within the blend shapes' linearity).
+BodyModel buildMannequinOn(const TriangleMesh& surface, const MannequinConfig& config = MannequinConfig());
+
 }  // namespace gp
