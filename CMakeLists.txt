@@ -57,6 +57,8 @@ add_library(garment_prediction_core
   src/core/physics/cloth_scene.cpp
   src/core/physics/cloth_sequence.cpp
   src/core/physics/layered_grading.cpp
+  src/core/physics/edge_face_crossings.cpp
+  src/core/physics/contour_untangling.cpp
   src/core/physics/sequence_distance.cpp
   src/core/physics/cloth_solver.cpp
   src/core/physics/solver_config.cpp

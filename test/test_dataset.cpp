@@ -162,6 +162,8 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   vbd.vbd.hold_pinched = !shipped.solver.vbd.hold_pinched;
   vbd.vbd.coarse_correction = !shipped.solver.vbd.coarse_correction;
   vbd.vbd.hold_release_stretch = shipped.solver.vbd.hold_release_stretch + 0.25;
+  vbd.vbd.untangle_rounds = shipped.solver.vbd.untangle_rounds + 3;
+  vbd.vbd.untangle_step_m = 2.0 * shipped.solver.vbd.untangle_step_m;
   std::ofstream(dir + "/solver.yaml") << gp::solverSettingYaml(vbd);
   const gp::SolverConfig read = gp::loadDatasetScene(dir, scene, GP_SOURCE_DIR).solver;
   EXPECT_EQ(read.method, gp::SolverMethod::kVbd);
@@ -170,6 +172,8 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   EXPECT_EQ(read.vbd.hold_pinched, vbd.vbd.hold_pinched);
   EXPECT_EQ(read.vbd.coarse_correction, vbd.vbd.coarse_correction);
   EXPECT_EQ(read.vbd.hold_release_stretch, vbd.vbd.hold_release_stretch);
+  EXPECT_EQ(read.vbd.untangle_rounds, vbd.vbd.untangle_rounds);
+  EXPECT_EQ(read.vbd.untangle_step_m, vbd.vbd.untangle_step_m);
   EXPECT_EQ(gp::solverSettingYaml(read), gp::solverSettingYaml(vbd));
   auto refused = [&](const std::string& text, const std::string& needle) {
     std::ofstream(dir + "/solver.yaml") << text;
@@ -193,6 +197,8 @@ TEST(GarmentDataset, ItsSolverSettingRoundTripsAndTheGarmentSceneTakesIt) {
   refused("method: vbd\nsubsteps: 0\n", "substeps");
   refused("method: multigrid\n", "multigrid");
   refused("method: vbd\nvbd: {hold_release_stretch: 0.8}\n", "hold_release_stretch");
+  refused("method: vbd\nvbd: {untangle_rounds: -1}\n", "untangle_rounds");
+  refused("method: vbd\nvbd: {untangle_step_m: 0}\n", "untangle_step_m");
   refused("method: vbd\nsweeps: 20\n", "sweeps");
   refused("substeps: [4]\n", "solver.yaml");
   std::filesystem::remove_all(dir);

@@ -21,6 +21,8 @@
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
 #include "garment_prediction/core/physics/layered_grading.h"
+#include "garment_prediction/core/physics/contour_untangling.h"
+#include "garment_prediction/core/physics/edge_face_crossings.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/physics/self_contact.h"
@@ -254,6 +256,87 @@ TEST(ClothScene, FitsTheGarmentToTheBodyItIsSimulatedOn) {
   }
   EXPECT_LT(inside[0], 20);
   EXPECT_GT(inside[1], 200);
+}
+
+/// A 20 cm sheet (n x n vertices) in the plane z = 0 and above it one at z = 5 mm whose centre is dented `dent_m`
+/// down (a bowl of radius 4 cm), as one mesh: the flat sheet's vertices first.
+gp::TriangleMesh dentedPair(int n, double dent_m) {
+  const gp::TriangleMesh a = gp::makeGrid(n, n, 0.2, 0.2, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                          Eigen::Vector3d::UnitY());
+  gp::TriangleMesh m;
+  m.V.resize(2 * a.V.rows(), 3);
+  m.F.resize(2 * a.F.rows(), 3);
+  gp::MatrixX3dR top = a.V;
+  for (int i = 0; i < top.rows(); ++i) {
+    const double r2 = (top.row(i).head<2>() - Eigen::RowVector2d(0.1, 0.1)).squaredNorm();
+    top(i, 2) = 0.005 - dent_m * std::max(0.0, 1.0 - r2 / (0.04 * 0.04));
+  }
+  m.V << a.V, top;
+  m.F << a.F, a.F.array() + static_cast<int>(a.V.rows());
+  return m;
+}
+
+TEST(EdgeFaceCrossings, AreTheFacePairsCgalFindsCrossing) {
+  // Each face pair that CGAL finds intersecting (and sharing no vertex) has an edge of one through the other, and
+  // each crossing found is such a pair: the same set. Fails on a broad phase that misses faces in an edge's cells,
+  // a narrow phase that misses rims, or crossings counted per cell.
+  gp::TriangleMesh m = dentedPair(21, 0.012);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.001, 0.001);
+  for (int i = 0; i < m.V.rows(); ++i) m.V(i, 2) += jitter(rng);
+  gp::EdgeFaceCrossings finder(m.F, static_cast<int>(m.V.rows()));
+  std::set<std::pair<int, int>> ours;
+  for (const gp::EdgeFaceCrossing& c : finder.find(m.V)) {
+    for (const int f : finder.edgeFaces()[c.edge]) {
+      if (f >= 0) ours.insert({std::min(f, c.face), std::max(f, c.face)});
+    }
+  }
+  std::set<std::pair<int, int>> cgal;
+  for (const auto& [f, g] : gp::selfIntersectingFacePairs(m.V, m.F)) {
+    bool shared = false;
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) shared |= m.F(f, a) == m.F(g, b);
+    }
+    if (!shared) cgal.insert({f, g});
+  }
+  ASSERT_GT(cgal.size(), 20u);
+  // A face of the crossing edge that does not itself meet the face (the edge pierces it at its rim) is in ours only.
+  for (const auto& pair : cgal) EXPECT_TRUE(ours.count(pair)) << pair.first << " " << pair.second;
+  int extra = 0;
+  for (const auto& pair : ours) extra += !cgal.count(pair);
+  EXPECT_LE(extra, static_cast<int>(ours.size()) / 10);
+  EXPECT_TRUE(gp::EdgeFaceCrossings(m.F, static_cast<int>(m.V.rows())).find(dentedPair(21, 0.0).V).empty());
+  EXPECT_THROW(finder.find(m.V.topRows(10)), gp::InputError);
+}
+
+TEST(ContourUntangling, LiftsADentBackThroughTheSheetItPassedAndLeavesTheRest) {
+  // The upper sheet's dent has passed 7 mm through the flat one (a closed contour): shortening the contour takes it
+  // back. Fails with the direction's sign turned (the dent goes deeper) or without the normal term (the sheets
+  // slide sideways and stay crossed).
+  gp::TriangleMesh m = dentedPair(21, 0.012);
+  const int n = static_cast<int>(m.V.rows()) / 2;
+  gp::EdgeFaceCrossings finder(m.F, static_cast<int>(m.V.rows()));
+  ASSERT_GT(gp::countSelfIntersections(m.V, m.F), 0);
+  std::vector<char> fixed(m.V.rows(), 0);
+  fixed[0] = fixed[n] = 1;  // two corners, far from the dent
+  gp::UntangleConfig config;
+  config.rounds = 80;
+  gp::MatrixX3dR X = m.V;
+  EXPECT_GT(gp::untangleCrossings(X, finder, config, &fixed), 0);
+  EXPECT_EQ(gp::countSelfIntersections(X, m.F), 0);
+  EXPECT_TRUE(finder.find(X).empty());
+  EXPECT_EQ(X.row(0), m.V.row(0));
+  EXPECT_EQ(X.row(n), m.V.row(n));
+  // The upper sheet's centre is above the flat one again.
+  const int centre = n + 10 * 21 + 10;
+  EXPECT_GT(X(centre, 2), X(centre - n, 2));
+  // Nothing crossing: nothing moved.
+  const gp::TriangleMesh apart = dentedPair(21, 0.003);
+  gp::MatrixX3dR Y = apart.V;
+  EXPECT_EQ(gp::untangleCrossings(Y, finder, config), 0);
+  EXPECT_TRUE(Y == apart.V);
+  config.step_m = 0.0;
+  EXPECT_THROW(gp::untangleCrossings(Y, finder, config), gp::InputError);
 }
 
 /// Two 20 cm sheets (11 x 11 vertices) in planes z = 0 and z = 1 cm, as one mesh: the lower's vertices first.

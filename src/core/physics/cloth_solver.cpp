@@ -311,6 +311,9 @@ void ClothSolver::step() {
     X.swap(P);
   }
   for (size_t k = 0; k < state.pinned.size(); ++k) Vel_.row(state.pinned[k]).setZero();
+  clock = PartClock();
+  method_->endOfStep(state);
+  clock.lap(state.times.self_ms);
   pin_from_ = pin_to_;
   state.track_from = state.track_to;
   for (SphereCollider& sphere : state.spheres) sphere.center_m += state.config.frame_dt_s * sphere.velocity_m_s;
@@ -356,6 +359,7 @@ void ClothSolver::updateStats() const {
   stats_.num_self_pairs = state.self_pairs;
   stats_.num_self_pressed = state.self_pressed;
   stats_.num_self_crossed = state.self_crossed;
+  stats_.num_untangled_crossings = state.crossings;
   stats_.times = state.times;
   pinched_.assign(X.rows(), 0);
   for (int i = 0; i < X.rows(); ++i) {

@@ -24,6 +24,9 @@ void validateSolverConfig(const SolverConfig& c) {
   if (c.vbd.anderson_window < 0 || c.vbd.anderson_window > kMaxAndersonWindow) {
     throw InputError("solver: vbd.anderson_window must be in [0, " + std::to_string(kMaxAndersonWindow) + "]");
   }
+  if (c.vbd.untangle_rounds < 0 || !(c.vbd.untangle_step_m > 0.0) || !std::isfinite(c.vbd.untangle_step_m)) {
+    throw InputError("solver: vbd.untangle_rounds must not be negative and vbd.untangle_step_m must be > 0");
+  }
   if (!(c.vbd.hold_release_stretch == 0.0 || c.vbd.hold_release_stretch > 1.0) ||
       !std::isfinite(c.vbd.hold_release_stretch)) {
     throw InputError("solver: vbd.hold_release_stretch must be 0 (always held) or more than 1");

@@ -41,6 +41,8 @@ void emitMethodConfigs(YAML::Emitter& out, const SolverConfig& c) {
   out << YAML::Key << "self_stiffness_n_m" << YAML::Value << c.vbd.self_stiffness_n_m;
   out << YAML::Key << "self_query_m" << YAML::Value << c.vbd.self_query_m;
   out << YAML::Key << "self_edge_query_m" << YAML::Value << c.vbd.self_edge_query_m;
+  out << YAML::Key << "untangle_rounds" << YAML::Value << c.vbd.untangle_rounds;
+  out << YAML::Key << "untangle_step_m" << YAML::Value << c.vbd.untangle_step_m;
   out << YAML::EndMap;
   out << YAML::Key << "newton" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "contact_stiffness_n_m" << YAML::Value << c.newton.contact_stiffness_n_m;
@@ -75,6 +77,8 @@ bool readMethodConfigKey(const std::string& key, const YAML::Node& v, const std:
       else if (field == "self_query_m") c.vbd.self_query_m = x.as<double>();
       else if (field == "self_stiffness_n_m") c.vbd.self_stiffness_n_m = x.as<double>();
       else if (field == "self_edge_query_m") c.vbd.self_edge_query_m = x.as<double>();
+      else if (field == "untangle_rounds") c.vbd.untangle_rounds = x.as<int>();
+      else if (field == "untangle_step_m") c.vbd.untangle_step_m = x.as<double>();
       else return false;
       return true;
     });

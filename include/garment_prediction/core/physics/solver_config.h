@@ -93,6 +93,13 @@ struct VbdConfig {
   double self_stiffness_n_m = 0.0;
   double self_query_m = 0.008;       ///< vertex-triangle pairs closer than this take part [m], >= the thickness
   double self_edge_query_m = 0.004;  ///< edge-edge pairs closer than this take part [m], >= the thickness
+  /// With self_collision, after each frame, cloth that has passed through itself is moved to shorten the
+  /// intersection contour (contour_untangling.h): this many rounds of finding the edges through faces and moving each
+  /// vertex (but pinned and held ones) by at most untangle_step_m; 0: off. The contact pairs take their side from
+  /// where the cloth is, so layers crossed in a pinch (held cloth does not feel the other layer) stayed crossed
+  /// (docs/physics.md, "The garment truth").
+  int untangle_rounds = 0;
+  double untangle_step_m = 0.0005;  ///< [m], > 0
 };
 
 /// Newton's method (SolverMethod::kNewton) minimises VBD's energy, with VBD's contact planes, held vertices and

@@ -28,6 +28,8 @@ class SubstepMethod {
   /// One substep of length h [s] ending at fraction u of the frame: state.P comes in as the inertial prediction
   /// (pinned vertices at their targets) and leaves as the substep's positions; the body is posed at u.
   virtual void substep(ClothState& state, double h, double u) = 0;
+  /// After the frame's last substep, on state.X (the frame's positions; the velocities stay).
+  virtual void endOfStep(ClothState& state) {}
 
   /// Whether the driver keeps pinned vertices out of the body before each substep (the implicit methods: a
   /// waistband pinned to the skinned body is inside the hips' capsules when a leg lifts, and its edges to the

@@ -7,6 +7,8 @@
 #include <limits>
 #include <set>
 
+#include "garment_prediction/core/physics/contour_untangling.h"
+
 namespace gp {
 
 void VbdMethod::build(const ClothState& state) {
@@ -25,6 +27,12 @@ void VbdMethod::build(const ClothState& state) {
       k /= std::max(1, n);
     }
     self_.build(state.F, n, k, config_.self_thickness_m);
+  }
+  if (config_.untangle_rounds > 0 && self_on_) {
+    crossings_ = std::make_unique<EdgeFaceCrossings>(state.F, n);
+    pinned_flags_.assign(n, 0);
+    for (const int i : state.pinned) pinned_flags_[i] = 1;
+    fixed_.assign(n, 0);
   }
   x_iter_.setZero(n, 3);
   x_prev_.setZero(n, 3);
@@ -324,6 +332,16 @@ void VbdMethod::substep(ClothState& state, double h, double u) {
     pushOutLateContacts(state, push_out_, &contact_.held, contact_.active, h, u);
   }
   clock.lap(times.contact_ms);
+}
+
+void VbdMethod::endOfStep(ClothState& state) {
+  if (!crossings_) return;
+  UntangleConfig untangle;
+  untangle.rounds = config_.untangle_rounds;
+  untangle.step_m = config_.untangle_step_m;
+  // Held cloth moves with the body parts that hold it (contact_planes.h): the untangling leaves it to them.
+  for (size_t i = 0; i < fixed_.size(); ++i) fixed_[i] = pinned_flags_[i] | contact_.held[i];
+  state.crossings = untangleCrossings(state.X, *crossings_, untangle, &fixed_);
 }
 
 void VbdMethod::markStretchedHolds(const ClothState& state) {

@@ -5,6 +5,7 @@
 // correction on aggregates of vertices (vbd_coarse.cpp), then Anderson or Chebyshev acceleration.
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include <Eigen/SparseCholesky>
@@ -12,6 +13,7 @@
 #include "contact_planes.h"
 #include "implicit_system.h"
 #include "self_contacts.h"
+#include "garment_prediction/core/physics/edge_face_crossings.h"
 #include "substep_method.h"
 
 namespace gp {
@@ -38,6 +40,9 @@ class VbdMethod final : public SubstepMethod {
   void build(const ClothState& state) override;
   void substep(ClothState& state, double h, double u) override;
   void positionsReset() override { self_.forgetSides(); }
+  /// With untangle_rounds and self_collision: the cloth through itself moved back (contour_untangling.h), pinned
+  /// vertices and those held in the last substep kept.
+  void endOfStep(ClothState& state) override;
   const std::vector<char>* held() const override { return &contact_.held; }
 
  private:
@@ -119,6 +124,8 @@ class VbdMethod final : public SubstepMethod {
   std::vector<int> vertex_colour_, colour_mark_, colour_fill_;  ///< the colouring's, kept to not allocate
   bool self_on_ = false;                           ///< VbdConfig::self_collision
   SelfContacts self_;
+  std::unique_ptr<EdgeFaceCrossings> crossings_;  ///< with untangle_rounds
+  std::vector<char> pinned_flags_, fixed_;        ///< per vertex, for the untangling: pinned; pinned or held
   std::vector<int> push_out_;  ///< with self_on_: the free vertices pushed out of the body after the solve
   MatrixX3dR bend_curvature_;  ///< per bend: sum_j K_j x_j at the current iterate
   /// Per vertex, parallel to system_.bend_inc: what the sweeps and the gradient read of each of its bends.
