@@ -9,6 +9,7 @@
 #include <string>
 
 #include "garment_prediction/core/util/error.h"
+#include "spatial_hash.h"
 
 namespace gp {
 
@@ -16,16 +17,7 @@ namespace {
 
 constexpr std::int64_t kMaxCellsPerBox = 4096;
 
-using Cell = std::array<std::int64_t, 3>;
-
-std::uint32_t bucketOf(const Cell& c, std::uint32_t mask) {
-  std::uint64_t k = static_cast<std::uint64_t>(c[0]) * 73856093u ^ static_cast<std::uint64_t>(c[1]) * 19349663u ^
-                    static_cast<std::uint64_t>(c[2]) * 83492791u;
-  k ^= k >> 33;
-  k *= 0xff51afd7ed558ccdULL;
-  k ^= k >> 33;
-  return static_cast<std::uint32_t>(k) & mask;
-}
+using Cell = GridCell;
 
 /// The segment p0-p1 through the triangle abc (its interior or rim): t along the segment, or a negative value.
 double segmentThroughTriangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& a,
@@ -105,13 +97,13 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X
   // Faces into the buckets of their cells (CSR), counted first.
   bucket_begin_.assign(mask + 2, 0);
   for (int f = 0; f < num_faces; ++f) {
-    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { ++bucket_begin_[bucketOf(c, mask) + 1]; });
+    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { ++bucket_begin_[cellBucket(c, mask) + 1]; });
   }
   for (std::uint32_t k = 0; k <= mask; ++k) bucket_begin_[k + 1] += bucket_begin_[k];
   bucket_items_.resize(bucket_begin_[mask + 1]);
   std::vector<int> fill(bucket_begin_.begin(), bucket_begin_.end() - 1);
   for (int f = 0; f < num_faces; ++f) {
-    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { bucket_items_[fill[bucketOf(c, mask)]++] = f; });
+    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { bucket_items_[fill[cellBucket(c, mask)]++] = f; });
   }
   for (int e = 0; e < static_cast<int>(edges_.size()); ++e) {
     const auto [i, j] = edges_[e];
@@ -119,7 +111,7 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X
     const Eigen::Vector3d elo = p0.cwiseMin(p1), ehi = p0.cwiseMax(p1);
     const size_t first = crossings_.size();
     forEachCell(elo, ehi, [&](const Cell& c) {
-      const std::uint32_t k = bucketOf(c, mask);
+      const std::uint32_t k = cellBucket(c, mask);
       for (int n = bucket_begin_[k]; n < bucket_begin_[k + 1]; ++n) {
         const int f = bucket_items_[n];
         if ((elo.array() > hi.row(f).transpose().array()).any() || (lo.row(f).transpose().array() > ehi.array()).any()) {

@@ -8,6 +8,7 @@
 
 #include "garment_prediction/core/mesh/closest_point.h"
 #include "garment_prediction/core/util/error.h"
+#include "spatial_hash.h"
 
 namespace gp {
 
@@ -87,14 +88,7 @@ SelfContactFinder::Cell SelfContactFinder::cellOf(const Eigen::Vector3d& x) cons
           static_cast<std::int64_t>(std::floor(x.z() / cell_m_))};
 }
 
-std::uint32_t SelfContactFinder::bucketOf(const Cell& c) const {
-  std::uint64_t k = static_cast<std::uint64_t>(c[0]) * 73856093u ^ static_cast<std::uint64_t>(c[1]) * 19349663u ^
-                    static_cast<std::uint64_t>(c[2]) * 83492791u;
-  k ^= k >> 33;
-  k *= 0xff51afd7ed558ccdULL;
-  k ^= k >> 33;
-  return static_cast<std::uint32_t>(k) & bucket_mask_;
-}
+std::uint32_t SelfContactFinder::bucketOf(const Cell& c) const { return cellBucket(c, bucket_mask_); }
 
 void SelfContactFinder::find(const MatrixX3dR& X, double radius_m, int threads) {
   find(X, radius_m, radius_m, threads);
