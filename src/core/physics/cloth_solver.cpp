@@ -359,7 +359,6 @@ void ClothSolver::updateStats() const {
   stats_.num_self_pairs = state.self_pairs;
   stats_.num_self_pressed = state.self_pressed;
   stats_.num_self_crossed = state.self_crossed;
-  stats_.num_untangled_crossings = state.crossings;
   stats_.times = state.times;
   pinched_.assign(X.rows(), 0);
   for (int i = 0; i < X.rows(); ++i) {

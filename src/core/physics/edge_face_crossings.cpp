@@ -85,7 +85,10 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X
       }
     }
   };
-  MatrixX3dR lo(num_faces, 3), hi(num_faces, 3);
+  MatrixX3dR& lo = face_lo_;
+  MatrixX3dR& hi = face_hi_;
+  lo.resize(num_faces, 3);
+  hi.resize(num_faces, 3);
   for (int f = 0; f < num_faces; ++f) {
     const Eigen::Vector3d a = X.row(F_(f, 0)), b = X.row(F_(f, 1)), c = X.row(F_(f, 2));
     lo.row(f) = a.cwiseMin(b).cwiseMin(c).transpose();
@@ -101,9 +104,9 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X
   }
   for (std::uint32_t k = 0; k <= mask; ++k) bucket_begin_[k + 1] += bucket_begin_[k];
   bucket_items_.resize(bucket_begin_[mask + 1]);
-  std::vector<int> fill(bucket_begin_.begin(), bucket_begin_.end() - 1);
+  fill_.assign(bucket_begin_.begin(), bucket_begin_.end() - 1);
   for (int f = 0; f < num_faces; ++f) {
-    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { bucket_items_[fill[cellBucket(c, mask)]++] = f; });
+    forEachCell(lo.row(f), hi.row(f), [&](const Cell& c) { bucket_items_[fill_[cellBucket(c, mask)]++] = f; });
   }
   for (int e = 0; e < static_cast<int>(edges_.size()); ++e) {
     const auto [i, j] = edges_[e];

@@ -33,10 +33,11 @@ BodyModel buildMannequin(const MannequinConfig& config = MannequinConfig());
 
 /// The body model on a given mesh of the primitives' surface (within a few mm of it): weights, regressor, blend
 /// shapes and primitives made again without remeshing, so garments and models made on that mesh stay valid (the
-/// mesher's output differs between CGAL versions and machines). The shape blend shapes are fitted to the
-/// primitives: each is the central difference of the vertices, moved by the beta's field at -1 and +1 and put back
-/// at their template distance from the primitives shaped by it, so the mesh rviz shows stays on the body the cloth
-/// meets for any shape (within the blend shapes' linearity).
+/// mesher's output differs between CGAL versions and machines). The blend shapes of girth, torso girth, shoulders,
+/// hips and head are fitted to the primitives: the least-squares line through the vertices moved by the beta's field
+/// at +-0.5, +-1 and +-1.5 and put back at their template distance from the primitives shaped so, the correction
+/// smoothed over two rings; so the mesh rviz shows stays on the body the cloth meets (within the blend shapes'
+/// linearity: not in the crotch, where the thighs' cones overlap).
 BodyModel buildMannequinOn(const TriangleMesh& surface, const MannequinConfig& config = MannequinConfig());
 
 }  // namespace gp

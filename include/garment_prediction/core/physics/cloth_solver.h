@@ -89,8 +89,6 @@ struct StepStats {
   int num_self_pressed = 0;
   /// Pairs found crossed at a substep's start (their side kept from the substep before), summed over the step.
   int num_self_crossed = 0;
-  /// Edges through faces the step's untangling found before moving them (VbdConfig::untangle_rounds; 0 when off).
-  int num_untangled_crossings = 0;
   StepTimes times;
 };
 

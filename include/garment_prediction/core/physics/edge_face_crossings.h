@@ -36,7 +36,8 @@ class EdgeFaceCrossings {
   MatrixX3iR F_;
   int num_vertices_;
   std::vector<std::array<int, 2>> edges_, edge_faces_;
-  std::vector<int> bucket_begin_, bucket_items_;
+  std::vector<int> bucket_begin_, bucket_items_, fill_;  ///< per bucket, its faces (CSR); find()'s scratch
+  MatrixX3dR face_lo_, face_hi_;                          ///< each face's box at the last find()
   std::vector<EdgeFaceCrossing> crossings_;
 };
 

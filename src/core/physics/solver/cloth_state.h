@@ -54,8 +54,6 @@ struct ClothState {
   std::vector<PlaneCollider> planes;
   std::vector<SphereCollider> spheres;  ///< centres at the frame's start
   std::shared_ptr<BodyCollider> body;   ///< posed at the substep's end; may be null
-  /// Edges through faces the last step's untangling found before it moved them (VbdConfig::untangle_rounds; 0 off).
-  int crossings = 0;
 
   /// What the methods report for the statistics (StepStats): the largest vertex move in the last iteration of the
   /// last substep [m] (0 for XPBD), and the vertices pushed out after a solve they were not in contact for,

@@ -341,7 +341,7 @@ void VbdMethod::endOfStep(ClothState& state) {
   untangle.step_m = config_.untangle_step_m;
   // Held cloth moves with the body parts that hold it (contact_planes.h): the untangling leaves it to them.
   for (size_t i = 0; i < fixed_.size(); ++i) fixed_[i] = pinned_flags_[i] | contact_.held[i];
-  state.crossings = untangleCrossings(state.X, *crossings_, untangle, &fixed_);
+  untangleCrossings(state.X, *crossings_, untangle, &fixed_);
 }
 
 void VbdMethod::markStretchedHolds(const ClothState& state) {
