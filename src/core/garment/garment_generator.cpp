@@ -17,7 +17,8 @@ bool inGarment(GarmentStyle style, const BodyPrimitive& q) {
   switch (style) {
     case GarmentStyle::kLongSleeves:
       return q.region == BodyRegion::kTorso || q.region == BodyRegion::kHips || q.region == BodyRegion::kNeck ||
-             q.region == BodyRegion::kUpperArm || q.region == BodyRegion::kForearm;
+             q.region == BodyRegion::kUpperArm || q.region == BodyRegion::kForearm ||
+             (q.region == BodyRegion::kHand && (q.joint == 20 || q.joint == 21));  // the cuff past the wrist
     case GarmentStyle::kShortSleeves:
       return q.region == BodyRegion::kTorso || q.region == BodyRegion::kHips || q.region == BodyRegion::kNeck ||
              q.region == BodyRegion::kUpperArm;
@@ -72,7 +73,7 @@ TriangleMesh makeGarment(const BodyModel& body, const GarmentConfig& config) {
   for (BodyPrimitive q : body.primitives) {
     if (!inGarment(config.style, q)) continue;
     const bool limb = q.region == BodyRegion::kUpperArm || q.region == BodyRegion::kForearm ||
-                      q.region == BodyRegion::kThigh || q.region == BodyRegion::kShin;
+                      q.region == BodyRegion::kHand || q.region == BodyRegion::kThigh || q.region == BodyRegion::kShin;
     const double ease = limb ? config.limb_ease_m : config.torso_ease_m;
     q.ra_m += ease;
     q.rb_m += ease;
@@ -90,7 +91,7 @@ TriangleMesh makeGarment(const BodyModel& body, const GarmentConfig& config) {
     cuts.push_back({-ey, y(7) + 0.07});            // leg hems above the ankles
   } else {
     inside = Eigen::Vector3d(0.0, y(6), J(6, 2));
-    const double cuff = config.style == GarmentStyle::kLongSleeves ? x(20) - 0.04 : 0.5 * (x(16) + x(18));
+    const double cuff = config.style == GarmentStyle::kLongSleeves ? x(20) + config.cuff_past_wrist_m : 0.5 * (x(16) + x(18));
     cuts.push_back({-ey, y(1) + 0.01});            // hem at the hip line
     cuts.push_back({ey, -(y(12) + 0.03)});         // collar above the shoulders, through the neck tube
     cuts.push_back({ex, -cuff});                   // left cuff

@@ -23,6 +23,10 @@ struct GarmentConfig {
   int target_vertices = 9700;   ///< paper scale: long sleeves ~9.7k, short sleeves ~7.7k, trousers ~4.7k
   double torso_ease_m = 0.015;  ///< offset from the torso surface [m]
   double limb_ease_m = 0.02;    ///< offset from arms and legs [m] (sleeves and legs hang looser)
+  /// Long sleeves: the cuff this far past the wrist joint in the rest (T) pose [m]. A sleeve cut with the arms out
+  /// is drawn up the arm as they come down (its top fibre passes over the shoulder: about the arm's radius times
+  /// the angle, 5-6 cm on the mannequin), so it is cut long enough to reach the wrist with the arms down.
+  double cuff_past_wrist_m = 0.03;
   int remesh_iterations = 5;
 };
 
