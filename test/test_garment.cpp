@@ -1,5 +1,6 @@
 // Garments: the shipped meshes, binding to the body, and skinning.
 
+#include <cstdio>
 #include <map>
 #include <random>
 #include <set>
@@ -221,6 +222,46 @@ TEST(GarmentSkinner, FollowsBodyShape) {
   const double h0 = V0.col(1).maxCoeff() - V0.col(1).minCoeff();
   const double h1 = V.col(1).maxCoeff() - V.col(1).minCoeff();
   EXPECT_NEAR(h1 / h0, 1.12, 0.01);
+}
+
+TEST(GarmentGenerator, LongSleevesReachPastTheWristAsWideAsTheSleeve) {
+  // The cuff is cut cuff_past_wrist_m past the wrist joint (a T-pose sleeve rides up as the arms come down), through
+  // a tube as wide as the forearm's: fails if the option is not honoured, or if the hand's cone is left out of the
+  // sleeve (the cut then crosses the closing cap of the forearm's tube: a narrower opening).
+  const gp::BodyModel& body = *gp_test::mannequin();
+  const Eigen::MatrixXd J = body.j_regressor * body.v_template;
+  const double side = J(20, 0) > 0.0 ? 1.0 : -1.0;
+  for (const double past : {0.03, -0.04}) {
+    gp::GarmentConfig config;
+    config.target_vertices = 2500;
+    config.remesh_iterations = 3;
+    config.cuff_past_wrist_m = past;
+    const gp::TriangleMesh g = gp::makeGarment(body, config);
+    std::map<std::pair<int, int>, int> faces_of_edge;
+    for (int f = 0; f < g.F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = g.F(f, k), b = g.F(f, (k + 1) % 3);
+        ++faces_of_edge[{std::min(a, b), std::max(a, b)}];
+      }
+    }
+    std::set<int> cuff;
+    for (const auto& [edge, count] : faces_of_edge) {
+      for (const int v : {edge.first, edge.second}) {
+        if (count == 1 && side * g.V(v, 0) > side * J(18, 0)) cuff.insert(v);
+      }
+    }
+    ASSERT_GT(cuff.size(), 10u);
+    const Eigen::Vector3d wrist = J.row(20), axis = (Eigen::Vector3d(J.row(22)) - wrist).normalized();
+    double along = 0.0, radius = 0.0;
+    for (const int v : cuff) {
+      const Eigen::Vector3d d = Eigen::Vector3d(g.V.row(v)) - wrist;
+      along += d.dot(axis) / cuff.size();
+      radius += (d - d.dot(axis) * axis).norm() / cuff.size();
+    }
+    EXPECT_NEAR(along, past, 0.004) << past;
+    EXPECT_GT(radius, 0.045) << past;
+    std::printf("cuff %+.3f m past the wrist: %.4f m along the hand, opening radius %.4f m\n", past, along, radius);
+  }
 }
 
 TEST(GarmentGenerator, MakesEveryStyleAtARequestedResolution) {
