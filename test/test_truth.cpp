@@ -309,6 +309,52 @@ TEST(EdgeFaceCrossings, AreTheFacePairsCgalFindsCrossing) {
   EXPECT_THROW(finder.find(m.V.topRows(10)), gp::InputError);
 }
 
+TEST(EdgeFaceCrossings, AnUpdateAfterSomeVerticesMovedIsAFreshSearch) {
+  // Rounds of moving a few vertices of two crossed sheets: update() gives what a fresh search gives, pair for pair
+  // and bit for bit. Fails on an update that keeps a crossing whose vertices moved, or tests the moved edges only
+  // (an unmoved edge through a face that moved onto it is missed: counted below, so the case is exercised).
+  gp::TriangleMesh m = dentedPair(21, 0.012);
+  const int n = static_cast<int>(m.V.rows());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.001, 0.001), move(-0.004, 0.004), pick(0.0, 1.0);
+  for (int i = 0; i < n; ++i) m.V(i, 2) += jitter(rng);
+  gp::EdgeFaceCrossings finder(m.F, n);
+  gp::MatrixX3dR X = m.V;
+  std::vector<gp::EdgeFaceCrossing> last = finder.find(X);
+  int unmoved_edge_through_moved_face = 0, changed = 0;
+  for (int round = 0; round < 12; ++round) {
+    std::vector<char> moved(n, 0);
+    for (int i = 0; i < n; ++i) {
+      if (pick(rng) < 0.08) {
+        moved[i] = 1;
+        X.row(i) += Eigen::RowVector3d(move(rng), move(rng), move(rng));
+      }
+    }
+    const std::vector<gp::EdgeFaceCrossing> updated = finder.update(X, moved);
+    gp::EdgeFaceCrossings fresh_finder(m.F, n);
+    const std::vector<gp::EdgeFaceCrossing> fresh = fresh_finder.find(X);
+    ASSERT_EQ(updated.size(), fresh.size()) << "round " << round;
+    for (size_t k = 0; k < fresh.size(); ++k) {
+      EXPECT_EQ(updated[k].edge, fresh[k].edge);
+      EXPECT_EQ(updated[k].face, fresh[k].face);
+      EXPECT_EQ(updated[k].t, fresh[k].t);
+    }
+    std::set<std::pair<int, int>> before;
+    for (const gp::EdgeFaceCrossing& c : last) before.insert({c.edge, c.face});
+    for (const gp::EdgeFaceCrossing& c : fresh) {
+      if (before.count({c.edge, c.face})) continue;
+      ++changed;
+      const auto [a, b] = finder.edges()[c.edge];
+      const bool face_moved = moved[m.F(c.face, 0)] || moved[m.F(c.face, 1)] || moved[m.F(c.face, 2)];
+      unmoved_edge_through_moved_face += !moved[a] && !moved[b] && face_moved;
+    }
+    last = fresh;
+  }
+  EXPECT_GT(changed, 10);
+  EXPECT_GT(unmoved_edge_through_moved_face, 0);
+  EXPECT_THROW(finder.update(X, std::vector<char>(n - 1, 0)), gp::InputError);
+}
+
 TEST(ContourUntangling, LiftsADentBackThroughTheSheetItPassedAndLeavesTheRest) {
   // The upper sheet's dent has passed 7 mm through the flat one (a closed contour): shortening the contour takes it
   // back. Fails with the direction's sign turned (the dent goes deeper) or without the normal term (the sheets

@@ -50,9 +50,10 @@ int untangleCrossings(MatrixX3dR& X, EdgeFaceCrossings& crossings, const Untangl
   }
   const MatrixX3iR& F = crossings.faces();
   MatrixX3dR push(X.rows(), 3);
+  std::vector<char> moved(X.rows(), 0);
   int first = -1;
   for (int round = 0; round < config.rounds; ++round) {
-    const std::vector<EdgeFaceCrossing>& found = crossings.find(X);
+    const std::vector<EdgeFaceCrossing>& found = round == 0 ? crossings.find(X) : crossings.update(X, moved);
     if (first < 0) first = static_cast<int>(found.size());
     if (found.empty()) break;
     push.setZero();
@@ -72,8 +73,8 @@ int untangleCrossings(MatrixX3dR& X, EdgeFaceCrossings& crossings, const Untangl
     }
     for (int i = 0; i < X.rows(); ++i) {
       const double norm = push.row(i).norm();
-      if (norm == 0.0 || (fixed && (*fixed)[i])) continue;
-      X.row(i) += (config.step_m / std::max(norm, 1.0)) * push.row(i);
+      moved[i] = norm > 0.0 && !(fixed && (*fixed)[i]);
+      if (moved[i]) X.row(i) += (config.step_m / std::max(norm, 1.0)) * push.row(i);
     }
   }
   return first;

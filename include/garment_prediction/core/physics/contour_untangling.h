@@ -18,7 +18,8 @@ struct UntangleConfig {
   double step_m = 0.0005;  ///< the most a vertex moves in a round [m], > 0
 };
 
-/// X (#V x 3 [m]) moved as above for up to config.rounds rounds, each after finding the crossings anew; vertices
+/// X (#V x 3 [m]) moved as above for up to config.rounds rounds, each after finding the crossings anew (over the
+/// whole mesh in the first, then where the last round moved vertices: EdgeFaceCrossings::update); vertices
 /// whose `fixed` entry (if given, one per vertex) is non-zero stay. Returns the crossings of the first round (0: X
 /// untouched). Throws InputError on a size mismatch or a setting out of range.
 int untangleCrossings(MatrixX3dR& X, EdgeFaceCrossings& crossings, const UntangleConfig& config,

@@ -5,6 +5,7 @@
 // cells its box meets; narrow phase: the segment against the triangle.
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "garment_prediction/core/mesh/triangle_mesh.h"
@@ -25,6 +26,12 @@ class EdgeFaceCrossings {
   /// Every crossing at positions X (#V x 3 [m]), by edge then face. Throws InputError on a size mismatch, a position
   /// that is not finite, or a face whose box spans more than 4,096 cells (the cloth has blown apart).
   const std::vector<EdgeFaceCrossing>& find(const MatrixX3dR& X);
+  /// The crossings at X when only the vertices whose `moved` entry (one per vertex) is non-zero have moved since
+  /// the last find() or update(): what find(X) gives, in its order, with the pairs that have no moved vertex taken
+  /// from the last result and only the others tested (an untangling round moves the few vertices near the
+  /// contour). Without an earlier whole search (none, or the last one threw) it is find(X). Throws as find() does, and
+  /// on a size mismatch of `moved`.
+  const std::vector<EdgeFaceCrossing>& update(const MatrixX3dR& X, const std::vector<char>& moved);
 
   /// #E x 2, each edge's vertices in ascending order.
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }
@@ -35,7 +42,24 @@ class EdgeFaceCrossings {
  private:
   MatrixX3iR F_;
   int num_vertices_;
+  /// Faces into the buckets of a grid at X (bucket_begin_, bucket_items_); their boxes into face_lo_, face_hi_.
+  /// Returns the bucket mask.
+  std::uint32_t fillGrid(const MatrixX3dR& X);
+  /// Appends edge e's crossings with the faces of its cells for which accept(face) holds, once each, by face.
+  template <class Accept>
+  void crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask, const Accept& accept);
+  /// Visits the buckets of the cells the box [lo, hi] meets; throws if it spans too many.
+  template <class Visit>
+  void forEachBucket(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::uint32_t mask,
+                     const Visit& visit) const;
+  void checkPositions(const MatrixX3dR& X) const;
+
   std::vector<std::array<int, 2>> edges_, edge_faces_;
+  std::vector<std::array<int, 3>> face_edges_;
+  double cell_m_ = 1.0;
+  bool searched_ = false;
+  std::vector<EdgeFaceCrossing> previous_;  ///< update()'s scratch: the last result
+  std::vector<char> near_moved_;            ///< update()'s scratch: an unmoved edge near a moved face
   std::vector<int> bucket_begin_, bucket_items_, fill_;  ///< per bucket, its faces (CSR); find()'s scratch
   MatrixX3dR face_lo_, face_hi_;                          ///< each face's box at the last find()
   std::vector<EdgeFaceCrossing> crossings_;
