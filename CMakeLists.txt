@@ -83,6 +83,7 @@ add_library(garment_prediction_core
   src/core/motion/bvh_clip.cpp
   src/core/garment/garment_binding.cpp
   src/core/garment/garment_generator.cpp
+  src/core/garment/garment_openings.cpp
   src/core/garment/garment_skinner.cpp
   src/core/runtime/garment_stream.cpp
   src/core/util/file_limits.cpp

@@ -8,6 +8,7 @@
 
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/garment/garment_generator.h"
+#include "garment_prediction/core/garment/garment_openings.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
 #include "garment_prediction/core/body/mannequin.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
@@ -221,6 +222,62 @@ TEST(GarmentSkinner, FollowsBodyShape) {
   const double h0 = V0.col(1).maxCoeff() - V0.col(1).minCoeff();
   const double h1 = V.col(1).maxCoeff() - V.col(1).minCoeff();
   EXPECT_NEAR(h1 / h0, 1.12, 0.01);
+}
+
+TEST(GarmentOpenings, RiseAlongTheBoneTheySitOnNotInTheWorld) {
+  // A 5 cm tube around the left forearm, open at both ends: two openings, on the forearm, not risen at rest. Carried
+  // by the bent elbow they stay (fails if measured in the world frame); slid 2 cm toward the elbow, they rise 2 cm
+  // (fails on the sign, or on loops merged into one); slid 12 cm up the straight arm, past the elbow onto the upper
+  // arm, 12 cm (fails if measured along the forearm alone).
+  gp::SmplBody body(gp_test::mannequin());
+  const gp::Skeleton rest = body.skeleton(gp::SmplPose{});
+  const Eigen::Vector3d elbow = rest.jointPosition(18), wrist = rest.jointPosition(20);
+  const Eigen::Vector3d axis = (wrist - elbow).normalized();
+  const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+  const int around = 12, along = 10;
+  gp::TriangleMesh tube;
+  tube.V.resize(around * along, 3);
+  tube.F.resize(2 * around * (along - 1), 3);
+  for (int a = 0; a < along; ++a) {
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2.0 * M_PI * k / around, s = 0.2 + 0.7 * a / (along - 1);
+      tube.V.row(a * around + k) =
+          (elbow + s * (wrist - elbow) + 0.05 * (std::cos(phi) * u + std::sin(phi) * w)).transpose();
+      if (a + 1 == along) continue;
+      const int i = a * around + k, j = a * around + (k + 1) % around;
+      tube.F.row(2 * (a * around + k)) << i, j, j + around;
+      tube.F.row(2 * (a * around + k) + 1) << i, j + around, i + around;
+    }
+  }
+  const std::vector<gp::GarmentOpening> openings = gp::findGarmentOpenings(tube.V, tube.F, rest);
+  ASSERT_EQ(openings.size(), 2u);
+  for (const gp::GarmentOpening& o : openings) {
+    EXPECT_EQ(o.vertices.size(), static_cast<size_t>(around));
+    EXPECT_EQ(o.chain[1], 18);
+    EXPECT_EQ(o.chain[2], 20);
+    EXPECT_NEAR(gp::openingRiseM(o, tube.V, rest), 0.0, 1e-12);
+  }
+  const gp::MatrixX3dR up_the_arm = tube.V.rowwise() - 0.12 * axis.transpose();
+  // (The rest arm's bones are nearly in line: the proximal opening's arc on the upper arm is 12 cm to within them.)
+  for (const gp::GarmentOpening& o : openings) EXPECT_NEAR(gp::openingRiseM(o, up_the_arm, rest), 0.12, 0.002);
+  EXPECT_THROW(gp::openingRiseM(openings[1], tube.V.topRows(5), rest), gp::InputError);
+  gp::SmplPose bent;
+  bent.pose_rad.segment<3>(3 * 18) = Eigen::Vector3d(0.0, 1.5, 0.0);
+  const gp::Skeleton posed = body.skeleton(bent);
+  gp::MatrixX3dR carried(tube.V.rows(), 3);
+  for (int i = 0; i < tube.V.rows(); ++i) {
+    carried.row(i) = (posed.skinning[18] * Eigen::Vector3d(tube.V.row(i))).transpose();
+  }
+  ASSERT_GT((carried - tube.V).rowwise().norm().maxCoeff(), 0.1);
+  const Eigen::Vector3d posed_axis = (posed.jointPosition(20) - posed.jointPosition(18)).normalized();
+  const gp::MatrixX3dR slid = carried.rowwise() - 0.02 * posed_axis.transpose();
+  for (const gp::GarmentOpening& o : openings) {
+    EXPECT_NEAR(gp::openingRiseM(o, carried, posed), 0.0, 1e-9);
+    EXPECT_NEAR(gp::openingRiseM(o, slid, posed), 0.02, 1e-9);
+  }
+  gp::MatrixX3iR bad = tube.F;
+  bad(0, 0) = static_cast<int>(tube.V.rows());
+  EXPECT_THROW(gp::findGarmentOpenings(tube.V, bad, rest), gp::InputError);
 }
 
 TEST(GarmentGenerator, MakesEveryStyleAtARequestedResolution) {

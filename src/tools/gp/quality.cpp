@@ -6,6 +6,9 @@
 #include <vector>
 
 #include "commands.h"
+#include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/body/smpl_joints.h"
+#include "garment_prediction/core/garment/garment_openings.h"
 #include "garment_prediction/core/physics/cloth_quality.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/util/error.h"
@@ -19,7 +22,38 @@ struct QualityOptions {
   int from = -1;                     ///< first frame judged; -1: the file's first motion frame
   int self_intersections_every = 0;  ///< count CGAL's self-intersecting pairs every N frames (0: never)
   int top = 8;
+  std::string openings_body;  ///< a body model: follow the garment's openings along its bones ("": not)
 };
+
+/// Each opening's rise along its bone (garment_openings.h) at the first motion frame and over the motion.
+void reportOpenings(const ClothSequence& seq, const std::string& body_path, int first) {
+  const int frames = static_cast<int>(seq.frames.size());
+  if (seq.poses.size() != seq.frames.size()) throw InputError("--openings: the sequence has no poses");
+  SmplBody body(std::make_shared<const BodyModel>(loadBodyModel(body_path)));
+  body.setShape(seq.poses.front().betas);
+  SmplPose rest = seq.poses.front();  // the rest garment's pose: the first pose's root placement, limbs at rest
+  rest.pose_rad.tail(kPoseDim - 3).setZero();
+  const std::vector<GarmentOpening> openings = findGarmentOpenings(seq.rest.V, seq.rest.F, body.skeleton(rest));
+  std::vector<double> at_first_m(openings.size()), mean_m(openings.size(), 0.0), most_m(openings.size(), -1e9);
+  std::vector<int> most_frame(openings.size(), first);
+  for (int t = first; t < frames; ++t) {
+    const Skeleton posed = body.skeleton(seq.poses[t]);
+    const MatrixX3dR X = seq.frames[t].cast<double>();
+    for (size_t k = 0; k < openings.size(); ++k) {
+      const double rise_m = openingRiseM(openings[k], X, posed);
+      if (t == first) at_first_m[k] = rise_m;
+      mean_m[k] += rise_m / (frames - first);
+      if (rise_m > most_m[k]) most_m[k] = rise_m, most_frame[k] = t;
+    }
+  }
+  const auto& names = smplJointNames();
+  for (size_t k = 0; k < openings.size(); ++k) {
+    std::printf("opening on %s -> %s (%zu vertices): %+.1f cm along it toward %s at frame %d, %+.1f mean from there, "
+                "%+.1f at most (frame %d)\n", names[openings[k].chain[1]].c_str(), names[openings[k].chain[2]].c_str(),
+                openings[k].vertices.size(), 100.0 * at_first_m[k], names[openings[k].chain[0]].c_str(), first,
+                100.0 * mean_m[k], 100.0 * most_m[k], most_frame[k]);
+  }
+}
 
 void quality(const QualityOptions& o) {
   if (o.top < 1 || o.self_intersections_every < 0) {
@@ -60,6 +94,7 @@ void quality(const QualityOptions& o) {
                 o.self_intersections_every);
   }
   std::printf("\n");
+  if (!o.openings_body.empty()) reportOpenings(seq, o.openings_body, first);
 }
 
 }  // namespace
@@ -72,6 +107,9 @@ Command addQuality(CLI::App& app) {
   cmd->add_option("--from", o->from, "first frame judged (default: the file's first motion frame)");
   cmd->add_option("--self-intersections-every", o->self_intersections_every,
                   "count self-intersecting face pairs (CGAL) every N frames (0: never)")->capture_default_str();
+  cmd->add_option("--openings", o->openings_body,
+                  "a body model (models/mannequin.h5): how far each opening (cuff, hem, collar) has moved along the "
+                  "bone it sits on since rest, by the sequence's poses");
   cmd->add_option("--top", o->top, "how many of the most strained frames to list")->capture_default_str();
   return {cmd, [o] { quality(*o); }};
 }
