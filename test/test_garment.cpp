@@ -263,6 +263,8 @@ TEST(GarmentGenerator, LongSleevesReachPastTheWristAsWideAsTheSleeve) {
     EXPECT_GT(radius, 0.045) << past;
     std::printf("cuff %+.3f m past the wrist: %.4f m along the hand, opening radius %.4f m\n", past, along, radius);
   }
+}
+
 TEST(GarmentOpenings, RiseAlongTheBoneTheySitOnNotInTheWorld) {
   // A 5 cm tube around the left forearm, open at both ends: two openings, on the forearm, not risen at rest. Carried
   // by the bent elbow they stay (fails if measured in the world frame); slid 2 cm toward the elbow, they rise 2 cm
