@@ -117,6 +117,7 @@ add_library(garment_prediction_core
   src/core/learn/dataset/garment_dataset.cpp
   src/core/learn/dataset/gcn_dataset.cpp
   src/core/learn/gcn/gcn_features.cpp
+  src/core/learn/gcn/gcn_forward.cpp
   src/core/learn/gcn/gcn_model.cpp
   src/core/learn/gcn/gcn_predictor.cpp
   src/core/learn/gcn/packed_dense.cpp
@@ -135,7 +136,8 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
-add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/mlp_baseline.cpp
+add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/gcn/gcn_torch_net.cpp
+  src/core/learn/mlp_baseline.cpp
   src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
@@ -217,6 +219,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_io.cpp
     test/test_dataset.cpp
     test/test_gcn.cpp
+    test/test_gcn_predictor.cpp
     test/test_mesh.cpp
     test/test_motion.cpp
     test/test_retarget.cpp

@@ -1,13 +1,17 @@
-// Contact robustness (issue 11's defects): degenerate triangles, creases, collapsed faces, stray vertices, and a
-// body part that closes on cloth within one frame. Each test names the code it failed on before the fix.
+// Contact with the body: the colliders' distances, candidates and pinches, on the template and shaped mannequin,
+// and their robustness (issue 11's defects: degenerate triangles, creases, collapsed faces, stray vertices, a body
+// part that closes on cloth within one frame; each of those tests names the code it failed on before the fix).
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/body/mannequin.h"
 #include "garment_prediction/core/body/smpl_body.h"
 #include "garment_prediction/core/mesh/closest_point.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
@@ -285,6 +289,210 @@ TEST(ClothSolver, StatisticsCountDeepVerticesAndStrainOutsidePinchedRegions) {
   EXPECT_EQ(s.num_deep, 1);
   EXPECT_NEAR(s.max_stretch, std::sqrt(0.05) / 0.1 - 1.0, 1e-9);       // edge 0-2, at the pinched vertex
   EXPECT_NEAR(s.max_stretch_unheld, std::sqrt(2.0) - 1.0, 1e-9);        // edge 1-3, free
+}
+
+TEST(PrimitiveBodyCollider, CapsuleDistanceAndPinchBetweenFacingParts) {
+  // Two capsules along x (radius 5 cm), 30 cm apart at rest; posed 9 cm apart in y they overlap by 1 cm, like an
+  // arm pressed on the torso.
+  const gp::BodyPrimitive lower = gp_test::capsuleAlongX(0.0);
+  gp::BodyPrimitive upper = gp_test::capsuleAlongX(0.30, 1);
+  gp::PrimitiveBodyCollider collider({lower, upper}, 0.0, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[1].translation() = Eigen::Vector3d(0.0, -0.21, 0.0);
+  collider.setPose(pose);
+  collider.setPose(pose);
+  gp::MatrixX3dR X(4, 3);
+  X << 0.0, -0.03, 0.0,   // inside the lower one only, far from the upper: plain contact
+      0.0, 0.04, 0.0,     // inside both, below the mid-plane y = 0.045
+      0.0, 0.0, 0.08,     // outside both, beside them
+      0.0, 0.0, 0.5;      // far from both: no candidate
+  collider.selectCandidates(X, 0.2);
+  gp::BodyContact c;
+  ASSERT_TRUE(collider.query(0, X.row(0).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_NEAR(c.distance_m, -0.02, 1e-12);
+  EXPECT_NEAR(c.normal.y(), -1.0, 1e-12);
+  ASSERT_TRUE(collider.query(1, X.row(1).transpose(), c));
+  ASSERT_TRUE(c.pinched);
+  // Moving by -distance along the normal lands on the mid-plane between the two surfaces.
+  EXPECT_NEAR(X(1, 1) - c.distance_m * c.normal.y(), 0.045, 1e-12);
+  ASSERT_TRUE(collider.query(2, X.row(2).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_GT(c.distance_m, 0.0);
+  EXPECT_FALSE(collider.query(3, X.row(3).transpose(), c));
+
+  // The same overlap built into the body (the two parts overlap at rest, like the torso's blend into the hips)
+  // is no pinch: the point is pushed out of the union.
+  upper.a_m.y() = upper.b_m.y() = 0.09;
+  gp::PrimitiveBodyCollider blended({lower, upper}, 0.0, 0.02);
+  pose[1].setIdentity();
+  blended.setPose(pose);
+  blended.setPose(pose);
+  blended.selectCandidates(X, 0.2);
+  ASSERT_TRUE(blended.query(1, X.row(1).transpose(), c));
+  EXPECT_FALSE(c.pinched);
+  EXPECT_LT(c.distance_m, 0.0);
+}
+
+TEST(PrimitiveBodyCollider, EveryPartWithinTheRadiusIsACandidateOfATaperedCone) {
+  // One strongly tapered cone (1 cm to 12 cm over 40 cm), moved and turned by its joint. Candidates are culled by
+  // each cone's bounding sphere before its distance is taken: every point within the radius of its surface must
+  // still find it, at the cone's own distance, and every point beyond must not. Points just past the wide end,
+  // along the axis and beside it, are what a sphere of the wrong size (the small end's radius, or no half length)
+  // loses.
+  gp::BodyPrimitive cone;
+  cone.a_m = {-0.2, 0.0, 0.0};
+  cone.b_m = {0.2, 0.0, 0.0};
+  cone.ra_m = 0.01;
+  cone.rb_m = 0.12;
+  gp::PrimitiveBodyCollider collider({cone}, 0.01, 0.02);
+  std::array<Eigen::Isometry3d, gp::kNumJoints> pose;
+  for (auto& T : pose) T.setIdentity();
+  pose[0] = Eigen::Translation3d(0.3, 1.1, -0.2) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  collider.setPose(pose);
+  collider.setPose(pose);
+  const Eigen::Vector3d a = pose[0] * cone.a_m, b = pose[0] * cone.b_m;
+  const Eigen::Vector3d axis = (b - a).normalized();
+  const Eigen::Vector3d side = axis.unitOrthogonal();
+  const double radius = 0.05;
+  std::vector<Eigen::Vector3d> points = {b + (cone.rb_m + 0.03) * axis, b + (cone.rb_m + 0.045) * side,
+                                         a - (cone.ra_m + 0.04) * axis, b + (cone.rb_m + 0.07) * axis};
+  std::mt19937 rng(3);
+  // Random points about the surface: along the axis and past both ends, at -2 to +9 cm from the local radius.
+  std::uniform_real_distribution<double> along(-0.2, 1.2), turn(0.0, 2.0 * M_PI), offset(-0.02, 0.09);
+  for (int k = 0; k < 400; ++k) {
+    const double t = along(rng), r = cone.ra_m + std::clamp(t, 0.0, 1.0) * (cone.rb_m - cone.ra_m) + offset(rng);
+    const Eigen::Vector3d dir = Eigen::AngleAxisd(turn(rng), axis) * side;
+    points.push_back(a + t * (b - a) + r * dir);
+  }
+  gp::MatrixX3dR X(points.size(), 3);
+  for (size_t i = 0; i < points.size(); ++i) X.row(i) = points[i].transpose();
+  collider.selectCandidates(X, radius);
+  int near = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d = gp::roundConeDistance(points[i], a, b, cone.ra_m, cone.rb_m);
+    gp::BodyContact c;
+    const bool found = collider.query(static_cast<int>(i), points[i], c);
+    if (d <= radius - 1e-6) {
+      ++near;
+      ASSERT_TRUE(found) << "point " << i << " at " << d << " m from the cone found no candidate";
+      EXPECT_NEAR(c.distance_m, d, 1e-12) << "point " << i;
+    } else if (d > radius + 1e-6) {
+      EXPECT_FALSE(found) << "point " << i << " at " << d << " m from the cone";
+    }
+  }
+  EXPECT_GT(near, 150);  // most random points are within the radius, not only the placed ones
+}
+
+TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
+  // The mannequin's mesh as a generic body mesh, against its own round cones, posed (moved and turned) so the
+  // skinning path is exercised: points 1 cm outside and 5 mm inside the surface along the vertex normals.
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
+  gp::SmplBody body(model);
+  gp::MeshBodyCollider mesh({body.restVertices(), model->faces}, body.weights());
+  gp::PrimitiveBodyCollider analytic(gp::shapedPrimitives(model->primitives, body.betas()),
+                                     gp::MannequinConfig().blend_m);
+  gp::SmplPose pose;
+  pose.betas = body.betas();
+  pose.trans_m = Eigen::Vector3d(0.5, 0.1, -0.2);
+  pose.pose_rad.head<3>() = Eigen::Vector3d(0.0, 0.7, 0.0);
+  const gp::Skeleton skeleton = body.skeleton(pose);
+  gp::MatrixX3dR V;
+  body.posedVertices(pose, skeleton, V);
+  gp::MatrixX3dR N = gp::MatrixX3dR::Zero(V.rows(), 3);
+  for (int f = 0; f < model->faces.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(model->faces(f, 0)), b = V.row(model->faces(f, 1)), c = V.row(model->faces(f, 2));
+    for (int k = 0; k < 3; ++k) N.row(model->faces(f, k)) += (b - a).cross(c - a).transpose();
+  }
+  N.rowwise().normalize();
+  gp::MatrixX3dR X(2 * V.rows(), 3);
+  X.topRows(V.rows()) = V + 0.01 * N;
+  X.bottomRows(V.rows()) = V - 0.005 * N;
+  for (gp::BodyCollider* c : {static_cast<gp::BodyCollider*>(&mesh), static_cast<gp::BodyCollider*>(&analytic)}) {
+    c->setPose(skeleton.skinning);
+    c->setPose(skeleton.skinning);
+    c->selectCandidates(X, 0.2);
+  }
+  int wrong_sign = 0, compared = 0;
+  std::vector<double> diff;
+  for (int i = 0; i < X.rows(); ++i) {
+    gp::BodyContact m, a;
+    ASSERT_TRUE(mesh.query(i, X.row(i).transpose(), m)) << "point " << i;
+    if (!analytic.query(i, X.row(i).transpose(), a) || a.pinched) continue;
+    ++compared;
+    if ((m.distance_m < 0) != (i >= V.rows())) ++wrong_sign;
+    diff.push_back(std::abs(m.distance_m - a.distance_m));
+    EXPECT_LT(m.surface_motion_m.norm(), 1e-12);  // posed twice the same: the surface did not move
+  }
+  std::sort(diff.begin(), diff.end());
+  // The README quotes this line. Measured: no wrong sign in 9,648 points; median 0.4 mm, 99th percentile 2.1 mm
+  // (the mesh's chords and the blend against the exact surface).
+  std::printf("mesh collider against the analytic mannequin: %d wrong signs in %d points, difference median %.1f mm, "
+              "p99 %.1f mm\n", wrong_sign, compared, 1e3 * diff[diff.size() / 2], 1e3 * diff[diff.size() * 99 / 100]);
+  EXPECT_EQ(wrong_sign, 0);
+  EXPECT_LT(diff[diff.size() / 2], 0.001);
+  EXPECT_THROW(gp::MeshBodyCollider({body.restVertices(), model->faces}, gp::SparseWeights()), gp::InputError);
+}
+
+TEST(PrimitiveBodyCollider, TheShapedMeshLiesOnItsShapedPrimitives) {
+  // The body rviz shows (the mannequin's mesh) and the body the cloth meets (its round cones), shaped alike: on the
+  // template, the training plan's two shapes and every used beta at -1.5 and +1.5, few mesh vertices more than 4 mm
+  // outside the shaped cones (where cloth on the cones would show the mesh through it) and no face turned over on
+  // the plan's shapes. Fails on blend shapes that are not fitted to the cones (the positional and radial fields
+  // alone: 336 vertices over 4 mm on shape 0, up to 13.7 mm at the head and shoulders), on an unsmoothed fit (19
+  // faces turned over at the crotch on shape 0) and on a collider whose blend or candidate choice drifts from the
+  // mesh's union.
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
+  const gp::MatrixX3dR& T = model->v_template;
+  auto faceNormal = [](const gp::MatrixX3dR& V, const Eigen::Vector3i& f) {
+    const Eigen::Vector3d a = V.row(f[0]), b = V.row(f[1]), c = V.row(f[2]);
+    return Eigen::Vector3d((b - a).cross(c - a));
+  };
+  auto check = [&](const gp::Betas& betas, const std::string& name, int max_over_4mm, int max_flipped) {
+    gp::SmplBody body(model);
+    body.setShape(betas);
+    gp::SmplPose pose;
+    pose.betas = betas;
+    const gp::Skeleton skeleton = body.skeleton(pose);
+    gp::MatrixX3dR V;
+    body.posedVertices(pose, skeleton, V);
+    gp::PrimitiveBodyCollider cones(gp::shapedPrimitives(model->primitives, betas), gp::MannequinConfig().blend_m);
+    cones.setPose(skeleton.skinning);
+    cones.selectCandidates(V, 0.05);
+    double outside_m = 0.0, inside_m = 0.0;
+    int over_4mm = 0;
+    for (int i = 0; i < V.rows(); ++i) {
+      gp::BodyContact c;
+      ASSERT_TRUE(cones.query(i, V.row(i).transpose(), c)) << name << ", vertex " << i;
+      outside_m = std::max(outside_m, c.distance_m);
+      inside_m = std::max(inside_m, -c.distance_m);
+      over_4mm += c.distance_m > 0.004;
+    }
+    int flipped = 0;
+    for (int f = 0; f < model->faces.rows(); ++f) {
+      const Eigen::Vector3i face = model->faces.row(f);
+      flipped += faceNormal(V, face).dot(faceNormal(T, face)) <= 0.0;
+    }
+    std::printf("mannequin mesh on its cones, %s: %d vertices more than 4 mm outside, at most %.1f mm outside and "
+                "%.1f mm inside, %d faces turned over\n", name.c_str(), over_4mm, 1e3 * outside_m, 1e3 * inside_m,
+                flipped);
+    EXPECT_LE(over_4mm, max_over_4mm) << name;
+    EXPECT_LT(outside_m, 0.02) << name;
+    EXPECT_LT(inside_m, 0.025) << name;
+    EXPECT_LE(flipped, max_flipped) << name;
+  };
+  check(gp::Betas::Zero(), "template", 0, 0);
+  check(gp::datasetBodyShape(0), "plan shape 0", 15, 0);
+  check(gp::datasetBodyShape(1), "plan shape 1", 15, 0);
+  for (int k = 0; k < 8; ++k) {
+    for (const double beta : {-1.5, 1.5}) {
+      gp::Betas b = gp::Betas::Zero();
+      b[k] = beta;
+      // At these extremes the thighs' overlap at the crotch moves too far for a linear blend shape.
+      check(b, "beta" + std::to_string(k) + (beta < 0 ? " -1.5" : " +1.5"), 30, 12);
+    }
+  }
 }
 
 }  // namespace

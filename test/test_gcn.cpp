@@ -24,6 +24,7 @@
 #include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
+#include "gcn_fixtures.h"
 #include "test_util.h"
 
 namespace {
@@ -31,16 +32,6 @@ namespace {
 using gp::MatrixX3fR;
 using gp::MatrixXfR;
 
-/// A small sheet in front of the mannequin's chest, in the body's rest pose.
-gp::TriangleMesh chestSheet(int n) {
-  return gp::makeGrid(n, n, 0.3, 0.3, Eigen::Vector3d(-0.15, 1.05, 0.16), Eigen::Vector3d::UnitX(),
-                      Eigen::Vector3d::UnitY());
-}
-
-gp::GarmentGraph graphOf(const gp::TriangleMesh& mesh) {
-  const gp::SmplBody body(gp_test::mannequin());
-  return gp::buildGarmentGraph(mesh, body.restJoints(), body.model().parents);
-}
 
 /// Hop orders from `root` by a plain breadth-first search over the whole graph (no early stop), with the
 /// sampler's rule that joints do not lead back into the garment.
@@ -131,16 +122,6 @@ TEST(SubgraphSampler, PadsSmallNeighbourhoodsAndRejectsBadConfigs) {
   EXPECT_THROW(gp::sampleSubgraphs(g, config), gp::InputError);
 }
 
-std::vector<gp::SmplPose> walkPoses(int frames, double intensity) {
-  gp::ProceduralConfig pc;
-  pc.kind = gp::ProceduralKind::kWalk;
-  pc.duration_s = frames / pc.fps;
-  pc.intensity = intensity;
-  gp::Motion m = gp::makeProceduralMotion(pc);
-  m.frames.resize(frames);
-  return m.frames;
-}
-
 /// The same motion turned by `yaw` about the vertical and moved by `shift`.
 gp::SmplPose turned(const gp::SmplPose& p, double yaw, const Eigen::Vector3d& shift, const Eigen::Vector3d& pelvis_rest) {
   gp::SmplPose q = p;
@@ -214,44 +195,6 @@ TEST(GcnFeatures, RootTranslationAndHeadingChangeNothing) {
   EXPECT_EQ(H_first, from_zero);
 }
 
-gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed, std::vector<int> history_lags = {}) {
-  gp::GcnModelConfig c;
-  c.history_lags = std::move(history_lags);
-  c.encoder_hidden = 12;
-  c.latent = 16;
-  c.decoder_hidden = 20;
-  c.sampler.size_p = p;
-  c.shape_input = true;
-  c.vertex_embedding = 4;
-  gp::GcnModel m = gp::initGcnModel(c, mesh, gp::sampleSubgraphs(graphOf(mesh), c.sampler), seed);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(0.5f, 2.0f);
-  for (int i = 0; i < gp::kGcnGarmentFeatures; ++i) {
-    m.garment_mean[i] = u(rng) - 1.0f;
-    m.garment_scale[i] = u(rng);
-  }
-  for (int i = 0; i < gp::kGcnJointFeatures; ++i) {
-    m.joint_mean[i] = u(rng) - 1.0f;
-    m.joint_scale[i] = u(rng);
-  }
-  for (int i = 0; i < gp::kGcnShapeFeatures; ++i) {
-    m.shape_mean[i] = u(rng) - 1.0f;
-    m.shape_scale[i] = u(rng);
-  }
-  for (int i = 0; i < m.history_mean.size(); ++i) {
-    m.history_mean[i] = 0.1f * (u(rng) - 1.0f);
-    m.history_scale[i] = 5.0f * u(rng);
-  }
-  m.output_scale = Eigen::Vector3f(0.01f, 0.02f, 0.005f);
-  // The decoder's last layer starts small; make it count so differences show.
-  m.decoder.back().W *= 10.0f;
-  for (auto* stack : {&m.garment_encoder, &m.joint_encoder, &m.pose_encoder, &m.decoder}) {
-    for (auto& l : *stack) l.b = Eigen::VectorXf::Random(l.b.size()) * 0.3f;
-  }
-  return m;
-}
-
-/// The fused pass of `back` (a model read back from its file) gives `m`'s output bit for bit on random inputs.
 void expectSameOutput(const gp::GcnModel& m, const gp::GcnModel& back) {
   const int n = static_cast<int>(m.garment_rest.V.rows());
   const MatrixXfR Xg = MatrixXfR::Random(n, gp::kGcnGarmentFeatures);
@@ -654,27 +597,6 @@ TEST(GcnModelFile, FilesFromBeforeTheShapeAndTheEmbeddingLoadWithBothOff) {
   expectSameOutput(m, back);
 }
 
-TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
-  const gp::TriangleMesh mesh = chestSheet(10);
-  gp::GcnModel m = randomModel(mesh, 30, 4);
-  m.output_scale = Eigen::Vector3f::Constant(1e3f);  // every step moves the cloth by metres
-  gp::SmplBody body(gp_test::mannequin());
-  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
-  const std::vector<gp::SmplPose> poses = walkPoses(5, 1.0);
-  MatrixX3fR V;
-  predictor.reset(poses[0]);
-  EXPECT_FALSE(predictor.step(poses[1], V));
-  EXPECT_EQ(V, predictor.skinned()) << "a rejected frame shows the skinned garment";
-  // A sane model keeps its prediction.
-  gp::GcnModel calm = randomModel(mesh, 30, 4);
-  calm.output_scale = Eigen::Vector3f::Constant(1e-3f);
-  gp::GcnPredictor ok(std::make_shared<const gp::GcnModel>(calm), body);
-  ok.reset(poses[0]);
-  EXPECT_TRUE(ok.step(poses[1], V));
-  EXPECT_GT((V - ok.skinned()).cwiseAbs().maxCoeff(), 1e-6f);
-  EXPECT_LT((V - ok.skinned()).rowwise().norm().maxCoeff(), 0.05f);
-}
-
 TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
   // Times as a loaded machine gives them (two threads 10 ms, one 6 ms), then as an idle one (3 against 6), then
   // within the margin (one thread 4 % faster): the count follows, and comes back when the load goes.
@@ -701,159 +623,6 @@ TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
     EXPECT_EQ(single.threads(), 1);
     EXPECT_EQ(fixed.threads(), 2);
   }
-}
-
-/// A dataset of no files with one walk of `frames` frames on `body` (its shape in every pose), the physics being the
-/// skinned garment: what training's rollout and the run-time predictor are compared on (models without state).
-struct SkinnedWalk {
-  gp::GcnDataset data;
-  gp::GcnSequence seq;
-};
-
-SkinnedWalk skinnedWalk(const gp::SmplBody& body, const gp::TriangleMesh& mesh, double fps, int frames) {
-  SkinnedWalk w;
-  w.data.garment = mesh;
-  w.data.multiprecision = false;
-  w.data.fps = fps;
-  w.data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
-  w.seq.poses = walkPoses(frames, 1.0);
-  for (gp::SmplPose& p : w.seq.poses) p.betas = body.betas();
-  gp::GarmentSkinner skinner(body, mesh);
-  w.seq.body.resize(w.seq.poses.size());
-  for (size_t t = 0; t < w.seq.poses.size(); ++t) {
-    gp::makeBodyFrame(skinner, w.seq.poses[t], w.seq.body[t]);
-    w.seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
-    w.seq.physics.push_back(w.seq.body[t].skinned_m);
-  }
-  return w;
-}
-
-TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
-  // Training's rollout (rolloutGcn, the dataset's features) and the run-time predictor must give the same garment
-  // on a body of another shape than the template: the run time once took the rest positions relative to the shaped
-  // body's pelvis, training relative to the template's.
-  const gp::TriangleMesh mesh = chestSheet(8);
-  gp::GcnModel m = randomModel(mesh, 16, 8);
-  m.garment_scale.head(6).setZero();  // a model without state: the two start from different states otherwise
-  const auto model = std::make_shared<const gp::GcnModel>(m);
-  gp::SmplBody body(gp_test::mannequin());
-  gp::Betas betas = gp::datasetBodyShape(1);
-  body.setShape(betas);
-  gp::SmplBody template_body(gp_test::mannequin());
-  ASSERT_GT((body.restJoints().row(0) - template_body.restJoints().row(0)).norm(), 0.005) << "the shape moves the pelvis";
-  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 8);
-  const gp::GcnSequence& seq = w.seq;
-  std::vector<MatrixX3fR> trained;
-  gp::rolloutGcn(m, w.data, seq, 1, trained);
-  gp::GcnPredictor predictor(model, body);
-  predictor.reset(seq.poses[0]);
-  MatrixX3fR V;
-  predictor.step(seq.poses[1], V);  // its first step has no velocity into frame 0: compare from the second
-  for (size_t t = 2; t < seq.poses.size(); ++t) {
-    predictor.step(seq.poses[t], V);
-    EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
-  }
-}
-
-TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
-  // The predictor keeps the last frames' joints in a ring; training reads them from the recorded sequence, clamped
-  // to its first frame. Over a walk longer than the ring (lags 2 and 5 frames) both must give the same garment:
-  // a ring that is read after it is written, or off by a frame, does not.
-  const gp::TriangleMesh mesh = chestSheet(8);
-  gp::GcnModel m = randomModel(mesh, 16, 8, {2, 5});
-  m.garment_scale.head(6).setZero();
-  m.pose_encoder[0].W.rightCols(gp::gcnHistoryInputs(m.config)) *= 10.0f;  // so the history shows in the garment
-  gp::SmplBody body(gp_test::mannequin());
-  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 16);
-  const gp::GcnDataset& data = w.data;
-  const gp::GcnSequence& seq = w.seq;
-  std::vector<MatrixX3fR> trained, shifted;
-  gp::rolloutGcn(m, data, seq, 1, trained);
-  // The history is seen: the same model with lags 3 and 5 (the same inputs' width, one lag a frame off) predicts
-  // another garment, by more than ten times the tolerance the predictor is held to below.
-  gp::GcnModel other = m;
-  other.config.history_lags = {3, 5};
-  gp::rolloutGcn(other, data, seq, 1, shifted);
-  EXPECT_GT((shifted.back() - trained.back()).cwiseAbs().maxCoeff(), 1e-5f);
-  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
-  for (int run = 0; run < 2; ++run) {  // the second after a reset: the ring forgets the first walk
-    predictor.reset(seq.poses[0]);
-    MatrixX3fR V;
-    predictor.step(seq.poses[1], V);  // no velocity into frame 0 (as above): compare from the second step
-    for (size_t t = 2; t < seq.poses.size(); ++t) {
-      predictor.step(seq.poses[t], V);
-      EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "run " << run << ", frame " << t;
-    }
-  }
-}
-
-TEST(GcnPredictor, TheGarmentDoesNotDependOnTheThreadCount) {
-  const gp::TriangleMesh mesh = chestSheet(24);  // several row blocks of the fused pass
-  const auto m = std::make_shared<const gp::GcnModel>(randomModel(mesh, 30, 6));
-  gp::SmplBody body(gp_test::mannequin());
-  gp::GcnPredictorConfig one, adaptive;
-  adaptive.threads = 2;
-  gp::GcnPredictor a(m, body, one), b(m, body, adaptive);
-  const std::vector<gp::SmplPose> poses = walkPoses(40, 1.0);
-  MatrixX3fR Va, Vb;
-  a.reset(poses[0]);
-  b.reset(poses[0]);
-  int on_two = 0;
-  for (size_t t = 1; t < poses.size(); ++t) {
-    on_two += b.threadsInUse() == 2 ? 1 : 0;
-    a.step(poses[t], Va);
-    b.step(poses[t], Vb);
-    ASSERT_EQ(Va, Vb) << "step " << t;
-  }
-  EXPECT_GE(on_two, 2);  // the first steps always run on two
-}
-
-TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {
-  // The shipped shirt with the arms lowered onto the torso: the network alone leaves vertices inside. With
-  // body_clearance_m the vertices inside end outside (checked by a collider of its own, which chooses its
-  // candidate parts afresh), nearly all at the clearance; a vertex already clear is not touched.
-  auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(gp_test::sourcePath("models/long_sleeves_gcn.h5")));
-  gp::SmplBody body(gp_test::mannequin());
-  gp::GcnPredictorConfig with;
-  with.body_clearance_m = 0.004;
-  gp::GcnPredictor plain(model, body), projected(model, body, with);
-  gp::SmplPose pose;
-  pose.pose_rad[3 * 16 + 2] = -1.1;
-  pose.pose_rad[3 * 17 + 2] = 1.1;
-  pose.pose_rad[3 * 18 + 1] = -0.8;
-  MatrixX3fR A, B;
-  for (gp::GcnPredictor* p : {&plain, &projected}) p->reset(pose);
-  plain.step(pose, A);
-  projected.step(pose, B);
-  auto collider = gp::makeBodyCollider(body);
-  const auto skinning = body.skeleton(pose).skinning;
-  collider->setPose(skinning);
-  collider->setPose(skinning);
-  auto distances = [&](const MatrixX3fR& V) {
-    const gp::MatrixX3dR X = V.cast<double>();
-    collider->selectCandidates(X, 0.05);
-    std::vector<double> d(X.rows(), 1.0);  // 1 m: no part near, or pinched between two
-    for (int i = 0; i < X.rows(); ++i) {
-      gp::BodyContact c;
-      if (collider->query(i, X.row(i).transpose(), c) && !c.pinched) d[i] = c.distance_m;
-    }
-    return d;
-  };
-  const std::vector<double> before = distances(A), after = distances(B);
-  int inside_before = 0, inside_after = 0, moved = 0, at_clearance = 0;
-  for (size_t i = 0; i < before.size(); ++i) {
-    inside_before += before[i] < 0 ? 1 : 0;
-    inside_after += after[i] < 0 ? 1 : 0;
-    if (before[i] >= 0.004 && before[i] < 1.0) EXPECT_EQ(A.row(i), B.row(i)) << "vertex " << i << " was clear but moved";
-    if (A.row(i) != B.row(i)) {
-      ++moved;
-      at_clearance += after[i] > 0.003 ? 1 : 0;
-    }
-  }
-  EXPECT_GT(inside_before, 100) << "the pose does not test the projection";
-  EXPECT_LE(inside_after, inside_before / 100) << inside_before << " inside before";
-  EXPECT_GE(at_clearance, 0.95 * moved);
-  EXPECT_EQ(moved, projected.lastProjected());
 }
 
 }  // namespace

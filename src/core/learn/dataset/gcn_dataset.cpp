@@ -8,6 +8,7 @@
 
 
 #include "garment_prediction/core/body/body_model.h"
+#include "garment_prediction/core/learn/gcn/gcn_forward.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {

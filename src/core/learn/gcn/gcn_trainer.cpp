@@ -11,146 +11,13 @@
 #include <torch/torch.h>
 
 #include "../checkpoint.h"
+#include "gcn_torch_net.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
 namespace gp {
 
 namespace {
-
-using torch::autograd::AutogradContext;
-using torch::autograd::tensor_list;
-
-/// The fused aggregation as an autograd function: forward over the table rows, backward over the transposed table
-/// (channels split between threads, so no two threads add into the same value).
-struct SubgraphAggregate : public torch::autograd::Function<SubgraphAggregate> {
-  static torch::Tensor forward(AutogradContext* ctx, torch::Tensor code, torch::Tensor node, torch::Tensor weight) {
-    code = code.contiguous();
-    const int64_t rows = node.size(0), p = node.size(1), C = code.size(1);
-    torch::Tensor out = torch::empty({rows, C}, code.options());
-    const float* c = code.data_ptr<float>();
-    const int32_t* n = node.data_ptr<int32_t>();
-    const float* w = weight.data_ptr<float>();
-    float* o = out.data_ptr<float>();
-    at::parallel_for(0, rows, 256, [&](int64_t b, int64_t e) {
-      aggregateSubgraphs(c, static_cast<int>(C), n, w, static_cast<int>(p), static_cast<int>(b), static_cast<int>(e), o);
-    });
-    ctx->save_for_backward({node, weight});
-    ctx->saved_data["code_rows"] = code.size(0);
-    return out;
-  }
-
-  static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
-    const auto saved = ctx->get_saved_variables();
-    const torch::Tensor& node = saved[0];
-    const torch::Tensor& weight = saved[1];
-    const torch::Tensor g = grads[0].contiguous();
-    const int64_t code_rows = ctx->saved_data["code_rows"].toInt(), C = g.size(1);
-    torch::Tensor grad_code = torch::zeros({code_rows, C}, g.options());
-    const float* gp_ = g.data_ptr<float>();
-    const int32_t* n = node.data_ptr<int32_t>();
-    const float* w = weight.data_ptr<float>();
-    float* out = grad_code.data_ptr<float>();
-    at::parallel_for(0, C, 1, [&](int64_t b, int64_t e) {
-      aggregateSubgraphsTransposed(gp_, static_cast<int>(C), n, w, static_cast<int>(node.size(1)),
-                                   static_cast<int>(node.size(0)), static_cast<int>(b), static_cast<int>(e), out);
-    });
-    return {grad_code, torch::Tensor(), torch::Tensor()};
-  }
-};
-
-torch::Tensor leaky(const torch::Tensor& x, float slope) { return torch::leaky_relu(x, slope); }
-
-/// The network of gcn_model.h in LibTorch, on normalized inputs and outputs.
-struct GcnNetImpl : torch::nn::Module {
-  GcnNetImpl(const GcnModelConfig& c, int64_t vertices) : config(c) {
-    ge0 = register_module("ge0", torch::nn::Linear(kGcnGarmentFeatures, c.encoder_hidden));
-    ge1 = register_module("ge1", torch::nn::Linear(c.encoder_hidden, c.latent));
-    je0 = register_module("je0", torch::nn::Linear(kGcnJointFeatures, c.encoder_hidden));
-    je1 = register_module("je1", torch::nn::Linear(c.encoder_hidden, c.latent));
-    if (c.pose_code > 0) {
-      pe0 = register_module("pe0", torch::nn::Linear(gcnPoseInputs(c), 64));
-      pe1 = register_module("pe1", torch::nn::Linear(64, c.pose_code));
-    }
-    d0 = register_module("d0", torch::nn::Linear(kGcnGarmentFeatures + 2 * c.latent + c.pose_code + c.vertex_embedding,
-                                                 c.decoder_hidden));
-    if (c.vertex_embedding > 0) embedding = register_parameter("embedding", torch::zeros({vertices, c.vertex_embedding}));
-    d1 = register_module("d1", torch::nn::Linear(c.decoder_hidden, c.decoder_hidden));
-    d2 = register_module("d2", torch::nn::Linear(c.decoder_hidden, 3));
-  }
-
-  /// Codes of F frames' nodes, frame f at rows f (N + 24) + [0, N) (garment) and + N + j (joints).
-  torch::Tensor encode(const torch::Tensor& Xg, const torch::Tensor& Xj, int64_t frames) {
-    const float s = config.leaky_slope;
-    const torch::Tensor g = ge1(leaky(ge0(Xg), s)).view({frames, -1, config.latent});
-    const torch::Tensor j = je1(leaky(je0(Xj), s)).view({frames, kNumJoints, config.latent});
-    return torch::cat({g, j}, 1).view({-1, config.latent});
-  }
-
-  /// Per-frame pose codes (frames x G) from the normalized joint features (frames 24 x 12), shape features
-  /// (frames x 10, read with shape_input) and recent-motion features (frames x H, read with history_lags); empty
-  /// without a pose code.
-  torch::Tensor poseCode(const torch::Tensor& Xj, const torch::Tensor& Xs, const torch::Tensor& Xh, int64_t frames) {
-    if (config.pose_code == 0) return torch::Tensor();
-    torch::Tensor in = Xj.reshape({frames, kNumJoints * kGcnJointFeatures});
-    if (config.shape_input) in = torch::cat({in, Xs}, 1);
-    if (!config.history_lags.empty()) in = torch::cat({in, Xh}, 1);
-    return pe1(leaky(pe0(in), config.leaky_slope));
-  }
-
-  /// `pose` holds each row's frame's pose code (rows x G), or is undefined without; `vertex` each row's garment
-  /// vertex (its embedding's row).
-  torch::Tensor decode(const torch::Tensor& x, const torch::Tensor& code, const torch::Tensor& aggregate,
-                       const torch::Tensor& pose, const torch::Tensor& vertex) {
-    const float s = config.leaky_slope;
-    std::vector<torch::Tensor> in = {x, code, aggregate};
-    if (pose.defined()) in.push_back(pose);
-    if (config.vertex_embedding > 0) in.push_back(embedding.index_select(0, vertex));
-    return d2(leaky(d1(leaky(d0(torch::cat(in, 1)), s)), s));
-  }
-
-  GcnModelConfig config;
-  torch::Tensor embedding;  ///< N x E, or undefined
-  torch::nn::Linear ge0{nullptr}, ge1{nullptr}, je0{nullptr}, je1{nullptr}, pe0{nullptr}, pe1{nullptr}, d0{nullptr},
-      d1{nullptr}, d2{nullptr};
-};
-TORCH_MODULE(GcnNet);
-
-std::vector<std::pair<torch::nn::Linear*, DenseLayer*>> layerPairs(GcnNet& net, GcnModel& m) {
-  std::vector<std::pair<torch::nn::Linear*, DenseLayer*>> pairs = {
-      {&net->ge0, &m.garment_encoder[0]}, {&net->ge1, &m.garment_encoder[1]}, {&net->je0, &m.joint_encoder[0]},
-      {&net->je1, &m.joint_encoder[1]},   {&net->d0, &m.decoder[0]},         {&net->d1, &m.decoder[1]},
-      {&net->d2, &m.decoder[2]}};
-  if (m.config.pose_code > 0) {
-    pairs.push_back({&net->pe0, &m.pose_encoder[0]});
-    pairs.push_back({&net->pe1, &m.pose_encoder[1]});
-  }
-  return pairs;
-}
-
-void loadWeights(GcnNet& net, const GcnModel& model) {
-  torch::NoGradGuard no_grad;
-  for (auto& [lin, dense] : layerPairs(net, const_cast<GcnModel&>(model))) {
-    (*lin)->weight.copy_(torch::from_blob(dense->W.data(), {dense->W.rows(), dense->W.cols()}));
-    (*lin)->bias.copy_(torch::from_blob(dense->b.data(), {dense->b.size()}));
-  }
-  if (net->embedding.defined()) {
-    const MatrixXfR& E = model.vertex_embedding;
-    net->embedding.copy_(torch::from_blob(const_cast<float*>(E.data()), {E.rows(), E.cols()}));
-  }
-}
-
-void storeWeights(GcnNet& net, GcnModel& model) {
-  for (auto& [lin, dense] : layerPairs(net, model)) {
-    const torch::Tensor W = (*lin)->weight.detach().contiguous(), b = (*lin)->bias.detach().contiguous();
-    dense->W = Eigen::Map<const MatrixXfR>(W.data_ptr<float>(), W.size(0), W.size(1));
-    dense->b = Eigen::Map<const Eigen::VectorXf>(b.data_ptr<float>(), b.size(0));
-  }
-  if (net->embedding.defined()) {
-    const torch::Tensor E = net->embedding.detach().contiguous();
-    model.vertex_embedding = Eigen::Map<const MatrixXfR>(E.data_ptr<float>(), E.size(0), E.size(1));
-  }
-}
 
 torch::Tensor normalized(const MatrixXfR& X, const Eigen::VectorXf& mean, const Eigen::VectorXf& scale) {
   const MatrixXfR Z = (X.rowwise() - mean.transpose()) * scale.asDiagonal();
@@ -294,7 +161,7 @@ MatrixX3fR gcnForwardTorch(const GcnModel& model, const MatrixXfR& X_garment, co
   const torch::Tensor node = torch::from_blob(const_cast<int32_t*>(model.table.node.data()), {n, p}, torch::kInt32);
   const torch::Tensor weight = torch::from_blob(const_cast<float*>(model.table.weight.data()), {n, p});
   const torch::Tensor code = net->encode(xg, xj, 1);
-  const torch::Tensor agg = SubgraphAggregate::apply(code, node, weight);
+  const torch::Tensor agg = subgraphAggregate(code, node, weight);
   const torch::Tensor xs = normalized(X_shape, model.shape_mean, model.shape_scale);
   const torch::Tensor xh = model.config.history_lags.empty()
                                ? torch::Tensor()
@@ -424,7 +291,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
         // Cloned: backward runs after these vectors are gone.
         const torch::Tensor node_t = torch::from_blob(nodes.data(), {F * B, p}, torch::kInt32).clone();
         const torch::Tensor weight_t = torch::from_blob(weights.data(), {F * B, p}).clone();
-        const torch::Tensor agg = SubgraphAggregate::apply(code, node_t, weight_t);
+        const torch::Tensor agg = subgraphAggregate(code, node_t, weight_t);
         const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
         const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
@@ -454,7 +321,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
           const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
           const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
           const torch::Tensor code = net->encode(xg, xj, 1);
-          const torch::Tensor agg = SubgraphAggregate::apply(code, full_node, full_weight);
+          const torch::Tensor agg = subgraphAggregate(code, full_node, full_weight);
           const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
                                                    historyInput(model, in), 1);
           const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,

@@ -1,6 +1,6 @@
-// VBD's coarse level (vbd_method.h): after each sweep, one translation per aggregate of vertices from the
-// Galerkin product of the Hessian. Local sweeps move information a few rings per iteration; this carries support
-// across the cloth.
+// VBD's coarse level (vbd_method.h): the vertices' aggregates and the coarse matrix's pattern, then after each
+// sweep one translation per aggregate from the Galerkin product of the Hessian. Local sweeps move information a few
+// rings per iteration; this carries support across the cloth.
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +22,106 @@ namespace {
 }
 
 }  // namespace
+
+void VbdMethod::buildAggregates(const ClothState& state) {
+  // Seeds in vertex order, each taking the unassigned free vertices within two rings of it (about 19 vertices on a
+  // regular mesh: ~530 aggregates on the 10k shirt).
+  const int n = static_cast<int>(state.X.rows());
+  const Eigen::VectorXd& inv_mass = state.inv_mass;
+  aggregate_of_.assign(n, -1);
+  aggregates_ = 0;
+  std::vector<std::vector<int>> ring(n);
+  for (const ClothEdge& e : state.edges) {
+    ring[e.a].push_back(e.b);
+    ring[e.b].push_back(e.a);
+  }
+  for (int v = 0; v < n; ++v) {
+    if (inv_mass[v] == 0.0 || aggregate_of_[v] >= 0) continue;
+    const int a = aggregates_++;
+    aggregate_of_[v] = a;
+    std::vector<int> frontier = {v};
+    for (int depth = 0; depth < 2; ++depth) {
+      std::vector<int> next;
+      for (const int u : frontier) {
+        for (const int w : ring[u]) {
+          if (inv_mass[w] != 0.0 && aggregate_of_[w] < 0) aggregate_of_[w] = a, next.push_back(w);
+        }
+      }
+      frontier.swap(next);
+    }
+  }
+}
+
+void VbdMethod::buildCoarsePattern(const ClothState& state) {
+  // 3x3 blocks between aggregates joined by an edge or a bending stencil.
+  const std::vector<ClothEdge>& edges = state.edges;
+  const std::vector<ClothBend>& bends = state.bends;
+  const auto aggregateRow = [&](int v) { return system_.row_of[v] >= 0 ? aggregate_of_[v] : -1; };
+  coarse_ = BlockMatrix();
+  coarse_vertex_block_.resize(system_.vertex_of.size());
+  for (size_t r = 0; r < system_.vertex_of.size(); ++r) {
+    const int a = aggregate_of_[system_.vertex_of[r]];
+    coarse_vertex_block_[r] = coarse_.block(a, a);
+  }
+  coarse_edge_blocks_.resize(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const int a = aggregateRow(edges[e].a), b = aggregateRow(edges[e].b);
+    coarse_edge_blocks_[e] = {coarse_.block(a, b), coarse_.block(b, a)};
+  }
+  coarse_bend_blocks_.resize(bends.size());
+  for (size_t b = 0; b < bends.size(); ++b) {
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        coarse_bend_blocks_[b][4 * i + j] = coarse_.block(aggregateRow(bends[b].v[i]), aggregateRow(bends[b].v[j]));
+      }
+    }
+  }
+  edge_inside_.assign(edges.size(), 0);
+  coarse_edges_fixed_.clear();
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const int a = aggregateRow(edges[e].a);
+    edge_inside_[e] = a >= 0 && a == aggregateRow(edges[e].b);
+    if (!edge_inside_[e]) coarse_edges_fixed_.push_back(static_cast<int>(e));
+  }
+  bend_inside_.assign(bends.size(), 0);
+  coarse_bends_fixed_.clear();
+  for (size_t b = 0; b < bends.size(); ++b) {
+    const ClothBend& bend = bends[b];
+    const int a = aggregateRow(bend.v[0]);
+    bool inside = a >= 0;
+    double sum = 0.0, size = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      inside = inside && aggregateRow(bend.v[j]) == a;
+      sum += bend.K[j];
+      size += std::abs(bend.K[j]);
+    }
+    bend_inside_[b] = inside && std::abs(sum) <= 1e-12 * size;
+    if (!bend_inside_[b]) coarse_bends_fixed_.push_back(static_cast<int>(b));
+  }
+  edge_listed_.assign(edges.size(), 0);
+  bend_listed_.assign(bends.size(), 0);
+  coarse_edges_.reserve(edges.size());  // (the held vertices' are added per substep, without allocating)
+  coarse_bends_.reserve(bends.size());
+  coarse_.finish(aggregates_);
+  coarse_ldlt_.analyzePattern(coarse_.matrix);
+  const int n = static_cast<int>(state.X.rows());
+  gradient_.setZero(n, 3);
+  term_force_.setZero(edges.size() + bends.size(), 3);
+  // Each aggregate's rows, in row order.
+  aggregate_row_begin_.assign(aggregates_ + 1, 0);
+  for (const int v : system_.vertex_of) ++aggregate_row_begin_[aggregate_of_[v] + 1];
+  for (int a = 0; a < aggregates_; ++a) aggregate_row_begin_[a + 1] += aggregate_row_begin_[a];
+  aggregate_rows_.resize(system_.vertex_of.size());
+  gather_.reserve(2 * edges.size() + 4 * bends.size());  // (listGatherTerms fills it per substep, not allocating)
+  gather_fill_.assign(aggregate_row_begin_.begin(), aggregate_row_begin_.end() - 1);  // (as scratch here)
+  for (size_t r = 0; r < system_.vertex_of.size(); ++r) {
+    aggregate_rows_[gather_fill_[aggregate_of_[system_.vertex_of[r]]]++] = static_cast<int>(r);
+  }
+  prolonged_step_.setZero(n, 3);
+  coarse_rhs_.setZero(3 * aggregates_);
+  coarse_step_.setZero(3 * aggregates_);
+  coarse_force_.setZero(3 * aggregates_);
+}
 
 void VbdMethod::prepareCoarse(const ClothState& state, double h) {
   // The coarse matrix: the Galerkin product P^T H P of the Hessian at the substep's first iterate, with P the

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "garment_prediction/core/physics/colliders.h"
-#include "garment_prediction/core/learn/gcn/gcn_model.h"
+#include "garment_prediction/core/learn/gcn/gcn_forward.h"
 #include "garment_prediction/core/util/adaptive_threads.h"
 
 namespace gp {

@@ -1,0 +1,197 @@
+// The GCN at run time (gcn_predictor.h): the shipped and random models on shaped bodies, recent motion, threads,
+// the fallback to skinning and the projection out of the body.
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "garment_prediction/core/garment/garment_skinner.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "garment_prediction/core/learn/dataset/gcn_dataset.h"
+#include "garment_prediction/core/learn/gcn/gcn_predictor.h"
+#include "garment_prediction/core/physics/body_collider.h"
+#include "garment_prediction/core/util/error.h"
+#include "gcn_fixtures.h"
+#include "test_util.h"
+
+namespace {
+
+using gp::MatrixX3fR;
+using gp::MatrixXfR;
+
+/// A dataset of no files with one walk of `frames` frames on `body` (its shape in every pose), the physics being the
+/// skinned garment: what training's rollout and the run-time predictor are compared on (models without state).
+struct SkinnedWalk {
+  gp::GcnDataset data;
+  gp::GcnSequence seq;
+};
+
+SkinnedWalk skinnedWalk(const gp::SmplBody& body, const gp::TriangleMesh& mesh, double fps, int frames) {
+  SkinnedWalk w;
+  w.data.garment = mesh;
+  w.data.multiprecision = false;
+  w.data.fps = fps;
+  w.data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
+  w.seq.poses = walkPoses(frames, 1.0);
+  for (gp::SmplPose& p : w.seq.poses) p.betas = body.betas();
+  gp::GarmentSkinner skinner(body, mesh);
+  w.seq.body.resize(w.seq.poses.size());
+  for (size_t t = 0; t < w.seq.poses.size(); ++t) {
+    gp::makeBodyFrame(skinner, w.seq.poses[t], w.seq.body[t]);
+    w.seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
+    w.seq.physics.push_back(w.seq.body[t].skinned_m);
+  }
+  return w;
+}
+
+TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
+  const gp::TriangleMesh mesh = chestSheet(10);
+  gp::GcnModel m = randomModel(mesh, 30, 4);
+  m.output_scale = Eigen::Vector3f::Constant(1e3f);  // every step moves the cloth by metres
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
+  const std::vector<gp::SmplPose> poses = walkPoses(5, 1.0);
+  MatrixX3fR V;
+  predictor.reset(poses[0]);
+  EXPECT_FALSE(predictor.step(poses[1], V));
+  EXPECT_EQ(V, predictor.skinned()) << "a rejected frame shows the skinned garment";
+  // A sane model keeps its prediction.
+  gp::GcnModel calm = randomModel(mesh, 30, 4);
+  calm.output_scale = Eigen::Vector3f::Constant(1e-3f);
+  gp::GcnPredictor ok(std::make_shared<const gp::GcnModel>(calm), body);
+  ok.reset(poses[0]);
+  EXPECT_TRUE(ok.step(poses[1], V));
+  EXPECT_GT((V - ok.skinned()).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((V - ok.skinned()).rowwise().norm().maxCoeff(), 0.05f);
+}
+
+TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
+  // Training's rollout (rolloutGcn, the dataset's features) and the run-time predictor must give the same garment
+  // on a body of another shape than the template: the run time once took the rest positions relative to the shaped
+  // body's pelvis, training relative to the template's.
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::GcnModel m = randomModel(mesh, 16, 8);
+  m.garment_scale.head(6).setZero();  // a model without state: the two start from different states otherwise
+  const auto model = std::make_shared<const gp::GcnModel>(m);
+  gp::SmplBody body(gp_test::mannequin());
+  gp::Betas betas = gp::datasetBodyShape(1);
+  body.setShape(betas);
+  gp::SmplBody template_body(gp_test::mannequin());
+  ASSERT_GT((body.restJoints().row(0) - template_body.restJoints().row(0)).norm(), 0.005) << "the shape moves the pelvis";
+  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 8);
+  const gp::GcnSequence& seq = w.seq;
+  std::vector<MatrixX3fR> trained;
+  gp::rolloutGcn(m, w.data, seq, 1, trained);
+  gp::GcnPredictor predictor(model, body);
+  predictor.reset(seq.poses[0]);
+  MatrixX3fR V;
+  predictor.step(seq.poses[1], V);  // its first step has no velocity into frame 0: compare from the second
+  for (size_t t = 2; t < seq.poses.size(); ++t) {
+    predictor.step(seq.poses[t], V);
+    EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
+  }
+}
+
+TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
+  // The predictor keeps the last frames' joints in a ring; training reads them from the recorded sequence, clamped
+  // to its first frame. Over a walk longer than the ring (lags 2 and 5 frames) both must give the same garment:
+  // a ring that is read after it is written, or off by a frame, does not.
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::GcnModel m = randomModel(mesh, 16, 8, {2, 5});
+  m.garment_scale.head(6).setZero();
+  m.pose_encoder[0].W.rightCols(gp::gcnHistoryInputs(m.config)) *= 10.0f;  // so the history shows in the garment
+  gp::SmplBody body(gp_test::mannequin());
+  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 16);
+  const gp::GcnDataset& data = w.data;
+  const gp::GcnSequence& seq = w.seq;
+  std::vector<MatrixX3fR> trained, shifted;
+  gp::rolloutGcn(m, data, seq, 1, trained);
+  // The history is seen: the same model with lags 3 and 5 (the same inputs' width, one lag a frame off) predicts
+  // another garment, by more than ten times the tolerance the predictor is held to below.
+  gp::GcnModel other = m;
+  other.config.history_lags = {3, 5};
+  gp::rolloutGcn(other, data, seq, 1, shifted);
+  EXPECT_GT((shifted.back() - trained.back()).cwiseAbs().maxCoeff(), 1e-5f);
+  gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
+  for (int run = 0; run < 2; ++run) {  // the second after a reset: the ring forgets the first walk
+    predictor.reset(seq.poses[0]);
+    MatrixX3fR V;
+    predictor.step(seq.poses[1], V);  // no velocity into frame 0 (as above): compare from the second step
+    for (size_t t = 2; t < seq.poses.size(); ++t) {
+      predictor.step(seq.poses[t], V);
+      EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "run " << run << ", frame " << t;
+    }
+  }
+}
+
+TEST(GcnPredictor, TheGarmentDoesNotDependOnTheThreadCount) {
+  const gp::TriangleMesh mesh = chestSheet(24);  // several row blocks of the fused pass
+  const auto m = std::make_shared<const gp::GcnModel>(randomModel(mesh, 30, 6));
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictorConfig one, adaptive;
+  adaptive.threads = 2;
+  gp::GcnPredictor a(m, body, one), b(m, body, adaptive);
+  const std::vector<gp::SmplPose> poses = walkPoses(40, 1.0);
+  MatrixX3fR Va, Vb;
+  a.reset(poses[0]);
+  b.reset(poses[0]);
+  int on_two = 0;
+  for (size_t t = 1; t < poses.size(); ++t) {
+    on_two += b.threadsInUse() == 2 ? 1 : 0;
+    a.step(poses[t], Va);
+    b.step(poses[t], Vb);
+    ASSERT_EQ(Va, Vb) << "step " << t;
+  }
+  EXPECT_GE(on_two, 2);  // the first steps always run on two
+}
+
+TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {
+  // The shipped shirt with the arms lowered onto the torso: the network alone leaves vertices inside. With
+  // body_clearance_m the vertices inside end outside (checked by a collider of its own, which chooses its
+  // candidate parts afresh), nearly all at the clearance; a vertex already clear is not touched.
+  auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(gp_test::sourcePath("models/long_sleeves_gcn.h5")));
+  gp::SmplBody body(gp_test::mannequin());
+  gp::GcnPredictorConfig with;
+  with.body_clearance_m = 0.004;
+  gp::GcnPredictor plain(model, body), projected(model, body, with);
+  gp::SmplPose pose;
+  pose.pose_rad[3 * 16 + 2] = -1.1;
+  pose.pose_rad[3 * 17 + 2] = 1.1;
+  pose.pose_rad[3 * 18 + 1] = -0.8;
+  MatrixX3fR A, B;
+  for (gp::GcnPredictor* p : {&plain, &projected}) p->reset(pose);
+  plain.step(pose, A);
+  projected.step(pose, B);
+  auto collider = gp::makeBodyCollider(body);
+  const auto skinning = body.skeleton(pose).skinning;
+  collider->setPose(skinning);
+  collider->setPose(skinning);
+  auto distances = [&](const MatrixX3fR& V) {
+    const gp::MatrixX3dR X = V.cast<double>();
+    collider->selectCandidates(X, 0.05);
+    std::vector<double> d(X.rows(), 1.0);  // 1 m: no part near, or pinched between two
+    for (int i = 0; i < X.rows(); ++i) {
+      gp::BodyContact c;
+      if (collider->query(i, X.row(i).transpose(), c) && !c.pinched) d[i] = c.distance_m;
+    }
+    return d;
+  };
+  const std::vector<double> before = distances(A), after = distances(B);
+  int inside_before = 0, inside_after = 0, moved = 0, at_clearance = 0;
+  for (size_t i = 0; i < before.size(); ++i) {
+    inside_before += before[i] < 0 ? 1 : 0;
+    inside_after += after[i] < 0 ? 1 : 0;
+    if (before[i] >= 0.004 && before[i] < 1.0) EXPECT_EQ(A.row(i), B.row(i)) << "vertex " << i << " was clear but moved";
+    if (A.row(i) != B.row(i)) {
+      ++moved;
+      at_clearance += after[i] > 0.003 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(inside_before, 100) << "the pose does not test the projection";
+  EXPECT_LE(inside_after, inside_before / 100) << inside_before << " inside before";
+  EXPECT_GE(at_clearance, 0.95 * moved);
+  EXPECT_EQ(moved, projected.lastProjected());
+}
+
+}  // namespace
