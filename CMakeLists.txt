@@ -51,7 +51,6 @@ add_library(garment_prediction_core
   src/core/body/arm_clearance.cpp
   src/core/body/body_model.cpp
   src/core/body/body_primitive.cpp
-  src/core/physics/bullet_cloth.cpp
   src/core/physics/cloth_material.cpp
   src/core/physics/cloth_quality.cpp
   src/core/physics/cloth_scene.cpp
@@ -127,23 +126,24 @@ add_library(garment_prediction_core
   src/core/learn/gcn/subgraph_aggregation.cpp
   src/core/learn/gcn/subgraph_sampler.cpp)
 target_include_directories(garment_prediction_core PUBLIC include)
-target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(garment_prediction_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(garment_prediction_core
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp ${BULLET_LIBRARIES} OpenMP::OpenMP_CXX
+  PRIVATE CGAL::CGAL assimp::assimp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} yaml-cpp OpenMP::OpenMP_CXX
   ${CHOLMOD_LIBRARY})
 target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
 add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/gcn/gcn_torch_net.cpp
-  src/core/learn/mlp_baseline.cpp
   src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
-# ---- the bench: what the comparisons share (error metrics), above the core -----------------------------
-add_library(garment_prediction_bench src/bench/garment_errors.cpp)
-target_link_libraries(garment_prediction_bench PUBLIC garment_prediction_core)
+# ---- the bench: what the comparisons share (error metrics) and the peers compared with (Bullet's cloth, the
+# TailorNet-style MLP), above the core and the learned side --------------------------------------------------
+add_library(garment_prediction_bench src/bench/garment_errors.cpp src/bench/bullet_cloth.cpp src/bench/mlp_baseline.cpp)
+target_include_directories(garment_prediction_bench SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+target_link_libraries(garment_prediction_bench PUBLIC garment_prediction_core PRIVATE ${BULLET_LIBRARIES} ${TORCH_LIBRARIES})
 
 # ---- the gp CLI ---------------------------------------------------------------------------------------
 add_executable(gp src/tools/gp.cpp src/tools/gp/make_body.cpp src/tools/gp/make_garment.cpp

@@ -19,7 +19,7 @@
 #include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/learn/gcn/gcn_model.h"
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
-#include "garment_prediction/core/learn/mlp_baseline.h"
+#include "garment_prediction/bench/mlp_baseline.h"
 #include "garment_prediction/core/learn/sr/sr_model.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/bvh_clip.h"

@@ -11,7 +11,7 @@
 
 #include "garment_prediction/core/mesh/mesh_processing.h"
 
-#include "garment_prediction/core/physics/bullet_cloth.h"
+#include "garment_prediction/bench/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/util/error.h"

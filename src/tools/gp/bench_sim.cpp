@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
-#include "garment_prediction/core/physics/bullet_cloth.h"
+#include "garment_prediction/bench/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/atomic_file.h"
 #include "garment_prediction/core/util/error.h"

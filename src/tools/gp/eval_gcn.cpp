@@ -16,7 +16,7 @@
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
-#include "garment_prediction/core/learn/mlp_baseline.h"
+#include "garment_prediction/bench/mlp_baseline.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "garment_prediction/core/learn/mlp_baseline.h"
+#include "garment_prediction/bench/mlp_baseline.h"
 
 namespace gp::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "garment_prediction/core/learn/mlp_baseline.h"
+#include "garment_prediction/bench/mlp_baseline.h"
 
 #include <algorithm>
 #include <numeric>

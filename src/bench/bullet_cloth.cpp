@@ -1,4 +1,4 @@
-#include "garment_prediction/core/physics/bullet_cloth.h"
+#include "garment_prediction/bench/bullet_cloth.h"
 
 #include <chrono>
 #include <memory>
