@@ -545,6 +545,55 @@ TEST(SequenceDistance, CountsFromTheFirstFrameAskedInMillimetres) {
   EXPECT_THROW(gp::sequenceDistance(a, fewer, 0), gp::InputError);
 }
 
+TEST(SequenceDistance, AlignsTheRunsByTheirPosesAndComparesInThePelvisFrame) {
+  // b is a's motion from a's frame 2 on, two frames earlier in b, with the whole body turned 90 degrees about y and
+  // moved 1 m. In the pelvis frame the runs agree to float precision; in the world they are metres apart; with the
+  // root's rotation taken the wrong way round (R instead of its transpose) they would be apart by the turn.
+  gp::ClothSequence a;
+  a.rest.V = gp::MatrixX3dR::Zero(50, 3);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (int t = 0; t < 6; ++t) {
+    a.frames.push_back(gp::MatrixX3fR::Random(50, 3));
+    gp::SmplPose p;
+    p.pose_rad(3) = 0.1 * t;  // a hip bending further each frame: the pose that tells the frames apart
+    a.poses.push_back(p);
+  }
+  gp::ClothSequence b;
+  b.rest = a.rest;
+  for (int t = 2; t < 6; ++t) {
+    gp::SmplPose p = a.poses[t];
+    p.pose_rad.head<3>() = Eigen::Vector3d(0, M_PI / 2, 0);
+    p.trans_m = Eigen::Vector3d(1, 0, 0);
+    const Eigen::MatrixX3d moved = (a.frames[t].cast<double>() * turn.transpose()).rowwise() + p.trans_m.transpose();
+    b.frames.push_back(moved.cast<float>());
+    b.poses.push_back(p);
+  }
+  double gap = -1.0;
+  EXPECT_EQ(gp::frameShowingPose(a, b.poses[1], &gap), 3);
+  a.first_motion_frame = 4;  // a pre-roll's frames are not motion, even where they hold its first pose
+  EXPECT_EQ(gp::frameShowingPose(a, b.poses[1]), 4);
+  a.first_motion_frame = 0;
+  EXPECT_EQ(gap, 0.0);  // the root's turn is where the body faces, not its pose
+  gp::SequenceAlignment align;
+  align.a_first = 3;
+  align.b_first = 1;
+  align.in_pelvis_frame = true;
+  const gp::SequenceDistance d = gp::sequenceDistance(a, b, align);
+  EXPECT_EQ(d.frames, 3);
+  EXPECT_LT(d.worst_frame_mm, 1e-3);
+  align.frames = 2;
+  EXPECT_EQ(gp::sequenceDistance(a, b, align).frames, 2);
+  align.in_pelvis_frame = false;
+  EXPECT_GT(gp::sequenceDistance(a, b, align).mean_mm, 500.0);
+  align.in_pelvis_frame = true;
+  align.b_first = 0;  // one frame off
+  EXPECT_GT(gp::sequenceDistance(a, b, align).mean_mm, 100.0);
+  gp::ClothSequence no_poses = b;
+  no_poses.poses.clear();
+  EXPECT_THROW(gp::sequenceDistance(a, no_poses, align), gp::InputError);
+  EXPECT_THROW(gp::frameShowingPose(no_poses, a.poses[0]), gp::InputError);
+}
+
 }  // namespace
 
 TEST(ClothScene, AQualityChangeMidRunKeepsTheStateAndActsOnlyAfter) {

@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "garment_prediction/core/body/smpl_pose.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 
 namespace gp {
@@ -15,8 +16,27 @@ struct SequenceDistance {
   std::vector<double> frame_mean_mm;  ///< each compared frame's mean, from `first` on
 };
 
-/// The distances between a's and b's vertices over frames [first, min(#a, #b)) [mm]. Throws InputError if their
-/// vertex counts differ or no frame is left to compare.
+/// Which frames of two runs are compared, and in which frame of reference.
+struct SequenceAlignment {
+  int a_first = 0;   ///< a's first compared frame
+  int b_first = -1;  ///< b's frame compared with a's a_first (the frames after follow in step); -1: a_first
+  int frames = -1;   ///< frames compared; -1: as many as both runs have from there
+  /// Each frame's vertices in its body's pelvis frame (the root's rotation and translation taken out), so that a
+  /// placement of the whole body the runs do not share drops out. Needs both runs' poses.
+  bool in_pelvis_frame = false;
+};
+
+/// The distances between a's and b's vertices over the aligned frames [mm]. Throws InputError if their vertex
+/// counts differ, no frame is left to compare, or the pelvis frame is asked of a run without poses.
+SequenceDistance sequenceDistance(const ClothSequence& a, const ClothSequence& b, const SequenceAlignment& align);
+
+/// The same over frames [first, min(#a, #b)) of both.
 SequenceDistance sequenceDistance(const ClothSequence& a, const ClothSequence& b, int first);
+
+/// The motion frame of `s` (its pre-roll's held poses left out) whose body pose is nearest `pose` (the largest difference of a joint's axis-angle over the joints
+/// below the root, whose rotation is where the body faces, not its pose): where one run shows a frame of another
+/// that took the same motion from another point.
+/// `gap_rad`, if given, receives that difference. Throws InputError if `s` has no poses.
+int frameShowingPose(const ClothSequence& s, const SmplPose& pose, double* gap_rad = nullptr);
 
 }  // namespace gp
