@@ -85,6 +85,110 @@ double validationErrorMm(const GcnModel& model, const GcnDataset& data, int thre
   return count ? 1000.0 * sum / count : 0.0;
 }
 
+/// What a training step reads besides the network: the data, the model's normalisation and tables, the pool of
+/// training frames, the per-vertex loss weights and the state noise.
+struct TrainStep {
+  const GcnDataset& data;
+  const GcnModel& model;
+  const GcnTrainConfig& config;
+  const std::vector<Sample>& pool;
+  const torch::Tensor &full_node, &full_weight, &all_vertices, &share;
+  std::mt19937& rng;
+  std::normal_distribution<float>& noise;
+  StepInputs& in;
+};
+
+/// Stage 1's loss: F frames, a random set of vertex subgraphs in each.
+torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
+  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in] = step;
+  const int n = static_cast<int>(data.garment.V.rows()), p = model.table.width;
+  const int F = config.frames_per_batch, B = std::min(config.vertices_per_frame, n);
+  std::vector<Sample> samples(F);
+  std::vector<MatrixX3fR> noisy_cur(F), noisy_prev(F);
+  std::vector<const MatrixX3fR*> rc(F), rp(F);
+  for (int f = 0; f < F; ++f) {
+    samples[f] = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
+    const GcnSequence& s = data.sequences[samples[f].seq];
+    noisy_cur[f] = s.residual[samples[f].frame].unaryExpr([&](float v) { return v + noise(rng); });
+    noisy_prev[f] = s.residual[samples[f].frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+    rc[f] = &noisy_cur[f];
+    rp[f] = &noisy_prev[f];
+  }
+  buildStep(data, model, samples, rc, rp, in);
+  std::vector<int32_t> nodes(static_cast<size_t>(F) * B * p), self(static_cast<size_t>(F) * B),
+      self_code(static_cast<size_t>(F) * B), self_vertex(static_cast<size_t>(F) * B);
+  std::vector<float> weights(nodes.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  for (int f = 0; f < F; ++f) {
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int b = 0; b < B; ++b) {
+      const int v = order[b], row = f * B + b;
+      self[row] = f * n + v;
+      self_code[row] = f * (n + kNumJoints) + v;
+      self_vertex[row] = v;
+      for (int k = 0; k < p; ++k) {
+        nodes[static_cast<size_t>(row) * p + k] = f * (n + kNumJoints) + model.table.node[static_cast<size_t>(v) * p + k];
+        weights[static_cast<size_t>(row) * p + k] = model.table.weight[static_cast<size_t>(v) * p + k];
+      }
+    }
+  }
+  const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
+  const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
+  const torch::Tensor code = net->encode(xg, xj, F);
+  // Cloned: backward runs after these vectors are gone.
+  const torch::Tensor node_t = torch::from_blob(nodes.data(), {F * B, p}, torch::kInt32).clone();
+  const torch::Tensor weight_t = torch::from_blob(weights.data(), {F * B, p}).clone();
+  const torch::Tensor agg = subgraphAggregate(code, node_t, weight_t);
+  const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
+  const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
+  const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
+                                           historyInput(model, in), F);
+  const torch::Tensor frame_of_row = torch::arange(F, torch::kLong).repeat_interleave(B);
+  const torch::Tensor self_vertex_t = torch::from_blob(self_vertex.data(), {F * B}, torch::kInt32).to(torch::kLong);
+  const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg,
+                                         pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
+  const torch::Tensor target =
+      torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
+  return ((pred - target).square().sum(1) * share.index_select(0, self_vertex_t)).mean();
+}
+
+/// Stage 2's loss: one sequence window of K steps unrolled on whole frames, each step fed the model's detached
+/// output (global_it: the iteration's number in the stage, which sets K).
+torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
+  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in] = step;
+  const int n = static_cast<int>(data.garment.V.rows());
+  const int K = std::min(config.rollout_max_steps, 1 + global_it / std::max(1, config.rollout_ramp));
+  Sample start;
+  do {
+    start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
+  } while (start.frame + K >= data.sequences[start.seq].frames());
+  const GcnSequence& s = data.sequences[start.seq];
+  MatrixX3fR r_cur = s.residual[start.frame].unaryExpr([&](float v) { return v + noise(rng); });
+  MatrixX3fR r_prev = s.residual[start.frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+  std::vector<torch::Tensor> losses;
+  for (int k = 0; k < K; ++k) {
+    const Sample here{start.seq, start.frame + k};
+    buildStep(data, model, {here}, {&r_cur}, {&r_prev}, in);
+    const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
+    const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
+    const torch::Tensor code = net->encode(xg, xj, 1);
+    const torch::Tensor agg = subgraphAggregate(code, full_node, full_weight);
+    const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
+                                             historyInput(model, in), 1);
+    const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
+                                           pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
+    const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
+    losses.push_back(((pred - target).square().sum(1) * share).mean());
+    const torch::Tensor predicted = pred.detach().contiguous();
+    const MatrixX3fR dr =
+        Eigen::Map<const MatrixX3fR>(predicted.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
+    r_prev = r_cur;
+    advanceState(model, r_prev, dr, r_cur);
+  }
+  return torch::stack(losses).mean();
+}
+
 }  // namespace
 
 void fitNormalization(const GcnDataset& data, GcnModel& model) {
@@ -244,6 +348,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     // Seeded per epoch, so a resumed run draws what the uninterrupted one would have.
     std::mt19937 rng(config.seed * 7919u + static_cast<unsigned>(epoch));
     std::normal_distribution<float> noise(0.0f, static_cast<float>(config.state_noise_m));
+    const TrainStep step{data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in};
     const double lr = rollout ? learningRate(config.rollout_learning_rate, epoch - config.epochs, config.rollout_epochs)
                               : learningRate(config.learning_rate, epoch, config.epochs);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
@@ -253,87 +358,9 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
       optimizer.zero_grad();
       torch::Tensor loss;
       if (!rollout) {
-        // Stage 1: F frames, a random set of vertex subgraphs in each.
-        const int F = config.frames_per_batch, B = std::min(config.vertices_per_frame, n);
-        std::vector<Sample> samples(F);
-        std::vector<MatrixX3fR> noisy_cur(F), noisy_prev(F);
-        std::vector<const MatrixX3fR*> rc(F), rp(F);
-        for (int f = 0; f < F; ++f) {
-          samples[f] = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
-          const GcnSequence& s = data.sequences[samples[f].seq];
-          noisy_cur[f] = s.residual[samples[f].frame].unaryExpr([&](float v) { return v + noise(rng); });
-          noisy_prev[f] = s.residual[samples[f].frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
-          rc[f] = &noisy_cur[f];
-          rp[f] = &noisy_prev[f];
-        }
-        buildStep(data, model, samples, rc, rp, in);
-        std::vector<int32_t> nodes(static_cast<size_t>(F) * B * p), self(static_cast<size_t>(F) * B),
-            self_code(static_cast<size_t>(F) * B), self_vertex(static_cast<size_t>(F) * B);
-        std::vector<float> weights(nodes.size());
-        std::vector<int> order(n);
-        std::iota(order.begin(), order.end(), 0);
-        for (int f = 0; f < F; ++f) {
-          std::shuffle(order.begin(), order.end(), rng);
-          for (int b = 0; b < B; ++b) {
-            const int v = order[b], row = f * B + b;
-            self[row] = f * n + v;
-            self_code[row] = f * (n + kNumJoints) + v;
-            self_vertex[row] = v;
-            for (int k = 0; k < p; ++k) {
-              nodes[static_cast<size_t>(row) * p + k] = f * (n + kNumJoints) + model.table.node[static_cast<size_t>(v) * p + k];
-              weights[static_cast<size_t>(row) * p + k] = model.table.weight[static_cast<size_t>(v) * p + k];
-            }
-          }
-        }
-        const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
-        const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
-        const torch::Tensor code = net->encode(xg, xj, F);
-        // Cloned: backward runs after these vectors are gone.
-        const torch::Tensor node_t = torch::from_blob(nodes.data(), {F * B, p}, torch::kInt32).clone();
-        const torch::Tensor weight_t = torch::from_blob(weights.data(), {F * B, p}).clone();
-        const torch::Tensor agg = subgraphAggregate(code, node_t, weight_t);
-        const torch::Tensor self_t = torch::from_blob(self.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor self_code_t = torch::from_blob(self_code.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
-                                                 historyInput(model, in), F);
-        const torch::Tensor frame_of_row = torch::arange(F, torch::kLong).repeat_interleave(B);
-        const torch::Tensor self_vertex_t = torch::from_blob(self_vertex.data(), {F * B}, torch::kInt32).to(torch::kLong);
-        const torch::Tensor pred = net->decode(xg.index_select(0, self_t), code.index_select(0, self_code_t), agg,
-                                               pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
-        const torch::Tensor target =
-            torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
-        loss = ((pred - target).square().sum(1) * share.index_select(0, self_vertex_t)).mean();
+        loss = oneStepLoss(net, step);
       } else {
-        // Stage 2: one sequence window unrolled on whole frames, each step fed the model's detached output.
-        const int global_it = (epoch - config.epochs) * config.rollout_iterations_per_epoch + it;
-        const int K = std::min(config.rollout_max_steps, 1 + global_it / std::max(1, config.rollout_ramp));
-        Sample start;
-        do {
-          start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
-        } while (start.frame + K >= data.sequences[start.seq].frames());
-        const GcnSequence& s = data.sequences[start.seq];
-        MatrixX3fR r_cur = s.residual[start.frame].unaryExpr([&](float v) { return v + noise(rng); });
-        MatrixX3fR r_prev = s.residual[start.frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
-        std::vector<torch::Tensor> losses;
-        for (int k = 0; k < K; ++k) {
-          const Sample here{start.seq, start.frame + k};
-          buildStep(data, model, {here}, {&r_cur}, {&r_prev}, in);
-          const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
-          const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
-          const torch::Tensor code = net->encode(xg, xj, 1);
-          const torch::Tensor agg = subgraphAggregate(code, full_node, full_weight);
-          const torch::Tensor pose = net->poseCode(xj, normalized(in.Xs, model.shape_mean, model.shape_scale),
-                                                   historyInput(model, in), 1);
-          const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
-                                                 pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
-          const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
-          losses.push_back(((pred - target).square().sum(1) * share).mean());
-          const torch::Tensor step = pred.detach().contiguous();
-          const MatrixX3fR dr = Eigen::Map<const MatrixX3fR>(step.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
-          r_prev = r_cur;
-          advanceState(model, r_prev, dr, r_cur);
-        }
-        loss = torch::stack(losses).mean();
+        loss = rolloutLoss(net, step, (epoch - config.epochs) * config.rollout_iterations_per_epoch + it);
       }
       loss.backward();
       torch::nn::utils::clip_grad_norm_(net->parameters(), config.grad_clip);
