@@ -314,8 +314,12 @@ TEST(MultiPrecisionMesh, SequenceTransfersToTheDividedMeshAndBack) {
       if (on_shirt.weight[k] > 1e-9) EXPECT_TRUE(topo.border_vertex[on_shirt.index[k]]) << "border edge " << r;
     }
   }
-  // No slivers: the coarsening refuses corners under 10 degrees, the green halves keep at least half an angle.
-  EXPECT_GT(gp::minCornerAngle(mp.mesh), 0.5 * gp::minCornerAngle(shirt));
+  // No slivers: the coarsening refuses corners under min_angle_deg (10), the green halves keep at least half an
+  // angle; so the sharpest corner is at least the smaller of the two (10.4 degrees on the shirt of 22; without its
+  // angle test the coarsening makes one of 0.5).
+  const double floor_rad = std::min(gp::DivisionConfig{}.min_angle_deg * M_PI / 180.0,
+                                    0.5 * gp::minCornerAngle(shirt));
+  EXPECT_GE(gp::minCornerAngle(mp.mesh), floor_rad);
   const Eigen::VectorXd rest_err = gp::roundTripError(mp, shirt.V.cast<float>());
   gp::MatrixX3fR bent = shirt.V.cast<float>();
   for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += static_cast<float>(0.05 * std::sin(4.0 * shirt.V(i, 1)));
