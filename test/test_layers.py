@@ -2,26 +2,11 @@
 """scripts/layers on trees of its own: an include down the layers passes; one up the layers, or a core directory
 that is no layer, fails naming the file (a checker that compared layer names alphabetically, or looked at src/ only,
 passes one of these)."""
-import os
-import subprocess
-import sys
-import tempfile
-
-LAYERS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "layers")
-
-
-def tree(files):
-    root = tempfile.mkdtemp()
-    for path, text in files.items():
-        full = os.path.join(root, path)
-        os.makedirs(os.path.dirname(full), exist_ok=True)
-        with open(full, "w") as f:
-            f.write(text)
-    return root
+from script_trees import tree, run as run_script
 
 
 def run(root):
-    return subprocess.run([sys.executable, LAYERS, root], capture_output=True, text=True)
+    return run_script("layers", root)
 
 
 def main():

@@ -3,26 +3,11 @@
 a lambda or a block inside a function does not end it, a "{" in a string or comment opens nothing, a long class
 body of short methods passes, and a source over 500 lines fails (a checker that counted a class as a function, ended
 a function at a lambda's brace, or counted braces in strings fails one of these)."""
-import os
-import subprocess
-import sys
-import tempfile
-
-ROOMS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "rooms")
-
-
-def tree(files):
-    root = tempfile.mkdtemp()
-    for path, text in files.items():
-        full = os.path.join(root, path)
-        os.makedirs(os.path.dirname(full), exist_ok=True)
-        with open(full, "w") as f:
-            f.write(text)
-    return root
+from script_trees import tree, run as run_script
 
 
 def run(root):
-    return subprocess.run([sys.executable, ROOMS, root], capture_output=True, text=True)
+    return run_script("rooms", root)
 
 
 def function(name, lines, body_line="  x += 1;\n"):
