@@ -90,7 +90,8 @@ TEST_P(ShippedGarment, BindsOutsideTheBodyWithSmallOffsets) {
   // Offsets point away from the body: outside the analytic surface.
   int inside = 0;
   for (int i = 0; i < g.V.rows(); ++i) {
-    inside += gp::unionDistance(body.model().primitives, g.V.row(i).transpose(), gp::MannequinConfig().blend_m) < 0 ? 1 : 0;
+    const double d = gp::unionDistance(body.model().primitives, g.V.row(i).transpose(), gp::MannequinConfig().blend_m);
+    inside += d < 0 ? 1 : 0;
     ASSERT_NEAR(b.barycentric.row(i).sum(), 1.0, 1e-12);
     ASSERT_GE(b.barycentric.row(i).minCoeff(), 0.0);
     ASSERT_NEAR(b.weights.weight.row(i).sum(), 1.0, 1e-12);

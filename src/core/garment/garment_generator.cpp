@@ -91,7 +91,8 @@ TriangleMesh makeGarment(const BodyModel& body, const GarmentConfig& config) {
     cuts.push_back({-ey, y(7) + 0.07});            // leg hems above the ankles
   } else {
     inside = Eigen::Vector3d(0.0, y(6), J(6, 2));
-    const double cuff = config.style == GarmentStyle::kLongSleeves ? x(20) + config.cuff_past_wrist_m : 0.5 * (x(16) + x(18));
+    const double cuff =
+        config.style == GarmentStyle::kLongSleeves ? x(20) + config.cuff_past_wrist_m : 0.5 * (x(16) + x(18));
     cuts.push_back({-ey, y(1) + 0.01});            // hem at the hip line
     cuts.push_back({ey, -(y(12) + 0.03)});         // collar above the shoulders, through the neck tube
     cuts.push_back({ex, -cuff});                   // left cuff

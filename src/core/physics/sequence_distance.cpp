@@ -1,10 +1,10 @@
 #include "garment_prediction/core/physics/sequence_distance.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <limits>
 #include <string>
 
+#include "garment_prediction/core/body/rotation.h"
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
@@ -13,16 +13,14 @@ namespace {
 
 /// The distances of frame ta of a from frame tb of b per vertex [mm]: in float as the frames are stored, or in the
 /// pelvis frames of their poses.
-Eigen::VectorXf distancesMm(const ClothSequence& a, size_t ta, const ClothSequence& b, size_t tb, bool in_pelvis_frame) {
+Eigen::VectorXf distancesMm(const ClothSequence& a, size_t ta, const ClothSequence& b, size_t tb,
+                            bool in_pelvis_frame) {
   if (!in_pelvis_frame) return 1000.0f * (a.frames[ta] - b.frames[tb]).rowwise().norm();
   auto local = [](const ClothSequence& s, size_t t) {
     const SmplPose& p = s.poses[t];
-    const Eigen::Vector3d root = p.jointAxisAngle(0);
-    const double angle = root.norm();
-    const Eigen::Matrix3d R =
-        angle > 1e-12 ? Eigen::AngleAxisd(angle, root / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
     // Row vectors: (x - trans) R is R^T (x - trans), the vertex in the pelvis's axes.
-    return Eigen::MatrixX3d((s.frames[t].cast<double>().rowwise() - p.trans_m.transpose()) * R);
+    return Eigen::MatrixX3d((s.frames[t].cast<double>().rowwise() - p.trans_m.transpose()) *
+                            axisAngleToMatrix(p.jointAxisAngle(0)));
   };
   return (1000.0 * (local(a, ta) - local(b, tb)).rowwise().norm()).cast<float>();
 }

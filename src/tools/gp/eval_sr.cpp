@@ -137,8 +137,9 @@ void addInterpolationRows(const SrValidation& v, const SimulationTimes& t, bool 
   loop_config.smooth_original_vertices = true;
   const RefinedMesh once = refineLoopRedGreen(uv_mesh, buildTopology(uv_mesh.F, nc * nc),
                                               std::vector<char>(uv_mesh.F.rows(), 1), loop_config);
-  const RefinedMesh twice = refineLoopRedGreen(once.mesh, buildTopology(once.mesh.F, static_cast<int>(once.mesh.V.rows())),
-                                               std::vector<char>(once.mesh.F.rows(), 1), loop_config);
+  const RefinedMesh twice =
+      refineLoopRedGreen(once.mesh, buildTopology(once.mesh.F, static_cast<int>(once.mesh.V.rows())),
+                         std::vector<char>(once.mesh.F.rows(), 1), loop_config);
   MatrixX2dR loop_uv = twice.mesh.V.leftCols(2);
   loop_uv = loop_uv.cwiseMax(0.0).cwiseMin(1.0);
   const GeometryImageSampler loop_at_fine = makeImageSampler(loop_uv, twice.mesh.F, nf);
@@ -171,7 +172,8 @@ void addInterpolationRows(const SrValidation& v, const SimulationTimes& t, bool 
   loop_row.reconstruction_ms = median(loop_ms);
   bicubic_row.prediction_ms = median(bicubic_ms);
   for (Row* r : {&coarse_row, &loop_row, &bicubic_row}) {
-    if (busy_core) r->busy_ms = t.coarse_busy + (r->total() - r->sim_ms);  // post-processing is single-threaded and tiny
+    // Post-processing is single-threaded and tiny: the busy core shows in the simulation only.
+    if (busy_core) r->busy_ms = t.coarse_busy + (r->total() - r->sim_ms);
     rows.push_back(*r);
   }
 }

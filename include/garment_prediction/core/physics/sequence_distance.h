@@ -33,10 +33,10 @@ SequenceDistance sequenceDistance(const ClothSequence& a, const ClothSequence& b
 /// The same over frames [first, min(#a, #b)) of both.
 SequenceDistance sequenceDistance(const ClothSequence& a, const ClothSequence& b, int first);
 
-/// The motion frame of `s` (its pre-roll's held poses left out) whose body pose is nearest `pose` (the largest difference of a joint's axis-angle over the joints
-/// below the root, whose rotation is where the body faces, not its pose): where one run shows a frame of another
-/// that took the same motion from another point.
-/// `gap_rad`, if given, receives that difference. Throws InputError if `s` has no poses.
+/// The motion frame of `s` (its pre-roll's held poses left out) whose body pose is nearest `pose`: the largest
+/// difference of a joint's axis-angle over the joints below the root (whose rotation is where the body faces, not
+/// its pose). Where one run shows a frame of another that took the same motion from another point. `gap_rad`, if
+/// given, receives that difference. Throws InputError if `s` has no motion frame with a pose.
 int frameShowingPose(const ClothSequence& s, const SmplPose& pose, double* gap_rad = nullptr);
 
 }  // namespace gp
