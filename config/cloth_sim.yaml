@@ -10,8 +10,14 @@ substeps: 0
 stretch_iterations: 0
 # resolution: grid scenes only, N x N vertices; 0 keeps the scene's. Range 0 or >= 2.
 resolution: 0
-# drive_from_topic: garment scenes follow /smpl_pose instead of the scene's own motion.
+# garment: garment scenes, the live garment's OBJ (absolute or relative to package_dir); "" keeps the scene's.
+garment: ""
+# drive_from_topic: garment scenes follow /smpl_pose instead of the scene's own motion, played in simulated time
+# (each step one frame of the stream later; a slow step makes the output lag, it does not speed the motion up).
 drive_from_topic: false
+# max_lag_s: driven from the topic, behind the newest pose by more than this the garment restarts at rest there
+# (diagnostics count it) [s]. Range > 0.
+max_lag_s: 1.0
 # frame_id: frame of the published meshes (REP-103, z up).
 frame_id: world
 # marker_max_rate_hz: markers at most this often [Hz]; 0 = every frame. Range >= 0.

@@ -28,6 +28,7 @@
   <arg name="tf_rest_pose" default="zero"/>
   <arg name="joint_map_file" default="$(eval joint_map if joint_map.endswith('.yaml') else find('garment_prediction') + '/config/joint_maps/' + joint_map + '.yaml')"/>
   <arg name="garment_file" default="$(eval garment if garment.endswith('.obj') else find('garment_prediction') + '/models/' + garment + '.obj')"/>
+  <arg name="live_garment_file" default="$(eval garment if garment.endswith('.obj') else find('garment_prediction') + '/models/' + garment + '_live.obj')"/>
 
   <node if="$(eval publish_poses and pose_source == 'bvh')" pkg="garment_prediction" type="smpl_pose_publisher" name="smpl_pose_publisher"
         output="screen" required="true">
@@ -64,10 +65,12 @@
          slower (trousers: 189 against 51 ms; 76 ms passive, gp simulate with a core busy). -->
     <env name="OMP_WAIT_POLICY" value="PASSIVE"/>
     <rosparam command="load" file="$(find garment_prediction)/config/cloth_sim.yaml"/>
-    <!-- Live: XPBD at 20 substeps x 4 sweeps (no self-collision), not the scene's truth setting (VBD 4 x 20 with
-         self-collision, 0.4-0.5 s a frame on the 10k shirt: docs/bench/truth.csv). -->
+    <!-- Live: a 2.5k-vertex cut of the garment (models/<garment>_live.obj) at XPBD 12 substeps x 4 sweeps, without
+         self-collision, so a step (16 ms idle, 25-28 ms with a core busy: docs/nodes.md) fits the 33 ms frame; not
+         the scene's truth setting (VBD 4 x 20 with self-collision on the 10k shirt, 0.4 s a frame). -->
+    <param name="garment" value="$(arg live_garment_file)"/>
     <param name="method" value="xpbd"/>
-    <param name="substeps" value="20"/>
+    <param name="substeps" value="12"/>
     <param name="stretch_iterations" value="4"/>
     <param name="scene" value="$(find garment_prediction)/config/scenes/$(arg garment).yaml"/>
     <param name="package_dir" value="$(find garment_prediction)"/>

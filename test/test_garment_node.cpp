@@ -369,7 +369,7 @@ TEST(GarmentPhysics, TheSimulatedGarmentFollowsThePosesThatDriveIt) {
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= settled + 2; }, 30.0));
   const auto last = inbox.last();
   ASSERT_EQ(last->header.stamp, step(steps).header.stamp);
-  const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers.obj"));
+  const gp::TriangleMesh trousers = gp::loadMesh(source("models/trousers_live.obj"));  // garment.launch's live cut
   ASSERT_EQ(last->vertices.size(), static_cast<size_t>(trousers.V.rows()));
   gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
   gp::GarmentSkinner skinner(body, trousers);

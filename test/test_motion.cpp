@@ -10,6 +10,7 @@
 #include "garment_prediction/core/motion/bvh_clip.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/motion/pose_playback.h"
 #include "garment_prediction/core/motion/retarget.h"
 #include "garment_prediction/core/body/pose_gate.h"
 #include "garment_prediction/core/body/rotation.h"
@@ -321,6 +322,92 @@ TEST(PoseGate, ALoopedStreamRestartsAfterThreeOldStampsInARow) {
   EXPECT_EQ(gate.admit(good, "", 0.1), "");
   EXPECT_FALSE(gate.restarted());
   EXPECT_NE(gate.admit(good, "", 0.05), "") << "the new stream's stamps count from now on";
+}
+
+/// A pose whose left hip turns by `angle_rad` about x (interpolation is linear in it).
+gp::SmplPose hipPose(double angle_rad) {
+  gp::SmplPose p;
+  p.pose_rad[3] = angle_rad;
+  return p;
+}
+
+// Catches a live simulation driven to the newest pose (a step slower than the stream then plays the motion
+// faster) and a playback that skips or repeats frames while it lags.
+TEST(PosePlayback, StepsSlowerThanTheStreamPlayEveryFrameInOrderAndLag) {
+  gp::PosePlaybackConfig config;  // 30 Hz
+  config.max_lag_s = 5.0;
+  gp::PosePlayback playback(config);
+  const int64_t dt_ns = 33333333;  // the playback's frame, rounded to ns
+  int pushed = 0;
+  for (int step = 0; step < 20; ++step) {
+    for (int k = 0; k < 3; ++k, ++pushed) playback.push(hipPose(0.01 * pushed), pushed * dt_ns);  // 3 frames a step
+    const std::optional<gp::PlaybackPose> next = playback.next();
+    ASSERT_TRUE(next.has_value());
+    EXPECT_EQ(next->restart, step == 0);
+    EXPECT_EQ(next->stamp_ns, step * dt_ns);
+    EXPECT_NEAR(next->pose.pose_rad[3], 0.01 * step, 1e-9) << "step " << step;
+  }
+  EXPECT_NEAR(playback.lagS(), (pushed - 1 - 19) * 1e-9 * dt_ns, 1e-9);
+  EXPECT_EQ(playback.fellBehind(), 0);
+}
+
+// Catches a playback that walks its own clock past a jittery stream at its rate: the meshes would then carry
+// stamps of no pose, and the poses be blended rather than played.
+TEST(PosePlayback, AJitteryStreamAtTheSimulationsRateIsPlayedPoseByPoseWithItsStamps) {
+  gp::PosePlayback playback;  // 30 Hz
+  for (int k = 0; k < 30; ++k) {
+    // Seconds since 1970 with +-4 ms of jitter: a double would not hold the nanoseconds.
+    const int64_t stamp_ns = 1766600000000000000LL + std::llround(1e9 * (k / 30.0 + 0.004 * std::sin(1.7 * k)));
+    playback.push(hipPose(0.01 * k), stamp_ns);
+    const gp::PlaybackPose next = *playback.next();
+    EXPECT_EQ(next.stamp_ns, stamp_ns) << "pose " << k;
+    EXPECT_EQ(next.pose.pose_rad[3], 0.01 * k) << "pose " << k;
+  }
+}
+
+// Catches a playback that jumps to each new pose when poses come slower than the steps, and one that keeps
+// stepping its clock past the newest pose (the next pose would then be played in a single step).
+TEST(PosePlayback, ASparseStreamIsInterpolatedAndTheNewestPoseHeld) {
+  gp::PosePlayback playback;  // 30 Hz steps, poses at 10 Hz
+  playback.push(hipPose(0.0), 0);
+  EXPECT_NEAR(playback.next()->pose.pose_rad[3], 0.0, 1e-12);
+  EXPECT_NEAR(playback.next()->pose.pose_rad[3], 0.0, 1e-12) << "held: no newer pose";
+  playback.push(hipPose(0.3), 100000000);
+  EXPECT_NEAR(playback.next()->pose.pose_rad[3], 0.1, 1e-7);  // the frame is rounded to ns
+  EXPECT_NEAR(playback.next()->pose.pose_rad[3], 0.2, 1e-7);
+  const gp::PlaybackPose third = *playback.next();
+  EXPECT_NEAR(third.pose.pose_rad[3], 0.3, 1e-9);
+  EXPECT_EQ(third.stamp_ns, 100000000);
+  EXPECT_FALSE(third.restart);
+  EXPECT_EQ(playback.next()->stamp_ns, 100000000) << "the clock waits at the newest pose";
+}
+
+// Catches a lag that grows without bound, and a restart that does not say so (the garment would stay where it
+// was while the body jumps).
+TEST(PosePlayback, FallingTooFarBehindOrANewStreamRestartsAtTheNewestPose) {
+  gp::PosePlaybackConfig config;
+  config.max_lag_s = 0.5;
+  gp::PosePlayback playback(config);
+  playback.push(hipPose(0.0), 10000000000);
+  EXPECT_TRUE(playback.next()->restart);
+  for (int k = 1; k <= 20; ++k) playback.push(hipPose(0.01 * k), 10000000000 + 50000000LL * k);  // 1 s of poses, no step
+  const gp::PlaybackPose caught_up = *playback.next();
+  EXPECT_TRUE(caught_up.restart);
+  EXPECT_EQ(caught_up.stamp_ns, 11000000000);
+  EXPECT_NEAR(caught_up.pose.pose_rad[3], 0.2, 1e-12);
+  EXPECT_EQ(playback.fellBehind(), 1);
+  EXPECT_NEAR(playback.lagS(), 0.0, 1e-12);
+
+  playback.push(hipPose(0.5), 3000000000);  // a stamp before the newest: a new stream
+  const gp::PlaybackPose restarted = *playback.next();
+  EXPECT_TRUE(restarted.restart);
+  EXPECT_EQ(restarted.stamp_ns, 3000000000);
+  playback.push(hipPose(0.6), 3100000000, /*new_stream=*/true);
+  EXPECT_TRUE(playback.next()->restart);
+  EXPECT_EQ(playback.fellBehind(), 1) << "only falling behind counts";
+  gp::PosePlaybackConfig bad;
+  bad.frame_dt_s = 0.0;
+  EXPECT_THROW(gp::PosePlayback{bad}, gp::InputError);
 }
 
 TEST(Pose, ValidationNamesTheField) {

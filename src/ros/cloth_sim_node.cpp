@@ -12,6 +12,13 @@ ClothSimNode::ClothSimNode(ros::NodeHandle& nh, const ClothSimNodeConfig& config
   if (config_.substeps > 0) scene.solver.substeps = config_.substeps;
   if (config_.stretch_iterations > 0) scene.solver.stretch_iterations = config_.stretch_iterations;
   if (config_.resolution > 0) scene.grid_x = scene.grid_y = config_.resolution;
+  if (!config_.garment.empty()) {
+    scene.garment_path = config_.garment.front() == '/' ? config_.garment : config_.package_dir + "/" + config_.garment;
+  }
+  gp::PosePlaybackConfig playback;
+  playback.frame_dt_s = scene.solver.frame_dt_s;
+  playback.max_lag_s = config_.max_lag_s;
+  playback_ = std::make_unique<gp::PosePlayback>(playback);
   scene_ = std::make_unique<gp::ClothScene>(scene);
   garment_ = scene.kind == gp::SceneKind::kGarment;
   triangles_ = flattenTriangles(scene_->solver().faces());
@@ -45,15 +52,18 @@ void ClothSimNode::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
     ROS_WARN_THROTTLE(1.0, "cloth_sim_node: rejected pose (%ld so far): %s", stats_.rejected, why.c_str());
     return;
   }
-  scene_->drivePose(pose);
-  pose_stamp_ = msg->header.stamp;
-  have_pose_ = true;
+  playback_->push(pose, msg->header.stamp.toNSec(), gate_.restarted());
 }
 
 void ClothSimNode::onTick(const ros::SteadyTimerEvent&) {
-  if (garment_ && config_.drive_from_topic && !have_pose_) return;  // wait for the first pose
   try {
     const ros::WallTime t0 = ros::WallTime::now();
+    if (garment_ && config_.drive_from_topic) {
+      const std::optional<gp::PlaybackPose> next = playback_->next();
+      if (!next) return;  // wait for the first pose
+      scene_->drivePose(next->pose, next->restart);
+      pose_stamp_.fromNSec(next->stamp_ns);
+    }
     scene_->step();
     const double ms = (ros::WallTime::now() - t0).toSec() * 1000.0;
     step_ms_sum_ += ms;
@@ -118,6 +128,8 @@ void ClothSimNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("vertices > 2 mm inside, neither held nor pinched", scene_->solver().lastStats().num_deep_unheld);
   status.add("poses received", stats_.received);
   status.add("poses rejected", stats_.rejected);
+  status.add("lag behind the newest pose [s]", playback_->lagS());
+  status.add("restarts after falling behind", playback_->fellBehind());
   status.add("meshes published", stats_.published);
   status.add("mesh rate [Hz]", stats_.rateHz());
   stats_.reset();

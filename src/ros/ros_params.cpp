@@ -82,6 +82,8 @@ ClothSimNodeConfig clothSimNodeConfigFromParams(const ros::NodeHandle& pnh) {
     throw gp::InputError("parameters substeps, stretch_iterations and resolution must be >= 0");
   }
   get(pnh, "drive_from_topic", c.drive_from_topic);
+  get(pnh, "garment", c.garment);
+  getPositive(pnh, "max_lag_s", c.max_lag_s, false);
   get(pnh, "frame_id", c.frame_id);
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
   get(pnh, "cloth_rgba", c.cloth_rgba);

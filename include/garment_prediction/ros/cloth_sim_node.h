@@ -2,7 +2,8 @@
 // cloth_sim_node: runs a cloth scene live at its frame rate and publishes the simulated cloth.
 // Grid scenes (flag, cloth_ball, ...) publish /cloth/lowres_mesh and /cloth/lowres_marker. Garment scenes
 // driven by /smpl_pose (the physics baseline of garment.launch model:=physics) publish /garment/mesh,
-// /garment/marker and /garment/body_marker instead, stamped with the pose they simulated to.
+// /garment/marker and /garment/body_marker instead, stamped with the pose they simulated to: the poses are played
+// in simulated time (PosePlayback), so a step slower than the stream makes the output lag, not the motion faster.
 
 #include <memory>
 #include <string>
@@ -16,6 +17,7 @@
 #include "garment_prediction/TriangleMesh.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/body/pose_gate.h"
+#include "garment_prediction/core/motion/pose_playback.h"
 #include "garment_prediction/ros/rate_stats.h"
 
 namespace gp_ros {
@@ -29,12 +31,15 @@ struct ClothSimNodeConfig {
   int substeps = 0;
   int stretch_iterations = 0;
   int resolution = 0;                 ///< grid scenes: N x N vertices; 0 = the scene's
+  std::string garment;                ///< garment scenes: the live garment's OBJ, or relative to package_dir ("" = the scene's)
   bool drive_from_topic = false;      ///< garment scenes: follow /smpl_pose instead of the scene's motion
   std::string frame_id = "world";
   double marker_max_rate_hz = 30.0;   ///< 0 = every frame
   std::vector<double> cloth_rgba = {0.2, 0.45, 0.85, 1.0};
   std::vector<double> body_rgba = {0.75, 0.75, 0.78, 1.0};
   gp::PoseGateConfig gate;            ///< pose limits and the accepted body_id
+  /// Driven from the topic: behind the newest pose by more than this, the garment restarts at rest there [s], > 0.
+  double max_lag_s = 1.0;
 };
 
 class ClothSimNode {
@@ -60,9 +65,9 @@ class ClothSimNode {
   diagnostic_updater::Updater diagnostics_;
   ros::Timer diagnostics_timer_;
 
-  bool have_pose_ = false;
   ros::Time pose_stamp_;
   gp::PoseGate gate_;
+  std::unique_ptr<gp::PosePlayback> playback_;
   gp::MatrixX3fR V_;
   gp::MatrixX3dR V_body_;
   gp::MatrixX3fR V_body_f_;

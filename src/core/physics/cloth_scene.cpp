@@ -428,9 +428,9 @@ Eigen::Vector3d ClothScene::windAt(double t_s) const {
   return config_.wind_mean_m_s + (config_.gust_amplitude_m_s * gust / 3.0) * dir;
 }
 
-void ClothScene::drivePose(const SmplPose& pose) {
+void ClothScene::drivePose(const SmplPose& pose, bool restart) {
   if (config_.kind != SceneKind::kGarment) return;
-  if (!driven_) {
+  if (!driven_ || restart) {
     if (pose.betas != body_->betas()) {
       body_->setShape(pose.betas);
       skinner_->refreshShape();

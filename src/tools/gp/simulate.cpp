@@ -20,7 +20,7 @@ namespace gp::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string scene, out, motion, joint_map, summary_csv, truth_csv, method;
+  std::string scene, out, motion, joint_map, garment, summary_csv, truth_csv, method;
   int plan_shape = -1;  ///< garment scenes: the training plan's body shape (datasetBodyShape), -1: the scene's
   double chebyshev_rho = -1.0, contact_stiffness = 0.0;
   /// Count self-intersecting face pairs every this many frames (0: never; a CGAL pass costs about a step).
@@ -47,6 +47,7 @@ gp::SceneConfig sceneFromOptions(const SimulateOptions& o) {
   if (o.no_self_collision) c.solver.vbd.self_collision = false;
   if (o.plan_shape >= 0) c.betas = gp::datasetBodyShape(o.plan_shape);
   if (!o.motion.empty()) c.motion = o.motion;
+  if (!o.garment.empty()) c.garment_path = o.garment;
   if (!o.joint_map.empty()) c.joint_map_path = o.joint_map;
   if (!o.method.empty()) c.solver.method = gp::parseSolverMethod(o.method);
   if (o.chebyshev_rho >= 0) c.solver.projective.chebyshev_rho = c.solver.vbd.chebyshev_rho = o.chebyshev_rho;
@@ -317,6 +318,7 @@ Command addSimulate(CLI::App& app) {
   cmd->add_option("--refine-iterations", o->refine_iterations, "--refine-from: iterations per substep (0: the run's)");
   cmd->add_option("--motion", o->motion, "garment scenes: override the motion (BVH or procedural:<kind>)");
   cmd->add_option("--joint-map", o->joint_map, "garment scenes: the BVH's joint map (config/joint_maps/*.yaml)");
+  cmd->add_option("--garment", o->garment, "garment scenes: override the garment (an OBJ fitted to the body's rest pose)");
   return {cmd, [o] { simulate(*o); }};
 }
 

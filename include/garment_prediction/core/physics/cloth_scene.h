@@ -101,8 +101,9 @@ class ClothScene {
   void step();
   /// Garment scenes: the body pose at the end of the next step (live driving, e.g. from /smpl_pose). The first
   /// driven pose restarts the garment at rest where that pose stands, and the scene's ramp blends into the live
-  /// poses, so the body never jumps inside its garment.
-  void drivePose(const SmplPose& pose);
+  /// poses, so the body never jumps inside its garment; so does a pose with `restart` (a new stream, or a
+  /// playback that fell behind: PosePlayback).
+  void drivePose(const SmplPose& pose, bool restart = false);
 
   const ClothSolver& solver() const { return *solver_; }
   /// For what the scene does not drive itself (tracking a coarse run, sr_dataset.h).
