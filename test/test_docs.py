@@ -78,6 +78,12 @@ class DocsCheck(unittest.TestCase):
         self.assertEqual(code, 1, out)
         self.assertIn("without", out)
 
+    def test_a_marker_split_over_two_lines_fails(self):
+        # Split, it is no marker at all: the table under it would be typed and go stale unnoticed.
+        code, out = run("--check", self.page(f"<!-- table: bench\n{self.csv} -->\n\n{self.table}\n\n<!-- end table -->\n"))
+        self.assertEqual(code, 1, out)
+        self.assertIn("not closed by '-->' on its line", out)
+
     def test_a_marker_in_a_code_block_is_not_a_table(self):
         code, out = run("--check", self.page("# A page\n\n```\n<!-- table: PRINTER FILE -->\n<!-- end table -->\n```\n"))
         self.assertEqual(code, 0, out)
