@@ -14,8 +14,9 @@ namespace gp {
 
 struct PosePlaybackConfig {
   double frame_dt_s = 1.0 / 30.0;  ///< simulated time per step [s], > 0
-  /// Behind the newest pose by more than this, the playback restarts at the newest pose (the simulation must
-  /// then restart its garment there: the motion in between is skipped, not played fast) [s], > 0.
+  /// Behind the newest pose by more than this (a slow simulation, or a gap in the stream), the playback restarts
+  /// at the newest pose (the simulation must then restart its garment there: the motion in between is skipped, not
+  /// played fast) [s], > 0.
   double max_lag_s = 1.0;
 };
 
