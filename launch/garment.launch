@@ -66,7 +66,7 @@
     <env name="OMP_WAIT_POLICY" value="PASSIVE"/>
     <rosparam command="load" file="$(find garment_prediction)/config/cloth_sim.yaml"/>
     <!-- Live: a 2.5k-vertex cut of the garment (models/<garment>_live.obj) at XPBD 12 substeps x 4 sweeps, without
-         self-collision, so a step (16 ms idle, 25-28 ms with a core busy: docs/nodes.md) fits the 33 ms frame; not
+         self-collision, so a step (16 ms idle, 26-29 ms with a core busy: docs/nodes.md) fits the 33 ms frame; not
          the scene's truth setting (VBD 4 x 20 with self-collision on the 10k shirt, 0.4 s a frame). -->
     <param name="garment" value="$(arg live_garment_file)"/>
     <param name="method" value="xpbd"/>

@@ -42,6 +42,7 @@ std::optional<PlaybackPose> PosePlayback::next() {
     const int64_t previous_ns = clock_ns_;
     clock_ns_ = std::min(clock_ns_ + frame_ns_, newest_ns);
     for (const Stamped& p : poses_) {
+      if (p.stamp_ns > clock_ns_ + snap_ns_) break;  // stamps increase: none later is near
       if (p.stamp_ns > previous_ns && std::llabs(p.stamp_ns - clock_ns_) <= snap_ns_) {
         clock_ns_ = p.stamp_ns;
         break;
