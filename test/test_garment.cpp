@@ -226,6 +226,31 @@ TEST(GarmentSkinner, FollowsBodyShape) {
   EXPECT_NEAR(h1 / h0, 1.12, 0.01);
 }
 
+TEST(GarmentSkinner, OnAShapedBodyTheGarmentIsTheTemplatesCarriedToTheShape) {
+  // Every path from poses to a garment (the node, gp eval, the datasets' features) constructs its skinner on a body
+  // already shaped; the truth binds at the template and carries the garment (cloth_scene.h fit_to_body). Binding at
+  // the shaped body instead puts a shirt made for the template around a broader body: it differs by millimetres.
+  gp::SmplBody shaped(gp_test::mannequin()), reshaped(gp_test::mannequin());
+  gp::Betas betas = gp::Betas::Zero();
+  betas[0] = 1.0;
+  betas[1] = -1.5;
+  shaped.setShape(betas);
+  const gp::TriangleMesh& shirt = gp_test::garment("long_sleeves");
+  gp::GarmentSkinner on_shaped(shaped, shirt), carried(reshaped, shirt),
+      as_shaped(shaped, shirt, gp::BindingBody::kCurrentShape);
+  reshaped.setShape(betas);
+  carried.refreshShape();
+  gp::SmplPose pose;
+  pose.betas = betas;
+  pose.pose_rad[3 * 16 + 2] = -0.8;
+  gp::MatrixX3fR a, b, c;
+  on_shaped.skin(pose, shaped.skeleton(pose), a);
+  carried.skin(pose, reshaped.skeleton(pose), b);
+  as_shaped.skin(pose, shaped.skeleton(pose), c);
+  EXPECT_EQ(a, b);
+  EXPECT_GT((a - c).rowwise().norm().maxCoeff(), 0.002) << "the shape changes nothing here: the test shows nothing";
+}
+
 TEST(GarmentGenerator, LongSleevesReachPastTheWristAsWideAsTheSleeve) {
   // The cuff is cut cuff_past_wrist_m past the wrist joint (a T-pose sleeve rides up as the arms come down), through
   // a tube as wide as the forearm's: fails if the option is not honoured, or if the hand's cone is left out of the

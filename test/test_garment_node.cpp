@@ -19,6 +19,7 @@
 #include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/ros/msg_conversion.h"
@@ -219,7 +220,7 @@ garment_prediction::SmplPose swing(double stamp_s, double t_s) {
   return p;
 }
 
-TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
+TEST(GarmentNodeGcn, PublishesWhatGpEvalPredictsForEveryPoseAndRestartsItsState) {
   ros::NodeHandle nh, pnh("~");
   std::string model_path;
   ASSERT_TRUE(pnh.getParam("gcn_model", model_path));
@@ -228,17 +229,29 @@ TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
   ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 1000);
   ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
 
-  // The same predictor offline: what the node must publish, pose for pose.
+  // A broad body (the plan's second shape): the poses carry its betas.
+  const gp::Betas betas = gp::datasetBodyShape(1);
+  auto shaped = [&](double stamp_s, double t_s) {
+    garment_prediction::SmplPose p = swing(stamp_s, t_s);
+    for (int b = 0; b < gp::kNumBetas; ++b) p.betas[b] = static_cast<float>(betas[b]);
+    return p;
+  };
+  // gp eval's path offline (predictSequence on a body of the poses' shape): what the node must publish.
   auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(model_path));
   gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  const double t0 = ros::Time::now().toSec();
+  const int n = 60;
+  std::vector<gp::SmplPose> poses;
+  for (int k = 0; k < n; ++k) poses.push_back(gp_ros::fromMsg(shaped(t0 + k / 60.0, k / 60.0)));
+  body.setShape(poses[0].betas);
   gp::GcnPredictor offline(model, body);
+  std::vector<gp::MatrixX3fR> expected;
+  gp::predictSequence(offline, poses, expected);
   gp::MatrixX3fR V;
 
   // 60 poses at 60 Hz: one mesh each, with its stamp, equal to the offline rollout.
-  const double t0 = ros::Time::now().toSec();
-  const int n = 60;
   for (int k = 0; k < n; ++k) {
-    pub.publish(swing(t0 + k / 60.0, k / 60.0));
+    pub.publish(shaped(t0 + k / 60.0, k / 60.0));
     ros::WallDuration(1.0 / 60.0).sleep();
   }
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= static_cast<size_t>(n); }, 30.0)) << inbox.size() << " meshes";
@@ -247,37 +260,34 @@ TEST(GarmentNodeGcn, PublishesTheGcnGarmentForEveryPoseAndRestartsItsState) {
     const auto& mesh = inbox.meshes[k];
     ASSERT_EQ(mesh->header.stamp, ros::Time(t0 + k / 60.0)) << "mesh " << k;
     ASSERT_EQ(mesh->vertices.size(), static_cast<size_t>(model->garment_rest.V.rows()));
-    const gp::SmplPose p = gp_ros::fromMsg(swing(t0 + k / 60.0, k / 60.0));
-    if (k == 0) offline.reset(p);
-    offline.step(p, V);
-    worst = std::max(worst, maxDifference(*mesh, V));
-    moved = std::max(moved, double((V - offline.skinned()).cwiseAbs().maxCoeff()));
+    worst = std::max(worst, maxDifference(*mesh, expected[k]));
   }
-  EXPECT_LT(worst, 1e-5) << "published vertices differ from the GCN's";
+  moved = double((expected.back() - offline.skinned()).cwiseAbs().maxCoeff());
+  EXPECT_EQ(worst, 0.0) << "published vertices differ from gp eval's prediction";
   EXPECT_GT(moved, 1e-3) << "the GCN added nothing to the skinned garment";
 
   // A NaN pose is rejected and the stream goes on from the state it had.
-  auto nan_pose = swing(t0 + n / 60.0, n / 60.0);
+  auto nan_pose = shaped(t0 + n / 60.0, n / 60.0);
   nan_pose.pose[3 * 5 + 2] = std::nanf("");
   pub.publish(nan_pose);
-  pub.publish(swing(t0 + n / 60.0, n / 60.0));
+  pub.publish(shaped(t0 + n / 60.0, n / 60.0));
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= static_cast<size_t>(n + 1); }, 10.0));
-  offline.step(gp_ros::fromMsg(swing(t0 + n / 60.0, n / 60.0)), V);
-  EXPECT_LT(maxDifference(*inbox.last(), V), 1e-5);
+  offline.step(gp_ros::fromMsg(shaped(t0 + n / 60.0, n / 60.0)), V);
+  EXPECT_EQ(maxDifference(*inbox.last(), V), 0.0);
 
   // Stamps going back (a looped bag): two are rejected, the third restarts the state from the skinned garment.
   const size_t before = inbox.size();
-  for (int k = 0; k < 3; ++k) pub.publish(swing(t0 - 10.0 + k / 60.0, 0.3 + k / 60.0));
+  for (int k = 0; k < 3; ++k) pub.publish(shaped(t0 - 10.0 + k / 60.0, 0.3 + k / 60.0));
   // One more pose of the new stream marks the end: messages on a topic arrive in order, so what came between is
   // exactly what the three stale poses produced.
-  pub.publish(swing(t0 - 10.0 + 3 / 60.0, 0.3 + 3 / 60.0));
+  pub.publish(shaped(t0 - 10.0 + 3 / 60.0, 0.3 + 3 / 60.0));
   ASSERT_TRUE(waitFor([&] { auto m = inbox.last(); return m && m->header.stamp == ros::Time(t0 - 10.0 + 3 / 60.0); }, 10.0));
   ASSERT_EQ(inbox.size(), before + 2) << "only the pose that restarts the stream is published";
   EXPECT_EQ(inbox.meshes[before]->header.stamp, ros::Time(t0 - 10.0 + 2 / 60.0));
-  const gp::SmplPose restart = gp_ros::fromMsg(swing(t0 - 10.0 + 2 / 60.0, 0.3 + 2 / 60.0));
-  offline.reset(restart);
-  offline.step(restart, V);
-  EXPECT_LT(maxDifference(*inbox.meshes[before], V), 1e-5) << "the state was not restarted";
+  offline.start(gp_ros::fromMsg(shaped(t0 - 10.0 + 2 / 60.0, 0.3 + 2 / 60.0)), V);
+  EXPECT_EQ(maxDifference(*inbox.meshes[before], V), 0.0) << "the state was not restarted";
+  offline.step(gp_ros::fromMsg(shaped(t0 - 10.0 + 3 / 60.0, 0.3 + 3 / 60.0)), V);
+  EXPECT_EQ(maxDifference(*inbox.meshes[before + 1], V), 0.0);
 }
 
 TEST(Pipeline, CmuMotionDrivesTheGarment) {

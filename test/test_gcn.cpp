@@ -461,10 +461,13 @@ TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
   std::vector<gp::GcnEpochReport> reports;
   const gp::GcnModel averaged = gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
   EXPECT_GT((averaged.decoder[0].W - last.decoder[0].W).cwiseAbs().maxCoeff(), 1e-4f);
+  // Validated as gp eval runs a model: from the start at frame 0, scored from frame 1.
   std::vector<MatrixX3fR> X;
-  gp::rolloutGcn(averaged, data, data.sequences[1], 1, X);
+  gp::rolloutGcn(averaged, data, data.sequences[1], 0, X);
+  X.erase(X.begin());
   EXPECT_NEAR(reports.back().validation_error_mm, 1000.0 * gp::meanVertexDistance(X, data.sequences[1].physics, 1), 1e-9);
-  gp::rolloutGcn(last, data, data.sequences[1], 1, X);
+  gp::rolloutGcn(last, data, data.sequences[1], 0, X);
+  X.erase(X.begin());
   EXPECT_GT(std::abs(reports.back().validation_error_mm - 1000.0 * gp::meanVertexDistance(X, data.sequences[1].physics, 1)),
             1e-6);
   // A run stopped after its second epoch and resumed from its checkpoint ends with the same average.

@@ -67,30 +67,30 @@ TEST(GcnPredictor, ExplodingPredictionFallsBackToSkinningAndReseeds) {
 }
 
 TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
-  // Training's rollout (rolloutGcn, the dataset's features) and the run-time predictor must give the same garment
-  // on a body of another shape than the template: the run time once took the rest positions relative to the shaped
-  // body's pelvis, training relative to the template's.
+  // Training's rollout (rolloutGcn from frame 0, on the dataset's features) and the run-time path (predictSequence,
+  // what gp eval and garment_node run) must give the same garment from the same start, state fed back, on a body of
+  // another shape than the template: the run time once took the rest positions relative to the shaped body's
+  // pelvis, training relative to the template's; and the two once started differently (the physics state against
+  // one extra step at the first pose).
   const gp::TriangleMesh mesh = chestSheet(8);
-  gp::GcnModel m = randomModel(mesh, 16, 8);
-  m.garment_scale.head(6).setZero();  // a model without state: the two start from different states otherwise
-  const auto model = std::make_shared<const gp::GcnModel>(m);
+  const auto model = std::make_shared<const gp::GcnModel>(randomModel(mesh, 16, 8));
   gp::SmplBody body(gp_test::mannequin());
   gp::Betas betas = gp::datasetBodyShape(1);
   body.setShape(betas);
   gp::SmplBody template_body(gp_test::mannequin());
   ASSERT_GT((body.restJoints().row(0) - template_body.restJoints().row(0)).norm(), 0.005) << "the shape moves the pelvis";
-  const SkinnedWalk w = skinnedWalk(body, mesh, m.fps, 8);
+  const SkinnedWalk w = skinnedWalk(body, mesh, model->fps, 8);
   const gp::GcnSequence& seq = w.seq;
-  std::vector<MatrixX3fR> trained;
-  gp::rolloutGcn(m, w.data, seq, 1, trained);
+  std::vector<MatrixX3fR> trained, run;
+  gp::rolloutGcn(*model, w.data, seq, 0, trained);
   gp::GcnPredictor predictor(model, body);
-  predictor.reset(seq.poses[0]);
-  MatrixX3fR V;
-  predictor.step(seq.poses[1], V);  // its first step has no velocity into frame 0: compare from the second
-  for (size_t t = 2; t < seq.poses.size(); ++t) {
-    predictor.step(seq.poses[t], V);
-    EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
+  EXPECT_EQ(gp::predictSequence(predictor, seq.poses, run), 0);
+  ASSERT_EQ(run.size(), trained.size());
+  EXPECT_EQ(run[0], seq.body[0].skinned_m) << "the start is the skinned garment";
+  for (size_t t = 1; t < seq.poses.size(); ++t) {
+    EXPECT_LT((run[t] - trained[t]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
   }
+  EXPECT_GT((run.back() - seq.body.back().skinned_m).cwiseAbs().maxCoeff(), 1e-4f) << "the model adds nothing";
 }
 
 TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
@@ -106,21 +106,19 @@ TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {
   const gp::GcnDataset& data = w.data;
   const gp::GcnSequence& seq = w.seq;
   std::vector<MatrixX3fR> trained, shifted;
-  gp::rolloutGcn(m, data, seq, 1, trained);
+  gp::rolloutGcn(m, data, seq, 0, trained);
   // The history is seen: the same model with lags 3 and 5 (the same inputs' width, one lag a frame off) predicts
   // another garment, by more than ten times the tolerance the predictor is held to below.
   gp::GcnModel other = m;
   other.config.history_lags = {3, 5};
-  gp::rolloutGcn(other, data, seq, 1, shifted);
+  gp::rolloutGcn(other, data, seq, 0, shifted);
   EXPECT_GT((shifted.back() - trained.back()).cwiseAbs().maxCoeff(), 1e-5f);
   gp::GcnPredictor predictor(std::make_shared<const gp::GcnModel>(m), body);
-  for (int run = 0; run < 2; ++run) {  // the second after a reset: the ring forgets the first walk
-    predictor.reset(seq.poses[0]);
-    MatrixX3fR V;
-    predictor.step(seq.poses[1], V);  // no velocity into frame 0 (as above): compare from the second step
-    for (size_t t = 2; t < seq.poses.size(); ++t) {
-      predictor.step(seq.poses[t], V);
-      EXPECT_LT((V - trained[t - 1]).cwiseAbs().maxCoeff(), 1e-6f) << "run " << run << ", frame " << t;
+  std::vector<MatrixX3fR> run;
+  for (int pass = 0; pass < 2; ++pass) {  // the second after the first: the start makes the ring forget it
+    gp::predictSequence(predictor, seq.poses, run);
+    for (size_t t = 1; t < seq.poses.size(); ++t) {
+      EXPECT_LT((run[t] - trained[t]).cwiseAbs().maxCoeff(), 1e-6f) << "pass " << pass << ", frame " << t;
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/runtime/garment_stream.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "malloc_count.h"
@@ -133,6 +134,34 @@ TEST(GarmentStream, TheGcnRestartsWhenTheStreamDoes) {
   ASSERT_EQ(fresh.admit(far, "bob", 0.0), "");
   fresh.predict(W);
   EXPECT_EQ(V, W);
+}
+
+TEST(GarmentStream, GivesWhatGpEvalsPathGivesForTheSamePosesAndBetas) {
+  // garment_node's per-pose work against predictSequence (gp eval's path) on a body made at the stream's betas:
+  // equal to the bit. Betas inside the tolerance catch a first pose that keeps the template; broad betas catch a
+  // garment bound at the shaped body on one side only; both catch another start rule (an extra step at the first
+  // pose) and a reset that leaves the state of the previous stream.
+  gp::Betas small = gp::Betas::Zero();
+  small[0] = 0.008;
+  small[2] = -0.006;
+  for (const gp::Betas& betas : {small, gp::datasetBodyShape(1)}) {
+    gp::GarmentStream stream(gp_test::mannequin(), gp_test::garment("long_sleeves"), shippedModel(), {});
+    std::vector<gp::SmplPose> poses;
+    std::vector<gp::MatrixX3fR> streamed(40);
+    for (int k = 0; k < 40; ++k) {
+      poses.push_back(swing(k / 30.0));
+      poses.back().betas = betas;
+      ASSERT_EQ(stream.admit(poses.back(), "", k / 30.0), "");
+      stream.predict(streamed[k]);
+    }
+    gp::SmplBody body(gp_test::mannequin());
+    body.setShape(betas);
+    gp::GcnPredictor eval_path(shippedModel(), body);
+    std::vector<gp::MatrixX3fR> expected;
+    gp::predictSequence(eval_path, poses, expected);
+    for (int k = 0; k < 40; ++k) ASSERT_EQ(streamed[k], expected[k]) << "betas[0] " << betas[0] << ", pose " << k;
+    EXPECT_GT((expected.back() - eval_path.skinned()).cwiseAbs().maxCoeff(), 1e-3f) << "the GCN adds nothing";
+  }
 }
 
 TEST(GarmentStream, RejectsAModelForAnotherGarmentAndBadConfigs) {

@@ -18,10 +18,11 @@ using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 }  // namespace
 
-GarmentBinding bindGarment(const SmplBody& body, const MatrixX3dR& G) {
+GarmentBinding bindGarment(const SmplBody& body, const MatrixX3dR& G, BindingBody at) {
   if (G.rows() == 0) throw InputError("garment binding: the garment has no vertices");
   if (!G.allFinite()) throw InputError("garment binding: a garment vertex is not finite");
-  const MatrixX3dR& B = body.restVertices();
+  // The template is the shaped rest body at betas 0 to the bit (v_template + shapedirs 0).
+  const MatrixX3dR& B = at == BindingBody::kTemplate ? body.model().v_template : body.restVertices();
   const MatrixX3iR& F = body.model().faces;
 
   // The body as a face graph with faces in the model's order, so face indices map back.

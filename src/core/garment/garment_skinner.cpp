@@ -4,10 +4,10 @@
 
 namespace gp {
 
-GarmentSkinner::GarmentSkinner(const SmplBody& body, TriangleMesh garment_rest)
+GarmentSkinner::GarmentSkinner(const SmplBody& body, TriangleMesh garment_rest, BindingBody at)
     : body_(body), garment_(std::move(garment_rest)) {
   validateMesh(garment_, "garment");
-  binding_ = bindGarment(body_, garment_.V);
+  binding_ = bindGarment(body_, garment_.V, at);
   refreshShape();
   if (body_.hasPoseBlendShapes()) gatherBoundVertices();
 }

@@ -335,7 +335,7 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
         skinner_->refreshShape();
       } else {
         body_->setShape(motion_.frames.front().betas);
-        skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path));
+        skinner_ = std::make_unique<GarmentSkinner>(*body_, loadMesh(config_.garment_path), BindingBody::kCurrentShape);
       }
       collider_ = makeBodyCollider(*body_);
       for (SmplPose& p : motion_.frames) p = openedLimbs(p);

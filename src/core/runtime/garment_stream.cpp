@@ -43,13 +43,16 @@ std::string GarmentStream::admit(const SmplPose& pose, const std::string& body_i
 }
 
 void GarmentStream::updateShape() {
-  // Within the tolerance the body keeps its shape: the pose is used with the body's betas.
-  if ((pose_.betas - body_->betas()).cwiseAbs().maxCoeff() > config_.betas_tolerance) {
+  // The first pose gives the body its shape as it is (as gp eval takes a sequence's betas); after it, within the
+  // tolerance the body keeps its shape: the pose is used with the body's betas.
+  const double change = (pose_.betas - body_->betas()).cwiseAbs().maxCoeff();
+  if (shaped_ ? change > config_.betas_tolerance : change > 0) {
     body_->setShape(pose_.betas);
     if (skinner_) skinner_->refreshShape();
     reshaped_ = true;
     ++reshapes_;
   }
+  shaped_ = true;
   pose_.betas = body_->betas();
 }
 
@@ -77,18 +80,16 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
     restart = "root jumped [m]";
     amount = (pose_.trans_m - last_trans_m_).norm();
   }
-  if (reshaped_) {
-    predictor_->refreshShape(pose_);  // re-anchors on the new body and resets
-  } else if (restart) {
-    predictor_->reset(pose_);
-  }
+  if (reshaped_) predictor_->refreshShape();  // re-anchors on the new body; a reshape is always a restart
   if (restart) {
     if (have_last_) {
       ++restarts_;
       last_restart_ = amount > 0 ? std::string(restart) + " " + std::to_string(amount) : restart;
     }
+    predictor_->start(pose_, V_out);  // predictSequence's start: what gp eval scores
+  } else if (!predictor_->step(pose_, V_out)) {
+    ++fallbacks_;
   }
-  if (!predictor_->step(pose_, V_out)) ++fallbacks_;
   reshaped_ = false;
   have_last_ = true;
   last_stamp_s_ = stamp_s_;

@@ -197,8 +197,8 @@ void addPhysicsRows(const EvalOptions& o, const EvalData& data, std::vector<Row>
   }
 }
 
-/// One method on one sequence: pose to mesh at batch 1, as a node runs (skinning alone, the MLP, or the GCN from a
-/// reset at the first pose), timed over the repeats (and with a core busy), then scored on the original mesh.
+/// One method on one sequence: pose to mesh at batch 1, as a node runs (skinning alone, the MLP, or the GCN started
+/// at the first pose, predictSequence), timed over the repeats (and with a core busy), then scored on the original mesh.
 Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const GcnSequence& truth) {
   SmplBody body(data.original.body_model);
   body.setShape(truth.spec.betas);
@@ -208,23 +208,24 @@ Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const
   config.threads = o.threads;
   config.body_clearance_m = m.body_clearance_m;
   std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
-  std::vector<MatrixX3fR> pred(truth.frames() - 1);
+  std::vector<MatrixX3fR> pred(truth.frames() - 1), gcn;
   BodyFrame frame;
   MatrixX3fR residual;
   auto timedRun = [&]() {
     std::vector<double> ms;
     for (int r = 0; r < o.repeats; ++r) {
-      if (predictor) predictor->reset(truth.poses[0]);
       const auto t0 = std::chrono::steady_clock::now();
-      for (int t = 1; t < truth.frames(); ++t) {
-        if (predictor) {
-          predictor->step(truth.poses[t], pred[t - 1]);
-        } else if (m.mlp) {
-          makeBodyFrame(skinner, truth.poses[t], frame);
-          m.mlp->predict(truth.poses[t], residual);
-          positionsFromResidual(frame, residual, pred[t - 1]);
-        } else {
-          skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
+      if (predictor) {
+        predictSequence(*predictor, truth.poses, gcn);  // garment_node's path (test_garment_node)
+      } else {
+        for (int t = 1; t < truth.frames(); ++t) {
+          if (m.mlp) {
+            makeBodyFrame(skinner, truth.poses[t], frame);
+            m.mlp->predict(truth.poses[t], residual);
+            positionsFromResidual(frame, residual, pred[t - 1]);
+          } else {
+            skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
+          }
         }
       }
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
@@ -236,6 +237,7 @@ Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const
   double ms_busy = 0;
   if (o.busy_core) withOneCoreBusy(true, [&] { ms_busy = timedRun()[o.repeats / 2]; });
   const std::vector<double> ms = timedRun();
+  if (predictor) std::move(gcn.begin() + 1, gcn.end(), pred.begin());  // frames 1.. (frame 0 is the start)
   if (m.data == &data.mp) {
     for (MatrixX3fR& X : pred) {
       MatrixX3fR back;

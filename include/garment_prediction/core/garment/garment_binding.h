@@ -17,8 +17,18 @@ struct GarmentBinding {
   double max_distance_m = 0;   ///< largest |D|
 };
 
-/// Binds garment rest vertices G (#G x 3, same frame and pose as the body's rest mesh) to `body`.
+/// The rest body a garment is bound to.
+enum class BindingBody {
+  /// Betas 0, the body the garment was made for; a shape then carries it by the body's displacement (paper eq. 9,
+  /// the truth's grading): every shape starts with its garment at rest around it. What the node, gp eval, the
+  /// datasets' features and the truth bind with.
+  kTemplate,
+  /// The body as it is shaped now: a garment made for that shape (the truth's sequences made before the fit).
+  kCurrentShape,
+};
+
+/// Binds garment rest vertices G (#G x 3, same frame and pose as that rest body) to `body` at `at`.
 /// Throws InputError if G is empty or not finite.
-GarmentBinding bindGarment(const SmplBody& body, const MatrixX3dR& G_rest);
+GarmentBinding bindGarment(const SmplBody& body, const MatrixX3dR& G_rest, BindingBody at = BindingBody::kTemplate);
 
 }  // namespace gp

@@ -13,8 +13,9 @@ namespace gp {
 
 class GarmentSkinner {
  public:
-  /// `body` must outlive the skinner; its shape is read at construction and by refreshShape().
-  GarmentSkinner(const SmplBody& body, TriangleMesh garment_rest);
+  /// `body` must outlive the skinner; its shape is read at construction and by refreshShape(). The garment is bound
+  /// at `at` (garment_binding.h: by default the template, so on a shaped body it starts graded to that shape).
+  GarmentSkinner(const SmplBody& body, TriangleMesh garment_rest, BindingBody at = BindingBody::kTemplate);
   GarmentSkinner(const GarmentSkinner&) = delete;
   GarmentSkinner& operator=(const GarmentSkinner&) = delete;
 

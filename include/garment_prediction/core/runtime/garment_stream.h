@@ -1,10 +1,11 @@
 #pragma once
 // A stream of body poses in, the garment out: what garment_node does per pose, without ROS. Each pose is validated
-// (PoseGate); the body is reshaped only when the betas move beyond a tolerance (a pose estimator's betas jitter),
-// and only when something is computed from it (a pose nobody listens to costs the validation alone);
-// the garment comes from the subgraph GCN (its state restarted when the stream restarts: stamps going back, a gap,
-// a new body_id or shape, a root that jumps) or from skinning. After the first pose, a pose that changes nothing
-// but the pose allocates nothing (tested).
+// (PoseGate); the first pose shapes the body, later ones reshape it only when the betas move beyond a tolerance (a
+// pose estimator's betas jitter), and only when something is computed from it (a pose nobody listens to costs the
+// validation alone). The garment comes from the subgraph GCN or from skinning. The GCN's state restarts when the
+// stream does (stamps going back, a gap, a new body_id or shape, a root that jumps); from each start the poses give
+// what predictSequence, gp eval's path, gives for them. After the first pose, a pose that changes nothing but the
+// pose allocates nothing (tested).
 
 #include <memory>
 #include <string>
@@ -58,7 +59,7 @@ class GarmentStream {
   bool usesGcn() const { return predictor_ != nullptr; }
 
   // Counters since construction.
-  long reshapes() const { return reshapes_; }            ///< betas changes beyond the tolerance applied
+  long reshapes() const { return reshapes_; }  ///< shapes the body took: the first pose's (not the template), changes beyond the tolerance
   long restarts() const { return restarts_; }            ///< GCN state restarts after the first pose
   long fallbacks() const { return fallbacks_; }          ///< GCN predictions rejected (skinned garment shown)
   const std::string& lastRestart() const { return last_restart_; }
@@ -77,6 +78,7 @@ class GarmentStream {
   double stamp_s_ = 0.0;
   // The last pose predicted: what a restart is judged against.
   bool have_last_ = false, reshaped_ = false;
+  bool shaped_ = false;  ///< the body has taken a pose's betas (the first pose's exactly)
   double last_stamp_s_ = 0.0;
   std::string last_body_id_;
   Eigen::Vector3d last_trans_m_ = Eigen::Vector3d::Zero();

@@ -53,7 +53,7 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
   const ClothSequence seq = data.multiprecision ? carryOntoDivision(original, division) : original;
   SmplBody body(data.body_model);
   body.setShape(spec.betas);
-  GarmentSkinner skinner(body, data.garment);
+  GarmentSkinner skinner(body, data.garment);  // bound at the template and carried to the shape, as the truth is
   GcnSequence s;
   s.spec = spec;
   s.poses = seq.poses;
@@ -73,22 +73,28 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
 void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
                 std::vector<MatrixX3fR>& X_out, int threads, bool teacher_forcing) {
   const int n = static_cast<int>(model.garment_rest.V.rows()), T = seq.frames();
-  if (first_frame < 1 || first_frame >= T) throw InputError("rollout: first frame " + std::to_string(first_frame) + " of " + std::to_string(T));
+  if (first_frame < 0 || first_frame >= T || (first_frame == 0 && teacher_forcing)) {
+    throw InputError("rollout: first frame " + std::to_string(first_frame) + " of " + std::to_string(T) +
+                     (teacher_forcing ? " with teacher forcing (needs a frame before)" : ""));
+  }
   if (seq.residual.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
   GcnWorkspace ws(model);
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
   Eigen::VectorXf Xh(gcnHistoryInputs(model.config));
-  MatrixX3fR r_cur = seq.residual[first_frame], r_prev = seq.residual[first_frame - 1], dr(n, 3), X;
+  // Frame 0 is the run-time start (GcnPredictor::start): the skinned garment, at rest (no velocity into it).
+  const bool start = first_frame == 0;
+  MatrixX3fR r_cur = start ? MatrixX3fR::Zero(n, 3) : seq.residual[first_frame];
+  MatrixX3fR r_prev = start ? MatrixX3fR::Zero(n, 3) : seq.residual[first_frame - 1], dr(n, 3), X;
   X_out.clear();
-  X_out.push_back(seq.physics[first_frame]);
+  X_out.push_back(start ? seq.body[0].skinned_m : seq.physics[first_frame]);
   for (int t = first_frame; t + 1 < T; ++t) {
     if (teacher_forcing) {
       r_cur = seq.residual[t];
       r_prev = seq.residual[t - 1];
     }
-    garmentFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps,
-                    Xg.data(), 0, n);
-    jointFeatures(seq.body[t - 1], seq.body[t], seq.body[t + 1], data.fps, Xj.data());
+    const BodyFrame& before = seq.body[std::max(0, t - 1)];
+    garmentFeatures(before, seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps, Xg.data(), 0, n);
+    jointFeatures(before, seq.body[t], seq.body[t + 1], data.fps, Xj.data());
     if (Xh.size()) historyFeatures(seq.body, t + 1, model.config.history_lags, Xh.data());
     gcnForward(model, Xg.data(), Xj.data(), seq.body[t + 1].betas.data(), Xh.data(), ws, dr.data(), threads);
     r_prev = r_cur;

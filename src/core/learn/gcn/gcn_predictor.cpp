@@ -39,10 +39,16 @@ void GcnPredictor::reset(const SmplPose& pose) {
   has_state_ = true;
 }
 
-void GcnPredictor::refreshShape(const SmplPose& pose) {
+void GcnPredictor::start(const SmplPose& pose, MatrixX3fR& V_out) {
+  reset(pose);
+  positionsFromResidual(frames_[1], r_cur_, V_out);
+  if (collider_) projectOutOfBody(pose, V_out);
+}
+
+void GcnPredictor::refreshShape() {
   skinner_.refreshShape();
   if (collider_) collider_ = makeBodyCollider(skinner_.body());
-  reset(pose);
+  has_state_ = false;
 }
 
 bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
@@ -118,6 +124,15 @@ void GcnPredictor::projectOutOfBody(const SmplPose& pose, MatrixX3fR& V) {
       ++last_projected_;
     }
   }
+}
+
+int predictSequence(GcnPredictor& predictor, const std::vector<SmplPose>& poses, std::vector<MatrixX3fR>& out) {
+  out.resize(poses.size());
+  if (poses.empty()) return 0;
+  predictor.start(poses[0], out[0]);
+  int rejected = 0;
+  for (size_t t = 1; t < poses.size(); ++t) rejected += predictor.step(poses[t], out[t]) ? 0 : 1;
+  return rejected;
 }
 
 }  // namespace gp

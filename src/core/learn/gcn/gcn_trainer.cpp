@@ -70,16 +70,18 @@ double learningRate(double base, int epoch_in_stage, int stage_epochs) {
   return lr;
 }
 
-/// Mean validation error [mm] of rollouts from each sequence's first motion frame (or of single steps from the
-/// physics state), on the original garment as gp eval measures it.
+/// Mean validation error [mm] from each sequence's first motion frame on the original garment, as gp eval measures
+/// it: of rollouts from the run-time start at frame 0 (or of single steps from the physics state).
 double validationErrorMm(const GcnModel& model, const GcnDataset& data, int threads, bool teacher_forcing) {
   double sum = 0.0;
   int count = 0;
   std::vector<MatrixX3fR> X;
   for (const GcnSequence& s : data.sequences) {
     if (!s.spec.validation) continue;
-    rolloutGcn(model, data, s, s.firstScoredFrame(), X, threads, teacher_forcing);
-    sum += originalGarmentErrorM(data, s, X, s.firstScoredFrame());
+    const int first = s.firstScoredFrame();
+    rolloutGcn(model, data, s, teacher_forcing ? first : 0, X, threads, teacher_forcing);
+    if (!teacher_forcing) X.erase(X.begin(), X.begin() + first);
+    sum += originalGarmentErrorM(data, s, X, first);
     ++count;
   }
   return count ? 1000.0 * sum / count : 0.0;

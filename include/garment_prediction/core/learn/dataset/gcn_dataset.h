@@ -64,9 +64,11 @@ struct GcnDatasetOptions {
 GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& spec, const GcnDataset& data,
                             const MultiPrecisionSequence& division);
 
-/// Rolls `model` out over `seq` from its physics state at `first_frame` (>= 1), feeding its own output back every
-/// frame, through the fused pass on `threads` threads. X_out gets the positions of frames first_frame..T-1 [m].
-/// With `teacher_forcing` every step starts from the physics state instead (the one-step error).
+/// Rolls `model` out over `seq` from its physics state at `first_frame` (>= 1), or with 0 from the run-time start
+/// (GcnPredictor::start: the skinned garment at frame 0, what gp eval and garment_node do), feeding its own output
+/// back every frame, through the fused pass on `threads` threads. X_out gets the positions of frames
+/// first_frame..T-1 [m]. With `teacher_forcing` every step starts from the physics state instead (the one-step
+/// error; first_frame >= 1).
 void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
                 std::vector<MatrixX3fR>& X_out, int threads = 1, bool teacher_forcing = false);
 

@@ -5,6 +5,7 @@
 // back to the skinned garment for that frame and re-seeds the state from it.
 
 #include <memory>
+#include <vector>
 
 #include "garment_prediction/core/physics/colliders.h"
 #include "garment_prediction/core/learn/gcn/gcn_forward.h"
@@ -33,11 +34,15 @@ class GcnPredictor {
 
   /// Forgets the state: the next step starts from the skinned garment at `pose` at rest (r = 0, no velocity).
   void reset(const SmplPose& pose);
-  /// Re-anchors on the body after its shape changed, and resets at `pose`.
-  void refreshShape(const SmplPose& pose);
+  /// The start rule of every rollout (predictSequence, garment_node's stream, training's validation): resets at
+  /// `pose` and writes the garment there, the skinned garment (r = 0), projected out of the body if that is on.
+  void start(const SmplPose& pose, MatrixX3fR& V_out);
+  /// Re-anchors on the body after its shape changed (the garment stays bound at the template, garment_skinner.h)
+  /// and forgets the state: the next step or start() begins on the new body.
+  void refreshShape();
 
   /// Advances to `pose` and writes the garment (N x 3 [m], SMPL frame) into V_out. Without a state (after
-  /// construction) it resets at `pose` first. Returns false if the prediction was rejected: V_out is then the
+  /// construction or refreshShape()) it resets at `pose` first. Returns false if the prediction was rejected: V_out is then the
   /// skinned garment and the state restarts from it.
   bool step(const SmplPose& pose, MatrixX3fR& V_out);
 
@@ -74,5 +79,10 @@ class GcnPredictor {
 
   void projectOutOfBody(const SmplPose& pose, MatrixX3fR& V);
 };
+
+/// The GCN over a pose sequence on the predictor's body, as garment_node gives it for the same poses
+/// (runtime/garment_stream.h) and gp eval scores it: started at poses[0] (GcnPredictor::start), one step a pose
+/// after. out gets a garment per pose (resized); returns the frames whose prediction was rejected (skinned shown).
+int predictSequence(GcnPredictor& predictor, const std::vector<SmplPose>& poses, std::vector<MatrixX3fR>& out);
 
 }  // namespace gp
