@@ -142,7 +142,8 @@ target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PR
 
 # ---- the bench: what the comparisons share (error metrics) and the peers compared with (Bullet's cloth, the
 # TailorNet-style MLP), above the core and the learned side --------------------------------------------------
-add_library(garment_prediction_bench src/bench/garment_errors.cpp src/bench/bullet_cloth.cpp src/bench/mlp_baseline.cpp)
+add_library(garment_prediction_bench src/bench/garment_errors.cpp src/bench/bullet_cloth.cpp src/bench/mlp_baseline.cpp
+  src/bench/nearest_frame_oracle.cpp)
 target_include_directories(garment_prediction_bench SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(garment_prediction_bench PUBLIC garment_prediction_core PRIVATE ${BULLET_LIBRARIES} ${TORCH_LIBRARIES})
 

@@ -5,6 +5,10 @@
 #include <vector>
 
 #include "garment_prediction/bench/garment_errors.h"
+#include "garment_prediction/bench/nearest_frame_oracle.h"
+#include "garment_prediction/core/body/rotation.h"
+#include "garment_prediction/core/util/error.h"
+#include "gcn_fixtures.h"
 #include "test_util.h"
 
 namespace {
@@ -92,4 +96,70 @@ TEST(GarmentErrors, PenetrationCountsTheVerticesInsideTheBodyAndTheirDepth) {
   gp::addPenetration(std::vector<MatrixX3fR>(T, MatrixX3fR::Constant(n, 3, 5.0f)), poses, 1, 0, body, none);
   EXPECT_EQ(none.inside_pct, 0.0);
   EXPECT_EQ(none.inside_depth_mm, 0.0);
+}
+
+namespace {
+
+/// A training sequence of `poses` on a body of `betas` whose frame t has the residual (t, body, 0) mm everywhere.
+gp::GcnSequence labelledWalk(const std::vector<gp::SmplPose>& poses, const gp::Betas& betas, int body_label,
+                             const gp::TriangleMesh& mesh) {
+  gp::SmplBody body(gp_test::mannequin());
+  body.setShape(betas);
+  gp::GarmentSkinner skinner(body, mesh);
+  gp::GcnSequence s;
+  s.poses = poses;
+  s.first_motion_frame = 2;
+  for (size_t t = 0; t < poses.size(); ++t) {
+    s.poses[t].betas = betas;
+    s.body.emplace_back();
+    gp::makeBodyFrame(skinner, s.poses[t], s.body.back());
+    MatrixX3fR r = MatrixX3fR::Zero(mesh.V.rows(), 3);
+    r.col(0).setConstant(1e-3f * t);
+    r.col(1).setConstant(1e-3f * body_label);
+    s.residual.push_back(r);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(NearestFrameOracle, GivesTheResidualOfTheSamePoseOnTheSameBodyWhereverTheBodyStands) {
+  // Fails if the joints keep the root's placement or heading (the turned query finds another frame), if the body is
+  // not chosen by its betas first (body 0's frames are nearer by joints to a body-1 query of body 0's poses), or if
+  // the pre-roll's frames are kept (frame 0 and 1 of the walk are never given).
+  const gp::TriangleMesh mesh = chestSheet(6);
+  const std::vector<gp::SmplPose> walk = walkPoses(40, 1.0), slow = walkPoses(40, 0.6);
+  gp::Betas broad = gp::Betas::Zero();
+  broad[1] = 2.0;
+  gp::NearestFrameOracle oracle;
+  MatrixX3fR unused;
+  EXPECT_THROW(oracle.predict(gp::BodyFrame(), unused), gp::InputError);
+  oracle.add(labelledWalk(walk, gp::Betas::Zero(), 0, mesh));
+  oracle.add(labelledWalk(slow, broad, 1, mesh));
+  EXPECT_EQ(oracle.numFrames(), 2 * 38);
+  auto residualOf = [&](const gp::SmplPose& p, const gp::Betas& betas) {
+    gp::SmplBody body(gp_test::mannequin());
+    body.setShape(betas);
+    gp::GarmentSkinner skinner(body, mesh);
+    gp::SmplPose q = p;
+    q.betas = betas;
+    gp::BodyFrame frame;
+    gp::makeBodyFrame(skinner, q, frame);
+    MatrixX3fR X, r;
+    oracle.predict(frame, X);
+    gp::residualFromPositions(frame, X, r);
+    return Eigen::Vector2f(r.col(0).mean() * 1e3f, r.col(1).mean() * 1e3f);  // (frame, body)
+  };
+  for (const int t : {8, 17, 30}) {  // the stride is 33 frames: no other kept frame has the same pose
+    gp::SmplPose moved = walk[t];
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(1.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::AngleAxisd root(turn * gp::axisAngleToMatrix(walk[t].jointAxisAngle(0)));
+    moved.pose_rad.head<3>() = root.angle() * root.axis();
+    moved.trans_m += Eigen::Vector3d(2.0, 0.0, -1.5);
+    const Eigen::Vector2f got = residualOf(moved, gp::Betas::Zero());
+    EXPECT_NEAR(got[0], t, 1e-3) << "frame " << t;
+    EXPECT_NEAR(got[1], 0.0, 1e-3);
+    EXPECT_NEAR(residualOf(walk[t], broad)[1], 1.0, 1e-3) << "the broad body was given the other body's frame";
+  }
+  EXPECT_GE(residualOf(walk[0], gp::Betas::Zero())[0], 2.0 - 1e-3) << "a pre-roll frame was kept";
 }

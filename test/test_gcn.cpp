@@ -389,9 +389,51 @@ TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {
   EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-3f * a.cwiseAbs().maxCoeff());
 }
 
-TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
-  const gp::TriangleMesh mesh = chestSheet(8);
-  const gp::GcnDataset data = syntheticDataset(mesh);
+TEST(GcnTrainer, TheHeldOutBlockIsNeverTrainedOn) {
+  // The paper's protocol: the last fifth of each training sequence is held out. Its residuals are made NaN here, so
+  // one held-out target or feature drawn into training or into the normalization makes the loss NaN (a pool that
+  // ends one frame late does).
+  const gp::TriangleMesh mesh = chestSheet(6);
+  gp::GcnDataset data = syntheticDataset(mesh);
+  gp::GcnSequence& train = data.sequences[0];
+  const int held = train.heldOutFrom(0.2);
+  EXPECT_EQ(held, 1 + static_cast<int>(0.8 * 39));
+  EXPECT_EQ(train.heldOutFrom(0.0), train.frames());
+  for (int t = held; t < train.frames(); ++t) {
+    train.residual[t].setConstant(std::nanf(""));
+    train.physics[t].setConstant(std::nanf(""));
+  }
+  gp::GcnTrainConfig c;
+  c.model.encoder_hidden = 8;
+  c.model.latent = 8;
+  c.model.decoder_hidden = 8;
+  c.model.sampler.size_p = 16;
+  c.model.pose_code = 0;
+  c.model.shape_input = false;
+  c.epochs = 2;
+  c.iterations_per_epoch = 40;
+  c.frames_per_batch = 4;
+  c.vertices_per_frame = 36;
+  c.threads = 1;
+  c.model.state_input = true;  // and the unrolled stage, whose windows must end before the block too
+  c.model.delta_output = true;
+  c.rollout_epochs = 1;
+  c.rollout_iterations_per_epoch = 20;
+  c.rollout_ramp = 2;
+  c.held_out_share = 0.2;
+  std::vector<gp::GcnEpochReport> reports;
+  gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
+  for (const auto& r : reports) EXPECT_TRUE(std::isfinite(r.train_loss)) << "epoch " << r.epoch;
+  c.held_out_share = 0.0;
+  reports.clear();
+  gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
+  EXPECT_FALSE(std::isfinite(reports.back().train_loss)) << "the NaN frames are not reached: the test shows nothing";
+}
+
+namespace {
+
+/// A tiny stateful model of the synthetic law: its training setting (ATinyModelLowersItsLossAndItsRolloutError).
+gp::GcnTrainConfig tinyStatefulConfig() {
   gp::GcnTrainConfig c;
   c.model.encoder_hidden = 16;
   c.model.latent = 8;
@@ -401,17 +443,49 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   c.model.shape_input = false;  // one body
   c.model.delta_output = true;  // the law has memory: the model must see and integrate its state
   c.model.state_input = true;
-  c.model.vertex_embedding = 2;
   c.epochs = 8;
   c.iterations_per_epoch = 60;
   c.frames_per_batch = 4;
   c.vertices_per_frame = 64;
   c.learning_rate = 3e-3;
   c.state_noise_m = 1e-4;
+  c.threads = 1;
+  return c;
+}
+
+/// Skinning's mean vertex error against a sequence's physics from frame 1 [m] (r = 0: the scale a model must beat).
+double skinningErrorM(const gp::GcnSequence& v) {
+  double sum = 0.0;
+  for (int t = 1; t < v.frames(); ++t) sum += (v.physics[t] - v.body[t].skinned_m).rowwise().norm().mean();
+  return sum / (v.frames() - 1);
+}
+
+}  // namespace
+
+TEST(GcnTrainer, TheCharbonnierLossIsADistanceInMetresAndTrains) {
+  // The loss gp eval's metric matches: per vertex about |error| in metres. Fails if the error is left in the
+  // normalized units (a loss near 1, not near the millimetres skinning is off), or if the loss does not train.
+  const gp::GcnDataset data = syntheticDataset(chestSheet(8));
+  gp::GcnTrainConfig c = tinyStatefulConfig();
+  c.loss = gp::GcnLoss::kCharbonnier;
+  c.charbonnier_eps_m = 1e-4;
+  std::vector<gp::GcnEpochReport> reports;
+  gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
+  const double skin_m = skinningErrorM(data.sequences[1]);
+  EXPECT_LT(reports.front().train_loss, 2.0 * skin_m) << "the loss is not in metres";
+  EXPECT_GT(reports.front().train_loss, 0.02 * skin_m) << "the loss is not a distance (squared metres?)";
+  EXPECT_LT(reports.back().train_loss, 0.5 * reports.front().train_loss);
+  EXPECT_LT(reports.back().validation_error_mm, 0.4 * 1000.0 * skin_m);
+}
+
+TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  const gp::GcnDataset data = syntheticDataset(mesh);
+  gp::GcnTrainConfig c = tinyStatefulConfig();
+  c.model.vertex_embedding = 2;
   c.rollout_epochs = 1;  // and the unrolled stage runs
   c.rollout_iterations_per_epoch = 10;
   c.rollout_ramp = 3;
-  c.threads = 1;
   std::vector<gp::GcnEpochReport> reports;
   const gp::GcnModel m = gp::trainGcn(data, c, [&](const gp::GcnEpochReport& r) { reports.push_back(r); });
   ASSERT_EQ(reports.size(), 9u);
@@ -419,11 +493,7 @@ TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {
   EXPECT_LT(reports[7].train_loss, 0.2 * reports[0].train_loss);
   for (const auto& r : reports) EXPECT_TRUE(std::isfinite(r.validation_error_mm));
   // Skinning alone (r = 0) against the same validation physics, for scale: the model must beat it.
-  const gp::GcnSequence& v = data.sequences[1];
-  double skin_mm = 0.0;
-  for (int t = 1; t < v.frames(); ++t) skin_mm += 1000.0 * (v.physics[t] - v.body[t].skinned_m).rowwise().norm().mean();
-  skin_mm /= v.frames() - 1;
-  EXPECT_LT(reports.back().validation_error_mm, 0.25 * skin_mm);
+  EXPECT_LT(reports.back().validation_error_mm, 0.25 * 1000.0 * skinningErrorM(data.sequences[1]));
   // Two runs with the same seed train the same model.
   const gp::GcnModel again = gp::trainGcn(data, c);
   EXPECT_EQ(again.decoder.back().W, m.decoder.back().W);

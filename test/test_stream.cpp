@@ -89,8 +89,12 @@ TEST(GarmentStream, BetasBeyondTheToleranceReshapeAndRestart) {
   gp::GarmentStreamConfig exact;
   exact.betas_tolerance = 0.0;
   gp::GarmentStream strict(gp_test::mannequin(), gp_test::garment("long_sleeves"), nullptr, exact);
-  p.betas[0] = 1e-4;
+  p.betas[0] = 0.0;
   ASSERT_EQ(strict.admit(p, "", 0.0), "");
+  strict.predict(V);
+  EXPECT_EQ(strict.reshapes(), 0);
+  p.betas[0] = 1e-4;
+  ASSERT_EQ(strict.admit(p, "", 1 / 60.0), "");
   strict.predict(V);
   EXPECT_EQ(strict.reshapes(), 1);
 }

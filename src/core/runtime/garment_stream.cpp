@@ -36,6 +36,8 @@ GarmentStream::GarmentStream(std::shared_ptr<const BodyModel> body, const Triang
 std::string GarmentStream::admit(const SmplPose& pose, const std::string& body_id, double stamp_s) {
   std::string why = gate_.admit(pose, body_id, stamp_s);
   if (!why.empty()) return why;
+  // A new stream (stamps gone back, another body) takes its first pose's betas as they are, as a fresh stream does.
+  if (gate_.restarted() || body_id != body_id_) shaped_ = false;
   pose_ = pose;
   body_id_ = body_id;
   stamp_s_ = stamp_s;

@@ -17,6 +17,7 @@
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/bench/mlp_baseline.h"
+#include "garment_prediction/bench/nearest_frame_oracle.h"
 #include "garment_prediction/core/util/progress.h"
 
 namespace gp::cli {
@@ -40,6 +41,9 @@ struct EvalOptions {
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
   bool training = false;   ///< the training sequences instead (how far the models fit what they learned from)
+  bool oracle = false;     ///< also the nearest-frame oracle (nearest_frame_oracle.h)
+  int stride = 1;          ///< every stride-th sequence of the split
+  double held_out_share = 0;  ///< score only each sequence's held-out block (GcnSequence::heldOutFrom)
   int fine_frames = 40;    ///< SR datasets: fine frames timed
 };
 
@@ -57,6 +61,11 @@ struct EvalData {
   GcnDataset original, mp;
   MultiPrecisionSequence division;
   std::vector<Region> original_labels;  ///< where the division refines, and where it should pay
+  double held_out_share = 0;            ///< EvalOptions::held_out_share
+  /// The first frame scored of `truth`: its first motion frame, or its held-out block's first.
+  int scoredFrom(const GcnSequence& truth) const {
+    return held_out_share > 0 ? truth.heldOutFrom(held_out_share) : truth.firstScoredFrame();
+  }
 };
 
 /// Adds a sequence to both datasets, its physics simulated once (`frames` in all) and kept at DIR/<name>.h5.
@@ -83,9 +92,11 @@ EvalData loadEvalData(const EvalOptions& o) {
     if (o.training) throw InputError("gp eval: --motion and --training exclude each other");
     dopt.split = GcnDatasetOptions::Split::kNone;
   }
+  dopt.stride = o.stride;
   dopt.multiprecision = false;
   std::fprintf(stderr, "loading the %s sequences of %s...\n", o.training ? "training" : "validation", o.dataset.c_str());
   EvalData data;
+  data.held_out_share = o.held_out_share;
   data.original = loadGcnDataset(o.dataset, dopt);
   warnUnmarkedSequences(data.original);
   dopt.multiprecision = true;
@@ -119,6 +130,7 @@ struct Method {
   std::shared_ptr<const GcnModel> model;
   std::shared_ptr<const MlpBaseline> mlp;
   double body_clearance_m = -1;
+  std::shared_ptr<const NearestFrameOracle> oracle;
 };
 
 /// Skinning, then each model the options name, each on the mesh it was trained on.
@@ -153,6 +165,12 @@ std::vector<Method> evalMethods(const EvalOptions& o, const EvalData& data) {
     }
     methods.push_back({"mlp_tailornet", &original, nullptr, std::move(mlp)});
   }
+  if (o.oracle) {
+    std::fprintf(stderr, "the nearest-frame oracle: reading the training sequences...\n");
+    auto oracle = std::make_shared<const NearestFrameOracle>(loadNearestFrameOracle(o.dataset, original, data.division));
+    std::fprintf(stderr, "the nearest-frame oracle: %d training frames\n", oracle->numFrames());
+    methods.push_back({"oracle_nearest_frame", &original, nullptr, nullptr, -1, std::move(oracle)});
+  }
   return methods;
 }
 
@@ -160,7 +178,7 @@ std::vector<Method> evalMethods(const EvalOptions& o, const EvalData& data) {
 GarmentErrors scored(const std::vector<MatrixX3fR>& pred, const GcnSequence& truth, const EvalData& data) {
   SmplBody body(data.original.body_model);
   body.setShape(truth.spec.betas);
-  const size_t skip = truth.firstScoredFrame() - 1;
+  const size_t skip = data.scoredFrom(truth) - 1;
   GarmentErrors e = garmentErrors(pred, truth.physics, 1, skip, data.original_labels);
   addPenetration(pred, truth.poses, 1, skip, body, e);
   e.strain_error_pct = strainErrorPct(pred, truth.physics, 1, skip, data.original.garment);
@@ -188,7 +206,7 @@ void addPhysicsRows(const EvalOptions& o, const EvalData& data, std::vector<Row>
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / truth.frames();
       const std::vector<MatrixX3fR> pred(sim.frames.begin() + 1, sim.frames.end());
       const GarmentErrors e = scored(pred, truth, data);
-      const int frames = static_cast<int>(pred.size() - (truth.firstScoredFrame() - 1));
+      const int frames = static_cast<int>(pred.size() - (data.scoredFrom(truth) - 1));
       rows.push_back({is_truth ? "physics_truth" : "physics_fast", truth.spec.name,
                       static_cast<int>(original.garment.V.rows()), ms, ms, ms, e, frames});
       std::fprintf(stderr, "physics %s at %d substeps: %.1f ms/frame, %.2f mm\n", truth.spec.name.c_str(),
@@ -223,6 +241,9 @@ Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const
             makeBodyFrame(skinner, truth.poses[t], frame);
             m.mlp->predict(truth.poses[t], residual);
             positionsFromResidual(frame, residual, pred[t - 1]);
+          } else if (m.oracle) {
+            makeBodyFrame(skinner, truth.poses[t], frame);
+            m.oracle->predict(frame, pred[t - 1]);
           } else {
             skinner.skin(truth.poses[t], body.skeleton(truth.poses[t]), pred[t - 1]);
           }
@@ -245,7 +266,7 @@ Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const
       X = back;
     }
   }
-  const int frames = static_cast<int>(pred.size() - (truth.firstScoredFrame() - 1));
+  const int frames = static_cast<int>(pred.size() - (data.scoredFrom(truth) - 1));
   return {m.name, truth.spec.name, static_cast<int>(m.data->garment.V.rows()), ms[ms.size() / 2], ms.front(),
           ms.back(), scored(pred, truth, data), frames, ms_busy};
 }
@@ -316,6 +337,13 @@ Command addEvalGcn(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--busy-core", o->busy_core, "also time each method with another thread spinning on one core");
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
+  cmd->add_flag("--oracle", o->oracle, "also the nearest-frame oracle: each frame given the residual of the training "
+                "frame nearest by joint positions, on the nearest training body (rows oracle_nearest_frame)");
+  cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: the 64 training sequences on "
+                  "two meshes do not fit in memory)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--held-out-share", o->held_out_share,
+                  "score only the last share of each sequence (with --training and a model trained with the same "
+                  "--held-out-share: the paper's protocol)")->capture_default_str()->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("--training", o->training, "garment datasets: on the training sequences instead (the fit, not the "
                 "generalization)");
   cmd->add_option("--motion", o->motion,

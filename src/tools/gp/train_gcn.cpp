@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "commands.h"
@@ -113,6 +114,14 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_option("--beta", c.model.sampler.beta, "hop decay beta")->capture_default_str();
   cmd->add_option("--average", c.weight_average, "decay of the weights' running average, the model kept (0: none)")
       ->capture_default_str();
+  cmd->add_option("--loss", c.loss, "per-vertex loss: squared (eq. 14, normalized) or charbonnier (distance in m)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, GcnLoss>{{"squared", GcnLoss::kSquared},
+                                                                         {"charbonnier", GcnLoss::kCharbonnier}}))
+      ->capture_default_str();
+  cmd->add_option("--held-out-share", c.held_out_share,
+                  "the paper's protocol: hold the last share of every training sequence out of training (0.2: 80/20; "
+                  "scored by gp eval --training --held-out-share)")
+      ->capture_default_str()->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("--share-loss,!--no-share-loss", c.original_share_loss,
                 "weigh each vertex's loss by its share of the original garment (--share-loss) or not")
       ->capture_default_str();

@@ -1,11 +1,11 @@
 #pragma once
 // A stream of body poses in, the garment out: what garment_node does per pose, without ROS. Each pose is validated
-// (PoseGate); the first pose shapes the body, later ones reshape it only when the betas move beyond a tolerance (a
-// pose estimator's betas jitter), and only when something is computed from it (a pose nobody listens to costs the
-// validation alone). The garment comes from the subgraph GCN or from skinning. The GCN's state restarts when the
-// stream does (stamps going back, a gap, a new body_id or shape, a root that jumps); from each start the poses give
-// what predictSequence, gp eval's path, gives for them. After the first pose, a pose that changes nothing but the
-// pose allocates nothing (tested).
+// (PoseGate). The first pose of a stream (and of a new body_id) shapes the body; later ones reshape it only when the
+// betas move beyond a tolerance (a pose estimator's betas jitter), and only when something is computed from it (a
+// pose nobody listens to costs the validation alone). The garment comes from the subgraph GCN or from skinning. The
+// GCN's state restarts when the stream does (stamps going back, a gap, a new body_id or shape, a root that jumps);
+// from each start the poses give what predictSequence, gp eval's path, gives for them. After the first pose, a pose
+// that changes nothing but the pose allocates nothing (tested).
 
 #include <memory>
 #include <string>

@@ -35,9 +35,12 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
   d.body_model = std::make_shared<const BodyModel>(loadBodyModel(options.body_model_path));
   d.rest_relative = restRelativeToPelvis(*d.body_model, d.garment);
   if (options.split == GcnDatasetOptions::Split::kNone) return d;
+  if (options.stride < 1) throw InputError("gcn dataset: stride must be at least 1");
+  int in_split = 0;
   for (const DatasetSequenceSpec& spec : plan) {
     if (options.split == GcnDatasetOptions::Split::kValidation && !spec.validation) continue;
     if (options.split == GcnDatasetOptions::Split::kTraining && spec.validation) continue;
+    if (in_split++ % options.stride != 0) continue;
     d.sequences.push_back(loadGcnSequence(dir + "/" + spec.name + ".h5", spec, d, division));
   }
   if (d.sequences.empty()) throw FileError(dir + ": no sequences to load");

@@ -79,9 +79,11 @@ double validationErrorMm(const GcnModel& model, const GcnDataset& data, int thre
   for (const GcnSequence& s : data.sequences) {
     if (!s.spec.validation) continue;
     const int first = s.firstScoredFrame();
+    // A rollout from the start at frame 0 predicts frame `first`; teacher forcing is given it and predicts from
+    // the frame after.
     rolloutGcn(model, data, s, teacher_forcing ? first : 0, X, threads, teacher_forcing);
-    if (!teacher_forcing) X.erase(X.begin(), X.begin() + first);
-    sum += originalGarmentErrorM(data, s, X, first);
+    X.erase(X.begin(), X.begin() + (teacher_forcing ? 1 : first));
+    sum += originalGarmentErrorM(data, s, X, teacher_forcing ? first + 1 : first);
     ++count;
   }
   return count ? 1000.0 * sum / count : 0.0;
@@ -99,6 +101,17 @@ struct TrainStep {
   std::normal_distribution<float>& noise;
   StepInputs& in;
 };
+
+/// Per-row loss of normalized predictions against targets (rows x 3), weighed by `weight` (rows) and averaged.
+torch::Tensor vertexLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& weight,
+                         const GcnModel& model, const GcnTrainConfig& config) {
+  if (config.loss == GcnLoss::kSquared) return ((pred - target).square().sum(1) * weight).mean();
+  const Eigen::Vector3f& s = model.output_scale;
+  const torch::Tensor scale = torch::tensor({s.x(), s.y(), s.z()});
+  const double eps2 = config.charbonnier_eps_m * config.charbonnier_eps_m;
+  const torch::Tensor e2 = ((pred - target) * scale).square().sum(1);
+  return (((e2 + eps2).sqrt() - config.charbonnier_eps_m) * weight).mean();
+}
 
 /// Stage 1's loss: F frames, a random set of vertex subgraphs in each.
 torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
@@ -152,7 +165,7 @@ torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
                                          pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
   const torch::Tensor target =
       torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
-  return ((pred - target).square().sum(1) * share.index_select(0, self_vertex_t)).mean();
+  return vertexLoss(pred, target, share.index_select(0, self_vertex_t), model, config);
 }
 
 /// Stage 2's loss: one sequence window of K steps unrolled on whole frames, each step fed the model's detached
@@ -164,7 +177,7 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
   Sample start;
   do {
     start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
-  } while (start.frame + K >= data.sequences[start.seq].frames());
+  } while (start.frame + K >= data.sequences[start.seq].heldOutFrom(config.held_out_share));
   const GcnSequence& s = data.sequences[start.seq];
   MatrixX3fR r_cur = s.residual[start.frame].unaryExpr([&](float v) { return v + noise(rng); });
   MatrixX3fR r_prev = s.residual[start.frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
@@ -181,7 +194,7 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
     const torch::Tensor pred = net->decode(xg, code.slice(0, 0, n), agg,
                                            pose.defined() ? pose.expand({n, pose.size(1)}) : pose, all_vertices);
     const torch::Tensor target = torch::from_blob(in.target.data(), {n, 3}).clone();
-    losses.push_back(((pred - target).square().sum(1) * share).mean());
+    losses.push_back(vertexLoss(pred, target, share, model, config));
     const torch::Tensor predicted = pred.detach().contiguous();
     const MatrixX3fR dr =
         Eigen::Map<const MatrixX3fR>(predicted.data_ptr<float>(), n, 3) * model.output_scale.asDiagonal();
@@ -193,7 +206,7 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
 
 }  // namespace
 
-void fitNormalization(const GcnDataset& data, GcnModel& model) {
+void fitNormalization(const GcnDataset& data, GcnModel& model, double held_out_share) {
   const int n = static_cast<int>(model.garment_rest.V.rows());
   Eigen::VectorXd gs = Eigen::VectorXd::Zero(kGcnGarmentFeatures), gss = gs;
   Eigen::VectorXd js = Eigen::VectorXd::Zero(kGcnJointFeatures), jss = js;
@@ -206,7 +219,7 @@ void fitNormalization(const GcnDataset& data, GcnModel& model) {
   Eigen::VectorXf Xh(H);
   for (const GcnSequence& s : data.sequences) {
     if (s.spec.validation) continue;
-    for (int t = s.firstScoredFrame(); t + 1 < s.frames(); t += 5) {
+    for (int t = s.firstScoredFrame(); t + 1 < s.heldOutFrom(held_out_share); t += 5) {
       garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], s.residual[t], s.residual[t - 1], data.rest_relative,
                       data.fps, Xg.data(), 0, n);
       jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps, Xj.data());
@@ -296,7 +309,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   const TriangleMesh& source = data.source_garment.V.rows() > 0 ? data.source_garment : data.garment;
   model.source_vertices = static_cast<int>(source.V.rows());
   model.source_topology_hash = topologyHash(source);
-  fitNormalization(data, model);
+  fitNormalization(data, model, config.held_out_share);
 
   GcnNet net(config.model, n);
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
@@ -326,7 +339,8 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   for (size_t s = 0; s < data.sequences.size(); ++s) {
     if (data.sequences[s].spec.validation) continue;
     const GcnSequence& seq = data.sequences[s];
-    for (int t = seq.firstScoredFrame(); t + 1 < seq.frames(); ++t) pool.push_back({static_cast<int>(s), t});
+    const int end = seq.heldOutFrom(config.held_out_share);
+    for (int t = seq.firstScoredFrame(); t + 1 < end; ++t) pool.push_back({static_cast<int>(s), t});
   }
   if (pool.empty()) throw InputError("the dataset has no training frames");
   const int p = model.table.width;

@@ -31,6 +31,12 @@ struct GcnSequence {
   int frames() const { return static_cast<int>(poses.size()); }
   /// The first frame trained on and scored: the first motion frame, at least 1 (a frame needs the one before).
   int firstScoredFrame() const { return std::max(1, first_motion_frame); }
+  /// The first frame of the block held out of training at the sequence's end (the paper's protocol: the last
+  /// `share` of its scored frames, GcnTrainConfig::held_out_share); frames() for share 0.
+  int heldOutFrom(double share) const {
+    const int first = firstScoredFrame();
+    return share > 0 ? first + static_cast<int>((1.0 - share) * (frames() - first)) : frames();
+  }
 };
 
 struct GcnDataset {
@@ -56,6 +62,7 @@ struct GcnDatasetOptions {
   /// Which of the plan's sequences to load (kNone: the garment, division and body only, for sequences from
   /// elsewhere).
   enum class Split { kAll, kTraining, kValidation, kNone } split = Split::kAll;
+  int stride = 1;                    ///< every stride-th sequence of the split, from its first (>= 1)
   std::string body_model_path;       ///< the mannequin
 };
 

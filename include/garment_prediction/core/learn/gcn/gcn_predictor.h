@@ -27,7 +27,8 @@ struct GcnPredictorConfig {
 
 class GcnPredictor {
  public:
-  /// `body` must outlive the predictor; the garment is bound to it with its current shape.
+  /// `body` must outlive the predictor; the garment is bound at the template and carried to the body's current
+  /// shape (garment_skinner.h).
   GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody& body, const GcnPredictorConfig& config = {});
   GcnPredictor(const GcnPredictor&) = delete;
   GcnPredictor& operator=(const GcnPredictor&) = delete;

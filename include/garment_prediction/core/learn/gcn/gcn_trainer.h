@@ -9,10 +9,11 @@
 //      gradients clipped.
 // With weight_average, the model validated and returned is a running average of the weights over the last few
 // hundred iterations, which smooths the epoch-to-epoch noise of one minibatch's last steps.
-// The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis), each vertex weighed
-// by its share of the original garment (original_share_loss). Validation runs the
-// fused pass (gcn_model.h) over whole validation sequences from the physics' first frame and reports the mean vertex
-// error against physics [mm] every epoch.
+// The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis), or per vertex the
+// Charbonnier distance in metres (GcnLoss), each vertex weighed by its share of the original garment
+// (original_share_loss). Validation runs the fused pass (gcn_model.h) over whole validation sequences from the
+// run-time start at frame 0 (rolloutGcn, as gp eval does) and reports the mean vertex error against physics [mm] from
+// the first motion frame, every epoch.
 
 #include <functional>
 #include <string>
@@ -21,6 +22,14 @@
 #include "garment_prediction/core/learn/gcn/gcn_model.h"
 
 namespace gp {
+
+/// The per-vertex loss.
+enum class GcnLoss {
+  kSquared,      ///< eq. 14: squared error of the normalized output, summed over the axes
+  /// sqrt(|e|^2 + eps^2) - eps of the error e in metres (eps = charbonnier_eps_m): the distance gp eval averages,
+  /// smooth at 0; a vertex far off (a torn truth edge) pulls linearly, not quadratically.
+  kCharbonnier,
+};
 
 struct GcnTrainConfig {
   GcnModelConfig model;
@@ -41,6 +50,11 @@ struct GcnTrainConfig {
   /// gp eval measures; false: every vertex of the model's mesh alike (the paper's eq. 14). Long sleeves: 47.0
   /// against 48.4 mm on the original garment, 53.6 against 53.1 mm where it folds (README).
   bool original_share_loss = true;
+  GcnLoss loss = GcnLoss::kSquared;
+  /// The paper's protocol: the last share of every training sequence's scored frames is held out of training (and
+  /// of the normalization), to be scored by gp eval --training --held-out-share. 0: none.
+  double held_out_share = 0.0;
+  double charbonnier_eps_m = 1e-3;    ///< kCharbonnier: where the loss turns from quadratic to linear [m]
   /// Decay of the running average of the weights (Polyak; the warm-up min(decay, (1 + k) / (10 + k)) at iteration
   /// k): the model validated and returned is the average, training continues from the last iterate. 0: no average.
   /// 0.995 (about the last 200 iterations), long sleeves: 2-6 mm lower validation error than the last iterate over
@@ -55,7 +69,7 @@ struct GcnTrainConfig {
 struct GcnEpochReport {
   int epoch = 0;                      ///< 1-based over both stages
   std::string stage;                  ///< "one_step" | "rollout"
-  double train_loss = 0.0;            ///< mean eq. 14 loss over the epoch (normalized units)
+  double train_loss = 0.0;            ///< mean loss over the epoch (kSquared: normalized units; kCharbonnier: m)
   double validation_error_mm = 0.0;   ///< mean vertex error of full rollouts against physics, original garment
   double validation_one_step_mm = 0.0;  ///< the same from the physics state every frame (teacher forcing)
   double learning_rate = 0.0;
@@ -68,8 +82,9 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
                   const std::function<void(const GcnEpochReport&)>& on_epoch = {},
                   const std::function<void(long, long)>& on_progress = {});
 
-/// Normalization of a fresh model from the training sequences (feature means and scales, output scale).
-void fitNormalization(const GcnDataset& data, GcnModel& model);
+/// Normalization of a fresh model from the training sequences (feature means and scales, output scale), their
+/// held-out blocks left out (GcnSequence::heldOutFrom).
+void fitNormalization(const GcnDataset& data, GcnModel& model, double held_out_share = 0.0);
 
 /// The same one-step prediction through LibTorch's graph (the training path), for checking the fused pass:
 /// features in (X_shape: 1 x kGcnShapeFeatures; X_history: 1 x gcnHistoryInputs, read with history_lags), delta r
