@@ -1,9 +1,9 @@
 #include "garment_prediction/bench/nearest_frame_oracle.h"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Geometry>
-#include <limits>
 
 #include "garment_prediction/core/util/error.h"
 
@@ -45,7 +45,7 @@ NearestFrameOracle loadNearestFrameOracle(const std::string& dir, const GcnDatas
   return oracle;
 }
 
-double NearestFrameOracle::predict(const BodyFrame& frame, MatrixX3fR& X_out) const {
+void NearestFrameOracle::predict(const BodyFrame& frame, MatrixX3fR& X_out) const {
   if (residual_.empty()) throw InputError("nearest-frame oracle: no training frame added");
   int body = 0;
   float best_body = std::numeric_limits<float>::infinity();
@@ -62,7 +62,6 @@ double NearestFrameOracle::predict(const BodyFrame& frame, MatrixX3fR& X_out) co
     if (d < best) best = d, nearest = k;
   }
   positionsFromResidual(frame, residual_[nearest], X_out);
-  return std::sqrt(best / kNumJoints);
 }
 
 }  // namespace gp

@@ -19,9 +19,8 @@ class NearestFrameOracle {
 
   /// The garment at `frame` (its skinned garment, frames and joints; N x 3 [m] into X_out): S + R r of the training
   /// frame nearest by joint positions among those of the nearest training body by betas (the same body when the
-  /// frame's is a training shape). Returns the distance of the joints chosen (root-mean-square over the joints [m]).
-  /// Throws InputError before any add().
-  double predict(const BodyFrame& frame, MatrixX3fR& X_out) const;
+  /// frame's is a training shape). Throws InputError before any add().
+  void predict(const BodyFrame& frame, MatrixX3fR& X_out) const;
 
   int numFrames() const { return static_cast<int>(residual_.size()); }
 
