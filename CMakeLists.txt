@@ -103,6 +103,7 @@ add_library(garment_prediction_core
   src/core/motion/procedural_motion.cpp
   src/core/multiprecision/region_coarsening.cpp
   src/core/util/progress.cpp
+  src/core/util/timed_split.cpp
   src/core/util/yaml_file.cpp
   src/core/motion/joint_map.cpp
   src/core/motion/retarget.cpp

@@ -13,6 +13,7 @@
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
 
+#include "garment_prediction/bench/mlp_baseline.h"
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
@@ -554,6 +555,50 @@ TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
   const gp::GcnModel resumed = gp::trainGcn(data, c);
   EXPECT_EQ(resumed.decoder[0].W, averaged.decoder[0].W);
   EXPECT_EQ(resumed.vertex_embedding, averaged.vertex_embedding);
+}
+
+TEST(MlpBaseline, LearnsAndAResumedRunTrainsWhatTheUninterruptedOneDoes) {
+  // Four epochs straight, and the same stopped after its second and resumed from the checkpoint: the same
+  // weights to the bit. Fails on a resume that ignores the saved weights or Adam's moments, restarts the epoch count
+  // (another learning-rate schedule, more epochs) or draws other minibatches (the shuffles not replayed).
+  const gp::TriangleMesh mesh = chestSheet(8);
+  const gp::GcnDataset data = syntheticDataset(mesh);
+  gp::MlpBaselineConfig c;
+  c.hidden = 16;
+  c.epochs = 6;
+  c.batch = 4;
+  c.learning_rate = 1e-2;
+  c.threads = 1;
+  std::vector<double> losses;
+  const gp::MlpBaseline full = gp::MlpBaseline::train(data, c, [&](int, double loss, double) { losses.push_back(loss); });
+  ASSERT_EQ(losses.size(), 6u);
+  EXPECT_LT(losses.back(), 0.5 * losses.front());
+  c.checkpoint_dir = gp_test::tmpPath("mlp_ckpt");
+  std::filesystem::remove_all(c.checkpoint_dir);
+  c.resume = true;
+  EXPECT_THROW(gp::MlpBaseline::train(data, c), gp::FileError);  // nothing to resume from
+  c.resume = false;
+  try {
+    gp::MlpBaseline::train(data, c, [](int epoch, double, double) {
+      if (epoch == 2) throw std::runtime_error("stop");
+    });
+    FAIL() << "the run was not stopped";
+  } catch (const std::runtime_error&) {
+  }
+  c.resume = true;
+  int first_reported = 0;
+  const gp::MlpBaseline resumed = gp::MlpBaseline::train(data, c, [&](int epoch, double, double) {
+    if (first_reported == 0) first_reported = epoch;
+  });
+  EXPECT_EQ(first_reported, 3);
+  MatrixX3fR a, b;
+  for (const gp::SmplPose& pose : data.sequences[1].poses) {
+    full.predict(pose, a);
+    resumed.predict(pose, b);
+    ASSERT_EQ(a, b);
+  }
+  c.hidden = 8;  // a checkpoint of another network is refused
+  EXPECT_THROW(gp::MlpBaseline::train(data, c), gp::FileError);
 }
 
 TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {

@@ -305,6 +305,16 @@ TEST(EdgeFaceCrossings, AreTheFacePairsCgalFindsCrossing) {
   int extra = 0;
   for (const auto& pair : ours) extra += !cgal.count(pair);
   EXPECT_LE(extra, static_cast<int>(ours.size()) / 10);
+  // On two threads, the same crossings in the same order (the mesh's edges are several of the search's runs).
+  const std::vector<gp::EdgeFaceCrossing> one = finder.find(m.V);
+  const std::vector<gp::EdgeFaceCrossing> two = gp::EdgeFaceCrossings(m.F, static_cast<int>(m.V.rows())).find(m.V, 2);
+  ASSERT_GT(finder.edges().size(), 2048u);
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t k = 0; k < one.size(); ++k) {
+    EXPECT_EQ(one[k].edge, two[k].edge);
+    EXPECT_EQ(one[k].face, two[k].face);
+    EXPECT_EQ(one[k].t, two[k].t);
+  }
   EXPECT_TRUE(gp::EdgeFaceCrossings(m.F, static_cast<int>(m.V.rows())).find(dentedPair(21, 0.0).V).empty());
   EXPECT_THROW(finder.find(m.V.topRows(10)), gp::InputError);
 }

@@ -1,5 +1,6 @@
 // Vertex Block Descent's own: the coarse level, Anderson acceleration, cloth held where pinched and released,
 // its contact rules and its allocations.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -9,6 +10,7 @@
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/util/error.h"
+#include "garment_prediction/core/util/timed_split.h"
 #include "malloc_count.h"
 #include "solver_fixtures.h"
 #include "test_util.h"
@@ -463,6 +465,67 @@ TEST(VbdSolver, AStepWithTheCoarseCorrectionAllocatesOnlyInItsFactorisation) {
     EXPECT_EQ(gp::tools::allocationsOf([&] { few->step(); }), gp::tools::allocationsOf([&] { many->step(); }))
         << "anderson_window " << window;
   }
+}
+
+TEST(TimedSplit, PartsTileEachLoopAndMoveUntilTheThreadsTakeTheSameTime) {
+  // Three threads over a loop whose first 30 % of items cost 5x the rest (a cloth's contact region): the parts
+  // always tile the items, and the recorded times (the parts' costs) end within 5 % of each other. Fails on
+  // parts with gaps or overlaps, on a rebalance that moves the bounds the wrong way or by the item counts alone
+  // (the even split's times are 4.6 : 1 : 1 here), and on a loop left unbalanced beside another.
+  gp::TimedSplit split;
+  split.resize(2, 3);
+  const int n = 1000;
+  const auto cost = [](int k) { return k < 300 ? 5.0 : 1.0; };
+  const auto partCost = [&](int loop, int t) {
+    const auto [first, last] = split.part(loop, n, t);
+    double c = 0.0;
+    for (int k = first; k < last; ++k) c += cost(k);
+    return c;
+  };
+  for (int round = 0; round < 30; ++round) {
+    for (int loop = 0; loop < 2; ++loop) {
+      int next = 0;
+      for (int t = 0; t < 3; ++t) {
+        const auto [first, last] = split.part(loop, n, t);
+        EXPECT_EQ(first, next);
+        EXPECT_LE(first, last);
+        next = last;
+        split.record(loop, t, partCost(loop, t));
+      }
+      EXPECT_EQ(next, n);
+    }
+    split.rebalance();
+  }
+  for (int loop = 0; loop < 2; ++loop) {
+    const double a = partCost(loop, 0), b = partCost(loop, 1), c = partCost(loop, 2);
+    EXPECT_LT(std::max({a, b, c}), 1.05 * std::min({a, b, c})) << a << " " << b << " " << c;
+  }
+  // Fewer items than threads still tile; a loop whose times are not all in keeps its parts.
+  for (int m : {0, 1, 2}) EXPECT_EQ(split.part(0, m, 2).second, m);
+  const auto before = split.part(0, n, 1);
+  split.record(0, 0, 1.0);
+  split.rebalance();
+  EXPECT_EQ(split.part(0, n, 1), before);
+}
+
+TEST(TimedSplit, ANewThreadCountStartsEvenAndASlowThreadKeepsAShare) {
+  // A thread that takes all the time of its part (a core shared with another process) is given less, never none:
+  // it must still be measured. A new thread count splits evenly again.
+  gp::TimedSplit split;
+  split.resize(1, 2);
+  for (int round = 0; round < 50; ++round) {
+    split.record(0, 0, 1.0);
+    split.record(0, 1, 0.0);
+    split.rebalance();
+  }
+  const auto [first, last] = split.part(0, 1000, 0);
+  EXPECT_EQ(first, 0);
+  EXPECT_GE(last, static_cast<int>(1000 * gp::TimedSplit::kMinShare) - 1);
+  EXPECT_LT(last, 100);
+  split.resize(1, 4);
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(split.part(0, 1000, t), std::make_pair(250 * t, 250 * (t + 1)));
+  split.resize(3, 4);  // more loops: the new ones even
+  EXPECT_EQ(split.part(2, 100, 3), std::make_pair(75, 100));
 }
 
 }  // namespace

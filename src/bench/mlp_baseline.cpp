@@ -1,11 +1,13 @@
 #include "garment_prediction/bench/mlp_baseline.h"
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
 #include <random>
 
 #include <torch/torch.h>
 
+#include "../core/learn/checkpoint.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/file_limits.h"
 
@@ -87,9 +89,21 @@ MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& 
     torch::NoGradGuard no_grad;
     impl->net->named_buffers()["output_scale"].copy_(y.std(0).clamp_min(1e-4));
   }
+  const Checkpoint ckpt{config.checkpoint_dir, "model.pt"};
+  if (config.resume) {
+    ckpt.requireResumable();
+    read(*impl, ckpt.model());
+  }
   torch::optim::Adam opt(impl->net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   std::mt19937 rng(config.seed);
-  for (int epoch = 0; epoch < config.epochs; ++epoch) {
+  int first_epoch = 0;
+  double earlier_seconds = 0.0;
+  if (config.resume) {
+    ckpt.restore(opt, first_epoch, earlier_seconds);
+    for (int epoch = 0; epoch < first_epoch; ++epoch) std::shuffle(train.begin(), train.end(), rng);  // its draws
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int epoch = first_epoch; epoch < config.epochs; ++epoch) {
     double lr = config.learning_rate;
     if (epoch >= config.epochs / 2) lr *= 0.5;
     if (epoch >= 3 * config.epochs / 4) lr *= 0.5;
@@ -121,17 +135,23 @@ MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& 
       }
       val_mm = 1000.0 * sum / (static_cast<double>(val.size()) * n);
     }
+    if (!ckpt.dir.empty()) {
+      const double seconds = earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ckpt.write([&](const std::string& path) { write(*impl, path); }, opt, epoch + 1, seconds);
+    }
     if (on_epoch) on_epoch(epoch + 1, loss_sum / batches, val_mm);
   }
   return MlpBaseline(std::move(impl));
 }
 
-void MlpBaseline::save(const std::string& path) const {
+void MlpBaseline::save(const std::string& path) const { write(*impl_, path); }
+
+void MlpBaseline::write(const Impl& impl, const std::string& path) {
   try {
     torch::serialize::OutputArchive archive;
-    impl_->net->save(archive);
-    archive.write("hidden", torch::tensor(static_cast<int64_t>(impl_->hidden)));
-    archive.write("vertices", torch::tensor(static_cast<int64_t>(impl_->vertices)));
+    impl.net->save(archive);
+    archive.write("hidden", torch::tensor(static_cast<int64_t>(impl.hidden)));
+    archive.write("vertices", torch::tensor(static_cast<int64_t>(impl.vertices)));
     archive.save_to(path + ".tmp");
   } catch (const c10::Error& e) {
     throw FileError(path + ": cannot write (" + e.what_without_backtrace() + ")");
@@ -139,22 +159,46 @@ void MlpBaseline::save(const std::string& path) const {
   if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw FileError(path + ": cannot rename into place");
 }
 
-MlpBaseline MlpBaseline::load(const std::string& path) {
+namespace {
+/// The archive at path and its sizes, checked against the file's bytes before anything is allocated for them.
+void openArchive(const std::string& path, torch::serialize::InputArchive& archive, int64_t& hidden, int64_t& vertices) {
   const size_t bytes = checkedFileSize(path, 1024 * kMiB, "MLP baseline");
+  archive.load_from(path);
+  torch::Tensor h, v;
+  archive.read("hidden", h);
+  archive.read("vertices", v);
+  hidden = h.item<int64_t>();
+  vertices = v.item<int64_t>();
+  // The output layer's weights must be in the file.
+  if (hidden < 1 || hidden > 8192 || vertices < 1 || vertices > static_cast<int64_t>(kMaxMeshElements) ||
+      static_cast<size_t>(hidden) * 3 * static_cast<size_t>(vertices) * sizeof(float) > bytes) {
+    throw FileError(path + ": an MLP of " + std::to_string(hidden) + " hidden units for " + std::to_string(vertices) +
+                    " vertices does not fit the file's " + std::to_string(bytes) + " bytes");
+  }
+}
+}  // namespace
+
+void MlpBaseline::read(Impl& impl, const std::string& path) {
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    torch::Tensor hidden, vertices;
-    archive.read("hidden", hidden);
-    archive.read("vertices", vertices);
-    const int64_t h = hidden.item<int64_t>(), v = vertices.item<int64_t>();
-    // The sizes decide what is allocated before the weights are read: the output layer's weights must be in the file.
-    if (h < 1 || h > 8192 || v < 1 || v > static_cast<int64_t>(kMaxMeshElements) ||
-        static_cast<size_t>(h) * 3 * static_cast<size_t>(v) * sizeof(float) > bytes) {
-      throw FileError(path + ": an MLP of " + std::to_string(h) + " hidden units for " + std::to_string(v) +
-                      " vertices does not fit the file's " + std::to_string(bytes) + " bytes");
+    int64_t hidden = 0, vertices = 0;
+    openArchive(path, archive, hidden, vertices);
+    if (hidden != impl.hidden || vertices != impl.vertices) {
+      throw FileError(path + ": an MLP of " + std::to_string(hidden) + " hidden units for " + std::to_string(vertices) +
+                      " vertices, not " + std::to_string(impl.hidden) + " for " + std::to_string(impl.vertices));
     }
-    auto impl = std::make_unique<Impl>(static_cast<int>(h), static_cast<int>(v));
+    impl.net->load(archive);
+  } catch (const c10::Error& e) {
+    throw FileError(path + ": not an MLP baseline (" + e.what_without_backtrace() + ")");
+  }
+}
+
+MlpBaseline MlpBaseline::load(const std::string& path) {
+  try {
+    torch::serialize::InputArchive archive;
+    int64_t hidden = 0, vertices = 0;
+    openArchive(path, archive, hidden, vertices);
+    auto impl = std::make_unique<Impl>(static_cast<int>(hidden), static_cast<int>(vertices));
     impl->net->load(archive);
     return MlpBaseline(std::move(impl));
   } catch (const c10::Error& e) {

@@ -19,6 +19,8 @@ struct MlpBaselineConfig {
   double learning_rate = 1e-3; ///< Adam, halved at 50 % and 75 %
   unsigned seed = 1;
   int threads = 2;
+  std::string checkpoint_dir;  ///< checkpoint after every epoch here (empty: none)
+  bool resume = false;         ///< continue from checkpoint_dir: what the uninterrupted run would train
 };
 
 /// Inputs: SMPL's pose feature (R_j - I for joints 1..23, 207 values: the root's global rotation is left out, as
@@ -31,7 +33,8 @@ class MlpBaseline {
   MlpBaseline& operator=(MlpBaseline&&) noexcept;
   ~MlpBaseline();
 
-  /// Trains on the training sequences of `data` (the original mesh); `on_epoch(epoch, loss, validation_mm)`.
+  /// Trains on the training sequences of `data` (the original mesh); `on_epoch(epoch, loss, validation_mm)`, after
+  /// the epoch's checkpoint. Throws FileError on resume without a checkpoint or with one of another size.
   static MlpBaseline train(const GcnDataset& data, const MlpBaselineConfig& config,
                            const std::function<void(int, double, double)>& on_epoch = {});
   /// LibTorch archive; throws FileError.
@@ -46,6 +49,9 @@ class MlpBaseline {
  private:
   struct Impl;
   explicit MlpBaseline(std::unique_ptr<Impl> impl);
+  static void write(const Impl& impl, const std::string& path);
+  /// The weights at `path` into `impl` (FileError unless they are an MLP of its sizes).
+  static void read(Impl& impl, const std::string& path);
   std::unique_ptr<Impl> impl_;
 };
 

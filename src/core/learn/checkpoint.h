@@ -1,5 +1,5 @@
 #pragma once
-// A training run's checkpoint directory, shared by the GCN and SR trainers: model.h5 (the trainer writes it),
+// A training run's checkpoint directory, shared by the GCN, SR and MLP trainers: model.h5 (the trainer writes it),
 // optimizer.pt (LibTorch's Adam state) and state.txt (epochs done, seconds spent), each written under a temporary
 // name and renamed, so an interrupted run leaves the last complete checkpoint.
 
@@ -16,7 +16,8 @@ namespace gp {
 
 struct Checkpoint {
   std::string dir;
-  std::string model() const { return dir + "/model.h5"; }
+  std::string model_file = "model.h5";  ///< the model's name in dir (the MLP's is a LibTorch archive)
+  std::string model() const { return dir + "/" + model_file; }
   std::string optimizer() const { return dir + "/optimizer.pt"; }
   std::string state() const { return dir + "/state.txt"; }
 

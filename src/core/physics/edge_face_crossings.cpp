@@ -128,11 +128,12 @@ std::uint32_t EdgeFaceCrossings::fillGrid(const MatrixX3dR& X) {
 }
 
 template <class Accept>
-void EdgeFaceCrossings::crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask, const Accept& accept) {
+void EdgeFaceCrossings::crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask, const Accept& accept,
+                                  std::vector<EdgeFaceCrossing>& out) const {
   const auto [i, j] = edges_[e];
   const Eigen::Vector3d p0 = X.row(i), p1 = X.row(j);
   const Eigen::Vector3d elo = p0.cwiseMin(p1), ehi = p0.cwiseMax(p1);
-  const size_t first = crossings_.size();
+  const size_t first = out.size();
   forEachBucket(elo, ehi, mask, [&](std::uint32_t k) {
     for (int n = bucket_begin_[k]; n < bucket_begin_[k + 1]; ++n) {
       const int f = bucket_items_[n];
@@ -142,24 +143,38 @@ void EdgeFaceCrossings::crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask
       }
       if ((F_.row(f).array() == i).any() || (F_.row(f).array() == j).any() || !accept(f)) continue;
       const double t = segmentThroughTriangle(p0, p1, X.row(F_(f, 0)), X.row(F_(f, 1)), X.row(F_(f, 2)));
-      if (t >= 0.0) crossings_.push_back({e, f, t});
+      if (t >= 0.0) out.push_back({e, f, t});
     }
   });
   // A face in several of the edge's cells is found once per cell.
-  std::sort(crossings_.begin() + first, crossings_.end(),
+  std::sort(out.begin() + first, out.end(),
             [](const EdgeFaceCrossing& l, const EdgeFaceCrossing& r) { return l.face < r.face; });
-  crossings_.erase(std::unique(crossings_.begin() + first, crossings_.end(),
-                               [](const EdgeFaceCrossing& l, const EdgeFaceCrossing& r) { return l.face == r.face; }),
-                   crossings_.end());
+  out.erase(std::unique(out.begin() + first, out.end(),
+                        [](const EdgeFaceCrossing& l, const EdgeFaceCrossing& r) { return l.face == r.face; }),
+            out.end());
 }
 
-const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X) {
+const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::find(const MatrixX3dR& X, int threads) {
   searched_ = false;  // until this search is whole: update() builds on it
   checkPositions(X);
   crossings_.clear();
   if (F_.rows() > 0) {
     const std::uint32_t mask = fillGrid(X);
-    for (int e = 0; e < static_cast<int>(edges_.size()); ++e) crossEdge(X, e, mask, [](int) { return true; });
+    // Runs of edges, each into its own list, joined in order: the serial search's order on any number of threads.
+    constexpr int kRun = 512;
+    const int num_edges = static_cast<int>(edges_.size());
+    const int runs = (num_edges + kRun - 1) / kRun;
+    chunk_crossings_.resize(runs);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, threads))
+    for (int r = 0; r < runs; ++r) {
+      chunk_crossings_[r].clear();
+      for (int e = r * kRun; e < std::min(num_edges, (r + 1) * kRun); ++e) {
+        crossEdge(X, e, mask, [](int) { return true; }, chunk_crossings_[r]);
+      }
+    }
+    for (const std::vector<EdgeFaceCrossing>& run : chunk_crossings_) {
+      crossings_.insert(crossings_.end(), run.begin(), run.end());
+    }
   }
   searched_ = true;
   return crossings_;
@@ -187,7 +202,7 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::update(const MatrixX3dR&
   }
   const int num_edges = static_cast<int>(edges_.size());
   for (int e = 0; e < num_edges; ++e) {
-    if (movedEdge(e)) crossEdge(X, e, mask, [](int) { return true; });
+    if (movedEdge(e)) crossEdge(X, e, mask, [](int) { return true; }, crossings_);
   }
   // An unmoved edge through a moved face lies in one of its own faces' boxes, which meets the moved face's box.
   near_moved_.assign(num_edges, 0);
@@ -207,7 +222,7 @@ const std::vector<EdgeFaceCrossing>& EdgeFaceCrossings::update(const MatrixX3dR&
     });
   }
   for (int e = 0; e < num_edges; ++e) {
-    if (near_moved_[e]) crossEdge(X, e, mask, movedFace);
+    if (near_moved_[e]) crossEdge(X, e, mask, movedFace, crossings_);
   }
   std::sort(crossings_.begin(), crossings_.end(), [](const EdgeFaceCrossing& l, const EdgeFaceCrossing& r) {
     return l.edge != r.edge ? l.edge < r.edge : l.face < r.face;

@@ -1,4 +1,4 @@
-// gp train-mlp: the TailorNet-style MLP baseline on a garment dataset's original mesh.
+// gp train-mlp: the TailorNet-style MLP baseline on a garment dataset's original mesh, with checkpoints for --resume.
 
 #include <chrono>
 #include <cstdio>
@@ -14,8 +14,9 @@ struct TrainMlpOptions {
   MlpBaselineConfig config;
 };
 
-void runTrainMlp(const TrainMlpOptions& o) {
+void runTrainMlp(TrainMlpOptions o) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (o.config.checkpoint_dir.empty()) o.config.checkpoint_dir = o.out + ".ckpt";
   GcnDatasetOptions dopt;
   dopt.multiprecision = false;
   dopt.body_model_path = o.body;
@@ -47,6 +48,8 @@ Command addTrainMlp(CLI::App& app) {
   cmd->add_option("--lr", o->config.learning_rate, "Adam learning rate")->capture_default_str();
   cmd->add_option("--seed", o->config.seed, "seed")->capture_default_str();
   cmd->add_option("--threads", o->config.threads, "LibTorch threads")->capture_default_str();
+  cmd->add_option("--checkpoint-dir", o->config.checkpoint_dir, "checkpoints (default: <out>.ckpt)");
+  cmd->add_flag("--resume", o->config.resume, "continue from the checkpoint");
   return {cmd, [o] { runTrainMlp(*o); }};
 }
 

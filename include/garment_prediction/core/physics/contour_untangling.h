@@ -16,6 +16,7 @@ namespace gp {
 struct UntangleConfig {
   int rounds = 4;          ///< detection-and-move rounds, > 0 (fewer when nothing crosses)
   double step_m = 0.0005;  ///< the most a vertex moves in a round [m], > 0
+  int threads = 1;         ///< for the first round's whole search (the result does not depend on it)
 };
 
 /// X (#V x 3 [m]) moved as above for up to config.rounds rounds, each after finding the crossings anew (over the

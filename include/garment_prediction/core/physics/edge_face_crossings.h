@@ -23,9 +23,10 @@ class EdgeFaceCrossings {
   /// The faces F (#F x 3, indices below num_vertices). Throws InputError on an index out of range.
   EdgeFaceCrossings(const MatrixX3iR& F, int num_vertices);
 
-  /// Every crossing at positions X (#V x 3 [m]), by edge then face. Throws InputError on a size mismatch, a position
-  /// that is not finite, or a face whose box spans more than 4,096 cells (the cloth has blown apart).
-  const std::vector<EdgeFaceCrossing>& find(const MatrixX3dR& X);
+  /// Every crossing at positions X (#V x 3 [m]), by edge then face, on up to `threads` threads (the result does not
+  /// depend on it). Throws InputError on a size mismatch, a position that is not finite, or a face whose box spans
+  /// more than 4,096 cells (the cloth has blown apart).
+  const std::vector<EdgeFaceCrossing>& find(const MatrixX3dR& X, int threads = 1);
   /// The crossings at X when only the vertices whose `moved` entry (one per vertex) is non-zero have moved since
   /// the last find() or update(): what find(X) gives, in its order, with the pairs that have no moved vertex taken
   /// from the last result and only the others tested (an untangling round moves the few vertices near the
@@ -45,9 +46,11 @@ class EdgeFaceCrossings {
   /// Faces into the buckets of a grid at X (bucket_begin_, bucket_items_); their boxes into face_lo_, face_hi_.
   /// Returns the bucket mask.
   std::uint32_t fillGrid(const MatrixX3dR& X);
-  /// Appends edge e's crossings with the faces of its cells for which accept(face) holds, once each, by face.
+  /// Appends to `out` edge e's crossings with the faces of its cells for which accept(face) holds, once each, by
+  /// face. Never throws after fillGrid(X): an edge's box lies in its faces' boxes, whose spans fillGrid checked.
   template <class Accept>
-  void crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask, const Accept& accept);
+  void crossEdge(const MatrixX3dR& X, int e, std::uint32_t mask, const Accept& accept,
+                 std::vector<EdgeFaceCrossing>& out) const;
   /// Visits the buckets of the cells the box [lo, hi] meets; throws if it spans too many.
   template <class Visit>
   void forEachBucket(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::uint32_t mask,
@@ -63,6 +66,7 @@ class EdgeFaceCrossings {
   std::vector<int> bucket_begin_, bucket_items_, fill_;  ///< per bucket, its faces (CSR); find()'s scratch
   MatrixX3dR face_lo_, face_hi_;                          ///< each face's box at the last find()
   std::vector<EdgeFaceCrossing> crossings_;
+  std::vector<std::vector<EdgeFaceCrossing>> chunk_crossings_;  ///< find()'s scratch: each run of edges' crossings
 };
 
 }  // namespace gp

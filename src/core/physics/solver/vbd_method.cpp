@@ -2,6 +2,8 @@
 
 #include "vbd_method.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -239,6 +241,7 @@ void VbdMethod::endOfStep(ClothState& state) {
   UntangleConfig untangle;
   untangle.rounds = config_.untangle_rounds;
   untangle.step_m = config_.untangle_step_m;
+  untangle.threads = state.threads;
   // Held cloth moves with the body parts that hold it (contact_planes.h): the untangling leaves it to them.
   for (size_t i = 0; i < fixed_.size(); ++i) fixed_[i] = pinned_flags_[i] | contact_.held[i];
   untangleCrossings(state.X, *crossings_, untangle, &fixed_);
@@ -289,29 +292,40 @@ void VbdMethod::computeCurvatures(const ClothState& state) {
 }
 
 void VbdMethod::sweep(ClothState& state, double h) {
-  MatrixX3dR& P = state.P;
   const int colours = static_cast<int>(colour_begin_.size()) - 1;
-  for (int c = 0; c < colours; ++c) {
-#pragma omp parallel for schedule(static) num_threads(state.threads)
-    for (int k = colour_begin_[c]; k < colour_begin_[c + 1]; ++k) {
-      const int i = colour_vertex_[k];
-      if (contact_.held[i]) continue;
-      Eigen::Vector3d dx = vertexStep(state, i, h);
-      if (!dx.allFinite()) continue;
-      if (dx.squaredNorm() > step_check_m2_[i]) {
-        // A long step may overshoot a model that is no longer valid there (compressed springs have no transverse
-        // stiffness in it): kept only where it lowers the vertex's energy, halved until it does.
-        const double before = localEnergy(state, i, Eigen::Vector3d::Zero(), h);
-        int halvings = 0;
-        while (localEnergy(state, i, dx, h) > before && halvings < kStepHalvings) dx *= 0.5, ++halvings;
-        if (halvings == kStepHalvings && localEnergy(state, i, dx, h) > before) continue;
-      }
-      P.row(i) += dx.transpose();
-      // No two vertices of a colour share a bend, so its curvature is updated by one thread at a time.
-      for (int b = system_.bend_begin[i]; b < system_.bend_begin[i + 1]; ++b) {
-        bend_curvature_.row(vertex_bends_[b].bend) += vertex_bends_[b].K * dx.transpose();
-      }
+  split_.resize(colours, state.threads);
+#pragma omp parallel num_threads(state.threads)
+  {
+    // (A smaller team than asked for takes the whole of each colour on its first thread.)
+    const int team = omp_get_num_threads(), t = omp_get_thread_num();
+    for (int c = 0; c < colours; ++c) {
+      const int n = colour_begin_[c + 1] - colour_begin_[c];
+      const auto [first, last] = team == split_.threads() ? split_.part(c, n, t) : std::pair{t == 0 ? 0 : n, n};
+      const double start = omp_get_wtime();
+      for (int k = colour_begin_[c] + first; k < colour_begin_[c] + last; ++k) relaxVertex(state, colour_vertex_[k], h);
+      if (team == split_.threads()) split_.record(c, t, omp_get_wtime() - start);
+#pragma omp barrier
     }
+  }
+  split_.rebalance();
+}
+
+void VbdMethod::relaxVertex(ClothState& state, int i, double h) {
+  if (contact_.held[i]) return;
+  Eigen::Vector3d dx = vertexStep(state, i, h);
+  if (!dx.allFinite()) return;
+  if (dx.squaredNorm() > step_check_m2_[i]) {
+    // A long step may overshoot a model that is no longer valid there (compressed springs have no transverse
+    // stiffness in it): kept only where it lowers the vertex's energy, halved until it does.
+    const double before = localEnergy(state, i, Eigen::Vector3d::Zero(), h);
+    int halvings = 0;
+    while (localEnergy(state, i, dx, h) > before && halvings < kStepHalvings) dx *= 0.5, ++halvings;
+    if (halvings == kStepHalvings && localEnergy(state, i, dx, h) > before) return;
+  }
+  state.P.row(i) += dx.transpose();
+  // No two vertices of a colour share a bend, so its curvature is updated by one thread at a time.
+  for (int b = system_.bend_begin[i]; b < system_.bend_begin[i + 1]; ++b) {
+    bend_curvature_.row(vertex_bends_[b].bend) += vertex_bends_[b].K * dx.transpose();
   }
 }
 

@@ -14,6 +14,7 @@
 #include "implicit_system.h"
 #include "self_contacts.h"
 #include "garment_prediction/core/physics/edge_face_crossings.h"
+#include "garment_prediction/core/util/timed_split.h"
 #include "substep_method.h"
 
 namespace gp {
@@ -93,8 +94,10 @@ class VbdMethod final : public SubstepMethod {
 
   /// Each bend's curvature sum_j K_j x_j at state.P.
   void computeCurvatures(const ClothState& state);
-  /// One sweep over the colours.
+  /// One sweep over the colours, each split between the threads by the time they took (split_).
   void sweep(ClothState& state, double h);
+  /// The sweep's step of free vertex i: its local Newton step, halved where it raises the vertex's energy.
+  void relaxVertex(ClothState& state, int i, double h);
 
   // The coarse level (vbd_coarse.cpp).
   /// This substep's springs and bends of the coarse level and its matrix (the Galerkin product of the Hessian at
@@ -122,6 +125,7 @@ class VbdMethod final : public SubstepMethod {
   std::vector<int> colour_begin_, colour_vertex_;  ///< free vertices grouped by colour (CSR)
   std::vector<int> stencil_begin_, stencil_;       ///< each vertex's neighbours in a spring or bend (CSR)
   std::vector<int> vertex_colour_, colour_mark_, colour_fill_;  ///< the colouring's, kept to not allocate
+  TimedSplit split_;  ///< each colour's parts for the threads (its vertices in contact cost more)
   bool self_on_ = false;                           ///< VbdConfig::self_collision
   SelfContacts self_;
   std::unique_ptr<EdgeFaceCrossings> crossings_;  ///< with untangle_rounds
