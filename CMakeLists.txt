@@ -48,6 +48,7 @@ add_library(garment_prediction_core
   src/core/util/adaptive_threads.cpp
   src/core/util/atomic_file.cpp
   src/core/physics/body_collider.cpp
+  src/core/physics/body_projection.cpp
   src/core/body/arm_clearance.cpp
   src/core/body/body_model.cpp
   src/core/body/body_primitive.cpp
@@ -153,6 +154,7 @@ add_executable(gp src/tools/gp.cpp src/tools/gp/make_body.cpp src/tools/gp/make_
   src/tools/gp/body_info.cpp src/tools/gp/retarget.cpp src/tools/gp/simulate.cpp src/tools/gp/compare.cpp src/tools/gp/quality.cpp src/tools/gp/multiprecision.cpp
   src/tools/gp/bench_skin.cpp src/tools/gp/bench_sim.cpp src/tools/gp/dataset.cpp src/tools/gp/dataset_sr.cpp src/tools/gp/train_gcn.cpp
   src/tools/gp/train_mlp.cpp src/tools/gp/train_sr.cpp src/tools/gp/eval_gcn.cpp src/tools/gp/eval_sr.cpp src/tools/gp/bench_stream.cpp src/tools/gp/bench_truth.cpp
+  src/tools/gp/bench_projection.cpp
   src/tools/malloc_count.cpp)
 target_link_libraries(gp garment_prediction_learn garment_prediction_bench CLI11::CLI11)
 target_compile_definitions(gp PRIVATE GP_DATA_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,6 +14,7 @@
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/body_projection.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
 #include "garment_prediction/core/physics/mesh_collider.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
@@ -433,6 +434,73 @@ TEST(MeshBodyCollider, AgreesWithTheMannequinsAnalyticDistanceWhenPosed) {
   EXPECT_EQ(wrong_sign, 0);
   EXPECT_LT(diff[diff.size() / 2], 0.001);
   EXPECT_THROW(gp::MeshBodyCollider({body.restVertices(), model->faces}, gp::SparseWeights()), gp::InputError);
+}
+
+TEST(BodyProjection, PushesVerticesInsideTheBodyOutToTheClearanceAndLeavesTheRest) {
+  // A suit 15 mm outside the mannequin (its vertices along the mesh normals), posed with a turned, moved
+  // root and a bent elbow; every other vertex put 8 mm inside instead. Projected, those are the clearance outside by
+  // a collider of the test's own (not pinched ones); the others are where they were. Fails on a push along the
+  // wrong side, a projection that moves vertices already clear, or one that depends on the thread count.
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
+  gp::SmplBody body(model);
+  const auto normalsOf = [&](const gp::MatrixX3dR& V) {
+    gp::MatrixX3dR N = gp::MatrixX3dR::Zero(V.rows(), 3);
+    for (int f = 0; f < model->faces.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(model->faces(f, 0)), b = V.row(model->faces(f, 1)), c = V.row(model->faces(f, 2));
+      for (int k = 0; k < 3; ++k) N.row(model->faces(f, k)) += (b - a).cross(c - a).transpose();
+    }
+    N.rowwise().normalize();
+    return N;
+  };
+  const gp::BodyProjectionConfig config;  // 4 mm clearance
+  gp::BodyProjection projection(body, config);
+  gp::SmplPose pose;
+  pose.betas = body.betas();
+  pose.trans_m = Eigen::Vector3d(0.3, 0.1, -0.2);
+  pose.pose_rad.head<3>() = Eigen::Vector3d(0.0, 0.7, 0.0);
+  pose.pose_rad.segment<3>(3 * 18) = Eigen::Vector3d(0.0, -1.2, 0.0);  // left elbow
+  const gp::Skeleton skeleton = body.skeleton(pose);
+  gp::MatrixX3dR V;
+  body.posedVertices(pose, skeleton, V);
+  const gp::MatrixX3dR N = normalsOf(V);
+  gp::MatrixX3fR G(V.rows(), 3);
+  for (int i = 0; i < V.rows(); ++i) G.row(i) = (V.row(i) + (i % 2 ? -0.008 : 0.015) * N.row(i)).cast<float>();
+  gp::MatrixX3fR one = G, two = G;
+  const int moved = projection.project(pose, one, 1);
+  projection.project(pose, two, 2);
+  EXPECT_TRUE(one == two);
+  gp::PrimitiveBodyCollider check(gp::shapedPrimitives(model->primitives, body.betas()), gp::MannequinConfig().blend_m);
+  check.setPose(skeleton.skinning);
+  check.setPose(skeleton.skinning);
+  const gp::MatrixX3dR before = G.cast<double>(), after = one.cast<double>();
+  int inside = 0, out = 0, clear = 0, kept = 0, changed = 0;
+  check.selectCandidates(before, 0.2);
+  std::vector<char> was_clear(V.rows(), 0);
+  for (int i = 0; i < V.rows(); ++i) {
+    gp::BodyContact c;
+    was_clear[i] = check.query(i, before.row(i).transpose(), c) && !c.pinched && c.distance_m >= config.clearance_m;
+    changed += (before.row(i) != after.row(i));
+  }
+  check.selectCandidates(after, 0.2);
+  for (int i = 0; i < V.rows(); ++i) {
+    gp::BodyContact c;
+    if (!check.query(i, after.row(i).transpose(), c) || c.pinched) continue;
+    if (i % 2) {
+      ++inside;
+      out += c.distance_m > config.clearance_m - 0.0005;
+    }
+    if (was_clear[i]) {
+      ++clear;
+      kept += before.row(i) == after.row(i);
+    }
+  }
+  EXPECT_EQ(moved, changed);
+  ASSERT_GT(inside, 2000);
+  EXPECT_GT(out, 0.99 * inside) << out << " of " << inside;
+  EXPECT_EQ(kept, clear);
+  gp::BodyProjectionConfig bad;
+  bad.reach_m = 0.0;
+  EXPECT_THROW(gp::BodyProjection(body, bad), gp::InputError);
 }
 
 TEST(PrimitiveBodyCollider, TheShapedMeshLiesOnItsShapedPrimitives) {

@@ -558,7 +558,7 @@ TEST(GcnTrainer, TheWeightAverageIsTheModelReturnedAndValidated) {
 }
 
 TEST(MlpBaseline, LearnsAndAResumedRunTrainsWhatTheUninterruptedOneDoes) {
-  // Four epochs straight, and the same stopped after its second and resumed from the checkpoint: the same
+  // Six epochs straight, and the same stopped after its second and resumed from the checkpoint: the same
   // weights to the bit. Fails on a resume that ignores the saved weights or Adam's moments, restarts the epoch count
   // (another learning-rate schedule, more epochs) or draws other minibatches (the shuffles not replayed).
   const gp::TriangleMesh mesh = chestSheet(8);
@@ -570,7 +570,8 @@ TEST(MlpBaseline, LearnsAndAResumedRunTrainsWhatTheUninterruptedOneDoes) {
   c.learning_rate = 1e-2;
   c.threads = 1;
   std::vector<double> losses;
-  const gp::MlpBaseline full = gp::MlpBaseline::train(data, c, [&](int, double loss, double) { losses.push_back(loss); });
+  const gp::MlpBaseline full =
+      gp::MlpBaseline::train(data, c, [&](int, double loss, double) { losses.push_back(loss); });
   ASSERT_EQ(losses.size(), 6u);
   EXPECT_LT(losses.back(), 0.5 * losses.front());
   c.checkpoint_dir = gp_test::tmpPath("mlp_ckpt");
@@ -585,6 +586,9 @@ TEST(MlpBaseline, LearnsAndAResumedRunTrainsWhatTheUninterruptedOneDoes) {
     FAIL() << "the run was not stopped";
   } catch (const std::runtime_error&) {
   }
+  // What an interrupted write of the next checkpoint leaves (its directory half written) is not resumed from.
+  std::filesystem::create_directories(c.checkpoint_dir + "/epoch-3");
+  std::ofstream(c.checkpoint_dir + "/epoch-3/model.pt") << "half";
   c.resume = true;
   int first_reported = 0;
   const gp::MlpBaseline resumed = gp::MlpBaseline::train(data, c, [&](int epoch, double, double) {
@@ -597,8 +601,12 @@ TEST(MlpBaseline, LearnsAndAResumedRunTrainsWhatTheUninterruptedOneDoes) {
     resumed.predict(pose, b);
     ASSERT_EQ(a, b);
   }
-  c.hidden = 8;  // a checkpoint of another network is refused
+  c.hidden = 8;  // a checkpoint of another network is refused, and one of another garment of as many vertices
   EXPECT_THROW(gp::MlpBaseline::train(data, c), gp::FileError);
+  c.hidden = 16;
+  gp::GcnDataset flipped = data;
+  for (int f = 0; f < flipped.garment.F.rows(); ++f) std::swap(flipped.garment.F(f, 1), flipped.garment.F(f, 2));
+  EXPECT_THROW(gp::MlpBaseline::train(flipped, c), gp::FileError);
 }
 
 TEST(GcnTrainer, AModelWithoutItsStateIgnoresTheStateChannels) {

@@ -510,7 +510,7 @@ TEST(TimedSplit, PartsTileEachLoopAndMoveUntilTheThreadsTakeTheSameTime) {
 
 TEST(TimedSplit, ANewThreadCountStartsEvenAndASlowThreadKeepsAShare) {
   // A thread that takes all the time of its part (a core shared with another process) is given less, never none:
-  // it must still be measured. A new thread count splits evenly again.
+  // it must still be measured. A new thread count splits evenly; back on the old count, its parts are as learnt.
   gp::TimedSplit split;
   split.resize(1, 2);
   for (int round = 0; round < 50; ++round) {
@@ -526,6 +526,10 @@ TEST(TimedSplit, ANewThreadCountStartsEvenAndASlowThreadKeepsAShare) {
   for (int t = 0; t < 4; ++t) EXPECT_EQ(split.part(0, 1000, t), std::make_pair(250 * t, 250 * (t + 1)));
   split.resize(3, 4);  // more loops: the new ones even
   EXPECT_EQ(split.part(2, 100, 3), std::make_pair(75, 100));
+  split.resize(1, 1);
+  EXPECT_EQ(split.part(0, 1000, 0), std::make_pair(0, 1000));
+  split.resize(1, 2);
+  EXPECT_EQ(split.part(0, 1000, 0), std::make_pair(first, last));
 }
 
 }  // namespace

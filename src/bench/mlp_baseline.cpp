@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "../core/learn/checkpoint.h"
+#include "garment_prediction/core/learn/gcn/gcn_model.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/file_limits.h"
 
@@ -44,6 +45,7 @@ struct MlpBaseline::Impl {
   Impl(int hidden, int vertices) : net(hidden, vertices), hidden(hidden), vertices(vertices) {}
   MlpNet net;
   int hidden, vertices;
+  int64_t topology = 0;  ///< the garment's topologyHash (gcn_model.h) when trained here; 0: not known
 };
 
 MlpBaseline::MlpBaseline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -65,6 +67,7 @@ MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& 
   torch::manual_seed(config.seed);
   const int n = static_cast<int>(data.garment.V.rows());
   auto impl = std::make_unique<Impl>(config.hidden, n);
+  impl->topology = static_cast<int64_t>(topologyHash(data.garment));
   std::vector<std::pair<int, int>> train, val;
   for (size_t s = 0; s < data.sequences.size(); ++s) {
     const GcnSequence& seq = data.sequences[s];
@@ -136,8 +139,10 @@ MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& 
       val_mm = 1000.0 * sum / (static_cast<double>(val.size()) * n);
     }
     if (!ckpt.dir.empty()) {
-      const double seconds = earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      ckpt.write([&](const std::string& path) { write(*impl, path); }, opt, epoch + 1, seconds);
+      const double seconds =
+          earlier_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ckpt.write([&](const std::string& epoch_dir) { write(*impl, epoch_dir + "/" + ckpt.model_file); }, opt,
+                 epoch + 1, seconds);
     }
     if (on_epoch) on_epoch(epoch + 1, loss_sum / batches, val_mm);
   }
@@ -152,6 +157,7 @@ void MlpBaseline::write(const Impl& impl, const std::string& path) {
     impl.net->save(archive);
     archive.write("hidden", torch::tensor(static_cast<int64_t>(impl.hidden)));
     archive.write("vertices", torch::tensor(static_cast<int64_t>(impl.vertices)));
+    archive.write("topology", torch::tensor(impl.topology));
     archive.save_to(path + ".tmp");
   } catch (const c10::Error& e) {
     throw FileError(path + ": cannot write (" + e.what_without_backtrace() + ")");
@@ -187,6 +193,10 @@ void MlpBaseline::read(Impl& impl, const std::string& path) {
       throw FileError(path + ": an MLP of " + std::to_string(hidden) + " hidden units for " + std::to_string(vertices) +
                       " vertices, not " + std::to_string(impl.hidden) + " for " + std::to_string(impl.vertices));
     }
+    torch::Tensor topology;
+    if (!archive.try_read("topology", topology) || topology.item<int64_t>() != impl.topology) {
+      throw FileError(path + ": the checkpoint is of another garment");
+    }
     impl.net->load(archive);
   } catch (const c10::Error& e) {
     throw FileError(path + ": not an MLP baseline (" + e.what_without_backtrace() + ")");
@@ -199,6 +209,8 @@ MlpBaseline MlpBaseline::load(const std::string& path) {
     int64_t hidden = 0, vertices = 0;
     openArchive(path, archive, hidden, vertices);
     auto impl = std::make_unique<Impl>(static_cast<int>(hidden), static_cast<int>(vertices));
+    torch::Tensor topology;
+    if (archive.try_read("topology", topology)) impl->topology = topology.item<int64_t>();
     impl->net->load(archive);
     return MlpBaseline(std::move(impl));
   } catch (const c10::Error& e) {

@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
       addMakeBody(app),      addMakeGarment(app), addBodyInfo(app),     addRetarget(app),   addSimulate(app), addCompare(app), addQuality(app),
       addMultiprecision(app), addDataset(app),    addTrainGcn(app),     addTrainMlp(app),   addTrainSr(app),
       addEvalGcn(app),       addBenchSkin(*bench), addBenchSim(*bench), addBenchStream(*bench),
-      addBenchTruth(*bench)};
+      addBenchTruth(*bench), addBenchProjection(*bench)};
   CLI11_PARSE(app, argc, argv);
   try {
     for (const auto& [cmd, run] : commands) {

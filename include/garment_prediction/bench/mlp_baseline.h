@@ -34,7 +34,7 @@ class MlpBaseline {
   ~MlpBaseline();
 
   /// Trains on the training sequences of `data` (the original mesh); `on_epoch(epoch, loss, validation_mm)`, after
-  /// the epoch's checkpoint. Throws FileError on resume without a checkpoint or with one of another size.
+  /// the epoch's checkpoint. Throws FileError on resume without a checkpoint or with one of another size or garment.
   static MlpBaseline train(const GcnDataset& data, const MlpBaselineConfig& config,
                            const std::function<void(int, double, double)>& on_epoch = {});
   /// LibTorch archive; throws FileError.
@@ -50,7 +50,7 @@ class MlpBaseline {
   struct Impl;
   explicit MlpBaseline(std::unique_ptr<Impl> impl);
   static void write(const Impl& impl, const std::string& path);
-  /// The weights at `path` into `impl` (FileError unless they are an MLP of its sizes).
+  /// The weights at `path` into `impl` (FileError unless they are an MLP of its sizes and garment).
   static void read(Impl& impl, const std::string& path);
   std::unique_ptr<Impl> impl_;
 };

@@ -53,7 +53,8 @@ int untangleCrossings(MatrixX3dR& X, EdgeFaceCrossings& crossings, const Untangl
   std::vector<char> moved(X.rows(), 0);
   int first = -1;
   for (int round = 0; round < config.rounds; ++round) {
-    const std::vector<EdgeFaceCrossing>& found = round == 0 ? crossings.find(X, config.threads) : crossings.update(X, moved);
+    const std::vector<EdgeFaceCrossing>& found =
+        round == 0 ? crossings.find(X, config.threads) : crossings.update(X, moved);
     if (first < 0) first = static_cast<int>(found.size());
     if (found.empty()) break;
     push.setZero();

@@ -12,19 +12,16 @@ void appendEven(std::vector<double>& bounds, int threads) {
 }  // namespace
 
 void TimedSplit::resize(int loops, int threads) {
-  threads = std::max(1, threads);
-  loops = std::max(0, loops);
-  if (threads != threads_) {
-    threads_ = threads;
-    bounds_.clear();
-  }
-  while (static_cast<int>(bounds_.size()) < loops * (threads_ + 1)) appendEven(bounds_, threads_);
-  seconds_.assign(bounds_.size() / (threads_ + 1) * threads_, -1.0);
-  loops_ = loops;
+  threads_ = std::max(1, threads);
+  loops_ = std::max(0, loops);
+  if (static_cast<int>(bounds_by_threads_.size()) <= threads_) bounds_by_threads_.resize(threads_ + 1);
+  std::vector<double>& bounds = bounds_by_threads_[threads_];
+  while (static_cast<int>(bounds.size()) < loops_ * (threads_ + 1)) appendEven(bounds, threads_);
+  seconds_.assign(bounds.size() / (threads_ + 1) * threads_, -1.0);
 }
 
 std::pair<int, int> TimedSplit::part(int loop, int n, int t) const {
-  const double* b = &bounds_[loop * (threads_ + 1)];
+  const double* b = &bounds_by_threads_[threads_][loop * (threads_ + 1)];
   const auto at = [&](int k) { return k == threads_ ? n : static_cast<int>(std::floor(n * b[k] + 0.5)); };
   return {at(t), at(t + 1)};
 }
@@ -33,7 +30,7 @@ void TimedSplit::rebalance() {
   const int T = threads_;
   const double min_share = std::min(kMinShare, 0.5 / T);
   for (int loop = 0; loop < loops_ && T > 1; ++loop) {
-    double* b = &bounds_[loop * (T + 1)];
+    double* b = &bounds_by_threads_[T][loop * (T + 1)];
     const double* s = &seconds_[loop * T];
     double total = 0.0;
     bool complete = true;

@@ -42,10 +42,6 @@ Timing summarize(std::vector<double> ms, long allocations) {
   return t;
 }
 
-double elapsedMs(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
 void benchStream(const BenchStreamOptions& o) {
   if (o.poses < 10) throw InputError("bench stream: --poses must be at least 10");
   auto body = std::make_shared<const BodyModel>(loadBodyModel(dataDir() + "/models/mannequin.h5"));

@@ -3,6 +3,7 @@
 // returns what runs it when it was chosen on the command line.
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -50,6 +51,11 @@ std::string lossCsvStart(const std::string& path, const std::string& header, boo
 /// Plots a loss-curve CSV to <stem>.png (scripts/plot_loss.py) and returns the PNG's path; FileError if it fails.
 std::string plotLossCurve(const std::string& csv_path);
 
+/// Milliseconds since t0.
+inline double elapsedMs(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 /// Runs `f`, with another thread spinning on one core while it runs when `busy`: a ROS system is never idle, and
 /// OpenMP's busy waiting made the simulator three times slower that way (design.md).
 template <typename F>
@@ -90,5 +96,6 @@ Command addBenchSkin(CLI::App& bench);
 Command addBenchSim(CLI::App& bench);
 Command addBenchStream(CLI::App& bench);
 Command addBenchTruth(CLI::App& bench);
+Command addBenchProjection(CLI::App& bench);
 
 }  // namespace gp::cli

@@ -12,12 +12,13 @@ namespace gp {
 
 class TimedSplit {
  public:
-  /// Each part as wide as a thread's share can get at least (a slow thread keeps being measured).
+  /// Each part as wide as a thread's share can get at least (min(kMinShare, 1 / (2 threads)): a slow thread keeps
+  /// being measured).
   static constexpr double kMinShare = 0.05;
 
   /// `loops` loops (each with its own parts; they may differ in length from run to run) on `threads` threads
-  /// (>= 1), split evenly until times are recorded. A call with the counts unchanged keeps the learnt parts; a new
-  /// thread count starts even again, more loops start even.
+  /// (>= 1). Each thread count keeps the parts it learnt (a solver switches between one thread and two as the
+  /// machine's load changes); a loop never split on this count starts even.
   void resize(int loops, int threads);
   int loops() const { return loops_; }
   int threads() const { return threads_; }
@@ -33,7 +34,8 @@ class TimedSplit {
 
  private:
   int loops_ = 0, threads_ = 1;
-  std::vector<double> bounds_;   ///< per loop, threads + 1 ascending shares of its items, from 0 to 1
+  /// Per thread count, per loop: threads + 1 ascending shares of its items, from 0 to 1.
+  std::vector<std::vector<double>> bounds_by_threads_;
   std::vector<double> seconds_;  ///< per loop and thread, the last recorded time (negative: none)
   std::vector<double> next_;     ///< rebalance()'s scratch (the sweeps allocate nothing)
 };

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <utility>
 
-#include "garment_prediction/core/physics/body_collider.h"
 
 namespace gp {
 
@@ -23,10 +22,13 @@ GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody
     X_history_.resize(gcnHistoryInputs(model_->config));
     history_frames_.resize(lags.size());
   }
-  if (config_.body_clearance_m >= 0) {
-    collider_ = makeBodyCollider(skinner_.body());
-    projected_.resize(n, 3);
-  }
+  if (config_.body_clearance_m >= 0) makeProjection();
+}
+
+void GcnPredictor::makeProjection() {
+  BodyProjectionConfig c;
+  c.clearance_m = config_.body_clearance_m;
+  projection_ = std::make_unique<BodyProjection>(skinner_.body(), c);
 }
 
 void GcnPredictor::reset(const SmplPose& pose) {
@@ -42,12 +44,12 @@ void GcnPredictor::reset(const SmplPose& pose) {
 void GcnPredictor::start(const SmplPose& pose, MatrixX3fR& V_out) {
   reset(pose);
   positionsFromResidual(frames_[1], r_cur_, V_out);
-  if (collider_) projectOutOfBody(pose, V_out);
+  last_projected_ = projection_ ? projection_->project(pose, V_out, thread_choice_.threads()) : 0;
 }
 
 void GcnPredictor::refreshShape() {
   skinner_.refreshShape();
-  if (collider_) collider_ = makeBodyCollider(skinner_.body());
+  if (projection_) makeProjection();
   has_state_ = false;
 }
 
@@ -82,7 +84,7 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
     r_prev_.setZero();
   }
   positionsFromResidual(frames_[2], r_cur_, V_out);
-  if (collider_) projectOutOfBody(pose, V_out);
+  last_projected_ = projection_ ? projection_->project(pose, V_out, thread_choice_.threads()) : 0;
   if (!past_joints_.empty()) {
     ++steps_;
     past_joints_[static_cast<size_t>(steps_ % static_cast<long>(past_joints_.size()))] = frames_[2].joints_m;
@@ -91,39 +93,6 @@ bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
   std::swap(frames_[0], frames_[1]);
   std::swap(frames_[1], frames_[2]);
   return ok;
-}
-
-void GcnPredictor::projectOutOfBody(const SmplPose& pose, MatrixX3fR& V) {
-  const auto skinning = skinner_.body().skeleton(pose).skinning;
-  collider_->setPose(skinning);
-  collider_->setPose(skinning);  // twice: no surface motion
-  projected_ = V.cast<double>();
-  last_projected_ = 0;
-  const double clearance = config_.body_clearance_m;
-  BodyContact contact;
-  // Two rounds, each with the body parts chosen where the vertices are then (within 5 cm: the network rarely puts a
-  // vertex deeper than that): a vertex pushed out of one part can land in another that was not a candidate.
-  for (int round = 0; round < 2; ++round) {
-    collider_->selectCandidates(projected_, 0.05, config_.threads);
-    for (int i = 0; i < projected_.rows(); ++i) {
-      Eigen::Vector3d x = projected_.row(i).transpose();
-      if (!collider_->query(i, x, contact) || contact.pinched || contact.distance_m >= clearance) continue;
-      // A step along the normal undershoots where the surface curves (a smooth union's blend, a limb's cone):
-      // a few steps, each re-measured.
-      for (int it = 0; it < 4 && contact.distance_m < clearance - 1e-5; ++it) {
-        x += (clearance - contact.distance_m) * contact.normal;
-        if (!collider_->query(i, x, contact) || contact.pinched) break;
-      }
-      projected_.row(i) = x.transpose();
-    }
-  }
-  for (int i = 0; i < projected_.rows(); ++i) {
-    const Eigen::RowVector3f x = projected_.row(i).cast<float>();
-    if (x != V.row(i)) {
-      V.row(i) = x;
-      ++last_projected_;
-    }
-  }
 }
 
 int predictSequence(GcnPredictor& predictor, const std::vector<SmplPose>& poses, std::vector<MatrixX3fR>& out) {

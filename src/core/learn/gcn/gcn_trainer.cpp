@@ -328,9 +328,9 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   loadWeights(net, model);
   // The running average lives in a second network; the checkpoint keeps it beside the last iterate.
   const bool averaging = config.weight_average > 0.0;
-  const std::string average_path = ckpt.dir + "/average.h5";
   GcnNet average(config.model, n);
   if (averaging) {
+    const std::string average_path = config.resume ? ckpt.file(start_epoch, "average.h5") : "";
     loadWeights(average, config.resume && std::filesystem::exists(average_path) ? loadGcnModel(average_path) : model);
   }
   const std::vector<torch::Tensor> params = net->parameters(), average_params = average->parameters();
@@ -410,12 +410,12 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     model.notes["train_seconds"] = std::to_string(r.seconds);
     model.notes["seed"] = std::to_string(config.seed);
     if (!config.checkpoint_dir.empty()) {
-      if (averaging) {
-        averaged.notes = model.notes;
-        std::filesystem::create_directories(ckpt.dir);
-        saveGcnModel(averaged, average_path);
-      }
-      ckpt.write([&](const std::string& path) { saveGcnModel(model, path); }, optimizer, epoch + 1, r.seconds);
+      if (averaging) averaged.notes = model.notes;
+      const auto save = [&](const std::string& epoch_dir) {
+        saveGcnModel(model, epoch_dir + "/" + ckpt.model_file);
+        if (averaging) saveGcnModel(averaged, epoch_dir + "/average.h5");
+      };
+      ckpt.write(save, optimizer, epoch + 1, r.seconds);
     }
     if (on_epoch) on_epoch(r);
   }

@@ -201,7 +201,8 @@ SrModel trainSr(const SrData& data, const SrTrainConfig& config, const std::func
     model.notes["validation_error_mm"] = std::to_string(v.mean_mm);
     model.notes["train_seconds"] = std::to_string(static_cast<long>(r.seconds));
     if (!config.checkpoint_dir.empty()) {
-      ckpt.write([&](const std::string& path) { model.save(path); }, optimizer, epoch + 1, r.seconds);
+      ckpt.write([&](const std::string& epoch_dir) { model.save(epoch_dir + "/" + ckpt.model_file); }, optimizer,
+                 epoch + 1, r.seconds);
     }
     if (on_epoch) on_epoch(r);
   }

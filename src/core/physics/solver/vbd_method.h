@@ -96,7 +96,8 @@ class VbdMethod final : public SubstepMethod {
   void computeCurvatures(const ClothState& state);
   /// One sweep over the colours, each split between the threads by the time they took (split_).
   void sweep(ClothState& state, double h);
-  /// The sweep's step of free vertex i: its local Newton step, halved where it raises the vertex's energy.
+  /// The sweep's step of vertex i (none if held or not finite): its local Newton step, halved where it raises the
+  /// vertex's energy, and its bends' curvatures updated; concurrently only with vertices of its colour.
   void relaxVertex(ClothState& state, int i, double h);
 
   // The coarse level (vbd_coarse.cpp).

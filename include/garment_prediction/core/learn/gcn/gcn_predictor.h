@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "garment_prediction/core/physics/colliders.h"
+#include "garment_prediction/core/physics/body_projection.h"
 #include "garment_prediction/core/learn/gcn/gcn_forward.h"
 #include "garment_prediction/core/util/adaptive_threads.h"
 
@@ -20,8 +20,8 @@ struct GcnPredictorConfig {
   bool adapt_threads = true;
   double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
   /// Predicted vertices inside the body or nearer its surface than this are pushed out along the surface normal
-  /// (the body's collider, body_collider.h; vertices pinched between two touching parts are left). The network
-  /// alone leaves about a third of the shirt inside the arms and torso. < 0: off [m].
+  /// (body_projection.h; vertices pinched between two touching parts are left). The network alone leaves about a
+  /// tenth of the shirt inside the arms and torso. < 0: off [m].
   double body_clearance_m = -1.0;
 };
 
@@ -74,11 +74,11 @@ class GcnPredictor {
   Eigen::VectorXf X_history_;
   std::vector<const JointsF*> history_frames_;
   bool has_state_ = false;
-  std::shared_ptr<BodyCollider> collider_;  ///< body_clearance_m >= 0
-  MatrixX3dR projected_;                    ///< scratch for the projection
+  std::unique_ptr<BodyProjection> projection_;  ///< body_clearance_m >= 0, for the skinner's current shape
   int last_projected_ = 0;
 
-  void projectOutOfBody(const SmplPose& pose, MatrixX3fR& V);
+  /// The projection for the body's current shape.
+  void makeProjection();
 };
 
 /// The GCN over a pose sequence on the predictor's body, as garment_node gives it for the same poses
