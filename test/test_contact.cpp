@@ -14,6 +14,7 @@
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/mesh/mesh_processing.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/body_projection.h"
 #include "garment_prediction/core/physics/cloth_solver.h"
 #include "garment_prediction/core/physics/mesh_collider.h"
@@ -440,7 +441,8 @@ TEST(BodyProjection, PushesVerticesInsideTheBodyOutToTheClearanceAndLeavesTheRes
   // A suit 15 mm outside the mannequin (its vertices along the mesh normals), posed with a turned, moved
   // root and a bent elbow; every other vertex put 8 mm inside instead. Projected, those are the clearance outside by
   // a collider of the test's own (not pinched ones); the others are where they were. Fails on a push along the
-  // wrong side, a projection that moves vertices already clear, or one that depends on the thread count.
+  // wrong side, a projection that moves vertices already clear, one that depends on the thread count, and a second
+  // round that puts the vertices it pushes back in the wrong rows.
   auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
   gp::SmplBody body(model);
   const auto normalsOf = [&](const gp::MatrixX3dR& V) {
@@ -469,6 +471,26 @@ TEST(BodyProjection, PushesVerticesInsideTheBodyOutToTheClearanceAndLeavesTheRes
   const int moved = projection.project(pose, one, 1);
   projection.project(pose, two, 2);
   EXPECT_TRUE(one == two);
+  // What two whole rounds give (every vertex's parts chosen anew in the second): the projection's second round over
+  // the vertices its first pushed must give the same.
+  auto whole = gp::makeBodyCollider(body);
+  whole->setPose(skeleton.skinning);
+  whole->setPose(skeleton.skinning);
+  gp::MatrixX3dR X = G.cast<double>();
+  for (int round = 0; round < 2; ++round) {
+    whole->selectCandidates(X, config.reach_m);
+    for (int i = 0; i < X.rows(); ++i) {
+      Eigen::Vector3d x = X.row(i).transpose();
+      gp::BodyContact c;
+      if (!whole->query(i, x, c) || c.pinched || c.distance_m >= config.clearance_m) continue;
+      for (int it = 0; it < 4 && c.distance_m < config.clearance_m - 1e-5; ++it) {
+        x += (config.clearance_m - c.distance_m) * c.normal;
+        if (!whole->query(i, x, c) || c.pinched) break;
+      }
+      X.row(i) = x.transpose();
+    }
+  }
+  EXPECT_TRUE(X.cast<float>() == one);
   gp::PrimitiveBodyCollider check(gp::shapedPrimitives(model->primitives, body.betas()), gp::MannequinConfig().blend_m);
   check.setPose(skeleton.skinning);
   check.setPose(skeleton.skinning);

@@ -17,28 +17,43 @@ BodyProjection::BodyProjection(const SmplBody& body, const BodyProjectionConfig&
   }
 }
 
+void BodyProjection::pushOut(MatrixX3dR& X, std::vector<char>& pushed, int threads) {
+  const double clearance = config_.clearance_m;
+  collider_->selectCandidates(X, config_.reach_m, threads);
+  const BodyCollider& collider = *collider_;
+  pushed.assign(X.rows(), 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int j = 0; j < static_cast<int>(X.rows()); ++j) {
+    Eigen::Vector3d x = X.row(j).transpose();
+    BodyContact contact;
+    if (!collider.query(j, x, contact) || contact.pinched || contact.distance_m >= clearance) continue;
+    for (int it = 0; it < 4 && contact.distance_m < clearance - 1e-5; ++it) {
+      x += (clearance - contact.distance_m) * contact.normal;
+      if (!collider.query(j, x, contact) || contact.pinched) break;
+    }
+    X.row(j) = x.transpose();
+    pushed[j] = 1;
+  }
+}
+
 int BodyProjection::project(const SmplPose& pose, MatrixX3fR& V, int threads) {
   const auto skinning = body_.skeleton(pose).skinning;
   collider_->setPose(skinning);
   collider_->setPose(skinning);  // twice: no surface motion
-  projected_ = V.cast<double>();
-  const double clearance = config_.clearance_m;
-  const BodyCollider& collider = *collider_;
   const int n = static_cast<int>(V.rows());
-  for (int round = 0; round < 2; ++round) {
-    collider_->selectCandidates(projected_, config_.reach_m, threads);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) {
-      Eigen::Vector3d x = projected_.row(i).transpose();
-      BodyContact contact;
-      if (!collider.query(i, x, contact) || contact.pinched || contact.distance_m >= clearance) continue;
-      for (int it = 0; it < 4 && contact.distance_m < clearance - 1e-5; ++it) {
-        x += (clearance - contact.distance_m) * contact.normal;
-        if (!collider.query(i, x, contact) || contact.pinched) break;
-      }
-      projected_.row(i) = x.transpose();
-    }
+  projected_ = V.cast<double>();
+  pushOut(projected_, pushed_, threads);
+  // The second round over the vertices the first pushed: the others are where they were, so their candidates and
+  // contacts are as they were, and they would not be pushed.
+  again_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (pushed_[i]) again_.push_back(i);
   }
+  const int m = static_cast<int>(again_.size());
+  subset_.resize(m, 3);
+  for (int k = 0; k < m; ++k) subset_.row(k) = projected_.row(again_[k]);
+  pushOut(subset_, pushed_, threads);
+  for (int k = 0; k < m; ++k) projected_.row(again_[k]) = subset_.row(k);
   int moved = 0;
   for (int i = 0; i < n; ++i) {
     const Eigen::RowVector3f x = projected_.row(i).cast<float>();

@@ -2,12 +2,13 @@
 // A predicted garment pushed out of the body it is worn on: each vertex inside the body, or nearer its surface than
 // the clearance, moved along the surface normal until it is the clearance outside (a few steps, each re-measured:
 // a step undershoots where the surface curves); vertices pinched between two touching parts are left (there is no
-// outside there). The body's collider chooses each vertex's parts where the vertex is (within the reach), twice: a
-// vertex pushed out of one part can land in another that was not a candidate. Parts chosen once on the garment at
-// rest instead (the part under a vertex at rest) missed the torso under lowered arms: of the shipped shirt's 450
-// vertices inside the body in that pose, 299 stayed inside.
+// outside there). The body's collider chooses each vertex's parts where the vertex is (within the reach), and again
+// for the vertices it pushed: one pushed out of one part can land in another that was not a candidate. Parts chosen
+// once on the garment at rest instead (the part under a vertex at rest) missed the torso under lowered arms: of the
+// shipped shirt's 450 vertices inside the body in that pose, 299 stayed inside.
 
 #include <memory>
+#include <vector>
 
 #include "garment_prediction/core/body/smpl_body.h"
 #include "garment_prediction/core/physics/colliders.h"
@@ -32,10 +33,15 @@ class BodyProjection {
   const BodyProjectionConfig& config() const { return config_; }
 
  private:
+  /// One round: the rows of X inside the body or within the clearance pushed out, in place; pushed[j] set for those.
+  void pushOut(MatrixX3dR& X, std::vector<char>& pushed, int threads);
+
   const SmplBody& body_;
   BodyProjectionConfig config_;
   std::shared_ptr<BodyCollider> collider_;
-  MatrixX3dR projected_;  ///< scratch
+  MatrixX3dR projected_, subset_;  ///< scratch: every vertex, those the first round pushed
+  std::vector<char> pushed_;       ///< scratch
+  std::vector<int> again_;         ///< scratch: the vertices of subset_
 };
 
 }  // namespace gp
