@@ -9,6 +9,7 @@
   <arg name="model" default="gcn"/>
   <arg name="cloth" default="none"/>
   <arg name="rate_hz" default="0"/>  <!-- pose rate [Hz]; 0: the motion's own (120 Hz for the CMU files) -->
+  <arg name="body_clearance_m" default=""/>  <!-- the GCN's garment pushed out of the body [m] (garment.launch) -->
   <include file="$(find garment_prediction)/launch/garment.launch">
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="motion" value="$(arg motion)"/>
@@ -16,6 +17,7 @@
     <arg name="garment" value="$(arg garment)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="rate_hz" value="$(arg rate_hz)"/>
+    <arg name="body_clearance_m" value="$(arg body_clearance_m)"/>
   </include>
   <include unless="$(eval cloth == 'none')" file="$(find garment_prediction)/launch/cloth_sr.launch">
     <arg name="scene" value="$(arg cloth)"/>

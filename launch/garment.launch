@@ -9,6 +9,8 @@
                 physics (the cloth simulator driven by /smpl_pose, cloth_sim_node with config/scenes/<garment>.yaml);
                 garment_node refuses any other value with an error naming it
        rviz:    start rviz with config/garment.rviz
+       body_clearance_m: if given, the GCN's garment pushed out of the body to this clearance [m] (< 0: off),
+                over config/garment.yaml's
        publish_poses: false leaves /smpl_pose to you (a pose estimator, a rosbag)
        pose_source: bvh (smpl_pose_publisher plays `motion`) or tf (tf_pose_source reads a live skeleton from tf:
                 the frames named by joint_map with tf_prefix, moving in tf_world_frame; config/tf_pose_source.yaml) -->
@@ -17,6 +19,7 @@
   <arg name="garment" default="long_sleeves"/>
   <arg name="model" default="gcn"/>
   <arg name="rviz" default="true"/>
+  <arg name="body_clearance_m" default=""/>
   <arg name="gcn_model" default="$(find garment_prediction)/models/$(arg garment)_gcn.h5"/>
   <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>
   <arg name="rate_hz" default="0"/>
@@ -57,6 +60,7 @@
     <param name="body_model" value="$(arg body_model)"/>
     <param name="garment" value="$(arg garment_file)"/>
     <param name="gcn_model" value="$(arg gcn_model)"/>
+    <param if="$(eval body_clearance_m != '')" name="body_clearance_m" value="$(arg body_clearance_m)"/>
   </node>
 
   <node if="$(eval model == 'physics')" pkg="garment_prediction" type="cloth_sim_node" name="cloth_sim_node"
