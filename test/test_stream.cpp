@@ -41,8 +41,13 @@ TEST(MallocCounter, SeesEigenAndStringAllocations) {
 
 TEST(GarmentStream, APoseThatOnlyMovesAllocatesNothing) {
   const gp::TriangleMesh& garment = gp_test::garment("long_sleeves");
-  for (const bool gcn : {false, true}) {
-    gp::GarmentStream stream(gp_test::mannequin(), garment, gcn ? shippedModel() : nullptr, {});
+  // Skinning, the GCN, and the GCN pushed out of the body (its second round over a subset of a size of its own
+  // each pose: the body's collider must not resize for it).
+  for (const int path : {0, 1, 2}) {
+    const bool gcn = path > 0;
+    gp::GarmentStreamConfig config;
+    if (path == 2) config.body_clearance_m = 0.004;
+    gp::GarmentStream stream(gp_test::mannequin(), garment, gcn ? shippedModel() : nullptr, config);
     gp::MatrixX3fR V;
     gp::MatrixX3dR B;
     for (int k = 0; k < 3; ++k) {  // buffers are sized on the first poses
@@ -58,7 +63,7 @@ TEST(GarmentStream, APoseThatOnlyMovesAllocatesNothing) {
         stream.predict(V);
         stream.bodyVertices(B);
       });
-      EXPECT_EQ(n, 0) << (gcn ? "GCN" : "skinning") << " pose " << k;
+      EXPECT_EQ(n, 0) << (path == 2 ? "projected GCN" : gcn ? "GCN" : "skinning") << " pose " << k;
     }
     EXPECT_EQ(stream.reshapes(), 0) << "betas noise reshaped the body";
     EXPECT_EQ(stream.restarts(), 0);

@@ -17,7 +17,7 @@ BodyProjection::BodyProjection(const SmplBody& body, const BodyProjectionConfig&
   }
 }
 
-void BodyProjection::pushOut(MatrixX3dR& X, std::vector<char>& pushed, int threads) {
+void BodyProjection::pushOut(Eigen::Ref<MatrixX3dR> X, std::vector<char>& pushed, int threads) {
   const double clearance = config_.clearance_m;
   collider_->selectCandidates(X, config_.reach_m, threads);
   const BodyCollider& collider = *collider_;
@@ -42,6 +42,10 @@ int BodyProjection::project(const SmplPose& pose, MatrixX3fR& V, int threads) {
   collider_->setPose(skinning);  // twice: no surface motion
   const int n = static_cast<int>(V.rows());
   projected_ = V.cast<double>();
+  if (subset_.rows() != n) {
+    subset_.resize(n, 3);
+    again_.reserve(n);
+  }
   pushOut(projected_, pushed_, threads);
   // The second round over the vertices the first pushed: the others are where they were, so their candidates and
   // contacts are as they were, and they would not be pushed.
@@ -50,9 +54,8 @@ int BodyProjection::project(const SmplPose& pose, MatrixX3fR& V, int threads) {
     if (pushed_[i]) again_.push_back(i);
   }
   const int m = static_cast<int>(again_.size());
-  subset_.resize(m, 3);
   for (int k = 0; k < m; ++k) subset_.row(k) = projected_.row(again_[k]);
-  pushOut(subset_, pushed_, threads);
+  pushOut(subset_.topRows(m), pushed_, threads);
   for (int k = 0; k < m; ++k) projected_.row(again_[k]) = subset_.row(k);
   int moved = 0;
   for (int i = 0; i < n; ++i) {

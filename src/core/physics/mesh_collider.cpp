@@ -109,7 +109,7 @@ void MeshBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoints>& 
   skinLinearBlend(rest_.V, weights_, skinning, V_);
 }
 
-void MeshBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads,
+void MeshBodyCollider::selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads,
                                         const std::array<Eigen::Isometry3d, kNumJoints>* /*until*/) {
   const MatrixX3iR& F = rest_.F;
   for (int f = 0; f < F.rows(); ++f) {
@@ -117,7 +117,8 @@ void MeshBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, in
   }
   tree_->tree.rebuild(tree_->triangles.cbegin(), tree_->triangles.cend());
   tree_->tree.accelerate_distance_queries();
-  face_.resize(X.rows());
+  if (face_.rows() < X.rows()) face_.resize(X.rows());
+  selected_ = static_cast<int>(X.rows());
   const double r2 = radius_m * radius_m;
   // CGAL's tree answers const queries from any thread once accelerate_distance_queries has built its search tree.
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -129,7 +130,7 @@ void MeshBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, in
 }
 
 bool MeshBodyCollider::query(int i, const Eigen::Vector3d& x, BodyContact& contact) const {
-  if (i >= face_.rows() || face_[i] < 0) return false;
+  if (i >= selected_ || face_[i] < 0) return false;
   const int f = face_[i];
   const Eigen::Vector3d a = V_.row(rest_.F(f, 0)), b = V_.row(rest_.F(f, 1)), c = V_.row(rest_.F(f, 2));
   const Eigen::Vector3d bc = closestPointBarycentric(x, a, b, c);

@@ -60,9 +60,10 @@ void PrimitiveBodyCollider::setPose(const std::array<Eigen::Isometry3d, kNumJoin
   }
 }
 
-void PrimitiveBodyCollider::selectCandidates(const MatrixX3dR& X, double radius_m, int threads,
+void PrimitiveBodyCollider::selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads,
                                              const std::array<Eigen::Isometry3d, kNumJoints>* until) {
-  if (candidates_.rows() != X.rows()) candidates_.resize(X.rows(), kMaxCandidates), apart_.resize(X.rows());
+  if (candidates_.rows() < X.rows()) candidates_.resize(X.rows(), kMaxCandidates), apart_.resize(X.rows());
+  selected_ = static_cast<int>(X.rows());
   if (until) {
     for (int j = 0; j < kNumJoints; ++j) until_inv_[j] = (*until)[j].inverse(Eigen::Isometry);
     until_ = primitives_;
@@ -119,7 +120,7 @@ bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x,
 
 int PrimitiveBodyCollider::candidateDistances(int i, const Eigen::Vector3d& x, std::array<double, kMaxCandidates>& dist,
                                               std::array<Eigen::Vector3d, kMaxCandidates>& grad) const {
-  if (i >= candidates_.rows()) return 0;
+  if (i >= selected_) return 0;
   int count = 0;
   for (; count < kMaxCandidates && candidates_(i, count) >= 0; ++count) {
     dist[count] = coneDistance(posed_[candidates_(i, count)], x, grad[count]);

@@ -27,19 +27,19 @@ class BodyProjection {
   explicit BodyProjection(const SmplBody& body, const BodyProjectionConfig& config = {});
 
   /// V (the garment's vertices at `pose`, N x 3 [m]) pushed out as above, on up to `threads` threads (the result does
-  /// not depend on it). Returns how many vertices moved.
+  /// not depend on it). Returns how many vertices moved. Allocates nothing after the first call for N vertices.
   int project(const SmplPose& pose, MatrixX3fR& V, int threads = 1);
 
   const BodyProjectionConfig& config() const { return config_; }
 
  private:
   /// One round: the rows of X inside the body or within the clearance pushed out, in place; pushed[j] set for those.
-  void pushOut(MatrixX3dR& X, std::vector<char>& pushed, int threads);
+  void pushOut(Eigen::Ref<MatrixX3dR> X, std::vector<char>& pushed, int threads);
 
   const SmplBody& body_;
   BodyProjectionConfig config_;
   std::shared_ptr<BodyCollider> collider_;
-  MatrixX3dR projected_, subset_;  ///< scratch: every vertex, those the first round pushed
+  MatrixX3dR projected_, subset_;  ///< scratch: every vertex, those the first round pushed (its first rows)
   std::vector<char> pushed_;       ///< scratch
   std::vector<int> again_;         ///< scratch: the vertices of subset_
 };

@@ -45,8 +45,8 @@ class BodyCollider {
   /// Chooses, for each cloth point X_i, the parts of the body within `radius_m` it can touch; once per frame, on
   /// up to `threads` threads (the result does not depend on it). `until`, if given, is the body's pose at the end
   /// of the step the candidates serve: a part within `radius_m` of the point then is a candidate too (an arm
-  /// closing on the torso within one frame).
-  virtual void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
+  /// closing on the torso within one frame). Allocates only when X has more rows than any selection before.
+  virtual void selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads = 1,
                                 const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) = 0;
   /// Contact of point x, which is cloth point i of the last selectCandidates. False if it has no candidate.
   virtual bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const = 0;

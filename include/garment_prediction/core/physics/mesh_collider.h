@@ -27,7 +27,7 @@ class MeshBodyCollider : public BodyCollider {
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
   /// Builds the tree on one thread, queries it on `threads`; `until` is not used (one closest face per point).
-  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
+  void selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads = 1,
                         const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
 
@@ -41,7 +41,8 @@ class MeshBodyCollider : public BodyCollider {
   TriangleMesh rest_;
   SparseWeights weights_;
   MatrixX3dR V_, prev_V_;     ///< posed now and at the previous setPose
-  Eigen::VectorXi face_;      ///< closest face per cloth point, -1 = none
+  Eigen::VectorXi face_;      ///< closest face per cloth point, -1 = none (the rows of the most points ever)
+  int selected_ = 0;          ///< points of the last selectCandidates
   std::unique_ptr<Tree> tree_;
 };
 

@@ -31,7 +31,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   PrimitiveBodyCollider(std::vector<BodyPrimitive> primitives, double blend_m, double pinch_gap_m = 0.02);
 
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
-  void selectCandidates(const MatrixX3dR& X, double radius_m, int threads = 1,
+  void selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads = 1,
                         const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
   /// The smooth union of the candidates that are not apart at rest from the nearest one, then that of the others.
@@ -65,6 +65,7 @@ class PrimitiveBodyCollider : public BodyCollider {
   std::vector<BodyPrimitive> until_;  ///< primitives_ at the `until` pose of the last selectCandidates
   std::array<Eigen::Isometry3d, kNumJoints> until_inv_;  ///< that pose's inverse
   Eigen::Matrix<int, Eigen::Dynamic, kMaxCandidates, Eigen::RowMajor> candidates_;  ///< nearest first, -1 = none
+  int selected_ = 0;  ///< points of the last selectCandidates (candidates_ keeps the rows of the most ever)
   std::vector<uint64_t> apart_;  ///< per point: bit a * kMaxCandidates + b set if its candidates a, b are apart at rest
   std::vector<Eigen::Vector4d> bounds_, until_bounds_;  ///< each cone's bounding sphere (centre, radius): posed_, until_
 };

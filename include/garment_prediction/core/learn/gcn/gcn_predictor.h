@@ -21,7 +21,7 @@ struct GcnPredictorConfig {
   double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
   /// Predicted vertices inside the body or nearer its surface than this are pushed out along the surface normal
   /// (body_projection.h; vertices pinched between two touching parts are left). The network alone leaves about a
-  /// tenth of the shirt inside the arms and torso. < 0: off [m].
+  /// tenth (validation bodies) to a quarter (the template body) of the shirt inside the arms and torso. < 0: off [m].
   double body_clearance_m = -1.0;
 };
 
