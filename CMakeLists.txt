@@ -97,6 +97,7 @@ add_library(garment_prediction_core
   src/core/mesh/spatial_order.cpp
   src/core/motion/motion.cpp
   src/core/motion/motion_source.cpp
+  src/core/motion/motion_variation.cpp
   src/core/motion/pose_playback.cpp
   src/core/multiprecision/multiprecision_mesh.cpp
   src/core/multiprecision/multiprecision_sequence.cpp

@@ -27,15 +27,25 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
     EXPECT_EQ(back[i].motion, plan[i].motion);
     EXPECT_EQ(back[i].motion_start_s, plan[i].motion_start_s) << plan[i].name;
     EXPECT_EQ(back[i].joint_map, plan[i].joint_map) << plan[i].name;
+    EXPECT_EQ(back[i].motion_speed, plan[i].motion_speed) << plan[i].name;
+    EXPECT_EQ(back[i].mirrored, plan[i].mirrored) << plan[i].name;
     EXPECT_EQ(back[i].validation, plan[i].validation);
     EXPECT_EQ(back[i].betas, plan[i].betas);
     EXPECT_EQ(back[i].procedural.seed, plan[i].procedural.seed);
   }
-  // Split by sequence: no validation motion (file or seed, and window) is trained on; windows of one capture do
-  // not overlap.
+  // Split by sequence: no validation motion (file or seed, and window) is trained on; windows of one capture played
+  // alike (speed, mirror) do not overlap; a whole capture source (the boxing file) is never trained on.
   const double window_s = config.motion_frames / 30.0;
-  int windows = 0;
+  auto alike = [](const gp::DatasetSequenceSpec& a, const gp::DatasetSequenceSpec& b) {
+    return a.motion == b.motion && a.motion_speed == b.motion_speed && a.mirrored == b.mirrored;
+  };
+  int windows = 0, mirrored = 0, retimed = 0;
   for (const gp::DatasetSequenceSpec& v : plan) {
+    if (!v.validation) {
+      EXPECT_EQ(v.motion.find("Boxing_Toes"), std::string::npos) << v.name << " trains on the held-out source";
+      mirrored += v.mirrored ? 1 : 0;
+      retimed += v.motion_speed != 1.0 ? 1 : 0;
+    }
     for (const gp::DatasetSequenceSpec& t : plan) {
       if (v.validation == t.validation || v.motion != t.motion) continue;
       if (v.motion.rfind("procedural:", 0) == 0) {
@@ -46,13 +56,16 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
     }
     if (v.validation || v.motion.rfind("procedural:", 0) == 0) continue;
     for (const gp::DatasetSequenceSpec& t : plan) {
-      if (&t == &v || t.validation || t.motion != v.motion || t.betas != v.betas) continue;
+      if (&t == &v || t.validation || !alike(t, v) || t.betas != v.betas) continue;
       EXPECT_GE(std::abs(v.motion_start_s - t.motion_start_s), window_s) << v.name << " overlaps " << t.name;
     }
     if (v.motion_start_s > 0) ++windows;
   }
-  // CMU 01_01 from 7 and 14 s, the boxing capture from 7, 14 and 21 s: on both shapes and in both varied rounds.
-  EXPECT_EQ(windows, 20);
+  // CMU 01_01 from 7 and 14 s, mirrored from 14 s and slower from 7 s on both shapes; from 7 and 14 s in both
+  // varied rounds. Mirrored: two windows on both shapes, one in each round; faster or slower: two and one.
+  EXPECT_EQ(windows, 12);
+  EXPECT_EQ(mirrored, 6);
+  EXPECT_EQ(retimed, 6);
   // The varied bodies: one per sequence, all different, inside the stated range on the five betas that vary; the
   // plan file carries them exactly (a resumed dataset must simulate the same body).
   std::set<std::vector<double>> bodies;
@@ -70,9 +83,9 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
       }
     }
   }
-  EXPECT_EQ(varied, 28);
-  EXPECT_EQ(varied_validation, 4);
-  EXPECT_EQ(bodies.size(), 28u);
+  EXPECT_EQ(varied, 26);
+  EXPECT_EQ(varied_validation, 6);
+  EXPECT_EQ(bodies.size(), 26u);
   EXPECT_EQ(gp::variedBodyShape(3, 1.0), gp::variedBodyShape(3, 1.0));
   EXPECT_GT(gp::variedBodyShape(3, 1.0).cwiseAbs().maxCoeff(), 0.1);
   // Each BVH is read through its own joint map: the boxing capture's next to the scene's CMU map, the rest the
@@ -83,6 +96,8 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
   int boxing = 0;
   for (const gp::DatasetSequenceSpec& s : plan) {
     const gp::SceneConfig scene = gp::sceneForSequence(base, s);
+    EXPECT_EQ(scene.motion_speed, s.motion_speed) << s.name;
+    EXPECT_EQ(scene.motion_mirrored, s.mirrored) << s.name;
     if (s.motion.find("Boxing_Toes") != std::string::npos) {
       ++boxing;
       EXPECT_EQ(scene.joint_map_path, gp_test::sourcePath("config/joint_maps/motion_analysis.yaml")) << s.name;
@@ -91,7 +106,7 @@ TEST(GarmentDataset, ThePlanRoundTripsAndKeepsItsSplitsAndWindowsApart) {
       EXPECT_EQ(scene.joint_map_path, base.joint_map_path) << s.name;
     }
   }
-  EXPECT_EQ(boxing, 16);
+  EXPECT_EQ(boxing, 6);
   gp::DatasetSequenceSpec elsewhere = plan.front();
   elsewhere.joint_map = "/somewhere/else.yaml";
   EXPECT_EQ(gp::sceneForSequence(base, elsewhere).joint_map_path, "/somewhere/else.yaml");

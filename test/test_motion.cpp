@@ -10,6 +10,7 @@
 #include "garment_prediction/core/motion/bvh_clip.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/motion/motion_variation.h"
 #include "garment_prediction/core/motion/pose_playback.h"
 #include "garment_prediction/core/motion/retarget.h"
 #include "garment_prediction/core/body/pose_gate.h"
@@ -285,6 +286,66 @@ TEST(Motion, SampleInterpolatesAndLoops) {
   EXPECT_NEAR(half.trans_m.x(), 0.5, 1e-12);
   EXPECT_NEAR(m.sample(0.2 + 0.05, true).jointAxisAngle(18).y(), 0.5, 1e-9);  // wraps to 0.05
   EXPECT_EQ(m.sample(99.0, false).pose_rad, m.frames[2].pose_rad);            // clamps
+}
+
+TEST(MotionVariation, AMirroredPosePosesTheMirrorImageOfTheBody) {
+  // On a left-right symmetric skeleton (the mannequin's rest joints made exactly symmetric), each joint of the
+  // mirrored pose sits where its twin sits in the original, reflected through x = 0. Negating x of the axis-angles
+  // (a reflection taken for a rotation) or keeping each joint's own rotation puts the arms elsewhere.
+  gp::SmplBody body(gp_test::mannequin());
+  const auto& twins = gp::smplMirrorJoints();
+  EXPECT_EQ(gp::smplJointNames()[twins[gp::smplJointIndex("left_elbow")]], "right_elbow");
+  EXPECT_EQ(twins[gp::smplJointIndex("spine2")], gp::smplJointIndex("spine2"));
+  const Eigen::Vector3d flip(-1.0, 1.0, 1.0);
+  gp::Joints J = body.restJoints();
+  for (int j = 0; j < gp::kNumJoints; ++j) {
+    J.row(j) = 0.5 * (body.restJoints().row(j) + body.restJoints().row(twins[j]).cwiseProduct(flip.transpose()));
+  }
+  gp::Motion cmu = gp::openMotion(kCmu01, body, {gp_test::sourcePath("config/joint_maps/cmu.yaml"), {}});
+  for (size_t f : {size_t(10), size_t(300), size_t(900)}) {
+    const gp::SmplPose& pose = cmu.frames.at(f);
+    const gp::SmplPose m = gp::mirroredPose(pose);
+    const gp::Skeleton a = gp::poseSkeleton(J, gp::kSmplParents, pose);
+    const gp::Skeleton b = gp::poseSkeleton(J, gp::kSmplParents, m);
+    for (int j = 0; j < gp::kNumJoints; ++j) {
+      EXPECT_LT((b.jointPosition(j) - a.jointPosition(twins[j]).cwiseProduct(flip)).norm(), 1e-12)
+          << "frame " << f << ", " << gp::smplJointNames()[j];
+    }
+    EXPECT_EQ(gp::mirroredPose(m).pose_rad, pose.pose_rad);
+    EXPECT_EQ(m.betas, pose.betas);
+  }
+  const gp::Motion back = gp::mirrored(gp::mirrored(cmu));
+  EXPECT_EQ(back.frames.size(), cmu.frames.size());
+  EXPECT_EQ(back.frames.back().trans_m, cmu.frames.back().trans_m);
+}
+
+TEST(MotionVariation, ARetimedMotionPlaysTheSourceAtItsSpeed) {
+  // Frame k of the motion at speed s is the source at k * s / fps, to the source's end: twice as fast has half
+  // the frames (slower playback, k / (s * fps), would have twice as many).
+  gp::Motion m;
+  m.fps = 10;
+  m.frames.resize(21);
+  for (size_t f = 0; f < m.frames.size(); ++f) {
+    m.frames[f].pose_rad[3 * 18 + 1] = 0.05 * f;
+    m.frames[f].trans_m.z() = 0.1 * f;
+  }
+  const gp::Motion fast = gp::retimed(m, 2.0);
+  ASSERT_EQ(fast.frames.size(), 11u);
+  EXPECT_EQ(fast.fps, m.fps);
+  for (size_t k = 0; k < fast.frames.size(); ++k) EXPECT_EQ(fast.frames[k].pose_rad, m.frames[2 * k].pose_rad);
+  const gp::Motion slow = gp::retimed(m, 0.5);
+  ASSERT_EQ(slow.frames.size(), 41u);
+  EXPECT_NEAR(slow.frames[3].pose_rad[3 * 18 + 1], 0.075, 1e-12);
+  EXPECT_NEAR(slow.frames[3].trans_m.z(), 0.15, 1e-12);
+  EXPECT_EQ(gp::retimed(m, 1.0).frames.size(), m.frames.size());
+  for (double bad : {0.0, -1.0, 5.0, std::nan("")}) {
+    try {
+      gp::retimed(m, bad);
+      ADD_FAILURE() << "speed " << bad << " was accepted";
+    } catch (const gp::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("motion speed"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(PoseGate, RejectsWrongBodyOldStampsAndBadPosesWithoutForgettingTheLastGoodOne) {

@@ -13,6 +13,7 @@
 
 #include "garment_prediction/bench/bullet_cloth.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
+#include "garment_prediction/core/motion/motion_variation.h"
 #include "garment_prediction/core/physics/cloth_sequence.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/garment/garment_generator.h"
@@ -305,6 +306,8 @@ TEST(ClothScene, ItsYamlReadsBackIntoTheSameRunOverridesIncluded) {
   garment.solver.stretch_iterations = 2;
   garment.ramp_s = 0.1;
   garment.motion_start_s = 0.4;
+  garment.motion_speed = 1.3;
+  garment.motion_mirrored = true;
   gp::SceneConfig flag = gp::loadScene(gp_test::sourcePath("config/scenes/flag.yaml"), GP_SOURCE_DIR);
   flag.grid_x = 9;
   flag.grid_y = 7;
@@ -388,6 +391,43 @@ TEST(ClothScene, MotionStartPlaysTheMotionFromThatTime) {
     ADD_FAILURE() << "a start past the motion's end was accepted";
   } catch (const gp::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("motion_start_s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ClothScene, AMirroredFasterMotionPlaysTheMirrorImageOfTheSourceAtItsSpeed) {
+  // The dataset's variations of a capture: from 0.5 s, twice as fast and mirrored, motion frame k of the scene is
+  // the mirror image of the plain scene's motion frame 15 + 2k. A speed applied before the start (or the start
+  // scaled by it) would shift the window; a mirror of the wrong axes would not be mirroredPose.
+  gp::SceneConfig plain = coarseShirtScene();
+  plain.motion = "procedural:random";
+  plain.procedural.seed = 3;
+  plain.ramp_s = 0.1;
+  gp::SceneConfig varied = plain;
+  varied.motion_start_s = 0.5;
+  varied.motion_speed = 2.0;
+  varied.motion_mirrored = true;
+  gp::ClothScene a(plain), b(varied);
+  const int ramp_frames = 3;
+  for (int f = 0; f < ramp_frames; ++f) {
+    a.step();
+    b.step();
+  }
+  for (int k = 1; k <= 4; ++k) {
+    b.step();
+    while (a.frame() < ramp_frames + 15 + 2 * k) a.step();
+    const gp::SmplPose expected = gp::mirroredPose(*a.bodyPose());
+    EXPECT_LT((b.bodyPose()->pose_rad - expected.pose_rad).cwiseAbs().maxCoeff(), 1e-9) << "motion frame " << k;
+    EXPECT_LT((b.bodyPose()->trans_m - expected.trans_m).norm(), 1e-9) << "motion frame " << k;
+  }
+  gp::SceneConfig too_fast = plain;
+  too_fast.motion_speed = 10.0;
+  const std::string path = gp_test::tmpPath("scene_too_fast.yaml");
+  std::ofstream(path) << gp::sceneToYaml(too_fast);
+  try {
+    gp::loadScene(path, GP_SOURCE_DIR);
+    ADD_FAILURE() << "a motion speed of 10 was accepted";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("motion_speed"), std::string::npos) << e.what();
   }
 }
 

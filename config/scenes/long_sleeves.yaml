@@ -2,13 +2,13 @@
 kind: garment
 material: cotton
 fps: 30
-# The truth's setting (docs/physics.md, "The garment truth"): VBD, 4 substeps x 20 sweeps, pinched cloth held with
+# The truth's setting (docs/physics.md, "The garment truth"): VBD, 4 substeps x 10 sweeps, pinched cloth held with
 # the body parts until an edge of theirs passes 1.5x (then they slide out), the cloth's contact with itself, and
 # after each frame cloth that passed through itself moved back (4 rounds of contour untangling).
 # cloth_sim_node runs its own live quality (config/cloth_sim.yaml).
 solver: vbd
 substeps: 4
-stretch_iterations: 20
+stretch_iterations: 10
 vbd: {hold_pinched: true, hold_release_stretch: 1.5, self_collision: true, untangle_rounds: 4}
 garment: models/long_sleeves.obj
 body_model: models/mannequin.h5

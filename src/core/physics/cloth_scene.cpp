@@ -17,6 +17,7 @@
 #include "garment_prediction/core/util/yaml_file.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/motion_source.h"
+#include "garment_prediction/core/motion/motion_variation.h"
 
 namespace gp {
 
@@ -101,6 +102,8 @@ std::string sceneToYaml(const SceneConfig& c) {
     out << YAML::Key << "arm_clearance_m" << YAML::Value << c.arm_clearance_m;
     out << YAML::Key << "leg_clearance_m" << YAML::Value << c.leg_clearance_m;
     out << YAML::Key << "motion_start_s" << YAML::Value << c.motion_start_s;
+    if (c.motion_speed != 1.0) out << YAML::Key << "motion_speed" << YAML::Value << c.motion_speed;
+    if (c.motion_mirrored) out << YAML::Key << "motion_mirrored" << YAML::Value << true;
     out << YAML::Key << "pin_band_m" << YAML::Value << c.pin_band_m;
     if (c.betas) {
       out << YAML::Key << "betas" << YAML::Value << YAML::Flow << YAML::BeginSeq;
@@ -191,6 +194,8 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
       else if (key == "arm_clearance_m") c.arm_clearance_m = v.as<double>();
       else if (key == "leg_clearance_m") c.leg_clearance_m = v.as<double>();
       else if (key == "motion_start_s") c.motion_start_s = v.as<double>();
+      else if (key == "motion_speed") c.motion_speed = v.as<double>();
+      else if (key == "motion_mirrored") c.motion_mirrored = v.as<bool>();
       else if (key == "pin_band_m") c.pin_band_m = v.as<double>();
       else if (key == "betas") {
         if (!v.IsSequence() || v.size() != kNumBetas) throw FileError(path + ": 'betas' must be a list of 10 numbers");
@@ -223,6 +228,8 @@ SceneConfig loadScene(const std::string& path, const std::string& package_dir) {
   require(std::isfinite(c.arm_clearance_m) && c.arm_clearance_m >= 0, "arm_clearance_m must be non-negative");
   require(std::isfinite(c.leg_clearance_m) && c.leg_clearance_m >= 0, "leg_clearance_m must be non-negative");
   require(std::isfinite(c.motion_start_s) && c.motion_start_s >= 0, "motion_start_s must be non-negative");
+  require(std::isfinite(c.motion_speed) && c.motion_speed >= kMinMotionSpeed && c.motion_speed <= kMaxMotionSpeed,
+          "motion_speed must be in [" + std::to_string(kMinMotionSpeed) + ", " + std::to_string(kMaxMotionSpeed) + "]");
   require(std::isfinite(c.pin_band_m) && c.pin_band_m >= 0, "pin_band_m must be non-negative");
   require(std::isfinite(c.solver.air_density_kg_m3) && c.solver.air_density_kg_m3 >= 0,
           "air_density_kg_m3 must be non-negative");
@@ -322,6 +329,8 @@ ClothScene::ClothScene(const SceneConfig& config) : config_(config) {
         }
         motion_.frames.erase(motion_.frames.begin(), motion_.frames.begin() + first);
       }
+      motion_ = retimed(motion_, config_.motion_speed);
+      if (config_.motion_mirrored) motion_ = mirrored(motion_);
       if (config_.betas) {
         for (SmplPose& p : motion_.frames) p.betas = *config_.betas;
       }

@@ -69,6 +69,10 @@ struct SceneConfig {
   /// Where in the motion the scene starts (its first frame is the motion's frame nearest this time) [s]: later
   /// windows of one capture. Must be before the motion's end.
   double motion_start_s = 0.0;
+  /// The motion from motion_start_s played this many times as fast (motion_variation.h: retimed), in
+  /// [kMinMotionSpeed, kMaxMotionSpeed]; 1: as captured.
+  double motion_speed = 1.0;
+  bool motion_mirrored = false;      ///< the motion mirrored left for right (motion_variation.h: mirrored)
   double pin_band_m = 0.0;           ///< pin garment vertices within this of the garment's top (waistbands) [m]
 };
 

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "garment_prediction/core/motion/motion_variation.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
 #include "garment_prediction/core/physics/solver_config_yaml.h"
 #include "garment_prediction/core/util/error.h"
@@ -40,6 +41,8 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     bool validation;
     double start_s = 0.0;
     std::string joint_map;
+    double speed = 1.0;
+    bool mirrored = false;
   };
   auto procedural = [](ProceduralKind kind, double cycle_s, double intensity, unsigned seed) {
     ProceduralConfig p;
@@ -50,6 +53,9 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     p.duration_s = 20.0;
     return p;
   };
+  const std::string cmu = config.cmu_dir + "/01_01.bvh";
+  const std::string boxing = config.cmu_dir + "/Boxing_Toes.bvh";
+  const std::string boxing_map = "motion_analysis.yaml";
   const std::vector<Motion> motions = {
       {"walk", "procedural:walk", procedural(ProceduralKind::kWalk, 1.1, 1.0, 0), false},
       {"walk_fast", "procedural:walk", procedural(ProceduralKind::kWalk, 0.8, 1.3, 0), false},
@@ -65,19 +71,22 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
       {"random7", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 7), false},
       {"random8", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 8), false},
       {"random9", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 9), false},
-      {"cmu01_01", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false},
-      // The capture's later windows (it is 22.9 s long; a sequence plays motion_frames at 30 Hz from its start):
-      // real motion is what the validation capture is, and the first window alone left 16 s of it unused.
-      {"cmu01_01_b", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 7.0},
-      {"cmu01_01_c", config.cmu_dir + "/01_01.bvh", ProceduralConfig(), false, 14.0},
-      // Another performer, another skeleton and other poses (guard, punches, footwork): 30.7 s in four windows.
-      {"boxing", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 0.0, "motion_analysis.yaml"},
-      {"boxing_b", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 7.0, "motion_analysis.yaml"},
-      {"boxing_c", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 14.0, "motion_analysis.yaml"},
-      {"boxing_d", config.cmu_dir + "/Boxing_Toes.bvh", ProceduralConfig(), false, 21.0, "motion_analysis.yaml"},
+      // The capture's windows (it is 22.9 s long; a sequence plays motion_frames at 30 Hz from its start), mirrored
+      // left for right, and played faster and slower: the one capture source trained on, made to cover more.
+      {"cmu01_01", cmu, ProceduralConfig(), false},
+      {"cmu01_01_b", cmu, ProceduralConfig(), false, 7.0},
+      {"cmu01_01_c", cmu, ProceduralConfig(), false, 14.0},
+      {"cmu01_01_mirrored", cmu, ProceduralConfig(), false, 0.0, "", 1.0, true},
+      {"cmu01_01_mirrored_c", cmu, ProceduralConfig(), false, 14.0, "", 1.0, true},
+      {"cmu01_01_fast", cmu, ProceduralConfig(), false, 0.0, "", 1.5},
+      {"cmu01_01_slow", cmu, ProceduralConfig(), false, 7.0, "", 0.7},
       {"cmu01_03", config.cmu_dir + "/01_03.bvh", ProceduralConfig(), true},
       {"random101", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 1.0, 101), true},
       {"random102", "procedural:random", procedural(ProceduralKind::kRandom, 1.1, 0.8, 102), true},
+      // A whole capture source held out of training: another performer, another skeleton and other poses (guard,
+      // punches, footwork), 30.7 s, two windows.
+      {"boxing", boxing, ProceduralConfig(), true, 0.0, boxing_map},
+      {"boxing_c", boxing, ProceduralConfig(), true, 14.0, boxing_map},
   };
   std::vector<DatasetSequenceSpec> plan;
   auto add = [&](const Motion& m, const std::string& name, const Betas& betas) {
@@ -89,6 +98,8 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
     s.validation = m.validation;
     s.motion_start_s = m.start_s;
     s.joint_map = m.joint_map;
+    s.motion_speed = m.speed;
+    s.mirrored = m.mirrored;
     plan.push_back(s);
   };
   for (int shape = 0; shape < 2; ++shape) {
@@ -96,9 +107,10 @@ std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& 
   }
   // Bodies between and around the two: each sequence its own shape, drawn by its index (a plan is the same every
   // time it is made).
-  const std::set<std::string> varied = {"walk", "arm_raise", "random1", "random4", "random7", "cmu01_01",
-                                        "cmu01_01_b", "cmu01_01_c", "boxing", "boxing_b", "boxing_c", "boxing_d",
-                                        "cmu01_03", "random101"};
+  const std::set<std::string> varied = {"walk",       "arm_raise",         "random1",       "random4",
+                                        "random7",    "cmu01_01",          "cmu01_01_b",    "cmu01_01_c",
+                                        "cmu01_01_mirrored", "cmu01_01_fast", "cmu01_03",   "random101",
+                                        "boxing"};
   int drawn = 0;
   for (int k = 0; k < config.varied_shapes; ++k) {
     for (const Motion& m : motions) {
@@ -172,6 +184,8 @@ std::string planYaml(const std::vector<DatasetSequenceSpec>& plan) {
     out << YAML::Key << "betas" << YAML::Value << YAML::Flow << std::vector<double>(s.betas.data(), s.betas.data() + kNumBetas);
     if (s.motion_start_s != 0.0) out << YAML::Key << "motion_start_s" << YAML::Value << s.motion_start_s;
     if (!s.joint_map.empty()) out << YAML::Key << "joint_map" << YAML::Value << s.joint_map;
+    if (s.motion_speed != 1.0) out << YAML::Key << "motion_speed" << YAML::Value << s.motion_speed;
+    if (s.mirrored) out << YAML::Key << "mirrored" << YAML::Value << true;
     if (s.motion.rfind("procedural:", 0) == 0) {
       out << YAML::Key << "cycle_s" << YAML::Value << s.procedural.cycle_s << YAML::Key << "intensity" << YAML::Value
           << s.procedural.intensity << YAML::Key << "seed" << YAML::Value << s.procedural.seed << YAML::Key
@@ -208,6 +222,12 @@ std::vector<DatasetSequenceSpec> parsePlan(const std::string& yaml_text, const s
       if (n["duration_s"]) s.procedural.duration_s = n["duration_s"].as<double>();
       if (n["motion_start_s"]) s.motion_start_s = n["motion_start_s"].as<double>();
       if (n["joint_map"]) s.joint_map = n["joint_map"].as<std::string>();
+      if (n["motion_speed"]) s.motion_speed = n["motion_speed"].as<double>();
+      if (n["mirrored"]) s.mirrored = n["mirrored"].as<bool>();
+      if (!std::isfinite(s.motion_speed) || s.motion_speed < kMinMotionSpeed || s.motion_speed > kMaxMotionSpeed) {
+        throw FileError(what + ": entry " + s.name + ": motion_speed " + std::to_string(s.motion_speed) + " (expected " +
+                        std::to_string(kMinMotionSpeed) + " to " + std::to_string(kMaxMotionSpeed) + ")");
+      }
       if (!std::isfinite(s.motion_start_s) || s.motion_start_s < 0) {
         throw FileError(what + ": entry " + s.name + ": motion_start_s must be non-negative");
       }
@@ -272,6 +292,8 @@ SceneConfig sceneForSequence(const SceneConfig& base, const DatasetSequenceSpec&
   c.motion = spec.motion;
   c.procedural = spec.procedural;
   c.motion_start_s = spec.motion_start_s;
+  c.motion_speed = spec.motion_speed;
+  c.motion_mirrored = spec.mirrored;
   c.betas = spec.betas;
   if (!spec.joint_map.empty()) {
     const std::filesystem::path map(spec.joint_map);

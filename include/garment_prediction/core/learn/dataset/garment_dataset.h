@@ -29,16 +29,18 @@ struct DatasetSequenceSpec {
   /// A BVH's joint map: a file name in the directory of the scene's own map (config/joint_maps), or a path; empty:
   /// the scene's (CMU's).
   std::string joint_map;
+  double motion_speed = 1.0;     ///< the motion played this many times as fast (SceneConfig::motion_speed)
+  bool mirrored = false;         ///< the motion mirrored left for right (SceneConfig::motion_mirrored)
   Betas betas = Betas::Zero();   ///< body shape of the whole sequence
   bool validation = false;       ///< split by sequence: never trained on
 };
 
 struct GarmentDatasetConfig {
   int motion_frames = 200;       ///< frames simulated after the scene's ramp from the rest pose (30 Hz)
-  /// Holds 01_01.bvh and Boxing_Toes.bvh (training) and 01_03.bvh (validation), as Debian's assimp-testmodels does.
+  /// Holds 01_01.bvh (training), 01_03.bvh and Boxing_Toes.bvh (validation), as Debian's assimp-testmodels does.
   std::string cmu_dir = "/usr/share/assimp/models/BVH";
   int division_samples = 40;     ///< P frames (eq. 7) drawn evenly from the training sequences for the division
-  /// Body-shape variation: this many more rounds of twelve training motions and two validation ones, each sequence
+  /// Body-shape variation: this many more rounds of ten training motions and three validation ones, each sequence
   /// on its own random body (variedBodyShape): what a model needs to dress a body it has not seen.
   int varied_shapes = 2;
   double varied_shape_range = 1.0;  ///< betas 0-2, 5 and 6 of the varied bodies, uniform in +- this [unitless]
@@ -54,11 +56,12 @@ Betas datasetBodyShape(int index);
 Betas variedBodyShape(int index, double range);
 
 /// The default plan: training on procedural walks (two speeds), arm raises (two intensities), random motion
-/// (nine seeds), three windows of CMU 01_01 (from 0, 7 and 14 s) and four of assimp's boxing capture (from 0, 7, 14
-/// and 21 s; its own joint map); validation on CMU 01_03 and two random seeds never trained on; every motion on
-/// both body shapes. Then config.varied_shapes rounds of a walk, an arm raise, three random motions, the CMU
-/// 01_01 and boxing windows (training) and CMU 01_03 and random 101 (validation), each sequence on its own body
-/// (variedBodyShape, drawn in plan order).
+/// (nine seeds) and CMU 01_01 (windows from 0, 7 and 14 s; mirrored from 0 and 14 s; 1.5x as fast from 0 s and 0.7x
+/// from 7 s); validation on CMU 01_03, two random seeds never trained on, and assimp's boxing capture (another
+/// performer and skeleton, from 0 and 14 s; its own joint map): a whole capture source no training sequence comes
+/// from. Every motion on both body shapes. Then config.varied_shapes rounds of a walk, an arm raise, three random
+/// motions, the three CMU 01_01 windows, its first mirrored and its fast one (training) and CMU 01_03, random 101
+/// and the boxing capture (validation), each sequence on its own body (variedBodyShape, drawn in plan order).
 std::vector<DatasetSequenceSpec> defaultDatasetPlan(const GarmentDatasetConfig& config);
 
 /// The plan as YAML text (plan.yaml), and back. parsePlan throws FileError naming the entry.
