@@ -40,6 +40,7 @@ struct EvalOptions {
   bool busy_core = false;  ///< also time every method with another thread spinning on one core
   int fast_substeps = 10;  ///< physics_fast: the fastest quality at which the 10k shirt stays on the body
   bool physics = false;
+  int truth_every = 1;     ///< --physics: the truth re-simulated on every N-th validation sequence (it costs the most)
   bool training = false;   ///< the training sequences instead (how far the models fit what they learned from)
   bool oracle = false;     ///< also the nearest-frame oracle (nearest_frame_oracle.h)
   int stride = 1;          ///< every stride-th sequence of the split
@@ -191,9 +192,12 @@ void addPhysicsRows(const EvalOptions& o, const EvalData& data, std::vector<Row>
   const GcnDataset& original = data.original;
   const SceneConfig base = loadScene(scenePath(original.garment_name), dataDir());
   const SceneConfig truth_base = loadDatasetScene(o.dataset, scenePath(original.garment_name), dataDir());
+  int index = -1;
   for (const GcnSequence& truth : original.sequences) {
     if (truth.spec.name.rfind("long_random", 0) == 0) continue;
+    const bool resimulated = ++index % o.truth_every == 0;
     for (const bool is_truth : {true, false}) {
+      if (is_truth && !resimulated) continue;
       SceneConfig c = sceneForSequence(is_truth ? truth_base : base, truth.spec);
       if (!is_truth) {
         c.solver.method = SolverMethod::kXpbd;
@@ -337,6 +341,8 @@ Command addEvalGcn(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--busy-core", o->busy_core, "also time each method with another thread spinning on one core");
   cmd->add_flag("--physics", o->physics, "also physics at truth quality (re-simulated) and at --fast-substeps");
+  cmd->add_option("--truth-every", o->truth_every, "--physics: re-simulate the truth on every N-th sequence only (the "
+                  "fast quality runs on all)")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--oracle", o->oracle, "also the nearest-frame oracle: each frame given the residual of the training "
                 "frame nearest by joint positions, on the nearest training body (rows oracle_nearest_frame)");
   cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: the 64 training sequences on "
