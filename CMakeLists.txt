@@ -140,6 +140,7 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
 add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/gcn/gcn_torch_net.cpp
+  src/core/learn/gcn/penetration_term.cpp
   src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 

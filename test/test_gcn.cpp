@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "garment_prediction/bench/mlp_baseline.h"
+#include "garment_prediction/core/body/rotation.h"
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/util/error.h"
@@ -477,6 +478,92 @@ TEST(GcnTrainer, TheCharbonnierLossIsADistanceInMetresAndTrains) {
   EXPECT_GT(reports.front().train_loss, 0.02 * skin_m) << "the loss is not a distance (squared metres?)";
   EXPECT_LT(reports.back().train_loss, 0.5 * reports.front().train_loss);
   EXPECT_LT(reports.back().validation_error_mm, 0.4 * 1000.0 * skin_m);
+}
+
+namespace {
+
+/// Each vertex's distance to the body it is worn on [m] (the body's collider at the frame's pose; +inf without a
+/// part within reach), over frames `first`.. of X (frame k of X is frame first + k of `seq`).
+std::vector<double> bodyDistances(const gp::GcnDataset& data, const gp::GcnSequence& seq,
+                                  const std::vector<MatrixX3fR>& X, int first) {
+  gp::SmplBody body(data.body_model);
+  body.setShape(seq.spec.betas);
+  const auto collider = gp::makeBodyCollider(body);
+  std::vector<double> d;
+  for (size_t k = 0; k < X.size(); ++k) {
+    const auto skinning = body.skeleton(seq.poses[first + k]).skinning;
+    collider->setPose(skinning);
+    collider->setPose(skinning);
+    const gp::MatrixX3dR x = X[k].cast<double>();
+    collider->selectCandidates(x, 0.05);
+    for (int i = 0; i < x.rows(); ++i) {
+      gp::BodyContact c;
+      d.push_back(collider->query(i, x.row(i).transpose(), c) ? c.distance_m : INFINITY);
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(GcnTrainer, ThePenetrationTermKeepsWhatItPredictsOutOfTheBody) {
+  // A truth 1 cm inside the chest under a sheet, the body walking turned a quarter about the vertical (so the
+  // vertices' frames are not the world's): fitted alone, the model puts most of the sheet inside; with the
+  // penetration term, little of it. A term of the wrong sign pushes it in; its normal left in the world frame pushes
+  // it sideways.
+  const gp::SmplBody rest(gp_test::mannequin());
+  double front_z = -INFINITY;  // the sheet 2 cm in front of the chest
+  for (int i = 0; i < rest.restVertices().rows(); ++i) {
+    const Eigen::Vector3d v = rest.restVertices().row(i).transpose();
+    if (std::abs(v.x()) < 0.1 && v.y() > 0.1 && v.y() < 0.3) front_z = std::max(front_z, v.z());
+  }
+  const gp::TriangleMesh mesh = gp::makeGrid(8, 8, 0.2, 0.2, Eigen::Vector3d(-0.1, 0.1, front_z + 0.02),
+                                             Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+  gp::GcnDataset data = syntheticDataset(mesh);
+  int near = 0, all = 0;
+  for (gp::GcnSequence& seq : data.sequences) {
+    gp::SmplBody body(data.body_model);
+    gp::GarmentSkinner skinner(body, mesh);
+    const auto collider = gp::makeBodyCollider(body);
+    for (int t = 0; t < seq.frames(); ++t) {
+      const Eigen::Matrix3d turn = gp::axisAngleToMatrix(Eigen::Vector3d(0.0, 0.5 * M_PI, 0.0));
+      seq.poses[t].pose_rad.head<3>() = gp::matrixToAxisAngle(turn * gp::axisAngleToMatrix(seq.poses[t].jointAxisAngle(0)));
+      gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
+      const auto skinning = body.skeleton(seq.poses[t]).skinning;
+      collider->setPose(skinning);
+      collider->setPose(skinning);
+      const gp::MatrixX3dR S = seq.body[t].skinned_m.cast<double>();
+      seq.physics[t] = seq.body[t].skinned_m;
+      collider->selectCandidates(S, 0.05);
+      for (int i = 0; i < S.rows(); ++i) {
+        gp::BodyContact c;
+        ++all;
+        if (!collider->query(i, S.row(i).transpose(), c) || c.pinched) continue;
+        ++near;
+        seq.physics[t].row(i) = (S.row(i) - (c.distance_m + 0.01) * c.normal.transpose()).cast<float>();
+      }
+      gp::residualFromPositions(seq.body[t], seq.physics[t], seq.residual[t]);
+    }
+  }
+  ASSERT_GT(near, 0.7 * all) << "the sheet is out of the body's reach: the test shows nothing";
+  gp::GcnTrainConfig c = tinyStatefulConfig();
+  c.model.delta_output = false;
+  c.model.state_input = false;
+  c.loss = gp::GcnLoss::kCharbonnier;
+  auto insideShare = [&](const gp::GcnModel& m) {
+    const gp::GcnSequence& v = data.sequences[1];
+    std::vector<MatrixX3fR> X;
+    gp::rolloutGcn(m, data, v, 0, X);
+    X.erase(X.begin(), X.begin() + 1);
+    const std::vector<double> d = bodyDistances(data, v, X, 1);
+    return std::count_if(d.begin(), d.end(), [](double x) { return x < 0.0; }) / static_cast<double>(d.size());
+  };
+  const double fitted = insideShare(gp::trainGcn(data, c));
+  c.penetration_weight = 3.0;
+  c.penetration_clearance_m = 0.002;
+  const double kept_out = insideShare(gp::trainGcn(data, c));
+  EXPECT_GT(fitted, 0.5) << "the model did not learn the truth inside the body";
+  EXPECT_LT(kept_out, 0.3 * fitted);
 }
 
 TEST(GcnTrainer, ATinyModelLowersItsLossAndItsRolloutError) {

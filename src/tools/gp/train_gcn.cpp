@@ -20,12 +20,14 @@ namespace {
 struct TrainGcnOptions {
   std::string dataset, out, loss_csv, body = dataDir() + "/models/mannequin.h5";
   bool single_precision = false;
+  double penetration_clearance_mm = 1000.0 * GcnTrainConfig().penetration_clearance_m;
   GcnTrainConfig config;
 };
 
 void runTrainGcn(TrainGcnOptions o) {
   if (o.config.checkpoint_dir.empty()) o.config.checkpoint_dir = stem(o.out) + ".ckpt";
   if (o.loss_csv.empty()) o.loss_csv = stem(o.out) + "_loss.csv";
+  o.config.penetration_clearance_m = o.penetration_clearance_mm / 1000.0;
   const auto t0 = std::chrono::steady_clock::now();
   GcnDatasetOptions dopt;
   dopt.multiprecision = !o.single_precision;
@@ -125,6 +127,11 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_flag("--share-loss,!--no-share-loss", c.original_share_loss,
                 "weigh each vertex's loss by its share of the original garment (--share-loss) or not")
       ->capture_default_str();
+  cmd->add_option("--penetration-weight", c.penetration_weight,
+                  "weight of the penetration term: per vertex nearer the body than the clearance, the depth it lacks "
+                  "[m] (0: none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--penetration-clearance", o->penetration_clearance_mm, "the penetration term's clearance [mm]")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", c.threads, "LibTorch threads")->capture_default_str();
   cmd->add_option("--checkpoint-dir", c.checkpoint_dir, "checkpoints (default: <out>.ckpt)");
   cmd->add_flag("--resume", c.resume, "continue from the checkpoint");

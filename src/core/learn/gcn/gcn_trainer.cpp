@@ -12,6 +12,7 @@
 
 #include "../checkpoint.h"
 #include "gcn_torch_net.h"
+#include "penetration_term.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
@@ -90,7 +91,7 @@ double validationErrorMm(const GcnModel& model, const GcnDataset& data, int thre
 }
 
 /// What a training step reads besides the network: the data, the model's normalisation and tables, the pool of
-/// training frames, the per-vertex loss weights and the state noise.
+/// training frames, the per-vertex loss weights, the state noise and the penetration term (null: none).
 struct TrainStep {
   const GcnDataset& data;
   const GcnModel& model;
@@ -100,6 +101,7 @@ struct TrainStep {
   std::mt19937& rng;
   std::normal_distribution<float>& noise;
   StepInputs& in;
+  PenetrationTerm* penetration;
 };
 
 /// Per-row loss of normalized predictions against targets (rows x 3), weighed by `weight` (rows) and averaged.
@@ -115,7 +117,8 @@ torch::Tensor vertexLoss(const torch::Tensor& pred, const torch::Tensor& target,
 
 /// Stage 1's loss: F frames, a random set of vertex subgraphs in each.
 torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
-  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in] = step;
+  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in, penetration] =
+      step;
   const int n = static_cast<int>(data.garment.V.rows()), p = model.table.width;
   const int F = config.frames_per_batch, B = std::min(config.vertices_per_frame, n);
   std::vector<Sample> samples(F);
@@ -165,13 +168,20 @@ torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
                                          pose.defined() ? pose.index_select(0, frame_of_row) : pose, self_vertex_t);
   const torch::Tensor target =
       torch::from_blob(in.target.data(), {static_cast<int64_t>(F) * n, 3}).index_select(0, self_t);
-  return vertexLoss(pred, target, share.index_select(0, self_vertex_t), model, config);
+  const torch::Tensor row_share = share.index_select(0, self_vertex_t);
+  const torch::Tensor loss = vertexLoss(pred, target, row_share, model, config);
+  if (!penetration) return loss;
+  std::vector<std::pair<int, int>> predicted(F);
+  for (int f = 0; f < F; ++f) predicted[f] = {samples[f].seq, samples[f].frame + 1};
+  return loss + config.penetration_weight * (*penetration)(pred, predicted, self_vertex, B, rc, row_share);
 }
 
 /// Stage 2's loss: one sequence window of K steps unrolled on whole frames, each step fed the model's detached
 /// output (global_it: the iteration's number in the stage, which sets K).
 torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
-  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in] = step;
+  const auto& [data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in, penetration] =
+      step;
+  (void)penetration;  // stage 2 fits rollouts to the physics alone
   const int n = static_cast<int>(data.garment.V.rows());
   const int K = std::min(config.rollout_max_steps, 1 + global_it / std::max(1, config.rollout_ramp));
   Sample start;
@@ -359,12 +369,17 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
                          static_cast<long>(std::max(0, start_epoch - config.epochs)) * config.rollout_iterations_per_epoch;
   const auto t0 = std::chrono::steady_clock::now();
   StepInputs in;
+  std::unique_ptr<PenetrationTerm> penetration;
+  if (config.penetration_weight > 0.0) {
+    penetration = std::make_unique<PenetrationTerm>(data, model, config.penetration_clearance_m);
+  }
   for (int epoch = start_epoch; epoch < total_epochs; ++epoch) {
     const bool rollout = epoch >= config.epochs;
     // Seeded per epoch, so a resumed run draws what the uninterrupted one would have.
     std::mt19937 rng(config.seed * 7919u + static_cast<unsigned>(epoch));
     std::normal_distribution<float> noise(0.0f, static_cast<float>(config.state_noise_m));
-    const TrainStep step{data, model, config, pool, full_node, full_weight, all_vertices, share, rng, noise, in};
+    const TrainStep step{data,  model, config, pool, full_node, full_weight, all_vertices, share,
+                         rng,   noise, in,     penetration.get()};
     const double lr = rollout ? learningRate(config.rollout_learning_rate, epoch - config.epochs, config.rollout_epochs)
                               : learningRate(config.learning_rate, epoch, config.epochs);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);

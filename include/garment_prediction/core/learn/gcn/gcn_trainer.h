@@ -11,7 +11,8 @@
 // hundred iterations, which smooths the epoch-to-epoch noise of one minibatch's last steps.
 // The loss is eq. 14, the mean squared error of the predicted change of r (normalized per axis), or per vertex the
 // Charbonnier distance in metres (GcnLoss), each vertex weighed by its share of the original garment
-// (original_share_loss). Validation runs the fused pass (gcn_model.h) over whole validation sequences from the
+// (original_share_loss), plus, with penetration_weight, how far each vertex lacks a clearance from the body.
+// Validation runs the fused pass (gcn_model.h) over whole validation sequences from the
 // run-time start at frame 0 (rolloutGcn, as gp eval does) and reports the mean vertex error against physics [mm] from
 // the first motion frame, every epoch.
 
@@ -60,6 +61,10 @@ struct GcnTrainConfig {
   /// 0.995 (about the last 200 iterations), long sleeves: 2-6 mm lower validation error than the last iterate over
   /// epochs 1-4, the same after the sixth (52.0 against 52.1 mm, README): a steadier model at every epoch.
   double weight_average = 0.995;
+  /// Stage 1's penetration term (SNUG, HOOD; penetration_term.h): per vertex nearer the body it is worn on than
+  /// penetration_clearance_m, the depth it lacks [m], times this weight, added to the loss. 0: none.
+  double penetration_weight = 0.0;
+  double penetration_clearance_m = 0.002;
   int threads = 2;                    ///< LibTorch intra-op threads
   std::string checkpoint_dir;         ///< checkpoint after every epoch here (empty: none)
   bool resume = false;                ///< continue from checkpoint_dir
