@@ -7,6 +7,7 @@
 #include "garment_prediction/bench/garment_errors.h"
 #include "garment_prediction/bench/nearest_frame_oracle.h"
 #include "garment_prediction/core/body/rotation.h"
+#include "garment_prediction/core/mesh/self_intersection.h"
 #include "garment_prediction/core/util/error.h"
 #include "gcn_fixtures.h"
 #include "test_util.h"
@@ -47,6 +48,33 @@ TEST(GarmentErrors, ScoresFromTheFirstMotionFrameWithTheFramesAligned) {
   std::vector<gp::Region> labels(n, gp::Region::kLow);
   labels[7] = labels[8] = gp::Region::kHigh;
   EXPECT_NEAR(gp::garmentErrors(pred, truth, first, skip, labels).high_mm, 3.0 + 20.0 / (2 * (T - skip)), 1e-3);
+}
+
+TEST(GarmentErrors, SelfIntersectionsAreCountedOnEveryTwentiethScoredFrame) {
+  // Two sheets, the second dropped through the first on the scored frames 20 and 60 after skip (of 0, 20, 40, 60,
+  // 80: mean 2/5 of the crossing's pairs, most all of them), and in the pre-roll (never counted). Fails if the
+  // pre-roll counts or frames are sampled from 0 rather than from skip.
+  gp::TriangleMesh two = gp::makeGrid(4, 4, 0.1, 0.1, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d::UnitX(),
+                                      Eigen::Vector3d::UnitZ());
+  const gp::TriangleMesh upper = gp::makeGrid(4, 4, 0.1, 0.1, Eigen::Vector3d(0.013, 0.01, 0.017),
+                                              Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+  const Eigen::Index nv = two.V.rows(), nf = two.F.rows();
+  two.V.conservativeResize(2 * nv, 3);
+  two.V.bottomRows(nv) = upper.V;
+  two.F.conservativeResize(2 * nf, 3);
+  two.F.bottomRows(nf) = upper.F.array() + static_cast<int>(nv);
+  gp::MatrixX3dR crossed = two.V;
+  for (Eigen::Index i = nv; i < 2 * nv; ++i) crossed(i, 1) = -0.01 + 0.006 * static_cast<double>(i % 4);
+  const long pairs = gp::countSelfIntersections(crossed, two.F);
+  ASSERT_GT(pairs, 0);
+  ASSERT_EQ(gp::countSelfIntersections(two.V, two.F), 0);
+  const size_t skip = 7;
+  std::vector<MatrixX3fR> X(skip + 100, two.V.cast<float>());
+  for (size_t t : {size_t(0), skip + 20, skip + 60}) X[t] = crossed.cast<float>();
+  gp::GarmentErrors e;
+  gp::addSelfIntersections(X, skip, two, e);
+  EXPECT_DOUBLE_EQ(e.self_pairs_mean, 2.0 * pairs / 5.0);
+  EXPECT_DOUBLE_EQ(e.self_pairs_max, static_cast<double>(pairs));
 }
 
 TEST(GarmentErrors, StrainErrorIsTheMeanDifferenceOfEdgeStrainAgainstTheRestLengths) {

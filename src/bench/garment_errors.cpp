@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "garment_prediction/core/body/mannequin.h"
+#include "garment_prediction/core/mesh/self_intersection.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
 
 namespace gp {
@@ -28,6 +29,19 @@ void addPenetration(const std::vector<MatrixX3fR>& X, const std::vector<SmplPose
   }
   e.inside_pct = count ? 100.0 * inside / count : 0.0;
   e.inside_depth_mm = inside ? 1000.0 * depth / inside : 0.0;
+}
+
+void addSelfIntersections(const std::vector<MatrixX3fR>& X, size_t skip, const TriangleMesh& mesh, GarmentErrors& e) {
+  double sum = 0, most = 0;
+  int count = 0;
+  for (size_t t = skip; t < X.size(); t += 20) {
+    const double pairs = static_cast<double>(countSelfIntersections(X[t].cast<double>(), mesh.F));
+    sum += pairs;
+    most = std::max(most, pairs);
+    ++count;
+  }
+  e.self_pairs_mean = count ? sum / count : -1;
+  e.self_pairs_max = count ? most : -1;
 }
 
 double strainErrorPct(const std::vector<MatrixX3fR>& X, const std::vector<MatrixX3fR>& truth, size_t first,

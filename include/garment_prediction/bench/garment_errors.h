@@ -23,6 +23,9 @@ struct GarmentErrors {
   /// drift over a long rollout with the poses' own spread averaged out (20 frames of one pose can be 40 or 60 mm).
   double first_tenth_mm = 0, last_tenth_mm = 0;
   double high_mm = 0;  ///< mean error over the vertices `labels` marks high (0 without labels)
+  /// Self-intersecting face pairs per frame (countSelfIntersections), the mean and the largest over every 20th
+  /// scored frame (-1: not counted).
+  double self_pairs_mean = -1, self_pairs_max = -1;
 };
 
 /// The distance figures [mm]; `labels` (empty, or one per vertex) gives high_mm. The window figures (at_100_mm,
@@ -34,6 +37,10 @@ GarmentErrors garmentErrors(const std::vector<MatrixX3fR>& pred, const std::vect
 /// posed by poses[first + t], its analytic distance.
 void addPenetration(const std::vector<MatrixX3fR>& pred, const std::vector<SmplPose>& poses, size_t first, size_t skip,
                     const SmplBody& body, GarmentErrors& errors);
+
+/// Sets self_pairs_mean and self_pairs_max over every 20th scored frame of pred on `mesh`'s faces.
+void addSelfIntersections(const std::vector<MatrixX3fR>& pred, size_t skip, const TriangleMesh& mesh,
+                          GarmentErrors& errors);
 
 /// Mean absolute difference of each edge's strain (against `mesh`'s rest lengths) between pred and truth over every
 /// 5th scored frame [% of rest length].

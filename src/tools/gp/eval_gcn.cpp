@@ -183,6 +183,7 @@ GarmentErrors scored(const std::vector<MatrixX3fR>& pred, const GcnSequence& tru
   GarmentErrors e = garmentErrors(pred, truth.physics, 1, skip, data.original_labels);
   addPenetration(pred, truth.poses, 1, skip, body, e);
   e.strain_error_pct = strainErrorPct(pred, truth.physics, 1, skip, data.original.garment);
+  addSelfIntersections(pred, skip, data.original.garment, e);
   return e;
 }
 
@@ -280,18 +281,19 @@ void writeRows(const EvalOptions& o, const std::string& garment, const std::vect
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,p99_error_mm,worst_frame_mean_mm,ms_min,ms_max,"
          "inside_pct,inside_depth_mm,strain_error_pct,error_at_100_mm,error_at_end_mm,frames,ms_one_core_busy,"
-         "high_region_error_mm,error_first_tenth_mm,error_last_tenth_mm\n";
+         "high_region_error_mm,error_first_tenth_mm,error_last_tenth_mm,self_pairs_mean,self_pairs_max\n";
   std::printf("%-22s %-22s %8s %9s %9s %9s %9s %11s %8s %9s %8s %9s %9s\n", "method", "sequence", "vertices",
               "ms/frame", "mean_mm", "p99_mm", "max_mm", "worst_frame", "inside%", "depth_mm", "strain%", "at100_mm",
               "at_end_mm");
   for (const Row& r : rows) {
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f,%.3f,%.3f\n",
+                  "%s,%s/%s,%d,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%.2f,%.3f,%.3f,%.3f,%d,%.4f,%.3f,%.3f,%.3f,%.1f,%.0f\n",
                   r.method.c_str(), garment.c_str(), r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm,
                   r.err.max_mm, r.err.p99_mm, r.err.worst_frame_mm, r.ms_min, r.ms_max, r.err.inside_pct,
                   r.err.inside_depth_mm, r.err.strain_error_pct, r.err.at_100_mm, r.err.at_end_mm, r.frames,
-                  r.ms_busy, r.err.high_mm, r.err.first_tenth_mm, r.err.last_tenth_mm);
+                  r.ms_busy, r.err.high_mm, r.err.first_tenth_mm, r.err.last_tenth_mm, r.err.self_pairs_mean,
+                  r.err.self_pairs_max);
     csv << line;
     std::printf("%-22s %-22s %8d %9.3f %9.2f %9.2f %9.2f %11.2f %8.2f %9.1f %8.2f %9.2f %9.2f\n", r.method.c_str(),
                 r.sequence.c_str(), r.vertices, r.ms_median, r.err.mean_mm, r.err.p99_mm, r.err.max_mm,
