@@ -21,8 +21,6 @@
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
 #include "garment_prediction/core/learn/gcn/gcn_trainer.h"
-#include "garment_prediction/core/learn/gcn/packed_dense.h"
-#include "garment_prediction/core/util/adaptive_threads.h"
 #include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 #include "garment_prediction/core/mesh/mesh_io.h"
 #include "garment_prediction/core/motion/procedural_motion.h"
@@ -269,37 +267,6 @@ TEST(GcnModel, FusedPassMatchesLibTorch) {
   gp::GcnWorkspace ws5(with_history);
   gp::gcnForward(with_history, Xg.data(), Xj.data(), Xs.data(), Xh.data(), ws5, fused.data(), 2);
   EXPECT_LT((fused - torch_h).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, torch_h.cwiseAbs().maxCoeff() / 0.01f));
-}
-
-TEST(PackedDense, MatchesTheLayerOnRunsOfColumnsWithRowBiasAndPadding) {
-  // 13 outputs (padded to 16, a tile of two vectors), inputs from two runs, one of them picked columns; every row
-  // count from 0 to 9 (the register tiles' remainders); a narrow output buffer and a padded one.
-  const MatrixXfR W = MatrixXfR::Random(13, 7);
-  const Eigen::VectorXf b = Eigen::VectorXf::Random(13), scale = Eigen::VectorXf::Random(13);
-  const MatrixXfR A = MatrixXfR::Random(9, 5), B = MatrixXfR::Random(9, 3);
-  const std::vector<int> picked = {4, 0, 2};  // A's columns 4, 0, 2 then B's 0..2 meet W's 0..5 in this order
-  const gp::PackedDense l = gp::packDense(W, b, {3, 0, 5, 1, 2, 6}, scale);
-  ASSERT_EQ(l.padded, 16);
-  EXPECT_THROW(gp::packDense(W, b, {0, 7}), gp::InputError);  // W has 7 columns: 7 is none of them
-  const MatrixXfR row_bias = MatrixXfR::Random(9, 16);
-  const gp::DenseInput in[2] = {{A.data(), 5, 3, picked.data()}, {B.data(), 3, 3}};
-  for (int rows = 0; rows <= 9; ++rows) {
-    MatrixXfR Y_narrow = MatrixXfR::Constant(9, 13, 7.0f), Y_padded = MatrixXfR::Constant(9, 16, 7.0f);
-    gp::denseForward(l, in, 2, 0, rows, nullptr, row_bias.data(), Y_narrow.data(), 13, true, 0.1f);
-    gp::denseForward(l, in, 2, 0, rows, nullptr, nullptr, Y_padded.data(), 16, false, 0.1f);
-    for (int r = 0; r < 9; ++r) {
-      Eigen::VectorXf x(7);  // by W's column: what the runs put there; column 4 is never read
-      x << A(r, 0), B(r, 0), B(r, 1), A(r, 4), 0.0f, A(r, 2), B(r, 2);
-      const Eigen::VectorXf y = (W * x + b).cwiseProduct(scale);
-      const Eigen::VectorXf biased = y + row_bias.row(r).head(13).transpose();
-      const Eigen::VectorXf activated = biased.cwiseMax(0.1f * biased);
-      for (int o = 0; o < 13; ++o) {
-        EXPECT_NEAR(Y_narrow(r, o), r < rows ? activated[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
-        EXPECT_NEAR(Y_padded(r, o), r < rows ? y[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
-      }
-      for (int o = 13; o < 16; ++o) EXPECT_EQ(Y_padded(r, o), r < rows ? 0.0f : 7.0f);
-    }
-  }
 }
 
 TEST(SubgraphAggregation, BackwardIsTheTransposeOfForward) {
@@ -808,34 +775,6 @@ TEST(GcnModelFile, FilesFromBeforeTheShapeAndTheEmbeddingLoadWithBothOff) {
   EXPECT_FALSE(back.config.shape_input);
   EXPECT_EQ(back.config.vertex_embedding, 0);
   expectSameOutput(m, back);
-}
-
-TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
-  // Times as a loaded machine gives them (two threads 10 ms, one 6 ms), then as an idle one (3 against 6), then
-  // within the margin (one thread 4 % faster): the count follows, and comes back when the load goes.
-  gp::AdaptiveThreads a(2);
-  auto run = [&](double two_ms, double one_ms, int steps) {
-    int on_one = 0;
-    for (int s = 0; s < steps; ++s) {
-      on_one += a.threads() == 1 ? 1 : 0;
-      a.record(a.threads() == 1 ? one_ms : two_ms);
-    }
-    return on_one;
-  };
-  EXPECT_EQ(a.threads(), 2);
-  // 85 steps a phase (not a multiple of the probe interval, so a phase does not end on a probe).
-  EXPECT_GE(run(10.0, 6.0, 85), 85 - 2 - 2);  // steps 1-2 on two, then one but for a probe every 30 steps
-  EXPECT_EQ(a.threads(), 1);
-  EXPECT_LE(run(3.0, 6.0, 85), gp::AdaptiveThreads::kProbeSteps / 2 + 2);  // back on two at the next probe
-  EXPECT_EQ(a.threads(), 2);
-  EXPECT_LE(run(5.0, 4.8, 85), 3);  // a 4 % gain is noise: two threads stay but for the probes
-  gp::AdaptiveThreads single(1), fixed(2, false);
-  for (int s = 0; s < 40; ++s) {
-    single.record(s % 2 ? 1.0 : 100.0);
-    fixed.record(s % 2 ? 1.0 : 100.0);
-    EXPECT_EQ(single.threads(), 1);
-    EXPECT_EQ(fixed.threads(), 2);
-  }
 }
 
 }  // namespace

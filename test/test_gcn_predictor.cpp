@@ -1,5 +1,5 @@
 // The GCN at run time (gcn_predictor.h): the shipped and random models on shaped bodies, recent motion, threads,
-// the fallback to skinning and the projection out of the body.
+// the fallback to skinning, the projection out of the body, and the packed layers of its fused pass.
 
 #include <cmath>
 #include <vector>
@@ -10,6 +10,7 @@
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 #include "garment_prediction/core/learn/gcn/gcn_predictor.h"
+#include "garment_prediction/core/learn/gcn/packed_dense.h"
 #include "garment_prediction/core/physics/body_collider.h"
 #include "garment_prediction/core/util/error.h"
 #include "gcn_fixtures.h"
@@ -193,3 +194,34 @@ TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {
 }
 
 }  // namespace
+
+TEST(PackedDense, MatchesTheLayerOnRunsOfColumnsWithRowBiasAndPadding) {
+  // 13 outputs (padded to 16, a tile of two vectors), inputs from two runs, one of them picked columns; every row
+  // count from 0 to 9 (the register tiles' remainders); a narrow output buffer and a padded one.
+  const MatrixXfR W = MatrixXfR::Random(13, 7);
+  const Eigen::VectorXf b = Eigen::VectorXf::Random(13), scale = Eigen::VectorXf::Random(13);
+  const MatrixXfR A = MatrixXfR::Random(9, 5), B = MatrixXfR::Random(9, 3);
+  const std::vector<int> picked = {4, 0, 2};  // A's columns 4, 0, 2 then B's 0..2 meet W's 0..5 in this order
+  const gp::PackedDense l = gp::packDense(W, b, {3, 0, 5, 1, 2, 6}, scale);
+  ASSERT_EQ(l.padded, 16);
+  EXPECT_THROW(gp::packDense(W, b, {0, 7}), gp::InputError);  // W has 7 columns: 7 is none of them
+  const MatrixXfR row_bias = MatrixXfR::Random(9, 16);
+  const gp::DenseInput in[2] = {{A.data(), 5, 3, picked.data()}, {B.data(), 3, 3}};
+  for (int rows = 0; rows <= 9; ++rows) {
+    MatrixXfR Y_narrow = MatrixXfR::Constant(9, 13, 7.0f), Y_padded = MatrixXfR::Constant(9, 16, 7.0f);
+    gp::denseForward(l, in, 2, 0, rows, nullptr, row_bias.data(), Y_narrow.data(), 13, true, 0.1f);
+    gp::denseForward(l, in, 2, 0, rows, nullptr, nullptr, Y_padded.data(), 16, false, 0.1f);
+    for (int r = 0; r < 9; ++r) {
+      Eigen::VectorXf x(7);  // by W's column: what the runs put there; column 4 is never read
+      x << A(r, 0), B(r, 0), B(r, 1), A(r, 4), 0.0f, A(r, 2), B(r, 2);
+      const Eigen::VectorXf y = (W * x + b).cwiseProduct(scale);
+      const Eigen::VectorXf biased = y + row_bias.row(r).head(13).transpose();
+      const Eigen::VectorXf activated = biased.cwiseMax(0.1f * biased);
+      for (int o = 0; o < 13; ++o) {
+        EXPECT_NEAR(Y_narrow(r, o), r < rows ? activated[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
+        EXPECT_NEAR(Y_padded(r, o), r < rows ? y[o] : 7.0f, 1e-5f) << rows << " rows, row " << r;
+      }
+      for (int o = 13; o < 16; ++o) EXPECT_EQ(Y_padded(r, o), r < rows ? 0.0f : 7.0f);
+    }
+  }
+}

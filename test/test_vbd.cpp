@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/util/adaptive_threads.h"
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/primitive_collider.h"
 #include "garment_prediction/core/util/error.h"
@@ -533,3 +534,31 @@ TEST(TimedSplit, ANewThreadCountStartsEvenAndASlowThreadKeepsAShare) {
 }
 
 }  // namespace
+
+TEST(AdaptiveThreads, FollowsTheStepTimesWithAMarginAndProbesTheOtherCount) {
+  // Times as a loaded machine gives them (two threads 10 ms, one 6 ms), then as an idle one (3 against 6), then
+  // within the margin (one thread 4 % faster): the count follows, and comes back when the load goes.
+  gp::AdaptiveThreads a(2);
+  auto run = [&](double two_ms, double one_ms, int steps) {
+    int on_one = 0;
+    for (int s = 0; s < steps; ++s) {
+      on_one += a.threads() == 1 ? 1 : 0;
+      a.record(a.threads() == 1 ? one_ms : two_ms);
+    }
+    return on_one;
+  };
+  EXPECT_EQ(a.threads(), 2);
+  // 85 steps a phase (not a multiple of the probe interval, so a phase does not end on a probe).
+  EXPECT_GE(run(10.0, 6.0, 85), 85 - 2 - 2);  // steps 1-2 on two, then one but for a probe every 30 steps
+  EXPECT_EQ(a.threads(), 1);
+  EXPECT_LE(run(3.0, 6.0, 85), gp::AdaptiveThreads::kProbeSteps / 2 + 2);  // back on two at the next probe
+  EXPECT_EQ(a.threads(), 2);
+  EXPECT_LE(run(5.0, 4.8, 85), 3);  // a 4 % gain is noise: two threads stay but for the probes
+  gp::AdaptiveThreads single(1), fixed(2, false);
+  for (int s = 0; s < 40; ++s) {
+    single.record(s % 2 ? 1.0 : 100.0);
+    fixed.record(s % 2 ? 1.0 : 100.0);
+    EXPECT_EQ(single.threads(), 1);
+    EXPECT_EQ(fixed.threads(), 2);
+  }
+}
