@@ -365,13 +365,19 @@ TEST(ClothScene, SolverKeysOfBeforeThePerMethodSettingsAreReadIntoEveryMethodTha
   EXPECT_THROW(gp::loadScene(path, GP_SOURCE_DIR), gp::FileError);
 }
 
+/// The coarse shirt on seeded random motion after a 0.1 s ramp (3 frames): the scene the motion-window tests shift.
+gp::SceneConfig randomMotionShirtScene() {
+  gp::SceneConfig c = coarseShirtScene();
+  c.motion = "procedural:random";
+  c.procedural.seed = 3;
+  c.ramp_s = 0.1;
+  return c;
+}
+
 TEST(ClothScene, MotionStartPlaysTheMotionFromThatTime) {
   // A later window of one capture: after the ramp, the scene started 0.5 s into the motion poses the body as the
   // scene started at 0 does 0.5 s (15 frames) later; a start past the motion's end is refused by name.
-  gp::SceneConfig from0 = coarseShirtScene();
-  from0.motion = "procedural:random";
-  from0.procedural.seed = 3;
-  from0.ramp_s = 0.1;
+  const gp::SceneConfig from0 = randomMotionShirtScene();
   gp::SceneConfig later = from0;
   later.motion_start_s = 0.5;
   gp::ClothScene a(from0), b(later);
@@ -398,10 +404,7 @@ TEST(ClothScene, AMirroredFasterMotionPlaysTheMirrorImageOfTheSourceAtItsSpeed) 
   // The dataset's variations of a capture: from 0.5 s, twice as fast and mirrored, motion frame k of the scene is
   // the mirror image of the plain scene's motion frame 15 + 2k. A speed applied before the start (or the start
   // scaled by it) would shift the window; a mirror of the wrong axes would not be mirroredPose.
-  gp::SceneConfig plain = coarseShirtScene();
-  plain.motion = "procedural:random";
-  plain.procedural.seed = 3;
-  plain.ramp_s = 0.1;
+  const gp::SceneConfig plain = randomMotionShirtScene();
   gp::SceneConfig varied = plain;
   varied.motion_start_s = 0.5;
   varied.motion_speed = 2.0;
