@@ -525,6 +525,62 @@ TEST(BodyProjection, PushesVerticesInsideTheBodyOutToTheClearanceAndLeavesTheRes
   EXPECT_THROW(gp::BodyProjection(body, bad), gp::InputError);
 }
 
+TEST(PrimitiveBodyCollider, SelectNearLeavesOutOnlyPointsAtLeastTheDistanceFromTheBody) {
+  // Points scattered from 2 cm inside to 6 cm outside the mannequin's mesh, the arms lowered onto the torso (parts
+  // apart at rest, pinches), the root turned. Every point selectNear keeps has the contacts selectCandidates gives;
+  // every point it leaves out is not pinched and at least the distance away. Fails on a bound from the nearest part
+  // alone (the torso's stacked cones blend nearer than any of them: such points left out), on one that forgets the
+  // pinches, and on one that leaves nothing out (the projection then costs what it did).
+  auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
+  gp::SmplBody body(model);
+  gp::SmplPose pose;
+  pose.pose_rad.head<3>() = Eigen::Vector3d(0.0, 0.5, 0.0);
+  pose.pose_rad.segment<3>(3 * 16) = Eigen::Vector3d(0.0, 0.0, -1.3);  // left shoulder: the arm down
+  pose.pose_rad.segment<3>(3 * 17) = Eigen::Vector3d(0.0, 0.0, 1.3);
+  const gp::Skeleton skeleton = body.skeleton(pose);
+  gp::MatrixX3dR V;
+  body.posedVertices(pose, skeleton, V);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> offset(-0.02, 0.06);
+  std::normal_distribution<double> direction;
+  gp::MatrixX3dR X(V.rows(), 3);
+  for (int i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector3d u(direction(rng), direction(rng), direction(rng));
+    X.row(i) = V.row(i) + offset(rng) * u.normalized().transpose();
+  }
+  gp::PrimitiveBodyCollider all(gp::shapedPrimitives(model->primitives, body.betas()), gp::MannequinConfig().blend_m);
+  gp::PrimitiveBodyCollider near(gp::shapedPrimitives(model->primitives, body.betas()), gp::MannequinConfig().blend_m);
+  for (gp::PrimitiveBodyCollider* c : {&all, &near}) {
+    c->setPose(skeleton.skinning);
+    c->setPose(skeleton.skinning);
+  }
+  all.selectCandidates(X, 0.05);
+  for (const double within : {0.0, 0.004, 0.01}) {
+    std::vector<char> kept;
+    near.selectNear(X, 0.05, within, kept, 2);
+    ASSERT_EQ(kept.size(), static_cast<size_t>(X.rows()));
+    int left_out = 0, pinched = 0, nearer = 0, differ = 0;
+    for (int i = 0; i < X.rows(); ++i) {
+      const Eigen::Vector3d x = X.row(i).transpose();
+      gp::BodyContact a, b;
+      const bool has = all.query(i, x, a);
+      pinched += has && a.pinched;
+      if (!kept[i]) {
+        ++left_out;
+        nearer += near.query(i, x, b) || (has && (a.pinched || a.distance_m < within));
+        continue;
+      }
+      differ += near.query(i, x, b) != has ||
+                (has && (a.distance_m != b.distance_m || a.pinched != b.pinched || a.normal != b.normal));
+    }
+    EXPECT_EQ(nearer, 0) << "points left out nearer than " << within << " or pinched";
+    EXPECT_EQ(differ, 0) << "points kept whose contact differs";
+    EXPECT_GT(pinched, 20);
+    EXPECT_GT(left_out, X.rows() / 5) << "within " << within << ": " << pinched << " pinched";
+    EXPECT_LT(left_out, X.rows()) << "within " << within;
+  }
+}
+
 TEST(PrimitiveBodyCollider, TheShapedMeshLiesOnItsShapedPrimitives) {
   // The body rviz shows (the mannequin's mesh) and the body the cloth meets (its round cones), shaped alike: on the
   // template, the training plan's two shapes and every used beta at -1.5 and +1.5, few mesh vertices more than 4 mm

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/body/arm_clearance.h"
 #include "garment_prediction/core/garment/garment_skinner.h"
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
@@ -92,6 +93,41 @@ TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
     EXPECT_LT((run[t] - trained[t]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
   }
   EXPECT_GT((run.back() - seq.body.back().skinned_m).cwiseAbs().maxCoeff(), 1e-4f) << "the model adds nothing";
+}
+
+TEST(GcnPredictor, OpensEveryPoseAsItsTruthOpenedThePosesItWasTrainedOn) {
+  // A model whose truth kept the arms 12 mm off the torso (GcnModel::limbs), fed walking poses whose arms hang into
+  // the torso: its garment is the one a predictor told the poses are the truth's gives for the opened poses (what
+  // gp eval feeds), and the body it was predicted for is that pose. Fails on a predictor that predicts for the
+  // pose as it comes (garment_node then showed a garment for another body than the one gp eval scored), and on
+  // one that opens the pose for the network's joints but skins the garment at the pose as it came.
+  gp::SmplBody body(gp_test::mannequin());
+  // A sheet in front of the left upper arm (bound to it: the shoulder's turn carries it).
+  const Eigen::Vector3d shoulder = body.restJoints().row(16).transpose();
+  const gp::TriangleMesh mesh = gp::makeGrid(8, 4, 0.2, 0.06, shoulder + Eigen::Vector3d(0.05, -0.03, 0.06),
+                                             Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+  gp::GcnModel m = randomModel(mesh, 16, 8);
+  m.limbs.arm_m = 0.012;
+  const auto model = std::make_shared<const gp::GcnModel>(m);
+  std::vector<gp::SmplPose> poses = walkPoses(6, 1.0), opened;
+  for (gp::SmplPose& p : poses) {
+    p.pose_rad.segment<3>(3 * 16) = Eigen::Vector3d(0, 0, -1.45);
+    p.pose_rad.segment<3>(3 * 17) = Eigen::Vector3d(0, 0, 1.45);
+    opened.push_back(gp::openLimbs(body, p, m.limbs));
+  }
+  ASSERT_GT((opened[0].pose_rad - poses[0].pose_rad).cwiseAbs().maxCoeff(), 0.05) << "the arms are clear already";
+  gp::GcnPredictorConfig truth_poses;
+  truth_poses.open_limbs = false;
+  gp::GcnPredictor live(model, body), offline(model, body, truth_poses), as_they_come(model, body, truth_poses);
+  std::vector<MatrixX3fR> a, b, c;
+  gp::predictSequence(live, poses, a);
+  gp::predictSequence(offline, opened, b);
+  gp::predictSequence(as_they_come, poses, c);
+  for (size_t t = 0; t < poses.size(); ++t) EXPECT_EQ(a[t], b[t]) << "frame " << t;
+  EXPECT_GT((a.back() - c.back()).rowwise().norm().maxCoeff(), 0.01f) << "the opening moves the sleeve by little";
+  EXPECT_EQ(live.lastPose().pose_rad, opened.back().pose_rad);
+  EXPECT_EQ(live.opened(poses[2]).pose_rad, opened[2].pose_rad);
+  EXPECT_EQ(offline.opened(poses[2]).pose_rad, poses[2].pose_rad);
 }
 
 TEST(GcnPredictor, FeedsTheRecentMotionAsTrainingDoes) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "garment_prediction/core/body/arm_clearance.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
 #include "garment_prediction/core/runtime/garment_stream.h"
@@ -19,6 +20,16 @@ using gp::tools::allocationsOf;
 std::shared_ptr<const gp::GcnModel> shippedModel() {
   static const auto model =
       std::make_shared<const gp::GcnModel>(gp::loadGcnModel(gp_test::sourcePath("models/long_sleeves_gcn.h5")));
+  return model;
+}
+
+/// The shipped model with its truth's opening of the arms (whether its file has it or not).
+std::shared_ptr<const gp::GcnModel> openingModel() {
+  static const auto model = [] {
+    gp::GcnModel m = *shippedModel();
+    m.limbs.arm_m = 0.012;
+    return std::make_shared<const gp::GcnModel>(std::move(m));
+  }();
   return model;
 }
 
@@ -47,7 +58,7 @@ TEST(GarmentStream, APoseThatOnlyMovesAllocatesNothing) {
     const bool gcn = path > 0;
     gp::GarmentStreamConfig config;
     if (path == 2) config.body_clearance_m = 0.004;
-    gp::GarmentStream stream(gp_test::mannequin(), garment, gcn ? shippedModel() : nullptr, config);
+    gp::GarmentStream stream(gp_test::mannequin(), garment, gcn ? openingModel() : nullptr, config);
     gp::MatrixX3fR V;
     gp::MatrixX3dR B;
     for (int k = 0; k < 3; ++k) {  // buffers are sized on the first poses
@@ -146,28 +157,42 @@ TEST(GarmentStream, TheGcnRestartsWhenTheStreamDoes) {
 }
 
 TEST(GarmentStream, GivesWhatGpEvalsPathGivesForTheSamePosesAndBetas) {
-  // garment_node's per-pose work against predictSequence (gp eval's path) on a body made at the stream's betas:
-  // equal to the bit. Betas inside the tolerance catch a first pose that keeps the template; broad betas catch a
+  // garment_node's per-pose work against predictSequence (gp eval's path: the poses opened as the truth opened
+  // them, not opened again) on a body made at the stream's betas: equal to the bit, and the body shown is the body
+  // predicted for. Betas inside the tolerance catch a first pose that keeps the template; broad betas catch a
   // garment bound at the shaped body on one side only; both catch another start rule (an extra step at the first
-  // pose) and a reset that leaves the state of the previous stream.
+  // pose) and a reset that leaves the state of the previous stream; the arms swung into the torso catch a stream
+  // that does not open the poses as the model's truth did.
   gp::Betas small = gp::Betas::Zero();
   small[0] = 0.008;
   small[2] = -0.006;
   for (const gp::Betas& betas : {small, gp::datasetBodyShape(1)}) {
-    gp::GarmentStream stream(gp_test::mannequin(), gp_test::garment("long_sleeves"), shippedModel(), {});
-    std::vector<gp::SmplPose> poses;
-    std::vector<gp::MatrixX3fR> streamed(40);
-    for (int k = 0; k < 40; ++k) {
-      poses.push_back(swing(k / 30.0));
-      poses.back().betas = betas;
-      ASSERT_EQ(stream.admit(poses.back(), "", k / 30.0), "");
-      stream.predict(streamed[k]);
-    }
+    gp::GarmentStream stream(gp_test::mannequin(), gp_test::garment("long_sleeves"), openingModel(), {});
     gp::SmplBody body(gp_test::mannequin());
     body.setShape(betas);
-    gp::GcnPredictor eval_path(shippedModel(), body);
+    std::vector<gp::SmplPose> truth_poses;
+    std::vector<gp::MatrixX3fR> streamed(40);
+    gp::MatrixX3dR shown, expected_body;
+    int opened = 0;
+    for (int k = 0; k < 40; ++k) {
+      gp::SmplPose p = swing(k / 30.0);
+      p.pose_rad[3 * 16 + 2] -= 0.65;  // the arms down into the torso
+      p.pose_rad[3 * 17 + 2] += 0.65;
+      p.betas = betas;
+      truth_poses.push_back(gp::openLimbs(body, p, openingModel()->limbs));
+      opened += truth_poses.back().pose_rad != p.pose_rad;
+      ASSERT_EQ(stream.admit(p, "", k / 30.0), "");
+      stream.predict(streamed[k]);
+    }
+    ASSERT_GT(opened, 20) << "the arms are clear of the torso";
+    stream.bodyVertices(shown);
+    body.posedVertices(truth_poses.back(), body.skeleton(truth_poses.back()), expected_body);
+    EXPECT_EQ(shown, expected_body) << "the body shown is not the one predicted for";
+    gp::GcnPredictorConfig eval_config;
+    eval_config.open_limbs = false;
+    gp::GcnPredictor eval_path(openingModel(), body, eval_config);
     std::vector<gp::MatrixX3fR> expected;
-    gp::predictSequence(eval_path, poses, expected);
+    gp::predictSequence(eval_path, truth_poses, expected);
     for (int k = 0; k < 40; ++k) ASSERT_EQ(streamed[k], expected[k]) << "betas[0] " << betas[0] << ", pose " << k;
     EXPECT_GT((expected.back() - eval_path.skinned()).cwiseAbs().maxCoeff(), 1e-3f) << "the GCN adds nothing";
   }

@@ -29,6 +29,7 @@
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/util/h5_io.h"
 #include "garment_prediction/core/learn/dataset/garment_dataset.h"
+#include "malloc_count.h"
 #include "test_util.h"
 
 namespace {
@@ -523,6 +524,32 @@ TEST(LegClearance, OpensLegsThatCloseOnEachOtherByTheLeastAngleOnBothHips) {
   const gp::SmplPose rest;
   EXPECT_EQ(gp::separateLegs(body, rest, c, &opened).pose_rad, rest.pose_rad) << "the rest pose is clear";
   EXPECT_EQ(opened, 0.0);
+}
+
+TEST(LimbOpener, OpensAsTheScenesTruthDoesWithoutAllocating) {
+  // What a live predictor opens each pose with (a model's limbs) against what the scene's truth opens its motion
+  // with (separateArms, then separateLegs): the same pose to the bit, on a shaped body, arms lowered into the torso
+  // and hips closed; and without a heap allocation a pose (it runs every frame of garment_node).
+  gp::SmplBody body(gp_test::mannequin());
+  body.setShape(gp::datasetBodyShape(0));
+  const gp::LimbClearance limbs{0.012, 0.015};
+  const gp::LimbOpener opener(body, limbs);
+  for (const double angle : {1.2, M_PI / 2}) {
+    gp::SmplPose p = armsLowered(angle);
+    p.pose_rad.segment<3>(3 * 1) = Eigen::Vector3d(0, 0, -0.15);
+    p.pose_rad.segment<3>(3 * 2) = Eigen::Vector3d(0, 0, 0.15);
+    gp::ArmClearanceConfig arms;
+    arms.clearance_m = limbs.arm_m;
+    gp::LegClearanceConfig legs;
+    legs.clearance_m = limbs.leg_m;
+    const gp::SmplPose truth = gp::separateLegs(body, gp::separateArms(body, p, arms), legs);
+    ASSERT_GT((truth.pose_rad - p.pose_rad).cwiseAbs().maxCoeff(), 0.05) << "nothing to open";
+    gp::SmplPose out;
+    EXPECT_EQ(gp::tools::allocationsOf([&] { out = opener.open(p); }), 0);
+    EXPECT_EQ(out.pose_rad, truth.pose_rad);
+    EXPECT_EQ(gp::openLimbs(body, p, limbs).pose_rad, truth.pose_rad);
+  }
+  EXPECT_THROW(gp::LimbOpener(body, {-0.01, 0.0}), gp::InputError);
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ BodyProjection::BodyProjection(const SmplBody& body, const BodyProjectionConfig&
 
 void BodyProjection::pushOut(Eigen::Ref<MatrixX3dR> X, std::vector<char>& pushed, int threads) {
   const double clearance = config_.clearance_m;
-  collider_->selectCandidates(X, config_.reach_m, threads);
+  // The points left out are at least the clearance from the body: their queries fail, and they stay.
+  collider_->selectNear(X, config_.reach_m, clearance, near_, threads);
   const BodyCollider& collider = *collider_;
   pushed.assign(X.rows(), 0);
 #pragma omp parallel for schedule(static) num_threads(threads)

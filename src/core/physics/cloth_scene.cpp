@@ -396,18 +396,7 @@ SmplPose ClothScene::ramped(const SmplPose& target, double t_s) const {
 }
 
 SmplPose ClothScene::openedLimbs(const SmplPose& pose) const {
-  SmplPose out = pose;
-  if (config_.arm_clearance_m > 0) {
-    ArmClearanceConfig c;
-    c.clearance_m = config_.arm_clearance_m;
-    out = separateArms(*body_, out, c);
-  }
-  if (config_.leg_clearance_m > 0) {
-    LegClearanceConfig c;
-    c.clearance_m = config_.leg_clearance_m;
-    out = separateLegs(*body_, out, c);
-  }
-  return out;
+  return openLimbs(*body_, pose, {config_.arm_clearance_m, config_.leg_clearance_m});
 }
 
 int preRollFrames(const SceneConfig& config) {

@@ -28,6 +28,13 @@ Eigen::Vector4d boundingSphere(const BodyPrimitive& q) {
   return s;
 }
 
+/// p is so far beyond the sphere that distanceBound(sphere, p) > radius_m, told without a square root (the margin
+/// of 1e-12 on the square is far over its rounding).
+bool beyond(const Eigen::Vector4d& sphere, const Eigen::Vector3d& p, double radius_m) {
+  const double reach = radius_m + sphere[3] + 1e-9;
+  return (p - sphere.head<3>()).squaredNorm() > reach * reach * (1.0 + 1e-12);
+}
+
 double distanceBound(const Eigen::Vector4d& sphere, const Eigen::Vector3d& p) {
   // 1 nm below, so rounding never lets the bound pass a distance it should not.
   return (p - sphere.head<3>()).norm() - sphere[3] - 1e-9;
@@ -76,46 +83,82 @@ void PrimitiveBodyCollider::selectCandidates(const Eigen::Ref<const MatrixX3dR>&
   }
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int i = 0; i < X.rows(); ++i) {
-    Eigen::Vector3d g;
-    std::array<std::pair<double, int>, kMaxCandidates> best;
-    best.fill({std::numeric_limits<double>::infinity(), -1});
-    const Eigen::Vector3d x = X.row(i).transpose();
-    for (size_t k = 0; k < primitives_.size(); ++k) {
-      // Most parts are far from the point: their bounding spheres rule them out without the cone's distance, and
-      // a part ruled out would have failed the test below too (the bound is below the distance).
-      double bound = distanceBound(bounds_[k], x);
-      if (until) bound = std::min(bound, distanceBound(until_bounds_[k], x));
-      if (bound > radius_m || bound >= best.back().first) continue;
-      double d = coneDistance(posed_[k], x, g);
-      if (until) d = std::min(d, coneDistance(until_[k], x, g));
-      if (d > radius_m || d >= best.back().first) continue;
-      best.back() = {d, static_cast<int>(k)};
-      std::sort(best.begin(), best.end());
-    }
-    for (int k = 0; k < kMaxCandidates; ++k) candidates_(i, k) = best[k].second;
-    // Which candidates are apart at rest, once per frame (per query, at two cone distances a pair, it made the
-    // shirt's XPBD step 1.7x slower): apart as posed at the frame's start or at its end (an arm that comes down
-    // onto the torso during the frame is near the point only at the end, and only there tells the two apart).
-    uint64_t apart = 0;
-    for (int a = 0; a < kMaxCandidates && best[a].second >= 0; ++a) {
-      for (int b = a + 1; b < kMaxCandidates && best[b].second >= 0; ++b) {
-        const int pa = best[a].second, pb = best[b].second;
-        if (apartAtRest(pa, pb, x, pose_inv_) || (until && apartAtRest(pa, pb, x, until_inv_))) {
-          apart |= (uint64_t{1} << (a * kMaxCandidates + b)) | (uint64_t{1} << (b * kMaxCandidates + a));
-        }
-      }
-    }
-    apart_[i] = apart;
+    selectPoint(i, X.row(i).transpose(), radius_m, until != nullptr, std::numeric_limits<double>::infinity());
   }
 }
 
-bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x,
-                                        const std::array<Eigen::Isometry3d, kNumJoints>& inv) const {
+void PrimitiveBodyCollider::selectNear(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, double within_m,
+                                       std::vector<char>& near, int threads) {
+  if (candidates_.rows() < X.rows()) candidates_.resize(X.rows(), kMaxCandidates), apart_.resize(X.rows());
+  selected_ = static_cast<int>(X.rows());
+  near.resize(X.rows());
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int i = 0; i < X.rows(); ++i) near[i] = selectPoint(i, X.row(i).transpose(), radius_m, false, within_m);
+}
+
+bool PrimitiveBodyCollider::selectPoint(int i, const Eigen::Vector3d& x, double radius_m, bool until,
+                                        double within_m) {
+  Eigen::Vector3d g;
+  std::array<std::pair<double, int>, kMaxCandidates> best;
+  best.fill({std::numeric_limits<double>::infinity(), -1});
+  for (size_t k = 0; k < primitives_.size(); ++k) {
+    // Most parts are far from the point: their bounding spheres rule them out without the cone's distance, and
+    // a part ruled out would have failed the test below too (the bound is below the distance).
+    // Squared first, with a margin over rounding, so the square root is taken only near the radius.
+    if (beyond(bounds_[k], x, radius_m) && (!until || beyond(until_bounds_[k], x, radius_m))) continue;
+    double bound = distanceBound(bounds_[k], x);
+    if (until) bound = std::min(bound, distanceBound(until_bounds_[k], x));
+    if (bound > radius_m || bound >= best.back().first) continue;
+    double d = coneDistance(posed_[k], x, g);
+    if (until) d = std::min(d, coneDistance(until_[k], x, g));
+    if (d > radius_m || d >= best.back().first) continue;
+    // Into the sorted list in place of its last (as sorting it would).
+    const std::pair<double, int> entry{d, static_cast<int>(k)};
+    int slot = kMaxCandidates - 1;
+    for (; slot > 0 && entry < best[slot - 1]; --slot) best[slot] = best[slot - 1];
+    best[slot] = entry;
+  }
+  if (std::isfinite(within_m) && best[0].second >= 0) {
+    // smoothUnion's minimum over every candidate in its order; 1 nm below, as distanceBound.
+    double d = best[0].first;
+    for (int c = 1; c < kMaxCandidates && best[c].second >= 0; ++c) {
+      const double h = blend_m_ > 0 ? std::max(blend_m_ - std::abs(d - best[c].first), 0.0) / blend_m_ : 0.0;
+      d = std::min(d, best[c].first) - h * h * blend_m_ * 0.25;
+    }
+    if (d - 1e-9 >= within_m) best[0].second = -1;
+  }
+  for (int k = 0; k < kMaxCandidates; ++k) candidates_(i, k) = best[k].second;
+  apart_[i] = 0;
+  if (best[0].second < 0) return false;
+  // Which candidates are apart at rest, once per frame (per query, at two cone distances a pair, it made the
+  // shirt's XPBD step 1.7x slower): apart as posed at the frame's start or at its end (an arm that comes down
+  // onto the torso during the frame is near the point only at the end, and only there tells the two apart).
+  // x carried back to the rest pose by each candidate's joint, at the frame's start and at its end.
+  std::array<Eigen::Vector3d, kMaxCandidates> rest, rest_until;
+  int count = 0;
+  for (; count < kMaxCandidates && best[count].second >= 0; ++count) {
+    const int joint = primitives_[best[count].second].joint;
+    rest[count] = pose_inv_[joint] * x;
+    if (until) rest_until[count] = until_inv_[joint] * x;
+  }
+  uint64_t apart = 0;
+  for (int a = 0; a < count; ++a) {
+    for (int b = a + 1; b < count; ++b) {
+      const int pa = best[a].second, pb = best[b].second;
+      if (apartAtRest(pa, pb, rest[a], rest[b]) || (until && apartAtRest(pa, pb, rest_until[a], rest_until[b]))) {
+        apart |= (uint64_t{1} << (a * kMaxCandidates + b)) | (uint64_t{1} << (b * kMaxCandidates + a));
+      }
+    }
+  }
+  apart_[i] = apart;
+  return true;
+}
+
+bool PrimitiveBodyCollider::apartAtRest(int a, int b, const Eigen::Vector3d& x_a, const Eigen::Vector3d& x_b) const {
   // Carried back to the rest pose by either part's joint, the point is clear of the other part: the contact was
   // made by the motion (an arm lowered onto the torso), not built into the body (the torso's blend into the hips).
   Eigen::Vector3d g;
-  const BodyPrimitive &pa = primitives_[a], &pb = primitives_[b];
-  return coneDistance(pb, inv[pa.joint] * x, g) > blend_m_ && coneDistance(pa, inv[pb.joint] * x, g) > blend_m_;
+  return coneDistance(primitives_[b], x_a, g) > blend_m_ && coneDistance(primitives_[a], x_b, g) > blend_m_;
 }
 
 int PrimitiveBodyCollider::candidateDistances(int i, const Eigen::Vector3d& x, std::array<double, kMaxCandidates>& dist,

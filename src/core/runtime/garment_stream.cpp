@@ -39,6 +39,7 @@ std::string GarmentStream::admit(const SmplPose& pose, const std::string& body_i
   // A new stream (stamps gone back, another body) takes its first pose's betas as they are, as a fresh stream does.
   if (gate_.restarted() || body_id != body_id_) shaped_ = false;
   pose_ = pose;
+  body_pose_ready_ = false;
   body_id_ = body_id;
   stamp_s_ = stamp_s;
   return why;
@@ -92,6 +93,8 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
   } else if (!predictor_->step(pose_, V_out)) {
     ++fallbacks_;
   }
+  body_pose_ = predictor_->lastPose();
+  body_pose_ready_ = true;
   reshaped_ = false;
   have_last_ = true;
   last_stamp_s_ = stamp_s_;
@@ -101,7 +104,12 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
 
 void GarmentStream::bodyVertices(MatrixX3dR& V_out) {
   updateShape();
-  body_->posedVertices(pose_, body_->skeleton(pose_), V_out);
+  if (!body_pose_ready_) {
+    if (predictor_ && reshaped_) predictor_->refreshShape();  // its opener for the new shape
+    body_pose_ = predictor_ ? predictor_->opened(pose_) : pose_;
+    body_pose_ready_ = true;
+  }
+  body_->posedVertices(body_pose_, body_->skeleton(body_pose_), V_out);
 }
 
 }  // namespace gp

@@ -1,7 +1,7 @@
 // gp bench projection: the shipped GCN's garment pushed out of the body (physics/body_projection.h), pose by pose on
-// CMU 01_01 on the template body, idle and with one core busy: the GCN's step and the projection's time, how far the
-// projection moves the garment, and the share of vertices inside the body before and after it (by a collider of its
-// own, not pinched vertices).
+// CMU 01_01 on the template body, idle and with one core busy: the GCN's step (the pose opened as the model's truth
+// opened its poses, as garment_node does) and the projection's time, how far the projection moves the garment, and
+// the share of vertices inside that body before and after it (by a collider of its own, not pinched vertices).
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +23,7 @@ namespace {
 struct BenchProjectionOptions {
   std::string out, garment = "long_sleeves", motion = "/usr/share/assimp/models/BVH/01_01.bvh";
   int poses = 600;
+  int threads = 1;  ///< of the GCN's pass and the projection at most (the learned-garment issue's budget: one core)
   double clearance_mm = 4.0;
 };
 
@@ -55,12 +56,12 @@ void benchProjection(const BenchProjectionOptions& o) {
   const std::string scene = o.garment + "/" + motion.name.substr(motion.name.find_last_of('/') + 1);
   PrimitiveBodyCollider check(shapedPrimitives(body_model->primitives, body.betas()), MannequinConfig().blend_m);
   std::ostringstream csv;
-  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,ms_p99,moved_per_pose,inside_pct,load\n";
+  csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,ms_p99,moved_per_pose,inside_pct,load,threads\n";
   Progress progress("bench projection", 2L * n);
   long done = 0;
   for (const bool busy : {false, true}) {
     GcnPredictorConfig pc;
-    pc.threads = 2;
+    pc.threads = o.threads;
     GcnPredictor predictor(model, body, pc);
     BodyProjectionConfig bc;
     bc.clearance_m = 1e-3 * o.clearance_mm;
@@ -80,14 +81,16 @@ void benchProjection(const BenchProjectionOptions& o) {
         }
         const double step_ms = elapsedMs(t0);
         P = V;
+        // The body the garment was predicted for: the pose opened as the model's truth opened its poses.
+        const SmplPose& body_pose = predictor.lastPose();
         t0 = std::chrono::steady_clock::now();
-        moved += projection.project(pose, P, predictor.threadsInUse());
+        moved += projection.project(body_pose, P, predictor.threadsInUse());
         const double project_ms = elapsedMs(t0);
         if (k >= 5) {  // the first poses size the buffers
           gcn_ms.push_back(step_ms);
           projection_ms.push_back(step_ms + project_ms);
         }
-        const auto skinning = body.skeleton(pose).skinning;
+        const auto skinning = body.skeleton(body_pose).skinning;
         check.setPose(skinning);
         check.setPose(skinning);
         inside_before += insideBody(check, V, scratch);
@@ -104,10 +107,10 @@ void benchProjection(const BenchProjectionOptions& o) {
     const double share = 100.0 / (static_cast<double>(n) * V.rows());
     const char* load = busy ? "one_core_busy" : "idle";
     csv << "gcn," << scene << ',' << V.rows() << ',' << mean_gcn << ",0,0," << percentile(gcn_ms, 0.99) << ",0,"
-        << share * inside_before << ',' << load << '\n';
+        << share * inside_before << ',' << load << ',' << o.threads << '\n';
     csv << "gcn_projected_" << o.clearance_mm << "mm," << scene << ',' << V.rows() << ',' << mean_projected << ','
         << 1e3 * shift_sum / n << ',' << 1e3 * shift_max << ',' << percentile(projection_ms, 0.99) << ',' << moved / n
-        << ',' << share * inside_after << ',' << load << '\n';
+        << ',' << share * inside_after << ',' << load << ',' << o.threads << '\n';
   }
   progress.finish();
   std::printf("%s", csv.str().c_str());
@@ -125,6 +128,9 @@ Command addBenchProjection(CLI::App& bench) {
   cmd->add_option("--motion", o->motion, "motion (BVH or procedural:*)")->capture_default_str();
   cmd->add_option("--poses", o->poses, "poses per run")->capture_default_str();
   cmd->add_option("--clearance", o->clearance_mm, "clearance [mm]")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "threads of the GCN and the projection at most")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   return {cmd, [o] { benchProjection(*o); }};
 }
 

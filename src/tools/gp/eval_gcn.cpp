@@ -230,6 +230,7 @@ Row methodRow(const EvalOptions& o, const EvalData& data, const Method& m, const
   GcnPredictorConfig config;
   config.threads = o.threads;
   config.body_clearance_m = m.body_clearance_m;
+  config.open_limbs = false;  // the sequence's poses are the truth's body, opened already
   std::unique_ptr<GcnPredictor> predictor = m.model ? std::make_unique<GcnPredictor>(m.model, body, config) : nullptr;
   std::vector<MatrixX3fR> pred(truth.frames() - 1), gcn;
   BodyFrame frame;

@@ -7,7 +7,9 @@
 // function of the pose alone (smooth where the pose is), so the same pose always becomes the same body.
 
 #include <array>
+#include <vector>
 
+#include "garment_prediction/core/body/body_primitive.h"
 #include "garment_prediction/core/body/smpl_body.h"
 
 namespace gp {
@@ -45,5 +47,33 @@ double legGap(const SmplBody& body, const SmplPose& pose, double clearance_m);
 /// legGap >= config.clearance_m; unchanged where it already is and for bodies without primitives.
 SmplPose separateLegs(const SmplBody& body, const SmplPose& pose, const LegClearanceConfig& config,
                       double* opened_rad = nullptr);
+
+/// The opening a garment's truth gives every pose (SceneConfig::arm_clearance_m, leg_clearance_m), and so the
+/// opening every model trained on that truth gives the poses it is fed (GcnModel::limbs): the body it predicts
+/// for is the body the cloth met.
+struct LimbClearance {
+  double arm_m = 0.0;  ///< separateArms' clearance [m]; 0: the arms as they are
+  double leg_m = 0.0;  ///< separateLegs' clearance [m]; 0: the legs as they are
+  bool any() const { return arm_m > 0 || leg_m > 0; }
+};
+
+/// `pose` with the arms, then the legs, opened by `limbs` (separateArms, separateLegs, each at its config's other
+/// defaults) for `body` at its current shape, what the body's shape allows made once: open() allocates nothing.
+/// Make a new one after the body's shape changes. Throws InputError on a negative or non-finite clearance.
+class LimbOpener {
+ public:
+  LimbOpener(const SmplBody& body, const LimbClearance& limbs);
+  SmplPose open(const SmplPose& pose) const;
+
+ private:
+  const SmplBody& body_;
+  LimbClearance limbs_;
+  std::vector<BodyPrimitive> primitives_;  ///< shaped; empty: nothing to open
+  std::array<std::vector<double>, 2> arm_rest_gaps_;
+  std::vector<double> leg_rest_gaps_;
+};
+
+/// LimbOpener(body, limbs).open(pose).
+SmplPose openLimbs(const SmplBody& body, const SmplPose& pose, const LimbClearance& limbs);
 
 }  // namespace gp

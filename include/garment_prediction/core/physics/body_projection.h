@@ -40,7 +40,7 @@ class BodyProjection {
   BodyProjectionConfig config_;
   std::shared_ptr<BodyCollider> collider_;
   MatrixX3dR projected_, subset_;  ///< scratch: every vertex, those the first round pushed (its first rows)
-  std::vector<char> pushed_;       ///< scratch
+  std::vector<char> pushed_, near_;  ///< scratch
   std::vector<int> again_;         ///< scratch: the vertices of subset_
 };
 

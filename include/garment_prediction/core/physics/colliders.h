@@ -5,6 +5,7 @@
 // (primitive_collider.h) and any skinned body mesh on a CGAL AABB tree (mesh_collider.h).
 
 #include <array>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -48,6 +49,15 @@ class BodyCollider {
   /// closing on the torso within one frame). Allocates only when X has more rows than any selection before.
   virtual void selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads = 1,
                                 const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) = 0;
+  /// selectCandidates without `until`, keeping only the points whose contact at X_i may be nearer than `within_m`
+  /// (near[i] = 1, resized to X's rows): each point left out (near[i] = 0, no candidate, query false) has a contact
+  /// at X_i at least `within_m` from the body and not pinched, so a caller that acts only on nearer contacts acts
+  /// on the same points as after selectCandidates, and its contacts are the same. By default every point is kept.
+  virtual void selectNear(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, double /*within_m*/,
+                          std::vector<char>& near, int threads = 1) {
+    selectCandidates(X, radius_m, threads);
+    near.assign(X.rows(), 1);
+  }
   /// Contact of point x, which is cloth point i of the last selectCandidates. False if it has no candidate.
   virtual bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const = 0;
   /// At most this many parts per point from queryParts.

@@ -33,6 +33,10 @@ class PrimitiveBodyCollider : public BodyCollider {
   void setPose(const std::array<Eigen::Isometry3d, kNumJoints>& skinning) override;
   void selectCandidates(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, int threads = 1,
                         const std::array<Eigen::Isometry3d, kNumJoints>* until = nullptr) override;
+  /// The bound: the smooth union of all of a point's candidates, nearest first, which is below the union of any
+  /// group of them (the smooth minimum is monotone in each argument and below both).
+  void selectNear(const Eigen::Ref<const MatrixX3dR>& X, double radius_m, double within_m, std::vector<char>& near,
+                  int threads = 1) override;
   bool query(int i, const Eigen::Vector3d& x, BodyContact& contact) const override;
   /// The smooth union of the candidates that are not apart at rest from the nearest one, then that of the others.
   int queryParts(int i, const Eigen::Vector3d& x, std::array<BodyContact, kMaxParts>& parts) const override;
@@ -40,8 +44,12 @@ class PrimitiveBodyCollider : public BodyCollider {
   size_t numPrimitives() const { return primitives_.size(); }
 
  private:
-  /// x carried back to the rest pose by either part's joint (inv: the pose's inverse) is clear of the other part.
-  bool apartAtRest(int a, int b, const Eigen::Vector3d& x, const std::array<Eigen::Isometry3d, kNumJoints>& inv) const;
+  /// selectCandidates for point i at x; with within_m finite, its candidates are dropped (returns false) when the
+  /// smooth union of their distances is at least within_m.
+  bool selectPoint(int i, const Eigen::Vector3d& x, double radius_m, bool until, double within_m);
+  /// The point carried back to the rest pose by either part's joint (x_a by a's, x_b by b's) is clear of the other
+  /// part.
+  bool apartAtRest(int a, int b, const Eigen::Vector3d& x_a, const Eigen::Vector3d& x_b) const;
   /// Point i's candidates a and b (slots) apart at rest, as of the last selectCandidates.
   bool apart(int i, int a, int b) const { return (apart_[i] >> (a * kMaxCandidates + b)) & 1; }
   /// Distances and gradients of point i's candidates at x; returns their count.

@@ -49,7 +49,8 @@ class GarmentStream {
   /// Call after a successful admit(); poses admitted but never predicted (nobody listening) are simply skipped.
   void predict(MatrixX3fR& V_out);
 
-  /// The body posed at the last admitted pose (#body vertices x 3 [m]).
+  /// The body posed at the last admitted pose (#body vertices x 3 [m]): with the GCN, the pose opened as the
+  /// model opens it (GcnModel::limbs), the body its garment was predicted for.
   void bodyVertices(MatrixX3dR& V_out);
 
   const TriangleMesh& mesh() const { return predictor_ ? predictor_->mesh() : skinner_->restMesh(); }
@@ -74,6 +75,8 @@ class GarmentStream {
   std::unique_ptr<GarmentSkinner> skinner_;    ///< skinning
   std::unique_ptr<GcnPredictor> predictor_;   ///< the GCN
   SmplPose pose_;
+  SmplPose body_pose_;         ///< the body's pose for pose_ (opened with the GCN), once body_pose_ready_
+  bool body_pose_ready_ = false;
   std::string body_id_;
   double stamp_s_ = 0.0;
   // The last pose predicted: what a restart is judged against.

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
 
 #include "garment_prediction/core/body/body_model.h"
 #include "garment_prediction/core/learn/gcn/gcn_forward.h"
@@ -42,6 +43,12 @@ GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& optio
     if (options.split == GcnDatasetOptions::Split::kTraining && spec.validation) continue;
     if (in_split++ % options.stride != 0) continue;
     d.sequences.push_back(loadGcnSequence(dir + "/" + spec.name + ".h5", spec, d, division));
+    const LimbClearance& limbs = d.sequences.back().limbs;
+    if (d.sequences.size() == 1) d.limbs = limbs;
+    if (limbs.arm_m != d.limbs.arm_m || limbs.leg_m != d.limbs.leg_m) {
+      throw FileError(dir + "/" + spec.name + ".h5: its poses were opened otherwise than " +
+                      d.sequences.front().spec.name + "'s (arm_clearance_m, leg_clearance_m of its scene)");
+    }
   }
   if (d.sequences.empty()) throw FileError(dir + ": no sequences to load");
   return d;
@@ -62,6 +69,13 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
   s.poses = seq.poses;
   s.first_motion_frame = original.first_motion_frame;
   s.first_motion_frame_recorded = original.first_motion_frame_recorded;
+  try {
+    const YAML::Node scene = YAML::Load(original.scene_yaml);
+    if (scene["arm_clearance_m"]) s.limbs.arm_m = scene["arm_clearance_m"].as<double>();
+    if (scene["leg_clearance_m"]) s.limbs.leg_m = scene["leg_clearance_m"].as<double>();
+  } catch (const YAML::Exception& e) {
+    throw FileError(path + ": its scene_yaml does not parse (" + std::string(e.what()) + ")");
+  }
   s.body.resize(seq.frames.size());
   s.residual.resize(seq.frames.size());
   s.physics = seq.frames;

@@ -128,6 +128,9 @@ void validateGcnModel(const GcnModel& m) {
     throw InputError("a model without its state must predict r(t+1), not its change (state_input off, delta_output on)");
   }
   if (c.shape_input && c.pose_code == 0) throw InputError("shape_input needs a pose code (pose_code > 0)");
+  if (!(m.limbs.arm_m >= 0 && m.limbs.leg_m >= 0) || !std::isfinite(m.limbs.arm_m + m.limbs.leg_m)) {
+    throw InputError("the limbs' clearances must be finite and non-negative");
+  }
   if (!c.history_lags.empty() && c.pose_code == 0) throw InputError("history_lags need a pose code (pose_code > 0)");
   if (c.history_lags.size() > kGcnMaxHistoryLags) throw InputError("more than " + std::to_string(kGcnMaxHistoryLags) + " history lags");
   for (size_t l = 0; l < c.history_lags.size(); ++l) {
@@ -185,6 +188,8 @@ void saveGcnModel(const GcnModel& m, const std::string& path) {
   out.setAttribute("garment_name", m.garment_name);
   out.setAttribute("topology_hash", std::to_string(topologyHash(m.garment_rest)));
   out.setAttribute("fps", m.fps);
+  out.setAttribute("arm_clearance_m", m.limbs.arm_m);
+  out.setAttribute("leg_clearance_m", m.limbs.leg_m);
   out.setAttribute("source_vertices", std::to_string(m.source_vertices));
   out.setAttribute("source_topology_hash", std::to_string(m.source_topology_hash));
   const GcnModelConfig& c = m.config;
@@ -255,6 +260,8 @@ GcnModel loadGcnModel(const std::string& path) {
   GcnModel m;
   m.garment_name = in.attribute("garment_name");
   m.fps = readNumber(in, "fps");
+  if (!in.attribute("arm_clearance_m").empty()) m.limbs.arm_m = readNumber(in, "arm_clearance_m");
+  if (!in.attribute("leg_clearance_m").empty()) m.limbs.leg_m = readNumber(in, "leg_clearance_m");
   m.source_vertices = readInt(in, "source_vertices");
   try {
     m.source_topology_hash = std::stoull(in.attribute("source_topology_hash"));

@@ -22,16 +22,26 @@ GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody
     X_history_.resize(gcnHistoryInputs(model_->config));
     history_frames_.resize(lags.size());
   }
-  if (config_.body_clearance_m >= 0) makeProjection();
+  makeShapeParts();
 }
 
-void GcnPredictor::makeProjection() {
-  BodyProjectionConfig c;
-  c.clearance_m = config_.body_clearance_m;
-  projection_ = std::make_unique<BodyProjection>(skinner_.body(), c);
+void GcnPredictor::makeShapeParts() {
+  if (config_.body_clearance_m >= 0) {
+    BodyProjectionConfig c;
+    c.clearance_m = config_.body_clearance_m;
+    projection_ = std::make_unique<BodyProjection>(skinner_.body(), c);
+  }
+  if (config_.open_limbs && model_->limbs.any()) opener_ = std::make_unique<LimbOpener>(skinner_.body(), model_->limbs);
 }
 
-void GcnPredictor::reset(const SmplPose& pose) {
+const SmplPose& GcnPredictor::open(const SmplPose& pose) {
+  pose_ = opened(pose);
+  return pose_;
+}
+
+void GcnPredictor::reset(const SmplPose& pose) { resetOpened(open(pose)); }
+
+void GcnPredictor::resetOpened(const SmplPose& pose) {
   makeBodyFrame(skinner_, pose, frames_[1]);
   frames_[0] = frames_[1];
   r_cur_.setZero();
@@ -41,20 +51,22 @@ void GcnPredictor::reset(const SmplPose& pose) {
   has_state_ = true;
 }
 
-void GcnPredictor::start(const SmplPose& pose, MatrixX3fR& V_out) {
-  reset(pose);
+void GcnPredictor::start(const SmplPose& raw_pose, MatrixX3fR& V_out) {
+  const SmplPose& pose = open(raw_pose);
+  resetOpened(pose);
   positionsFromResidual(frames_[1], r_cur_, V_out);
   last_projected_ = projection_ ? projection_->project(pose, V_out, thread_choice_.threads()) : 0;
 }
 
 void GcnPredictor::refreshShape() {
   skinner_.refreshShape();
-  if (projection_) makeProjection();
+  makeShapeParts();
   has_state_ = false;
 }
 
-bool GcnPredictor::step(const SmplPose& pose, MatrixX3fR& V_out) {
-  if (!has_state_) reset(pose);
+bool GcnPredictor::step(const SmplPose& raw_pose, MatrixX3fR& V_out) {
+  const SmplPose& pose = open(raw_pose);
+  if (!has_state_) resetOpened(pose);
   makeBodyFrame(skinner_, pose, frames_[2]);
   const int n = numVertices();
   garmentFeatures(frames_[0], frames_[1], frames_[2], r_cur_, r_prev_, rest_relative_, model_->fps, X_garment_.data(),

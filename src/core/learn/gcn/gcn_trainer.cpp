@@ -316,6 +316,7 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
   GcnModel model = initGcnModel(config.model, data.garment, sampleSubgraphs(graph, config.model.sampler), config.seed);
   model.garment_name = data.garment_name;
   model.fps = data.fps;
+  model.limbs = data.limbs;
   const TriangleMesh& source = data.source_garment.V.rows() > 0 ? data.source_garment : data.garment;
   model.source_vertices = static_cast<int>(source.V.rows());
   model.source_topology_hash = topologyHash(source);

@@ -28,6 +28,7 @@ struct GcnSequence {
   /// there; 0 with first_motion_frame_recorded false for a file made before the marker.
   int first_motion_frame = 0;
   bool first_motion_frame_recorded = true;
+  LimbClearance limbs;  ///< the opening its truth gave the poses (its scene's; none in a file without its scene)
   int frames() const { return static_cast<int>(poses.size()); }
   /// The first frame trained on and scored: the first motion frame, at least 1 (a frame needs the one before).
   int firstScoredFrame() const { return std::max(1, first_motion_frame); }
@@ -55,6 +56,7 @@ struct GcnDataset {
   /// original garment.
   Eigen::VectorXf original_share;
   MeshTransfer original_from_mp;     ///< multi-precision data: the division's map back to the original garment
+  LimbClearance limbs;               ///< its sequences' (which must agree): what a model trained on it records
 };
 
 struct GcnDatasetOptions {

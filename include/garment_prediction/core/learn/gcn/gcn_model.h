@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "garment_prediction/core/body/arm_clearance.h"
 #include "garment_prediction/core/learn/gcn/gcn_features.h"
 #include "garment_prediction/core/learn/gcn/packed_dense.h"
 #include "garment_prediction/core/learn/gcn/subgraph_sampler.h"
@@ -80,6 +81,10 @@ struct GcnModel {
   int source_vertices = 0;            ///< the garment the division was made from (the node's garment file)
   uint64_t source_topology_hash = 0;  ///< topologyHash of that garment
   double fps = 30.0;          ///< frame rate it was trained at [Hz]
+  /// The opening its truth gave the poses it was trained on (the dataset's scene): given to every pose it is fed
+  /// (GcnPredictor, unless they are the truth's already), so it predicts for the body the cloth met. A file
+  /// without it (made before it): none.
+  LimbClearance limbs;
   std::map<std::string, std::string> notes;  ///< training provenance (seed, dataset, error), stored as attributes
 };
 

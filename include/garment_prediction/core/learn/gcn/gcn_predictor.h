@@ -2,7 +2,9 @@
 // The GCN at run time: pose in, garment out, frame after frame, with the network's state (the residual r of
 // gcn_features.h) fed back. Skinning, body frames, features and the fused pass (gcn_model.h) on preallocated buffers:
 // step() allocates nothing after its first call. A prediction that is not finite or leaves the plausible range falls
-// back to the skinned garment for that frame and re-seeds the state from it.
+// back to the skinned garment for that frame and re-seeds the state from it. Every pose is first opened as the
+// model's truth opened its poses (GcnModel::limbs: the arms kept off the torso), so the garment is the one for the
+// body the cloth met (GcnPredictorConfig::open_limbs).
 
 #include <memory>
 #include <vector>
@@ -23,6 +25,11 @@ struct GcnPredictorConfig {
   /// (body_projection.h; vertices pinched between two touching parts are left). The network alone leaves about a
   /// tenth (validation bodies) to a quarter (the template body) of the shirt inside the arms and torso. < 0: off [m].
   double body_clearance_m = -1.0;
+  /// Opens every pose by the model's limbs (GcnModel::limbs), as its truth opened the captured poses: on for poses
+  /// as a capture or a stream gives them; off for poses that are already the truth's (a sequence's, which gp eval
+  /// feeds), since where the truth could not keep an arm off the torso (a boxer's crossed arms) opening them again
+  /// would turn the arm further than the truth did.
+  bool open_limbs = true;
 };
 
 class GcnPredictor {
@@ -56,6 +63,10 @@ class GcnPredictor {
   int lastProjected() const { return last_projected_; }
   /// Threads the fused pass will run on next.
   int threadsInUse() const { return thread_choice_.threads(); }
+  /// The pose of the last start or step as the garment was predicted for it: opened by the model's limbs.
+  const SmplPose& lastPose() const { return pose_; }
+  /// `pose` as start or step would open it (as it is with open_limbs off or a model without limbs).
+  SmplPose opened(const SmplPose& pose) const { return opener_ ? opener_->open(pose) : pose; }
 
  private:
   std::shared_ptr<const GcnModel> model_;
@@ -77,8 +88,14 @@ class GcnPredictor {
   std::unique_ptr<BodyProjection> projection_;  ///< body_clearance_m >= 0, for the skinner's current shape
   int last_projected_ = 0;
 
-  /// The projection for the body's current shape.
-  void makeProjection();
+  SmplPose pose_;                       ///< the last pose, opened
+  std::unique_ptr<LimbOpener> opener_;  ///< for the body's current shape; null: poses as they are
+  /// The projection and the opener for the body's current shape.
+  void makeShapeParts();
+  /// pose_ = opened(pose).
+  const SmplPose& open(const SmplPose& pose);
+  /// reset() at a pose already opened.
+  void resetOpened(const SmplPose& pose);
 };
 
 /// The GCN over a pose sequence on the predictor's body, as garment_node gives it for the same poses
