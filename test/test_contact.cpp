@@ -530,7 +530,8 @@ TEST(PrimitiveBodyCollider, SelectNearLeavesOutOnlyPointsAtLeastTheDistanceFromT
   // apart at rest, pinches), the root turned. Every point selectNear keeps has the contacts selectCandidates gives;
   // every point it leaves out is not pinched and at least the distance away. Fails on a bound from the nearest part
   // alone (the torso's stacked cones blend nearer than any of them: such points left out), on one that forgets the
-  // pinches, and on one that leaves nothing out (the projection then costs what it did).
+  // pinches, and on one that leaves nothing out (the projection then costs what it did); kept points' contacts and
+  // parts are compared in full.
   auto model = std::make_shared<gp::BodyModel>(gp::loadBodyModel(gp_test::sourcePath("models/mannequin.h5")));
   gp::SmplBody body(model);
   gp::SmplPose pose;
@@ -572,6 +573,9 @@ TEST(PrimitiveBodyCollider, SelectNearLeavesOutOnlyPointsAtLeastTheDistanceFromT
       }
       differ += near.query(i, x, b) != has ||
                 (has && (a.distance_m != b.distance_m || a.pinched != b.pinched || a.normal != b.normal));
+      std::array<gp::BodyContact, gp::BodyCollider::kMaxParts> pa, pb;
+      const int na = all.queryParts(i, x, pa);
+      differ += near.queryParts(i, x, pb) != na || (na == 2 && pa[1].distance_m != pb[1].distance_m);
     }
     EXPECT_EQ(nearer, 0) << "points left out nearer than " << within << " or pinched";
     EXPECT_EQ(differ, 0) << "points kept whose contact differs";
