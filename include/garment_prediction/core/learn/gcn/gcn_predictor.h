@@ -22,8 +22,8 @@ struct GcnPredictorConfig {
   bool adapt_threads = true;
   double max_residual_m = 1.0;    ///< |r| of any vertex beyond this rejects the frame [m] (physics reaches 0.6 m)
   /// Predicted vertices inside the body or nearer its surface than this are pushed out along the surface normal
-  /// (body_projection.h; vertices pinched between two touching parts are left). The network alone leaves about a
-  /// tenth (validation bodies) to a quarter (the template body) of the shirt inside the arms and torso. < 0: off [m].
+  /// (body_projection.h; vertices pinched between two touching parts are left). The shipped long sleeves alone leave
+  /// 5.9 % (validation bodies) to 8.7 % (the template body) of the shirt inside the arms and torso. < 0: off [m].
   double body_clearance_m = -1.0;
   /// Opens every pose by the model's limbs (GcnModel::limbs), as its truth opened the captured poses: on for poses
   /// as a capture or a stream gives them; off for poses that are already the truth's (a sequence's, which gp eval
