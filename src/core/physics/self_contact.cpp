@@ -63,6 +63,37 @@ void collectSorted(int n, int threads, const Body& body, const Less& less, std::
   std::sort(out.begin(), out.end(), less);
 }
 
+/// A float at most `x` (at least, for floatAbove) less a margin that covers rounding any double near x to float:
+/// a box test in float with these bounds passes every point the same test in double passes.
+float floatBelow(double x) { return static_cast<float>(x - 1e-6 * (1.0 + std::abs(x))); }
+float floatAbove(double x) { return static_cast<float>(x + 1e-6 * (1.0 + std::abs(x))); }
+
+/// The float copies of a bucket run's boxes, a query's bounds and the test between them (the prefilter).
+struct FloatBox {
+  float lo[3], hi[3];
+  FloatBox(const Eigen::Vector3d& l, const Eigen::Vector3d& h)
+      : lo{floatBelow(l.x()), floatBelow(l.y()), floatBelow(l.z())},
+        hi{floatAbove(h.x()), floatAbove(h.y()), floatAbove(h.z())} {}
+};
+
+/// keep(j) for each j in [begin, end), in order, for which passes(j) holds. passes is evaluated on blocks without a
+/// branch (its result only advances the block's count): the prefilter passes about a third of the candidates, a
+/// branch on it was mispredicted about as often.
+template <class Passes, class Keep>
+void forEachPassing(int begin, int end, const Passes& passes, const Keep& keep) {
+  constexpr int kBlock = 64;
+  unsigned char passed[kBlock];
+  for (int j0 = begin; j0 < end; j0 += kBlock) {
+    const int n = std::min(kBlock, end - j0);
+    int count = 0;
+    for (int t = 0; t < n; ++t) {
+      passed[count] = static_cast<unsigned char>(t);
+      count += passes(j0 + t);
+    }
+    for (int t = 0; t < count; ++t) keep(j0 + passed[t]);
+  }
+}
+
 }  // namespace
 
 SelfContactFinder::SelfContactFinder(const MatrixX3iR& F, int num_vertices) : F_(F), num_vertices_(num_vertices) {
@@ -142,9 +173,11 @@ void SelfContactFinder::findPointTriangle(const MatrixX3dR& X, double radius_m, 
   for (int v = 0; v < num_vertices_; ++v) bucket_items_[fill_[entries_[v]]++] = v;
   // Each bucket's vertices with their positions and cells, in one run: the search reads them in order.
   bucket_vertices_.resize(num_vertices_);
+  for (int d = 0; d < 3; ++d) packed_[d].resize(num_vertices_);
   for (int j = 0; j < num_vertices_; ++j) {
     const int v = bucket_items_[j];
     bucket_vertices_[j] = {X(v, 0), X(v, 1), X(v, 2), v, vertex_cell_[v]};
+    for (int d = 0; d < 3; ++d) packed_[d][j] = static_cast<float>(X(v, d));
   }
   const double r2 = radius_m * radius_m;
   const auto visit = [&](int f, std::vector<PointTriangleContact>& out) {
@@ -152,22 +185,28 @@ void SelfContactFinder::findPointTriangle(const MatrixX3dR& X, double radius_m, 
     const Eigen::Vector3d a = X.row(ia), b = X.row(ib), c = X.row(ic);
     const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c).array() - radius_m;
     const Eigen::Vector3d hi = a.cwiseMax(b).cwiseMax(c).array() + radius_m;
+    const FloatBox box(lo, hi);
+    const float *px = packed_[0].data(), *py = packed_[1].data(), *pz = packed_[2].data();
+    const auto passes = [&](int j) {
+      return (px[j] >= box.lo[0]) & (px[j] <= box.hi[0]) & (py[j] >= box.lo[1]) & (py[j] <= box.hi[1]) &
+             (pz[j] >= box.lo[2]) & (pz[j] <= box.hi[2]);
+    };
     forEachCell(cellOf(lo), cellOf(hi), [&](const Cell& cell) {
       const std::uint32_t k = bucketOf(cell);
-      for (int j = bucket_begin_[k]; j < bucket_begin_[k + 1]; ++j) {
+      forEachPassing(bucket_begin_[k], bucket_begin_[k + 1], passes, [&](int j) {
         const BucketVertex& item = bucket_vertices_[j];
         if (item.x < lo.x() || item.x > hi.x() || item.y < lo.y() || item.y > hi.y() || item.z < lo.z() ||
             item.z > hi.z()) {
-          continue;
+          return;
         }
-        if (!sameCell(item.cell, cell)) continue;  // another cell of the same bucket
+        if (!sameCell(item.cell, cell)) return;  // another cell of the same bucket
         const int i = item.index;
         const Eigen::Vector3d p(item.x, item.y, item.z);
-        if (i == ia || i == ib || i == ic) continue;
+        if (i == ia || i == ib || i == ic) return;
         const Eigen::Vector3d w = closestPointBarycentric(p, a, b, c);
         const double d2 = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();
         if (d2 < r2) out.push_back({i, f, w, std::sqrt(d2)});
-      }
+      });
     });
   };
   collectSorted<PointTriangleContact>(static_cast<int>(F_.rows()), threads, visit,
@@ -212,32 +251,47 @@ void SelfContactFinder::findEdgeEdge(const MatrixX3dR& X, double radius_m, int t
       if (entries_[n] <= bucket_mask_) bucket_items_[fill_[entries_[n]]++] = e;
     }
   }
+  const int entries = static_cast<int>(bucket_items_.size());
+  for (int d = 0; d < 6; ++d) packed_[d].resize(entries);
+  for (int j = 0; j < entries; ++j) {
+    for (int d = 0; d < 3; ++d) {
+      packed_[d][j] = static_cast<float>(edge_lo_(bucket_items_[j], d));
+      packed_[3 + d][j] = static_cast<float>(edge_hi_(bucket_items_[j], d));
+    }
+  }
   const double r2 = radius_m * radius_m;
   const auto visit = [&](int e, std::vector<EdgeEdgeContact>& out) {
     const auto [p0i, p1i] = edges_[e];
     const Eigen::Vector3d lo = edge_lo_.row(e).transpose().array() - radius_m;
     const Eigen::Vector3d hi = edge_hi_.row(e).transpose().array() + radius_m;
     const Cell clo = cellOf(lo);
+    const FloatBox box(lo, hi);
+    const float *l0 = packed_[0].data(), *l1 = packed_[1].data(), *l2 = packed_[2].data();
+    const float *h0 = packed_[3].data(), *h1 = packed_[4].data(), *h2 = packed_[5].data();
+    const auto passes = [&](int j) {
+      return (l0[j] <= box.hi[0]) & (h0[j] >= box.lo[0]) & (l1[j] <= box.hi[1]) & (h1[j] >= box.lo[1]) &
+             (l2[j] <= box.hi[2]) & (h2[j] >= box.lo[2]);
+    };
     forEachCell(clo, cellOf(hi), [&](const Cell& cell) {
       const std::uint32_t k = bucketOf(cell);
       // A bucket's edges are in ascending order: the later ones start past e.
       const auto items = bucket_items_.begin();
       const int first = static_cast<int>(
           std::upper_bound(items + bucket_begin_[k], items + bucket_begin_[k + 1], e) - items);
-      for (int j = first; j < bucket_begin_[k + 1]; ++j) {
+      forEachPassing(first, bucket_begin_[k + 1], passes, [&](int j) {
         const int g = bucket_items_[j];
         const Eigen::Vector3d glo = edge_lo_.row(g), ghi = edge_hi_.row(g);
-        if (!boxesOverlap(lo, hi, glo, ghi)) continue;
+        if (!boxesOverlap(lo, hi, glo, ghi)) return;
         // The overlap's low corner's cell, by the floor's monotony the larger of the two boxes' low cells.
         const Cell& gc = edge_cell_[g];
-        if (!sameCell({std::max(clo[0], gc[0]), std::max(clo[1], gc[1]), std::max(clo[2], gc[2])}, cell)) continue;
+        if (!sameCell({std::max(clo[0], gc[0]), std::max(clo[1], gc[1]), std::max(clo[2], gc[2])}, cell)) return;
         const auto [q0i, q1i] = edges_[g];
-        if (p0i == q0i || p0i == q1i || p1i == q0i || p1i == q1i) continue;
+        if (p0i == q0i || p0i == q1i || p1i == q0i || p1i == q1i) return;
         const Eigen::Vector3d p0 = X.row(p0i), p1 = X.row(p1i), q0 = X.row(q0i), q1 = X.row(q1i);
         const Eigen::Vector2d st = closestSegmentParameters(p0, p1, q0, q1);
         const double d2 = ((p0 + st[0] * (p1 - p0)) - (q0 + st[1] * (q1 - q0))).squaredNorm();
         if (d2 < r2) out.push_back({e, g, st[0], st[1], std::sqrt(d2)});
-      }
+      });
     });
   };
   collectSorted<EdgeEdgeContact>(num_edges, threads, visit,

@@ -74,6 +74,9 @@ class SelfContactFinder {
     Cell cell;
   };
   std::vector<BucketVertex> bucket_vertices_;  ///< parallel to bucket_items_ (vertex-triangle search)
+  /// Parallel to bucket_items_, in float: the vertices' x, y, z, or the edges' boxes' low then high corners. A
+  /// candidate is tested against the query's box on these first, without a branch, then exactly.
+  std::vector<float> packed_[6];
   MatrixX3dR edge_lo_, edge_hi_;  ///< each edge's box
   std::vector<Cell> edge_cell_;   ///< the cell of its low corner
   std::vector<PointTriangleContact> point_triangle_;
