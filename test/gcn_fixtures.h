@@ -1,5 +1,6 @@
 #pragma once
-// Meshes, poses and models the GCN tests share (test_gcn.cpp, test_gcn_predictor.cpp).
+// Meshes, poses and models the GCN tests share (test_gcn.cpp, test_gcn_predictor.cpp, test_bench.cpp,
+// test_dataset.cpp).
 
 #include <random>
 #include <vector>
@@ -10,20 +11,18 @@
 #include "garment_prediction/core/motion/procedural_motion.h"
 #include "test_util.h"
 
-namespace {
-
-gp::GarmentGraph graphOf(const gp::TriangleMesh& mesh) {
+inline gp::GarmentGraph graphOf(const gp::TriangleMesh& mesh) {
   const gp::SmplBody body(gp_test::mannequin());
   return gp::buildGarmentGraph(mesh, body.restJoints(), body.model().parents);
 }
 
 /// A small sheet in front of the mannequin's chest, in the body's rest pose.
-gp::TriangleMesh chestSheet(int n) {
+inline gp::TriangleMesh chestSheet(int n) {
   return gp::makeGrid(n, n, 0.3, 0.3, Eigen::Vector3d(-0.15, 1.05, 0.16), Eigen::Vector3d::UnitX(),
                       Eigen::Vector3d::UnitY());
 }
 
-std::vector<gp::SmplPose> walkPoses(int frames, double intensity) {
+inline std::vector<gp::SmplPose> walkPoses(int frames, double intensity) {
   gp::ProceduralConfig pc;
   pc.kind = gp::ProceduralKind::kWalk;
   pc.duration_s = frames / pc.fps;
@@ -33,7 +32,8 @@ std::vector<gp::SmplPose> walkPoses(int frames, double intensity) {
   return m.frames;
 }
 
-gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed, std::vector<int> history_lags = {}) {
+inline gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed,
+                                std::vector<int> history_lags = {}) {
   gp::GcnModelConfig c;
   c.history_lags = std::move(history_lags);
   c.encoder_hidden = 12;
@@ -69,6 +69,3 @@ gp::GcnModel randomModel(const gp::TriangleMesh& mesh, int p, unsigned seed, std
   }
   return m;
 }
-
-/// The fused pass of `back` (a model read back from its file) gives `m`'s output bit for bit on random inputs.
-}  // namespace

@@ -128,23 +128,23 @@ TEST(GarmentErrors, PenetrationCountsTheVerticesInsideTheBodyAndTheirDepth) {
 
 namespace {
 
-/// A training sequence of `poses` on a body of `betas` whose frame t has the residual (t, body, 0) mm everywhere.
+/// A training sequence of `poses` on a body of `betas` whose frame t has the residual (t, body, 0) mm everywhere
+/// (its physics made from it).
 gp::GcnSequence labelledWalk(const std::vector<gp::SmplPose>& poses, const gp::Betas& betas, int body_label,
                              const gp::TriangleMesh& mesh) {
-  gp::SmplBody body(gp_test::mannequin());
-  body.setShape(betas);
-  gp::GarmentSkinner skinner(body, mesh);
   gp::GcnSequence s;
   s.poses = poses;
+  s.body = std::make_shared<const gp::BodyFrameMaker>(gp_test::mannequin(), mesh, betas);
   s.first_motion_frame = 2;
+  gp::BodyFrame frame;
   for (size_t t = 0; t < poses.size(); ++t) {
     s.poses[t].betas = betas;
-    s.body.emplace_back();
-    gp::makeBodyFrame(skinner, s.poses[t], s.body.back());
+    s.bodyFrame(static_cast<int>(t), frame);
     MatrixX3fR r = MatrixX3fR::Zero(mesh.V.rows(), 3);
     r.col(0).setConstant(1e-3f * t);
     r.col(1).setConstant(1e-3f * body_label);
-    s.residual.push_back(r);
+    s.physics.emplace_back();
+    gp::positionsFromResidual(frame, r, s.physics.back());
   }
   return s;
 }

@@ -13,6 +13,7 @@
 #include "garment_prediction/core/physics/cloth_scene.h"
 #include "garment_prediction/core/physics/solver_config_yaml.h"
 #include "garment_prediction/core/util/error.h"
+#include "gcn_fixtures.h"
 #include "test_util.h"
 
 using gp::MatrixX3fR;
@@ -239,4 +240,54 @@ TEST(GcnDataset, TheValidationErrorIsOnTheOriginalGarmentThroughTheDivision) {
   EXPECT_NEAR(gp::originalGarmentErrorM(data, seq, rollout, 1), 0.5, 1e-12);
   data.multiprecision = false;  // a single-precision model's mesh is the original
   EXPECT_NEAR(gp::originalGarmentErrorM(data, seq, rollout, 1), 0.0, 1e-12);
+}
+
+TEST(GcnDataset, ASequencesBodyFramesMadeWhenReadAreItsShapedBodysWhateverWasReadBefore) {
+  // A loaded sequence keeps its poses and physics and makes each frame's body frame and residual when read. Fails if
+  // the frames are made on the template body (no shape), with the garment bound at the shaped body instead of the
+  // template (the truth grades the template's garment), if a frame depends on the one made before it (the skinner's
+  // scratch), or if the history's lags are read off by one frame or unclamped before frame 0.
+  const gp::TriangleMesh garment = gp_test::garment("trousers");
+  gp::Betas broad = gp::Betas::Zero();
+  broad[1] = 2.0;
+  gp::GcnSequence seq;
+  seq.poses = walkPoses(24, 1.0);
+  seq.body = std::make_shared<const gp::BodyFrameMaker>(gp_test::mannequin(), garment, broad);
+  gp::SmplBody body(gp_test::mannequin());
+  body.setShape(broad);
+  std::vector<gp::BodyFrame> expected(seq.poses.size());
+  for (size_t t = 0; t < expected.size(); ++t) {
+    gp::GarmentSkinner fresh(body, garment);
+    gp::makeBodyFrame(fresh, seq.poses[t], expected[t]);
+    seq.physics.push_back(expected[t].skinned_m.array() + 0.01f * static_cast<float>(t));
+  }
+  gp::BodyFrame frame;
+  for (const int t : {7, 0, 7, 23}) {
+    seq.bodyFrame(t, frame);
+    EXPECT_EQ(frame.skinned_m, expected[t].skinned_m) << "frame " << t;
+    EXPECT_EQ(frame.rotation, expected[t].rotation) << "frame " << t;
+    EXPECT_EQ(frame.joints_m, expected[t].joints_m) << "frame " << t;
+    EXPECT_EQ(frame.betas, expected[t].betas) << "frame " << t;
+    MatrixX3fR r, r_expected;
+    seq.residual(t, frame, r);
+    gp::residualFromPositions(expected[t], seq.physics[t], r_expected);
+    EXPECT_EQ(r, r_expected);
+  }
+  gp::SmplBody template_body(gp_test::mannequin());
+  gp::GarmentSkinner on_template(template_body, garment);
+  gp::BodyFrame unshaped;
+  gp::makeBodyFrame(on_template, seq.poses[7], unshaped);
+  EXPECT_GT((unshaped.skinned_m - expected[7].skinned_m).cwiseAbs().maxCoeff(), 1e-3f) << "the shape shows nothing";
+  gp::GarmentSkinner bound_shaped(body, garment, gp::BindingBody::kCurrentShape);
+  gp::makeBodyFrame(bound_shaped, seq.poses[7], unshaped);
+  EXPECT_GT((unshaped.skinned_m - expected[7].skinned_m).cwiseAbs().maxCoeff(), 1e-3f) << "the binding shows nothing";
+  const std::vector<int> lags = {1, 4, 16};
+  std::vector<gp::BodyFrame> past;
+  for (const int next : {22, 4}) {
+    Eigen::VectorXf H(3 * gp::kGcnHistoryPerLag), H_expected(3 * gp::kGcnHistoryPerLag);
+    seq.bodyFrame(next, frame);
+    gp::historyFeatures(seq, next, frame, lags, past, H.data());
+    gp::historyFeatures(expected, next, lags, H_expected.data());
+    EXPECT_EQ(H, H_expected) << "frame " << next;
+  }
 }

@@ -307,20 +307,18 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
     seq.spec.name = s == 0 ? "train" : "validation";
     seq.spec.validation = s == 1;
     seq.poses = walkPoses(40, s == 0 ? 1.0 : 0.8);
-    seq.body.resize(seq.poses.size());
+    seq.body = std::make_shared<const gp::BodyFrameMaker>(d.body_model, mesh, gp::Betas::Zero());
+    std::vector<gp::BodyFrame> frames(seq.poses.size());
+    MatrixX3fR r = MatrixX3fR::Zero(mesh.V.rows(), 3);
     for (size_t t = 0; t < seq.poses.size(); ++t) {
-      gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
-      MatrixX3fR r = MatrixX3fR::Zero(mesh.V.rows(), 3);
-      if (t > 0) {
-        for (int i = 0; i < r.rows(); ++i) {
-          const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> R(seq.body[t].rotation.row(i).data());
-          r.row(i) = 0.8f * seq.residual[t - 1].row(i) -
-                     1.0f * (R.transpose() * (seq.body[t].skinned_m.row(i) - seq.body[t - 1].skinned_m.row(i)).transpose()).transpose();
-        }
+      gp::makeBodyFrame(skinner, seq.poses[t], frames[t]);
+      for (int i = 0; t > 0 && i < r.rows(); ++i) {
+        const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> R(frames[t].rotation.row(i).data());
+        r.row(i) = 0.8f * r.row(i) -
+                   1.0f * (R.transpose() * (frames[t].skinned_m.row(i) - frames[t - 1].skinned_m.row(i)).transpose()).transpose();
       }
-      seq.residual.push_back(r);
       MatrixX3fR X;
-      gp::positionsFromResidual(seq.body[t], r, X);
+      gp::positionsFromResidual(frames[t], r, X);
       seq.physics.push_back(X);
     }
     d.sequences.push_back(std::move(seq));
@@ -331,12 +329,13 @@ gp::GcnDataset syntheticDataset(const gp::TriangleMesh& mesh) {
 TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {
   const gp::TriangleMesh mesh = chestSheet(8);
   gp::GcnDataset data = syntheticDataset(mesh);
-  // Two training bodies that differ in beta 0 only (the syntheticDataset skins one body; the features read
-  // BodyFrame::betas).
+  // Two training bodies that differ in beta 0 only.
   gp::GcnDataset two = data;
   two.sequences.insert(two.sequences.begin(), data.sequences[0]);
   for (int s = 0; s < 2; ++s) {
-    for (auto& f : two.sequences[s].body) f.betas.setZero(), f.betas[0] = s == 0 ? 1.0f : -1.0f;
+    gp::Betas betas = gp::Betas::Zero();
+    betas[0] = s == 0 ? 1.0 : -1.0;
+    two.sequences[s].body = std::make_shared<const gp::BodyFrameMaker>(data.body_model, mesh, betas);
   }
   gp::GcnModel m = randomModel(mesh, 16, 4);
   gp::fitNormalization(two, m);
@@ -359,7 +358,7 @@ TEST(GcnTrainer, ShapeNormalizationDropsBetasTheTrainingBodiesNeverVaried) {
 }
 
 TEST(GcnTrainer, TheHeldOutBlockIsNeverTrainedOn) {
-  // The paper's protocol: the last fifth of each training sequence is held out. Its residuals are made NaN here, so
+  // The paper's protocol: the last fifth of each training sequence is held out. Its physics is made NaN here, so
   // one held-out target or feature drawn into training or into the normalization makes the loss NaN (a pool that
   // ends one frame late does).
   const gp::TriangleMesh mesh = chestSheet(6);
@@ -369,8 +368,7 @@ TEST(GcnTrainer, TheHeldOutBlockIsNeverTrainedOn) {
   EXPECT_EQ(held, 1 + static_cast<int>(0.8 * 39));
   EXPECT_EQ(train.heldOutFrom(0.0), train.frames());
   for (int t = held; t < train.frames(); ++t) {
-    train.residual[t].setConstant(std::nanf(""));
-    train.physics[t].setConstant(std::nanf(""));
+    train.physics[t].setConstant(std::nanf(""));  // and so its residuals
   }
   gp::GcnTrainConfig c;
   c.model.encoder_hidden = 8;
@@ -425,7 +423,11 @@ gp::GcnTrainConfig tinyStatefulConfig() {
 /// Skinning's mean vertex error against a sequence's physics from frame 1 [m] (r = 0: the scale a model must beat).
 double skinningErrorM(const gp::GcnSequence& v) {
   double sum = 0.0;
-  for (int t = 1; t < v.frames(); ++t) sum += (v.physics[t] - v.body[t].skinned_m).rowwise().norm().mean();
+  gp::BodyFrame frame;
+  for (int t = 1; t < v.frames(); ++t) {
+    v.bodyFrame(t, frame);
+    sum += (v.physics[t] - frame.skinned_m).rowwise().norm().mean();
+  }
   return sum / (v.frames() - 1);
 }
 
@@ -490,17 +492,17 @@ TEST(GcnTrainer, ThePenetrationTermKeepsWhatItPredictsOutOfTheBody) {
   int near = 0, all = 0;
   for (gp::GcnSequence& seq : data.sequences) {
     gp::SmplBody body(data.body_model);
-    gp::GarmentSkinner skinner(body, mesh);
     const auto collider = gp::makeBodyCollider(body);
+    gp::BodyFrame frame;
     for (int t = 0; t < seq.frames(); ++t) {
       const Eigen::Matrix3d turn = gp::axisAngleToMatrix(Eigen::Vector3d(0.0, 0.5 * M_PI, 0.0));
       seq.poses[t].pose_rad.head<3>() = gp::matrixToAxisAngle(turn * gp::axisAngleToMatrix(seq.poses[t].jointAxisAngle(0)));
-      gp::makeBodyFrame(skinner, seq.poses[t], seq.body[t]);
+      seq.bodyFrame(t, frame);
       const auto skinning = body.skeleton(seq.poses[t]).skinning;
       collider->setPose(skinning);
       collider->setPose(skinning);
-      const gp::MatrixX3dR S = seq.body[t].skinned_m.cast<double>();
-      seq.physics[t] = seq.body[t].skinned_m;
+      const gp::MatrixX3dR S = frame.skinned_m.cast<double>();
+      seq.physics[t] = frame.skinned_m;
       collider->selectCandidates(S, 0.05);
       for (int i = 0; i < S.rows(); ++i) {
         gp::BodyContact c;
@@ -509,7 +511,6 @@ TEST(GcnTrainer, ThePenetrationTermKeepsWhatItPredictsOutOfTheBody) {
         ++near;
         seq.physics[t].row(i) = (S.row(i) - (c.distance_m + 0.01) * c.normal.transpose()).cast<float>();
       }
-      gp::residualFromPositions(seq.body[t], seq.physics[t], seq.residual[t]);
     }
   }
   ASSERT_GT(near, 0.7 * all) << "the sheet is out of the body's reach: the test shows nothing";

@@ -37,12 +37,11 @@ SkinnedWalk skinnedWalk(const gp::SmplBody& body, const gp::TriangleMesh& mesh, 
   w.data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
   w.seq.poses = walkPoses(frames, 1.0);
   for (gp::SmplPose& p : w.seq.poses) p.betas = body.betas();
-  gp::GarmentSkinner skinner(body, mesh);
-  w.seq.body.resize(w.seq.poses.size());
-  for (size_t t = 0; t < w.seq.poses.size(); ++t) {
-    gp::makeBodyFrame(skinner, w.seq.poses[t], w.seq.body[t]);
-    w.seq.residual.push_back(MatrixX3fR::Zero(mesh.V.rows(), 3));
-    w.seq.physics.push_back(w.seq.body[t].skinned_m);
+  w.seq.body = std::make_shared<const gp::BodyFrameMaker>(body.sharedModel(), mesh, body.betas());
+  gp::BodyFrame frame;
+  for (int t = 0; t < w.seq.frames(); ++t) {
+    w.seq.bodyFrame(t, frame);
+    w.seq.physics.push_back(frame.skinned_m);
   }
   return w;
 }
@@ -88,11 +87,14 @@ TEST(GcnPredictor, RunsTheModelOnAShapedBodyAsTrainingDid) {
   gp::GcnPredictor predictor(model, body);
   EXPECT_EQ(gp::predictSequence(predictor, seq.poses, run), 0);
   ASSERT_EQ(run.size(), trained.size());
-  EXPECT_EQ(run[0], seq.body[0].skinned_m) << "the start is the skinned garment";
+  gp::BodyFrame first, last;
+  seq.bodyFrame(0, first);
+  seq.bodyFrame(seq.frames() - 1, last);
+  EXPECT_EQ(run[0], first.skinned_m) << "the start is the skinned garment";
   for (size_t t = 1; t < seq.poses.size(); ++t) {
     EXPECT_LT((run[t] - trained[t]).cwiseAbs().maxCoeff(), 1e-6f) << "frame " << t;
   }
-  EXPECT_GT((run.back() - seq.body.back().skinned_m).cwiseAbs().maxCoeff(), 1e-4f) << "the model adds nothing";
+  EXPECT_GT((run.back() - last.skinned_m).cwiseAbs().maxCoeff(), 1e-4f) << "the model adds nothing";
 }
 
 TEST(GcnPredictor, OpensEveryPoseAsItsTruthOpenedThePosesItWasTrainedOn) {

@@ -79,10 +79,14 @@ MlpBaseline MlpBaseline::train(const GcnDataset& data, const MlpBaselineConfig& 
     const int64_t b = static_cast<int64_t>(end - begin);
     x = torch::empty({b, kMlpInputs});
     y = torch::empty({b, 3 * n});
+    BodyFrame frame;
+    MatrixX3fR r;
     for (size_t k = begin; k < end; ++k) {
       const GcnSequence& s = data.sequences[items[k].first];
       x[k - begin] = inputOf(s.poses[items[k].second]);
-      std::copy_n(s.residual[items[k].second].data(), 3 * n, y.data_ptr<float>() + (k - begin) * 3 * n);
+      s.bodyFrame(items[k].second, frame);
+      s.residual(items[k].second, frame, r);
+      std::copy_n(r.data(), 3 * n, y.data_ptr<float>() + (k - begin) * 3 * n);
     }
   };
   {

@@ -22,14 +22,18 @@ Eigen::VectorXf NearestFrameOracle::descriptor(const BodyFrame& frame) {
 }
 
 void NearestFrameOracle::add(const GcnSequence& s) {
-  const Eigen::Matrix<float, kNumBetas, 1> betas = s.body.front().betas;
+  BodyFrame frame;
+  s.bodyFrame(0, frame);
+  const Eigen::Matrix<float, kNumBetas, 1> betas = frame.betas;
   int body = 0;
   while (body < static_cast<int>(betas_.size()) && betas_[body] != betas) ++body;
   if (body == static_cast<int>(betas_.size())) betas_.push_back(betas);
   for (int t = s.firstScoredFrame(); t < s.frames(); ++t) {
-    joints_.push_back(descriptor(s.body[t]));
+    s.bodyFrame(t, frame);
+    joints_.push_back(descriptor(frame));
     body_.push_back(body);
-    residual_.push_back(s.residual[t]);
+    residual_.emplace_back();
+    s.residual(t, frame, residual_.back());
   }
 }
 
@@ -37,7 +41,7 @@ NearestFrameOracle loadNearestFrameOracle(const std::string& dir, const GcnDatas
                                           const MultiPrecisionSequence& division) {
   if (data.multiprecision) throw InputError("nearest-frame oracle: needs the original garment's data");
   NearestFrameOracle oracle;
-  // One sequence in memory at a time: the kept residuals are a sixth of what a loaded sequence holds.
+  // One sequence loaded at a time: the oracle keeps what it reads of each (joints and residuals).
   for (const DatasetSequenceSpec& spec : loadPlan(dir + "/plan.yaml")) {
     if (!spec.validation) oracle.add(loadGcnSequence(dir + "/" + spec.name + ".h5", spec, data, division));
   }

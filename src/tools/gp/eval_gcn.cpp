@@ -348,8 +348,8 @@ Command addEvalGcn(CLI::App& app) {
                   "fast quality runs on all)")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--oracle", o->oracle, "also the nearest-frame oracle: each frame given the residual of the training "
                 "frame nearest by joint positions, on the nearest training body (rows oracle_nearest_frame)");
-  cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: the 64 training sequences on "
-                  "two meshes do not fit in memory)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: a quicker fit than all 64 "
+                  "training sequences)")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--held-out-share", o->held_out_share,
                   "score only the last share of each sequence (with --training and a model trained with the same "
                   "--held-out-share: the paper's protocol)")->capture_default_str()->check(CLI::Range(0.0, 0.9));

@@ -1,5 +1,6 @@
 #include "garment_prediction/core/learn/dataset/gcn_dataset.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,18 @@
 #include "garment_prediction/core/util/error.h"
 
 namespace gp {
+
+BodyFrameMaker::BodyFrameMaker(std::shared_ptr<const BodyModel> body_model, const TriangleMesh& garment_rest,
+                               const Betas& betas)
+    : body_(std::make_unique<SmplBody>(std::move(body_model))) {
+  body_->setShape(betas);
+  skinner_ = std::make_unique<GarmentSkinner>(*body_, garment_rest);
+}
+
+void BodyFrameMaker::make(const SmplPose& pose, BodyFrame& out) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  makeBodyFrame(*skinner_, pose, out);
+}
 
 GcnDataset loadGcnDataset(const std::string& dir, const GcnDatasetOptions& options) {
   GcnDataset d;
@@ -61,12 +74,10 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
     throw FileError(path + ": needs at least 3 frames, each with its pose");
   }
   const ClothSequence seq = data.multiprecision ? carryOntoDivision(original, division) : original;
-  SmplBody body(data.body_model);
-  body.setShape(spec.betas);
-  GarmentSkinner skinner(body, data.garment);  // bound at the template and carried to the shape, as the truth is
   GcnSequence s;
   s.spec = spec;
   s.poses = seq.poses;
+  s.body = std::make_shared<const BodyFrameMaker>(data.body_model, data.garment, spec.betas);
   s.first_motion_frame = original.first_motion_frame;
   s.first_motion_frame_recorded = original.first_motion_frame_recorded;
   try {
@@ -76,14 +87,8 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
   } catch (const YAML::Exception& e) {
     throw FileError(path + ": its scene_yaml does not parse (" + std::string(e.what()) + ")");
   }
-  s.body.resize(seq.frames.size());
-  s.residual.resize(seq.frames.size());
   s.physics = seq.frames;
   if (data.multiprecision && spec.validation) s.original_physics = original.frames;
-  for (size_t t = 0; t < seq.frames.size(); ++t) {
-    makeBodyFrame(skinner, seq.poses[t], s.body[t]);
-    residualFromPositions(s.body[t], seq.frames[t], s.residual[t]);
-  }
   return s;
 }
 
@@ -94,31 +99,53 @@ void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence
     throw InputError("rollout: first frame " + std::to_string(first_frame) + " of " + std::to_string(T) +
                      (teacher_forcing ? " with teacher forcing (needs a frame before)" : ""));
   }
-  if (seq.residual.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
+  if (seq.physics.front().rows() != n) throw InputError("rollout: the model and the sequence have different meshes");
   GcnWorkspace ws(model);
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
   Eigen::VectorXf Xh(gcnHistoryInputs(model.config));
+  // The body frames of t - 1, t and t + 1, made as the rollout reaches them; those of the history's lags when asked.
+  std::array<BodyFrame, 3> frames;
+  std::vector<BodyFrame> past;
+  const auto frameAt = [&](int t) -> BodyFrame& { return frames[(t % 3 + 3) % 3]; };
+  seq.bodyFrame(std::max(0, first_frame - 1), frameAt(first_frame - 1));
+  seq.bodyFrame(first_frame, frameAt(first_frame));
   // Frame 0 is the run-time start (GcnPredictor::start): the skinned garment, at rest (no velocity into it).
   const bool start = first_frame == 0;
-  MatrixX3fR r_cur = start ? MatrixX3fR::Zero(n, 3) : seq.residual[first_frame];
-  MatrixX3fR r_prev = start ? MatrixX3fR::Zero(n, 3) : seq.residual[first_frame - 1], dr(n, 3), X;
+  MatrixX3fR r_cur = MatrixX3fR::Zero(n, 3), r_prev = MatrixX3fR::Zero(n, 3), dr(n, 3), X;
+  if (!start) {
+    seq.residual(first_frame, frameAt(first_frame), r_cur);
+    seq.residual(first_frame - 1, frameAt(first_frame - 1), r_prev);
+  }
   X_out.clear();
-  X_out.push_back(start ? seq.body[0].skinned_m : seq.physics[first_frame]);
+  X_out.push_back(start ? frameAt(0).skinned_m : seq.physics[first_frame]);
   for (int t = first_frame; t + 1 < T; ++t) {
+    seq.bodyFrame(t + 1, frameAt(t + 1));
     if (teacher_forcing) {
-      r_cur = seq.residual[t];
-      r_prev = seq.residual[t - 1];
+      seq.residual(t, frameAt(t), r_cur);
+      seq.residual(t - 1, frameAt(t - 1), r_prev);
     }
-    const BodyFrame& before = seq.body[std::max(0, t - 1)];
-    garmentFeatures(before, seq.body[t], seq.body[t + 1], r_cur, r_prev, data.rest_relative, data.fps, Xg.data(), 0, n);
-    jointFeatures(before, seq.body[t], seq.body[t + 1], data.fps, Xj.data());
-    if (Xh.size()) historyFeatures(seq.body, t + 1, model.config.history_lags, Xh.data());
-    gcnForward(model, Xg.data(), Xj.data(), seq.body[t + 1].betas.data(), Xh.data(), ws, dr.data(), threads);
+    const BodyFrame& before = frameAt(std::max(0, t - 1));
+    garmentFeatures(before, frameAt(t), frameAt(t + 1), r_cur, r_prev, data.rest_relative, data.fps, Xg.data(), 0, n);
+    jointFeatures(before, frameAt(t), frameAt(t + 1), data.fps, Xj.data());
+    if (Xh.size()) historyFeatures(seq, t + 1, frameAt(t + 1), model.config.history_lags, past, Xh.data());
+    gcnForward(model, Xg.data(), Xj.data(), frameAt(t + 1).betas.data(), Xh.data(), ws, dr.data(), threads);
     r_prev = r_cur;
     advanceState(model, r_prev, dr, r_cur);
-    positionsFromResidual(seq.body[t + 1], r_cur, X);
+    positionsFromResidual(frameAt(t + 1), r_cur, X);
     X_out.push_back(X);
   }
+}
+
+void historyFeatures(const GcnSequence& seq, int next, const BodyFrame& at_next, const std::vector<int>& lags,
+                     std::vector<BodyFrame>& past, float* X_out) {
+  const int n = static_cast<int>(std::min<size_t>(lags.size(), kGcnMaxHistoryLags));
+  past.resize(n);
+  const JointsF* joints[kGcnMaxHistoryLags];
+  for (int l = 0; l < n; ++l) {
+    seq.bodyFrame(std::max(0, next - lags[l]), past[l]);
+    joints[l] = &past[l].joints_m;
+  }
+  historyFeatures(at_next, joints, n, X_out);
 }
 
 double originalGarmentErrorM(const GcnDataset& data, const GcnSequence& seq, const std::vector<MatrixX3fR>& X,

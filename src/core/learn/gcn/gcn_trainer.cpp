@@ -1,6 +1,7 @@
 #include "garment_prediction/core/learn/gcn/gcn_trainer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -31,10 +32,27 @@ struct Sample {
 
 /// Everything one step reads, for F frames, with the (noisy) state given.
 struct StepInputs {
+  std::vector<std::array<BodyFrame, 3>> frames;  ///< F: the body frames of t - 1, t and t + 1 (makeFrames)
+  std::vector<BodyFrame> past;                    ///< the history's lags' frames (scratch)
+  MatrixX3fR residual;                            ///< scratch
   MatrixXfR Xg, Xj, Xs, Xh;  ///< F N x 18, F 24 x 12, F x 10, F x H (raw)
   MatrixXfR target;     ///< F N x 3: r(t+1) - r_in(t) (or r(t+1)), normalized by the output scale
 };
 
+/// The body frames of sample f (its frames t - 1, t and t + 1) into in.frames[f].
+void makeFrames(const GcnDataset& data, const Sample& sample, int f, StepInputs& in) {
+  if (static_cast<int>(in.frames.size()) <= f) in.frames.resize(f + 1);
+  const GcnSequence& s = data.sequences[sample.seq];
+  for (int k = 0; k < 3; ++k) s.bodyFrame(sample.frame - 1 + k, in.frames[f][k]);
+}
+
+/// Sample f's physics residual at its frame t + dt (dt -1, 0 or 1), from its frames (makeFrames).
+const MatrixX3fR& residualOf(const GcnDataset& data, const Sample& sample, int f, int dt, StepInputs& in) {
+  data.sequences[sample.seq].residual(sample.frame + dt, in.frames[f][1 + dt], in.residual);
+  return in.residual;
+}
+
+/// The step's inputs for `samples`, their body frames made (makeFrames).
 void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<Sample>& samples,
                const std::vector<const MatrixX3fR*>& r_cur, const std::vector<const MatrixX3fR*>& r_prev,
                StepInputs& in) {
@@ -47,13 +65,14 @@ void buildStep(const GcnDataset& data, const GcnModel& model, const std::vector<
   for (int f = 0; f < F; ++f) {
     const GcnSequence& s = data.sequences[samples[f].seq];
     const int t = samples[f].frame;
-    garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], *r_cur[f], *r_prev[f], data.rest_relative, data.fps,
+    const auto& [prev, cur, next] = in.frames[f];
+    garmentFeatures(prev, cur, next, *r_cur[f], *r_prev[f], data.rest_relative, data.fps,
                     in.Xg.data() + static_cast<size_t>(f) * n * kGcnGarmentFeatures, 0, n);
-    jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps,
-                  in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
-    in.Xs.row(f) = s.body[t + 1].betas.transpose();
-    if (in.Xh.cols()) historyFeatures(s.body, t + 1, model.config.history_lags, in.Xh.row(f).data());
-    const MatrixX3fR target = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - *r_cur[f]) : s.residual[t + 1];
+    jointFeatures(prev, cur, next, data.fps, in.Xj.data() + static_cast<size_t>(f) * kNumJoints * kGcnJointFeatures);
+    in.Xs.row(f) = next.betas.transpose();
+    if (in.Xh.cols()) historyFeatures(s, t + 1, next, model.config.history_lags, in.past, in.Xh.row(f).data());
+    const MatrixX3fR& r_next = residualOf(data, samples[f], f, 1, in);
+    const MatrixX3fR target = model.config.delta_output ? MatrixX3fR(r_next - *r_cur[f]) : r_next;
     in.target.middleRows(static_cast<Eigen::Index>(f) * n, n) = target * model.output_scale.cwiseInverse().asDiagonal();
   }
 }
@@ -126,9 +145,9 @@ torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
   std::vector<const MatrixX3fR*> rc(F), rp(F);
   for (int f = 0; f < F; ++f) {
     samples[f] = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
-    const GcnSequence& s = data.sequences[samples[f].seq];
-    noisy_cur[f] = s.residual[samples[f].frame].unaryExpr([&](float v) { return v + noise(rng); });
-    noisy_prev[f] = s.residual[samples[f].frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+    makeFrames(data, samples[f], f, in);
+    noisy_cur[f] = residualOf(data, samples[f], f, 0, in).unaryExpr([&](float v) { return v + noise(rng); });
+    noisy_prev[f] = residualOf(data, samples[f], f, -1, in).unaryExpr([&](float v) { return v + noise(rng); });
     rc[f] = &noisy_cur[f];
     rp[f] = &noisy_prev[f];
   }
@@ -188,12 +207,13 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
   do {
     start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
   } while (start.frame + K >= data.sequences[start.seq].heldOutFrom(config.held_out_share));
-  const GcnSequence& s = data.sequences[start.seq];
-  MatrixX3fR r_cur = s.residual[start.frame].unaryExpr([&](float v) { return v + noise(rng); });
-  MatrixX3fR r_prev = s.residual[start.frame - 1].unaryExpr([&](float v) { return v + noise(rng); });
+  makeFrames(data, start, 0, in);
+  MatrixX3fR r_cur = residualOf(data, start, 0, 0, in).unaryExpr([&](float v) { return v + noise(rng); });
+  MatrixX3fR r_prev = residualOf(data, start, 0, -1, in).unaryExpr([&](float v) { return v + noise(rng); });
   std::vector<torch::Tensor> losses;
   for (int k = 0; k < K; ++k) {
     const Sample here{start.seq, start.frame + k};
+    makeFrames(data, here, 0, in);
     buildStep(data, model, {here}, {&r_cur}, {&r_prev}, in);
     const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
     const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
@@ -227,28 +247,34 @@ void fitNormalization(const GcnDataset& data, GcnModel& model, double held_out_s
   long gn = 0, jn = 0, sn = 0;
   MatrixXfR Xg(n, kGcnGarmentFeatures), Xj(kNumJoints, kGcnJointFeatures);
   Eigen::VectorXf Xh(H);
+  std::array<BodyFrame, 3> frames;  // t - 1, t, t + 1
+  std::vector<BodyFrame> past;
+  std::array<MatrixX3fR, 3> r;      // their residuals
   for (const GcnSequence& s : data.sequences) {
     if (s.spec.validation) continue;
     for (int t = s.firstScoredFrame(); t + 1 < s.heldOutFrom(held_out_share); t += 5) {
-      garmentFeatures(s.body[t - 1], s.body[t], s.body[t + 1], s.residual[t], s.residual[t - 1], data.rest_relative,
-                      data.fps, Xg.data(), 0, n);
-      jointFeatures(s.body[t - 1], s.body[t], s.body[t + 1], data.fps, Xj.data());
+      for (int k = 0; k < 3; ++k) {
+        s.bodyFrame(t - 1 + k, frames[k]);
+        s.residual(t - 1 + k, frames[k], r[k]);
+      }
+      garmentFeatures(frames[0], frames[1], frames[2], r[1], r[0], data.rest_relative, data.fps, Xg.data(), 0, n);
+      jointFeatures(frames[0], frames[1], frames[2], data.fps, Xj.data());
       const Eigen::MatrixXd G = Xg.cast<double>(), J = Xj.cast<double>();
       gs += G.colwise().sum().transpose();
       gss += G.array().square().matrix().colwise().sum().transpose();
       js += J.colwise().sum().transpose();
       jss += J.array().square().matrix().colwise().sum().transpose();
-      const Eigen::VectorXd B = s.body[t + 1].betas.cast<double>();
+      const Eigen::VectorXd B = frames[2].betas.cast<double>();
       ss += B;
       sss += B.cwiseProduct(B);
       if (H) {
-        historyFeatures(s.body, t + 1, model.config.history_lags, Xh.data());
+        historyFeatures(s, t + 1, frames[2], model.config.history_lags, past, Xh.data());
         const Eigen::VectorXd h = Xh.cast<double>();
         hs += h;
         hss += h.cwiseProduct(h);
       }
       ++sn;
-      const MatrixX3fR out = model.config.delta_output ? MatrixX3fR(s.residual[t + 1] - s.residual[t]) : s.residual[t + 1];
+      const MatrixX3fR out = model.config.delta_output ? MatrixX3fR(r[2] - r[1]) : r[2];
       os += out.cast<double>().array().square().matrix().colwise().sum().transpose();
       gn += n;
       jn += kNumJoints;

@@ -38,7 +38,8 @@ torch::Tensor PenetrationTerm::operator()(const torch::Tensor& pred, const std::
   X_.resize(rows_per_frame, 3);
   for (size_t f = 0; f < frames.size(); ++f) {
     const auto [seq, t] = frames[f];
-    const BodyFrame& frame = data_.sequences[seq].body[t];
+    data_.sequences[seq].bodyFrame(t, frame_);
+    const BodyFrame& frame = frame_;
     for (int b = 0; b < rows_per_frame; ++b) {
       const int k = static_cast<int>(f) * rows_per_frame + b, v = vertex[k];
       Eigen::Vector3f r = P.row(k).transpose().cwiseProduct(scale);

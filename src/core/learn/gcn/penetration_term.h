@@ -46,6 +46,7 @@ class PenetrationTerm {
   double clearance_m_;
   std::vector<Body> bodies_;
   MatrixX3dR X_;  ///< scratch: one frame's predicted positions
+  BodyFrame frame_;  ///< scratch: its body frame
   int active_ = 0;
 };
 

@@ -1,10 +1,13 @@
 #pragma once
 // A garment dataset (garment_dataset.h) loaded for the GCN: every sequence carried onto the mesh the model
-// predicts on (the multi-precision division, or the original garment for the single-precision baseline), with its
-// body frames (skinned garment, per-vertex frames, joints) and the physics residual r = R^T (X - S) per frame.
+// predicts on (the multi-precision division, or the original garment for the single-precision baseline). A sequence
+// holds its poses and physics; its body frames (skinned garment, per-vertex frames, joints) and the physics residual
+// r = R^T (X - S) are made from them frame by frame when read, so a loaded frame costs its physics alone (12 bytes a
+// vertex, against 72 with the frames and residuals kept: the long sleeves' 74 sequences took 12 GB so).
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -15,12 +18,26 @@
 
 namespace gp {
 
+/// The body frames (gcn_features.h) of one body shape, made when asked: the garment skinned on the body of that
+/// shape, bound at the template body and carried to the shape as the truth grades it.
+class BodyFrameMaker {
+ public:
+  BodyFrameMaker(std::shared_ptr<const BodyModel> body_model, const TriangleMesh& garment_rest, const Betas& betas);
+  /// `pose`'s body frame into out (resized only when its size differs). Safe from several threads (one at a time:
+  /// the skinner has scratch buffers); equal to the bit whatever was made before.
+  void make(const SmplPose& pose, BodyFrame& out) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::unique_ptr<SmplBody> body_;
+  std::unique_ptr<GarmentSkinner> skinner_;
+};
+
 struct GcnSequence {
   DatasetSequenceSpec spec;          ///< how it was simulated: name, motion, shape, split
   std::vector<SmplPose> poses;       ///< T
-  std::vector<BodyFrame> body;       ///< T
-  std::vector<MatrixX3fR> residual;  ///< T x (N x 3) [m], physics
   std::vector<MatrixX3fR> physics;   ///< T x (N x 3) [m], the physics positions on the model's mesh
+  std::shared_ptr<const BodyFrameMaker> body;  ///< its body's shape (spec.betas) on the model's mesh
   /// Validation sequences of multi-precision data: the physics on the original garment (what gp eval compares
   /// with); empty otherwise.
   std::vector<MatrixX3fR> original_physics;
@@ -30,6 +47,12 @@ struct GcnSequence {
   bool first_motion_frame_recorded = true;
   LimbClearance limbs;  ///< the opening its truth gave the poses (its scene's; none in a file without its scene)
   int frames() const { return static_cast<int>(poses.size()); }
+  /// Frame t's body frame into out.
+  void bodyFrame(int t, BodyFrame& out) const { body->make(poses.at(t), out); }
+  /// Frame t's physics residual r = R^T (X - S) into out, `at_t` being frame t's body frame.
+  void residual(int t, const BodyFrame& at_t, MatrixX3fR& out) const {
+    residualFromPositions(at_t, physics.at(t), out);
+  }
   /// The first frame trained on and scored: the first motion frame, at least 1 (a frame needs the one before).
   int firstScoredFrame() const { return std::max(1, first_motion_frame); }
   /// The first frame of the block held out of training at the sequence's end (the paper's protocol: the last
@@ -80,6 +103,11 @@ GcnSequence loadGcnSequence(const std::string& path, const DatasetSequenceSpec& 
 /// error; first_frame >= 1).
 void rolloutGcn(const GcnModel& model, const GcnDataset& data, const GcnSequence& seq, int first_frame,
                 std::vector<MatrixX3fR>& X_out, int threads = 1, bool teacher_forcing = false);
+
+/// The recent-motion features (gcn_features.h) of frame `next` of `seq`, whose body frame `at_next` is given, into
+/// X_out; `past` holds the lags' frames made for it.
+void historyFeatures(const GcnSequence& seq, int next, const BodyFrame& at_next, const std::vector<int>& lags,
+                     std::vector<BodyFrame>& past, float* X_out);
 
 /// Mean vertex distance [m] between two runs of frames (same shapes).
 double meanVertexDistance(const std::vector<MatrixX3fR>& a, const std::vector<MatrixX3fR>& b, size_t b_offset = 0);
