@@ -52,6 +52,7 @@ void GarmentStream::updateShape() {
   if (shaped_ ? change > config_.betas_tolerance : change > 0) {
     body_->setShape(pose_.betas);
     if (skinner_) skinner_->refreshShape();
+    if (predictor_) predictor_->refreshShape();  // re-anchors on the new body (and its opener); a restart follows
     reshaped_ = true;
     ++reshapes_;
   }
@@ -83,7 +84,6 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
     restart = "root jumped [m]";
     amount = (pose_.trans_m - last_trans_m_).norm();
   }
-  if (reshaped_) predictor_->refreshShape();  // re-anchors on the new body; a reshape is always a restart
   if (restart) {
     if (have_last_) {
       ++restarts_;
@@ -105,7 +105,6 @@ void GarmentStream::predict(MatrixX3fR& V_out) {
 void GarmentStream::bodyVertices(MatrixX3dR& V_out) {
   updateShape();
   if (!body_pose_ready_) {
-    if (predictor_ && reshaped_) predictor_->refreshShape();  // its opener for the new shape
     body_pose_ = predictor_ ? predictor_->opened(pose_) : pose_;
     body_pose_ready_ = true;
   }
