@@ -348,7 +348,7 @@ Command addEvalGcn(CLI::App& app) {
                   "fast quality runs on all)")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--oracle", o->oracle, "also the nearest-frame oracle: each frame given the residual of the training "
                 "frame nearest by joint positions, on the nearest training body (rows oracle_nearest_frame)");
-  cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: a quicker fit than all 64 "
+  cmd->add_option("--stride", o->stride, "every N-th sequence of the split (--training: a quicker fit than all the "
                   "training sequences)")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--held-out-share", o->held_out_share,
                   "score only the last share of each sequence (with --training and a model trained with the same "
