@@ -3,7 +3,7 @@
 // predicts on (the multi-precision division, or the original garment for the single-precision baseline). A sequence
 // holds its poses and physics; its body frames (skinned garment, per-vertex frames, joints) and the physics residual
 // r = R^T (X - S) are made from them frame by frame when read, so a loaded frame costs its physics alone (12 bytes a
-// vertex, against 72 with the frames and residuals kept: the long sleeves' 74 sequences took 12 GB so).
+// vertex, against 72 with the frames and residuals kept: the long sleeves' 76 sequences took 12 GB so).
 
 #include <algorithm>
 #include <memory>
