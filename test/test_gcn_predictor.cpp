@@ -22,8 +22,9 @@ namespace {
 using gp::MatrixX3fR;
 using gp::MatrixXfR;
 
-/// A dataset of no files with one walk of `frames` frames on `body` (its shape in every pose), the physics being the
-/// skinned garment: what training's rollout and the run-time predictor are compared on (models without state).
+/// A dataset of no files with one walk of `frames` frames on `body` (a body of gp_test::mannequin(); its shape in
+/// every pose), the physics being the skinned garment: what training's rollout and the run-time predictor are
+/// compared on (models without state).
 struct SkinnedWalk {
   gp::GcnDataset data;
   gp::GcnSequence seq;
@@ -37,7 +38,7 @@ SkinnedWalk skinnedWalk(const gp::SmplBody& body, const gp::TriangleMesh& mesh, 
   w.data.rest_relative = gp::restRelativeToPelvis(body.model(), mesh);
   w.seq.poses = walkPoses(frames, 1.0);
   for (gp::SmplPose& p : w.seq.poses) p.betas = body.betas();
-  w.seq.body = std::make_shared<const gp::BodyFrameMaker>(body.sharedModel(), mesh, body.betas());
+  w.seq.body = std::make_shared<const gp::BodyFrameMaker>(gp_test::mannequin(), mesh, body.betas());
   gp::BodyFrame frame;
   for (int t = 0; t < w.seq.frames(); ++t) {
     w.seq.bodyFrame(t, frame);

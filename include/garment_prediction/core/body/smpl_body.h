@@ -40,7 +40,6 @@ class SmplBody {
   const Betas& betas() const { return betas_; }
 
   const BodyModel& model() const { return *model_; }
-  const std::shared_ptr<const BodyModel>& sharedModel() const { return model_; }
   const MatrixX3dR& restVertices() const { return V_shaped_; }  ///< V x 3 [m], shaped, zero pose
   const Joints& restJoints() const { return J_rest_; }           ///< 24 x 3 [m]
   const SparseWeights& weights() const { return weights_; }

@@ -213,7 +213,7 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
   std::vector<torch::Tensor> losses;
   for (int k = 0; k < K; ++k) {
     const Sample here{start.seq, start.frame + k};
-    makeFrames(data, here, 0, in);
+    if (k > 0) makeFrames(data, here, 0, in);  // the start's were made for its state
     buildStep(data, model, {here}, {&r_cur}, {&r_prev}, in);
     const torch::Tensor xg = normalized(in.Xg, model.garment_mean, model.garment_scale);
     const torch::Tensor xj = normalized(in.Xj, model.joint_mean, model.joint_scale);
