@@ -140,7 +140,7 @@ target_compile_definitions(garment_prediction_core PRIVATE CGAL_DISABLE_ROUNDING
 # ---- training: LibTorch, only here (its headers stay in these sources) ----------------------------------
 find_package(Torch REQUIRED)
 add_library(garment_prediction_learn src/core/learn/gcn/gcn_trainer.cpp src/core/learn/gcn/gcn_torch_net.cpp
-  src/core/learn/gcn/penetration_term.cpp
+  src/core/learn/gcn/penetration_term.cpp src/core/learn/gcn/state_noise.cpp
   src/core/learn/sr/sr_model.cpp src/core/learn/sr/sr_predictor.cpp src/core/learn/sr/sr_trainer.cpp)
 target_link_libraries(garment_prediction_learn PUBLIC garment_prediction_core PRIVATE ${TORCH_LIBRARIES})
 
@@ -233,6 +233,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_multiprecision.cpp
     test/test_sim.cpp
     test/test_sr.cpp
+    test/test_state_noise.cpp
     test/test_stream.cpp
     test/test_truth.cpp
     test/test_vbd.cpp
@@ -241,8 +242,9 @@ if(CATKIN_ENABLE_TESTING)
   # test_hostile_files.cpp writes HDF5 files that claim what they do not hold.
   target_include_directories(test_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(test_core garment_prediction_learn garment_prediction_bench ${TORCH_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
-  # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr/sr_network.h).
-  target_include_directories(test_core PRIVATE src/tools src/core/learn/sr)
+  # test_sr.cpp reaches into the SR network's modules (src/core/learn/sr/sr_network.h), test_state_noise.cpp into
+  # the GCN trainer's state noise (src/core/learn/gcn/state_noise.h).
+  target_include_directories(test_core PRIVATE src/tools src/core/learn/sr src/core/learn/gcn)
   target_compile_definitions(test_core PRIVATE
     GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
     GP_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")

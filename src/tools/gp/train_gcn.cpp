@@ -90,7 +90,13 @@ Command addTrainGcn(CLI::App& app) {
   cmd->add_option("--frames-per-batch", c.frames_per_batch, "frames per minibatch")->capture_default_str();
   cmd->add_option("--vertices-per-frame", c.vertices_per_frame, "vertex subgraphs per frame")->capture_default_str();
   cmd->add_option("--lr", c.learning_rate, "Adam learning rate (halved at 50 and 75 %)")->capture_default_str();
-  cmd->add_option("--noise", c.state_noise_m, "state noise std [m]")->capture_default_str();
+  cmd->add_option("--noise", c.state_noise_m, "state noise std [m], per vertex, axis and frame")->capture_default_str();
+  cmd->add_option("--smooth-noise", c.state_noise_smooth_m,
+                  "a smooth state noise field (a rollout's drift), each blob's offset std [m] (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--smooth-noise-radius", c.state_noise_radius_m, "the smooth field's blob spread [m]")
+      ->capture_default_str();
+  cmd->add_option("--smooth-noise-blobs", c.state_noise_blobs, "blobs of the smooth field")->capture_default_str();
   cmd->add_option("--rollout-epochs", c.rollout_epochs, "unrolled fine-tuning epochs")->capture_default_str();
   cmd->add_option("--rollout-iterations", c.rollout_iterations_per_epoch, "unrolled iterations per epoch")
       ->capture_default_str();

@@ -14,6 +14,7 @@
 #include "../checkpoint.h"
 #include "gcn_torch_net.h"
 #include "penetration_term.h"
+#include "state_noise.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/core/learn/gcn/subgraph_aggregation.h"
 
@@ -118,7 +119,7 @@ struct TrainStep {
   const std::vector<Sample>& pool;
   const torch::Tensor &full_node, &full_weight, &all_vertices, &share;
   std::mt19937& rng;
-  std::normal_distribution<float>& noise;
+  StateNoise& noise;
   StepInputs& in;
   PenetrationTerm* penetration;
 };
@@ -146,8 +147,9 @@ torch::Tensor oneStepLoss(GcnNet& net, const TrainStep& step) {
   for (int f = 0; f < F; ++f) {
     samples[f] = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
     makeFrames(data, samples[f], f, in);
-    noisy_cur[f] = residualOf(data, samples[f], f, 0, in).unaryExpr([&](float v) { return v + noise(rng); });
-    noisy_prev[f] = residualOf(data, samples[f], f, -1, in).unaryExpr([&](float v) { return v + noise(rng); });
+    noisy_cur[f] = residualOf(data, samples[f], f, 0, in);
+    noisy_prev[f] = residualOf(data, samples[f], f, -1, in);
+    noise.add(rng, noisy_cur[f], noisy_prev[f]);
     rc[f] = &noisy_cur[f];
     rp[f] = &noisy_prev[f];
   }
@@ -208,8 +210,9 @@ torch::Tensor rolloutLoss(GcnNet& net, const TrainStep& step, int global_it) {
     start = pool[std::uniform_int_distribution<size_t>(0, pool.size() - 1)(rng)];
   } while (start.frame + K >= data.sequences[start.seq].heldOutFrom(config.held_out_share));
   makeFrames(data, start, 0, in);
-  MatrixX3fR r_cur = residualOf(data, start, 0, 0, in).unaryExpr([&](float v) { return v + noise(rng); });
-  MatrixX3fR r_prev = residualOf(data, start, 0, -1, in).unaryExpr([&](float v) { return v + noise(rng); });
+  MatrixX3fR r_cur = residualOf(data, start, 0, 0, in);
+  MatrixX3fR r_prev = residualOf(data, start, 0, -1, in);
+  noise.add(rng, r_cur, r_prev);
   std::vector<torch::Tensor> losses;
   for (int k = 0; k < K; ++k) {
     const Sample here{start.seq, start.frame + k};
@@ -404,7 +407,8 @@ GcnModel trainGcn(const GcnDataset& data, const GcnTrainConfig& config,
     const bool rollout = epoch >= config.epochs;
     // Seeded per epoch, so a resumed run draws what the uninterrupted one would have.
     std::mt19937 rng(config.seed * 7919u + static_cast<unsigned>(epoch));
-    std::normal_distribution<float> noise(0.0f, static_cast<float>(config.state_noise_m));
+    StateNoise noise(data.garment.V, {config.state_noise_m, config.state_noise_smooth_m, config.state_noise_radius_m,
+                                      config.state_noise_blobs});
     const TrainStep step{data,  model, config, pool, full_node, full_weight, all_vertices, share,
                          rng,   noise, in,     penetration.get()};
     const double lr = rollout ? learningRate(config.rollout_learning_rate, epoch - config.epochs, config.rollout_epochs)

@@ -41,6 +41,12 @@ struct GcnTrainConfig {
   int vertices_per_frame = 512;       ///< vertex subgraphs drawn per frame
   double learning_rate = 2e-3;        ///< Adam, halved at 50 % and 75 % of each stage
   double state_noise_m = 1e-3;        ///< std of the noise on r(t) and r(t-1) [m], about the one-step error
+  /// A smooth field added to both r(t) and r(t-1), the shape of a rollout's drift: state_noise_blobs Gaussian
+  /// offsets of this std per axis [m] at random garment vertices, each spread over the rest garment with the
+  /// weight exp(-d^2 / (2 state_noise_radius_m^2)) of the rest distance d. 0: none.
+  double state_noise_smooth_m = 0.0;
+  double state_noise_radius_m = 0.15;
+  int state_noise_blobs = 8;
   int rollout_epochs = 0;             ///< stage 2 epochs (0: none; only for models that see their state)
   int rollout_iterations_per_epoch = 100;
   int rollout_max_steps = 5;
