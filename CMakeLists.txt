@@ -181,6 +181,30 @@ foreach(node garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequen
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} garment_prediction_ros)
 endforeach()
+# The same nodes as nodelets (nodelet_plugins.xml), for managers that pass messages by pointer (crowd.launch).
+# Debian's nodelet loads plugins through ROS 2's pluginlib: it finds them in the ament index on AMENT_PREFIX_PATH
+# (the env hook puts the devel or install space there), not through rospack. Its CMake configs need ament's Python
+# package, which Debian does not ship with them: the headers and libraries are found directly.
+find_path(NODELET_INCLUDE_DIR nodelet/nodelet.h REQUIRED)
+find_path(PLUGINLIB_INCLUDE_DIR pluginlib/class_list_macros.hpp PATH_SUFFIXES pluginlib REQUIRED)
+find_path(CLASS_LOADER_INCLUDE_DIR class_loader/class_loader.hpp PATH_SUFFIXES class_loader REQUIRED)
+find_path(RCPPUTILS_INCLUDE_DIR rcpputils/shared_library.hpp PATH_SUFFIXES rcpputils REQUIRED)
+find_path(RCUTILS_INCLUDE_DIR rcutils/shared_library.h PATH_SUFFIXES rcutils REQUIRED)
+find_library(NODELET_LIBRARY nodeletlib REQUIRED)
+find_library(CLASS_LOADER_LIBRARY class_loader REQUIRED)
+find_library(CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
+add_library(garment_prediction_nodelets src/ros/nodelets.cpp)
+target_include_directories(garment_prediction_nodelets SYSTEM PRIVATE ${NODELET_INCLUDE_DIR} ${PLUGINLIB_INCLUDE_DIR}
+  ${CLASS_LOADER_INCLUDE_DIR} ${RCPPUTILS_INCLUDE_DIR} ${RCUTILS_INCLUDE_DIR})
+target_link_libraries(garment_prediction_nodelets garment_prediction_ros ${NODELET_LIBRARY} ${CLASS_LOADER_LIBRARY}
+  ${CONSOLE_BRIDGE_LIBRARY})
+set(ament_index share/ament_index/resource_index)
+file(WRITE ${CATKIN_DEVEL_PREFIX}/${ament_index}/packages/${PROJECT_NAME} "")
+file(WRITE ${CATKIN_DEVEL_PREFIX}/${ament_index}/nodelet__pluginlib__plugin/${PROJECT_NAME}
+  "share/${PROJECT_NAME}/nodelet_plugins.xml")
+configure_file(nodelet_plugins.xml ${CATKIN_DEVEL_PREFIX}/share/${PROJECT_NAME}/nodelet_plugins.xml COPYONLY)
+set(GP_AMENT_PREFIX ${CATKIN_DEVEL_PREFIX})
+catkin_add_env_hooks(50.ament_prefix SHELLS sh DIRECTORY ${PROJECT_SOURCE_DIR}/cmake/env-hooks)
 # The one node that runs LibTorch (convolutions through oneDNN): the others do not load it.
 add_executable(cloth_sr_node src/nodes/cloth_sr_node.cpp src/ros/cloth_sr_node.cpp)
 target_link_libraries(cloth_sr_node garment_prediction_ros garment_prediction_learn)
@@ -203,7 +227,7 @@ if(devel_in_source EQUAL 0)
     DEPENDS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node sequence_player cloth_sr_node tf_pose_source)
 endif()
 
-install(TARGETS garment_prediction_core garment_prediction_learn garment_prediction_ros
+install(TARGETS garment_prediction_core garment_prediction_learn garment_prediction_ros garment_prediction_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -211,6 +235,8 @@ install(TARGETS gp garment_node smpl_pose_publisher mesh_monitor cloth_sim_node 
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/garment_prediction/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY ${CATKIN_DEVEL_PREFIX}/${ament_index} DESTINATION share/ament_index)
 catkin_install_python(PROGRAMS scripts/convert_smpl_model.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests --------------------------------------------------------------------------------------------
@@ -255,6 +281,10 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_garment_node garment_node smpl_pose_publisher cloth_sim_node tf_pose_source)
   target_compile_definitions(test_garment_node PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/pipeline.test DEPENDENCIES test_garment_node)
+  add_rostest_gtest(test_crowd test/crowd.test test/test_crowd.cpp)
+  target_link_libraries(test_crowd garment_prediction_ros ${GTEST_LIBRARIES})
+  add_dependencies(test_crowd garment_node garment_prediction_nodelets)
+  target_compile_definitions(test_crowd PRIVATE GP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_rostest(test/tf_pose_source.test DEPENDENCIES test_garment_node tf_pose_source garment_node)
   add_rostest(test/garment_physics.test DEPENDENCIES test_garment_node cloth_sim_node)
   add_rostest(test/garment_node_gcn.test DEPENDENCIES test_garment_node garment_node)

@@ -24,6 +24,8 @@
   <depend>diagnostic_updater</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
 
   <depend>eigen</depend>
   <depend>cgal</depend>
@@ -45,4 +47,8 @@
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -27,6 +27,11 @@ restart_after_backward: 3
 # garment: garment mesh in the body's rest pose (OBJ or any format assimp reads). Required.
 # body_id: accept only poses with this body_id; empty accepts every pose.
 body_id: ""
+# max_bodies: body_ids served at once (a multi-person pose estimator's one topic), >= 1. 1: one garment state, a new
+#   body_id restarts it, the mesh on garment/mesh. More: each body_id its own state (shape, GCN state), its mesh on
+#   garment/body_<id>/mesh (characters other than letters, digits and _ in the id become _), its markers on the
+#   marker topics in the namespace body_<id>/; a pose of a body past max_bodies is rejected and counted.
+max_bodies: 1
 # frame_id: frame of the published meshes; empty copies the pose message's frame (REP-103, z up).
 frame_id: ""
 # publish_body: also publish the skinned body as /garment/body_marker (only computed while subscribed).

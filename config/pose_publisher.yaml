@@ -13,6 +13,11 @@ loop: true
 frame_id: world
 # body_id: written into every message.
 body_id: ""
+# offset_m: added to every pose's root translation, SMPL frame (y up) [m]: bodies side by side (crowd.launch).
+offset_m: [0.0, 0.0, 0.0]
+# start_at_origin: move the motion so its first root position is over the origin (SMPL x and z; height kept), before
+#   offset_m.
+start_at_origin: false
 # publish_tf / tf_prefix: broadcast the 24 joint frames as <tf_prefix>/<smpl joint name>.
 publish_tf: true
 tf_prefix: smpl

@@ -10,7 +10,8 @@ GP_PACKAGES=(
   catkin ros-base-dev ros-message-generation ros-message-runtime python3-roslaunch python3-rostest python3-rosbag
   python3-rostopic python3-rosnode rosout rosbash python3-visualization-msgs python3-diagnostic-msgs python3-geometry-msgs
   ros-std-msgs ros-geometry-msgs ros-visualization-msgs ros-diagnostic-msgs ros-tf2-msgs
-  libtf2-ros-dev libtf2-dev librosbag-dev libdiagnostic-updater-dev
+  libtf2-ros-dev libtf2-dev librosbag-dev libdiagnostic-updater-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev
+  libclass-loader-dev librcpputils-dev librcutils-dev libconsole-bridge-dev
   libeigen3-dev libcgal-dev libassimp-dev assimp-testmodels libhdf5-dev libyaml-cpp-dev libcli11-dev
   libbullet-dev libgtest-dev googletest python3-numpy python3-h5py python3-matplotlib
   libtorch-dev libopenblas0-pthread libsuitesparse-dev

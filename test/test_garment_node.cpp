@@ -28,6 +28,7 @@
 #include "garment_prediction/core/body/rotation.h"
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include "ros_test_util.h"
 
 namespace {
 
@@ -50,16 +51,7 @@ struct MeshInbox {
   }
 };
 
-/// Spins until pred() or the timeout [s]; returns pred().
-template <typename Pred>
-bool waitFor(Pred pred, double timeout_s) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (!pred() && ros::WallTime::now() < end && ros::ok()) {
-    ros::spinOnce();
-    ros::WallDuration(0.005).sleep();
-  }
-  return pred();
-}
+using gp_test::waitFor;
 
 garment_prediction::SmplPose pose(double stamp_s, double elbow_rad) {
   garment_prediction::SmplPose p;
@@ -70,18 +62,7 @@ garment_prediction::SmplPose pose(double stamp_s, double elbow_rad) {
   return p;
 }
 
-/// Largest coordinate difference between a mesh message and vertices in SMPL's frame, converted as the node does.
-double maxDifference(const garment_prediction::TriangleMesh& msg, const gp::MatrixX3fR& V_smpl) {
-  garment_prediction::TriangleMesh expected;
-  gp_ros::fillMeshMsg(V_smpl, {}, msg.header, expected);
-  double d = 0;
-  for (size_t i = 0; i < msg.vertices.size(); ++i) {
-    d = std::max({d, std::abs(double(msg.vertices[i].x - expected.vertices[i].x)),
-                  std::abs(double(msg.vertices[i].y - expected.vertices[i].y)),
-                  std::abs(double(msg.vertices[i].z - expected.vertices[i].z))});
-  }
-  return d;
-}
+using gp_test::maxDifference;
 
 /// The numeric values of garment_node's latest diagnostics report (its counts are since the node started).
 struct DiagnosticsInbox {
@@ -118,16 +99,9 @@ TEST(GarmentNode, PublishesTheGarmentWithTheInputsStampAndRejectsBadPoses) {
   ASSERT_TRUE(waitFor([&] {
     return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0 && diag_sub.getNumPublishers() > 0;
   }, 30.0));
-  const gp::TriangleMesh garment = gp::loadMesh(source("models/long_sleeves.obj"));
   // What the node must publish: the same garment skinned offline on the same body.
-  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
-  gp::GarmentSkinner skinner(body, garment);
-  auto skinned = [&](const garment_prediction::SmplPose& msg) {
-    const gp::SmplPose p = gp_ros::fromMsg(msg);
-    gp::MatrixX3fR V;
-    skinner.skin(p, body.skeleton(p), V);
-    return V;
-  };
+  gp_test::OfflineSkinner skinned(source("models/mannequin.h5"), source("models/long_sleeves.obj"));
+  const gp::TriangleMesh& garment = skinned.garment();
 
   const double t0 = ros::Time::now().toSec();
   pub.publish(pose(t0, -0.5));

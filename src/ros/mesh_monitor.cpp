@@ -77,10 +77,15 @@ void MeshMonitor::finish() {
   std::printf("%s", s.str().c_str());
   std::fflush(stdout);
   if (!config_.summary_file.empty()) {
-    std::ofstream out(config_.summary_file);
-    out << s.str();
+    // Written whole under another name, then renamed: a reader waiting for the file never sees half of it.
+    const std::string partial = config_.summary_file + ".partial";
+    {
+      std::ofstream out(partial);
+      out << s.str();
+    }
+    std::rename(partial.c_str(), config_.summary_file.c_str());
   }
-  ros::shutdown();
+  if (config_.shutdown_when_done) ros::shutdown();
 }
 
 }  // namespace gp_ros

@@ -12,6 +12,11 @@ PosePublisher::PosePublisher(ros::NodeHandle& nh, const PosePublisherConfig& con
   motion_ = gp::openMotion(config_.motion, *body_, config_.source, &report);
   if (motion_.frames.empty()) throw gp::InputError("motion '" + config_.motion + "' has no frames");
   rate_hz_ = config_.rate_hz > 0 ? config_.rate_hz : motion_.fps;
+  origin_shift_m_ = Eigen::Vector3d(config_.offset_m[0], config_.offset_m[1], config_.offset_m[2]);
+  if (config_.start_at_origin) {
+    origin_shift_m_.x() -= motion_.frames.front().trans_m.x();
+    origin_shift_m_.z() -= motion_.frames.front().trans_m.z();
+  }
   if (!(config_.speed > 0)) throw gp::InputError("speed must be positive");
   pose_pub_ = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 16);
   if (config_.publish_tf) tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -30,7 +35,8 @@ void PosePublisher::onTick(const ros::SteadyTimerEvent&) {
   }
   // Playing at the motion's own rate and speed 1 uses the frames themselves, without interpolation.
   const bool native = config_.rate_hz <= 0 && config_.speed == 1.0;
-  const gp::SmplPose pose = native ? motion_.frames[frame_ % motion_.frames.size()] : motion_.sample(t, config_.loop);
+  gp::SmplPose pose = native ? motion_.frames[frame_ % motion_.frames.size()] : motion_.sample(t, config_.loop);
+  pose.trans_m += origin_shift_m_;
   ++frame_;
   std_msgs::Header header;
   header.stamp = ros::Time::now();

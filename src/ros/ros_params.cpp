@@ -1,5 +1,8 @@
 #include "garment_prediction/ros/ros_params.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "garment_prediction/core/util/error.h"
 
 namespace gp_ros {
@@ -60,6 +63,8 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   requireNonEmpty(pnh, "garment", c.garment_path);
   get(pnh, "frame_id", c.frame_id);
   get(pnh, "publish_body", c.publish_body);
+  get(pnh, "max_bodies", c.max_bodies);
+  if (c.max_bodies < 1) throw gp::InputError("parameter " + pnh.resolveName("max_bodies") + " must be at least 1");
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
   get(pnh, "garment_rgba", c.garment_rgba);
   get(pnh, "body_rgba", c.body_rgba);
@@ -121,6 +126,13 @@ PosePublisherConfig posePublisherConfigFromParams(const ros::NodeHandle& pnh) {
   get(pnh, "loop", c.loop);
   get(pnh, "frame_id", c.frame_id);
   get(pnh, "body_id", c.body_id);
+  std::vector<double> offset(c.offset_m.begin(), c.offset_m.end());
+  get(pnh, "offset_m", offset);
+  if (offset.size() != 3 || !std::all_of(offset.begin(), offset.end(), [](double v) { return std::isfinite(v); })) {
+    throw gp::InputError("parameter " + pnh.resolveName("offset_m") + " must be 3 finite numbers [m]");
+  }
+  std::copy(offset.begin(), offset.end(), c.offset_m.begin());
+  get(pnh, "start_at_origin", c.start_at_origin);
   get(pnh, "publish_tf", c.publish_tf);
   get(pnh, "tf_prefix", c.tf_prefix);
   getPositive(pnh, "start_delay_s", c.start_delay_s, true);
@@ -164,6 +176,7 @@ MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
   getPositive(pnh, "duration_s", c.duration_s, false);
   get(pnh, "summary_file", c.summary_file);
   get(pnh, "diagnostics_name", c.diagnostics_name);
+  get(pnh, "shutdown_when_done", c.shutdown_when_done);
   return c;
 }
 

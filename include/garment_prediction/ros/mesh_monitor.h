@@ -2,7 +2,7 @@
 // mesh_monitor: a separate subscriber that measures what the pipeline delivers: the mesh rate, the latency
 // from the pose stamp to mesh arrival, and poses whose mesh never came (dropped). It also keeps the producing
 // node's last diagnostics. Prints a summary and optionally writes it to a file when its measuring time is over,
-// then shuts the node down.
+// then shuts the node down (unless told not to: several monitors in one nodelet manager).
 
 #include <set>
 #include <string>
@@ -23,6 +23,9 @@ struct MeshMonitorConfig {
   double duration_s = 10.0;  ///< measuring window after warm-up [s]
   std::string summary_file;  ///< also write the summary here (empty = only print)
   std::string diagnostics_name = "garment_node: garment";  ///< the producer's diagnostic status to report
+  /// Shut ROS down once the summary is out (a standalone node); false leaves a nodelet manager and its other
+  /// monitors running (crowd.launch).
+  bool shutdown_when_done = true;
 };
 
 class MeshMonitor {

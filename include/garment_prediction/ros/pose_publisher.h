@@ -3,6 +3,7 @@
 // By default at the motion's own frame rate (120 Hz for the CMU files), one message per frame; optionally
 // resampled to another rate (poses interpolated), looping or stopping at the end.
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -24,6 +25,11 @@ struct PosePublisherConfig {
   bool loop = true;                ///< restart at the end, else stop publishing
   std::string frame_id = "world";  ///< frame of the poses and the tf parent
   std::string body_id;             ///< copied into every message
+  /// Added to every pose's root translation (SMPL frame [m]): several bodies side by side (crowd.launch).
+  std::array<double, 3> offset_m = {0.0, 0.0, 0.0};
+  /// Move the motion so its first frame's root is over the origin (SMPL's x and z; the height kept), before
+  /// offset_m: captures recorded anywhere in their room stand where the offset puts them.
+  bool start_at_origin = false;
   bool publish_tf = true;
   std::string tf_prefix = "smpl";  ///< joint frames are <tf_prefix>/<smpl joint name>
   double start_delay_s = 0.5;      ///< wait before the first pose (lets subscribers connect) [s]
@@ -44,6 +50,7 @@ class PosePublisher {
   std::unique_ptr<gp::SmplBody> body_;
   gp::Motion motion_;
   double rate_hz_ = 0.0;
+  Eigen::Vector3d origin_shift_m_ = Eigen::Vector3d::Zero();  ///< added to every pose's root (offset_m, start_at_origin)
   long frame_ = 0;
   long published_ = 0;
   ros::Publisher pose_pub_;
