@@ -262,6 +262,18 @@ TEST(GarmentNodeGcn, PublishesWhatGpEvalPredictsForEveryPoseAndRestartsItsState)
   EXPECT_EQ(maxDifference(*inbox.meshes[before], V), 0.0) << "the state was not restarted";
   offline.step(gp_ros::fromMsg(shaped(t0 - 10.0 + 3 / 60.0, 0.3 + 3 / 60.0)), V);
   EXPECT_EQ(maxDifference(*inbox.meshes[before + 1], V), 0.0);
+
+  // The body stands still: every pose still gets its mesh with its stamp, the garment gp eval's path gives.
+  const size_t still_start = inbox.size();
+  for (int k = 4; k < 12; ++k) {
+    garment_prediction::SmplPose held = shaped(t0 - 10.0 + k / 60.0, 0.3 + 3 / 60.0);
+    pub.publish(held);
+    offline.step(gp_ros::fromMsg(held), V);
+    ros::WallDuration(1.0 / 60.0).sleep();
+  }
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= still_start + 8; }, 10.0)) << inbox.size() - still_start;
+  EXPECT_EQ(inbox.last()->header.stamp, ros::Time(t0 - 10.0 + 11 / 60.0));
+  EXPECT_EQ(maxDifference(*inbox.last(), V), 0.0) << "a still body's garment differs from gp eval's";
 }
 
 TEST(Pipeline, CmuMotionDrivesTheGarment) {

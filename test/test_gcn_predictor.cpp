@@ -184,6 +184,42 @@ TEST(GcnPredictor, TheGarmentDoesNotDependOnTheThreadCount) {
   EXPECT_GE(on_two, 2);  // the first steps always run on two
 }
 
+// A body that stops moving gets, step after step, the garment its pose gives once the frames and lags read are all
+// that pose: the reuse must give those bits. Fails if the last garment is reused before the velocity or a lag has
+// settled (too early by one step is enough), for a model that reads its state or predicts its change, or if it never
+// reuses.
+TEST(GcnPredictor, AStillBodyGetsTheGarmentItWouldHaveComputedWithoutComputingIt) {
+  const gp::TriangleMesh mesh = chestSheet(8);
+  gp::SmplBody body(gp_test::mannequin());
+  std::vector<gp::SmplPose> poses = walkPoses(10, 1.0);
+  const std::vector<gp::SmplPose> more = walkPoses(16, 1.0);
+  poses.insert(poses.end(), 12, poses.back());  // standing still: the same pose 13 times in a row
+  poses.insert(poses.end(), more.begin() + 10, more.end());
+  struct Case {
+    std::vector<int> lags;
+    bool stateful, delta;
+    long reused;  // steps 4-13 (7-13 with a lag of 5) of the still pose
+  };
+  for (const Case& c : {Case{{}, false, false, 10}, Case{{2, 5}, false, false, 7}, Case{{}, true, false, 0},
+                        Case{{}, false, true, 0}}) {
+    gp::GcnModel m = randomModel(mesh, 16, 9, c.lags);
+    if (!c.stateful) m.garment_scale.head(6).setZero();
+    m.config.delta_output = c.delta;
+    if (!c.lags.empty()) m.pose_encoder[0].W.rightCols(gp::gcnHistoryInputs(m.config)) *= 10.0f;
+    const auto model = std::make_shared<const gp::GcnModel>(m);
+    gp::GcnPredictorConfig computing;
+    computing.reuse_still = false;
+    gp::GcnPredictor reusing(model, body), reference(model, body, computing);
+    std::vector<MatrixX3fR> got, want;
+    gp::predictSequence(reusing, poses, got);
+    gp::predictSequence(reference, poses, want);
+    for (size_t t = 0; t < poses.size(); ++t) ASSERT_EQ(got[t], want[t]) << "frame " << t << ", lags " << c.lags.size();
+    EXPECT_EQ(reusing.reused(), c.reused) << "lags " << c.lags.size() << ", stateful " << c.stateful;
+    EXPECT_EQ(reference.reused(), 0);
+    if (c.reused > 0) EXPECT_NE(got[11], got[10]) << "the pose held still must change the garment at first";
+  }
+}
+
 TEST(GcnPredictor, TheProjectionPushesWhatIsInsideTheBodyOutAndLeavesTheRest) {
   // The shipped shirt with the arms lowered onto the torso: the network alone leaves vertices inside. With
   // body_clearance_m the vertices inside end outside (checked by a collider of its own, which chooses its

@@ -106,17 +106,21 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
   std_msgs::Header header = msg.header;
   if (!config_.frame_id.empty()) header.frame_id = config_.frame_id;
 
-  if (want_mesh || want_marker) predict(*body);
+  // A body standing still gets its last garment again: the mesh goes out with the new stamp, the markers already
+  // show it.
+  const bool still = (want_mesh || want_marker) && predict(*body);
   if (want_mesh) {
     const auto mesh = body->mesh_msgs.next();
     fillMeshMsg(V_garment_, garment_triangles_, header, *mesh);
     body->mesh_pub.publish(mesh);
     stats_.onPublished(msg.header.stamp);
   }
-  if (want_marker || want_body) {
+  if ((want_marker || want_body) && !(still && body->markers_current)) {
     body->marker_throttle.mark(start);
     publishMarkers(*body, want_marker, want_body, header);
+    body->markers_current = want_marker && (want_body || !config_.publish_body);
   }
+  still_ += still ? 1 : 0;
   const double ms = (ros::WallTime::now() - start).toSec() * 1000.0;
   work_ms_sum_ += ms;
   work_ms_max_ = std::max(work_ms_max_, ms);
@@ -124,9 +128,12 @@ void GarmentNode::process(const garment_prediction::SmplPose& msg) {
   ++computed_;
 }
 
-void GarmentNode::predict(Body& body) {
+bool GarmentNode::predict(Body& body) {
   gp::GarmentStream& stream = *body.stream;
   stream.predict(V_garment_);
+  const bool still = stream.reused() > body.reused_seen;
+  body.reused_seen = stream.reused();
+  if (!still) body.markers_current = false;
   if (stream.restarts() > body.restarts_logged) {
     body.restarts_logged = stream.restarts();
     ROS_INFO_THROTTLE(1.0, "garment_node: GCN state restarted from the skinned garment: %s",
@@ -137,6 +144,7 @@ void GarmentNode::predict(Body& body) {
     ROS_WARN_THROTTLE(1.0, "garment_node: GCN prediction rejected (not finite or beyond range): skinned garment "
                            "shown, state re-seeded (%ld so far)", body.fallbacks_logged);
   }
+  return still;
 }
 
 void GarmentNode::publishMarkers(Body& body, bool garment, bool skeleton, const std_msgs::Header& header) {
@@ -168,6 +176,7 @@ void GarmentNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.add("meshes published", stats_.published);
   status.add("poses skipped (no subscriber)", stats_.skipped_no_subscriber);
   status.add("poses computed", computed_);
+  status.add("poses of a still body (garment reused)", still_);
   status.add("mesh rate [Hz]", stats_.rateHz());
   status.add("mean latency [ms]", stats_.meanLatencyMs());
   status.add("max latency [ms]", stats_.maxLatencyMs());

@@ -62,6 +62,8 @@ class GarmentNode {
     std::string marker_ns;  ///< the node's namespace (and the body's, with several): bodies on one topic stay apart
     Throttle marker_throttle;
     long restarts_logged = 0, fallbacks_logged = 0;
+    long reused_seen = 0;          ///< the stream's reused() at the last prediction
+    bool markers_current = false;  ///< the last markers published show the last garment (a still body: not again)
     // Published by pointer (zero-copy to nodelets in the same manager).
     MessagePool<garment_prediction::TriangleMesh> mesh_msgs;
     MessagePool<visualization_msgs::Marker> marker_msgs, body_marker_msgs;
@@ -71,7 +73,8 @@ class GarmentNode {
   /// The body a pose of `body_id` is for (made on its first pose), or null with `why` set when max_bodies are taken.
   Body* bodyFor(const std::string& body_id, std::string& why);
   void process(const garment_prediction::SmplPose& msg);
-  void predict(Body& body);
+  /// The garment of the body's last admitted pose into V_garment_; whether it was the last one's (a still body).
+  bool predict(Body& body);
   void publishMarkers(Body& body, bool garment, bool skeleton, const std_msgs::Header& header);
   void reject(const std::string& why);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
@@ -83,6 +86,7 @@ class GarmentNode {
   std::shared_ptr<const gp::GcnModel> model_;
   std::map<std::string, Body> bodies_;  ///< by body_id; with max_bodies 1 one entry under ""
   long computed_ = 0;                             ///< poses whose garment was computed, since the start
+  long still_ = 0;                                ///< of them, poses of a body standing still (garment reused)
   double work_ms_sum_ = 0.0, work_ms_max_ = 0.0;  ///< time in process() for poses that were computed, this window
   long work_count_ = 0;                           ///< computed poses this window
   std::vector<uint32_t> garment_triangles_;

@@ -26,6 +26,7 @@ GarmentStream::GarmentStream(std::shared_ptr<const BodyModel> body, const Triang
     GcnPredictorConfig pc;
     pc.threads = config_.threads;
     pc.body_clearance_m = config_.body_clearance_m;
+    pc.reuse_still = config_.reuse_still;
     predictor_ = std::make_unique<GcnPredictor>(std::move(model), *body_, pc);
   } else {
     skinner_ = std::make_unique<GarmentSkinner>(*body_, garment);

@@ -63,15 +63,18 @@ void benchStream(const BenchStreamOptions& o) {
   std::ostringstream csv;
   csv << "method,scene,vertices,ms_per_frame,mean_error_mm,max_error_mm,ms_p99,ms_max,allocations_per_pose,"
          "reshapes,restarts,poses,load\n";
+  // still: every pose the motion's first (a body standing still), the reference computing every one of them.
   struct Case {
     std::string name;
     bool gcn, jitter;
     double tolerance;
+    bool still = false;
   };
   const std::vector<Case> cases = {
       {"skinning", false, false, 0.01}, {"skinning_betas_noise_reshape_always", false, true, 0.0},
       {"skinning_betas_noise_tolerance_0.01", false, true, 0.01}, {"gcn", true, false, 0.01},
-      {"gcn_betas_noise_reshape_always", true, true, 0.0}, {"gcn_betas_noise_tolerance_0.01", true, true, 0.01}};
+      {"gcn_betas_noise_reshape_always", true, true, 0.0}, {"gcn_betas_noise_tolerance_0.01", true, true, 0.01},
+      {"gcn_still", true, false, 0.01, true}};
   Progress progress("bench stream", static_cast<long>(2 * cases.size() + 2));
   long done = 0;
   for (const bool busy : {false, true}) {
@@ -80,7 +83,9 @@ void benchStream(const BenchStreamOptions& o) {
       config.betas_tolerance = c.tolerance;
       config.max_gap_s = 1.0;  // the poses are timed back to back, not at the file's rate
       GarmentStream stream(body, garment, c.gcn ? model : nullptr, config);
-      GarmentStream reference(body, garment, c.gcn ? model : nullptr, config);  // the same poses without noise
+      GarmentStreamConfig reference_config = config;
+      reference_config.reuse_still = !c.still;
+      GarmentStream reference(body, garment, c.gcn ? model : nullptr, reference_config);  // the poses without noise
       MatrixX3fR V, R;
       std::vector<double> ms;
       long allocations = 0;
@@ -90,7 +95,8 @@ void benchStream(const BenchStreamOptions& o) {
           const double stamp = k / motion.fps;
           const auto t0 = std::chrono::steady_clock::now();
           tools::startCountingAllocations();
-          const std::string why = stream.admit(c.jitter ? noisy[k] : motion.frames[k], "", stamp);
+          const SmplPose& pose = c.still ? motion.frames[0] : motion.frames[k];
+          const std::string why = stream.admit(c.jitter ? noisy[k] : pose, "", stamp);
           if (why.empty()) stream.predict(V);
           const long a = tools::stopCountingAllocations();
           const double t = elapsedMs(t0);
@@ -99,7 +105,7 @@ void benchStream(const BenchStreamOptions& o) {
             ms.push_back(t);
             allocations += a;
           }
-          reference.admit(motion.frames[k], "", stamp);
+          reference.admit(pose, "", stamp);
           reference.predict(R);
           const Eigen::VectorXf d = (V - R).rowwise().norm();
           err_sum += d.mean() / n;

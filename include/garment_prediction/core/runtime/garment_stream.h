@@ -26,6 +26,8 @@ struct GarmentStreamConfig {
   /// The GCN's garment pushed out of the body to this clearance (GcnPredictorConfig::body_clearance_m) [m];
   /// < 0: off.
   double body_clearance_m = -1.0;
+  /// A body standing still gets its last garment again, not computed (GcnPredictorConfig::reuse_still).
+  bool reuse_still = true;
   PoseGateConfig gate;            ///< pose limits, the accepted body_id, the looped-stream rule
 };
 
@@ -63,6 +65,8 @@ class GarmentStream {
   long reshapes() const { return reshapes_; }  ///< shapes the body took: the first pose's (not the template), changes beyond the tolerance
   long restarts() const { return restarts_; }            ///< GCN state restarts after the first pose
   long fallbacks() const { return fallbacks_; }          ///< GCN predictions rejected (skinned garment shown)
+  /// Predictions that were the last one's garment, not computed: a body standing still (GcnPredictorConfig::reuse_still).
+  long reused() const { return predictor_ ? predictor_->reused() : 0; }
   const std::string& lastRestart() const { return last_restart_; }
 
  private:

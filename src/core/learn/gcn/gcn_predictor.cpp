@@ -49,6 +49,7 @@ void GcnPredictor::resetOpened(const SmplPose& pose) {
   for (JointsF& j : past_joints_) j = frames_[1].joints_m;
   steps_ = 0;
   has_state_ = true;
+  repeats_ = 0;
 }
 
 void GcnPredictor::start(const SmplPose& raw_pose, MatrixX3fR& V_out) {
@@ -64,7 +65,35 @@ void GcnPredictor::refreshShape() {
   has_state_ = false;
 }
 
+bool GcnPredictor::stillAt(const SmplPose& raw_pose) {
+  const bool same = has_state_ && repeats_ > 0 && raw_pose.pose_rad == last_raw_.pose_rad &&
+                    raw_pose.betas == last_raw_.betas && raw_pose.trans_m == last_raw_.trans_m;
+  repeats_ = same ? repeats_ + 1 : 1;
+  if (!same) last_raw_ = raw_pose;
+  // The step into t + 1 reads frames t - 1, t and t + 1 and the lags' joints: with the pose given the last k steps
+  // (this one included), all of them are the same pose once k >= 3 and k > the longest lag; the step after the
+  // first such one reads what it read.
+  const std::vector<int>& lags = model_->config.history_lags;
+  const int all_same = std::max(3, lags.empty() ? 0 : lags.back() + 1);
+  // Blind to its state: it reads no state channel (their scale is 0, as training leaves a model without a state
+  // input) and predicts r itself, not its change.
+  const bool stateless = !model_->config.delta_output && model_->garment_scale.head(6).isZero(0.0f);
+  return config_.reuse_still && stateless && repeats_ > all_same;
+}
+
 bool GcnPredictor::step(const SmplPose& raw_pose, MatrixX3fR& V_out) {
+  if (stillAt(raw_pose)) {
+    V_out = last_out_;
+    ++reused_;
+    return last_ok_;
+  }
+  const bool ok = compute(raw_pose, V_out);
+  last_out_ = V_out;
+  last_ok_ = ok;
+  return ok;
+}
+
+bool GcnPredictor::compute(const SmplPose& raw_pose, MatrixX3fR& V_out) {
   const SmplPose& pose = open(raw_pose);
   if (!has_state_) resetOpened(pose);
   makeBodyFrame(skinner_, pose, frames_[2]);

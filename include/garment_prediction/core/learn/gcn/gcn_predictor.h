@@ -30,6 +30,10 @@ struct GcnPredictorConfig {
   /// feeds), since where the truth could not keep an arm off the torso (a boxer's crossed arms) opening them again
   /// would turn the arm further than the truth did.
   bool open_limbs = true;
+  /// A model blind to its state (no state channel read, r predicted itself) whose every input of a step equals the
+  /// last step's (the same pose, and the frames and lags before it too: a body standing still) returns the last
+  /// step's garment without computing it: the same bits, at the cost of a copy (GcnPredictor::reused()).
+  bool reuse_still = true;
 };
 
 class GcnPredictor {
@@ -61,6 +65,8 @@ class GcnPredictor {
   const MatrixX3fR& skinned() const { return frames_[1].skinned_m; }
   /// Vertices the last step pushed out of the body (0 with the projection off).
   int lastProjected() const { return last_projected_; }
+  /// Steps since construction that returned the last step's garment (GcnPredictorConfig::reuse_still).
+  long reused() const { return reused_; }
   /// Threads the fused pass will run on next.
   int threadsInUse() const { return thread_choice_.threads(); }
   /// The pose of the last start or step as the garment was predicted for it: opened by the model's limbs.
@@ -87,6 +93,19 @@ class GcnPredictor {
   bool has_state_ = false;
   std::unique_ptr<BodyProjection> projection_;  ///< body_clearance_m >= 0, for the skinner's current shape
   int last_projected_ = 0;
+
+  // A body standing still: the last step's pose as given, how many steps in a row were given it (since the state
+  // began), and the garment the last computed step wrote.
+  SmplPose last_raw_;
+  int repeats_ = 0;
+  MatrixX3fR last_out_;
+  bool last_ok_ = true;
+  long reused_ = 0;
+  /// Counts raw_pose among the poses given in a row; whether a step at it would read only what the last computed
+  /// step read.
+  bool stillAt(const SmplPose& raw_pose);
+  /// The step itself (step() without the reuse).
+  bool compute(const SmplPose& raw_pose, MatrixX3fR& V_out);
 
   SmplPose pose_;                       ///< the last pose, opened
   std::unique_ptr<LimbOpener> opener_;  ///< for the body's current shape; null: poses as they are
