@@ -105,6 +105,59 @@ TEST(Bvh, MalformedFilesFailClearly) {
   EXPECT_THROW(gp::loadBvh(truncated), gp::FileError);
 }
 
+/// A BVH file of the given hierarchy and motion lines, in the test scratch directory.
+std::string bvhFile(const std::string& name, const std::string& hierarchy, const std::string& motion, int frames) {
+  const std::string path = gp_test::tmpPath(name);
+  std::ofstream(path) << "HIERARCHY\n" << hierarchy << "MOTION\nFrames: " << frames << "\nFrame Time: 0.1\n" << motion;
+  return path;
+}
+
+// The format's variants CMU's files do not use. Fails if a root without position channels is refused or does not
+// stay at its offset, if a joint's position channels are ignored (its child would stay at the offset) or added to
+// the offset, if the channel order is not the file's, or if one frame or an end site is refused.
+TEST(Bvh, LoadsTheFormatsVariants) {
+  const std::string hierarchy =
+      "ROOT Hips\n{\n OFFSET 1 2 3\n CHANNELS 3 Xrotation Yrotation Zrotation\n"
+      " JOINT Chest\n {\n  OFFSET 0 10 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT Neck\n  {\n   OFFSET 0 5 0\n   CHANNELS 3 Yrotation Xrotation Zrotation\n"
+      "   End Site\n   {\n    OFFSET 0 2 0\n   }\n  }\n }\n}\n";
+  const std::string motion = "0 0 0  0 10 0 0 0 0  0 0 0\n"
+                             "90 0 0  1 12 0 30 0 0  0 0 45\n";
+  const gp::BvhClip clip = gp::loadBvh(bvhFile("variants.bvh", hierarchy, motion, 2));
+  ASSERT_EQ(clip.numFrames(), 2);
+  const int hips = clip.jointIndex("Hips"), chest = clip.jointIndex("Chest"), neck = clip.jointIndex("Neck");
+  ASSERT_GE(neck, 0);
+  ASSERT_GE(clip.jointIndex("EndSite_Neck"), 0);
+  EXPECT_EQ(clip.root_positions[1], Eigen::Vector3d(1, 2, 3)) << "a root without position channels stays put";
+  const Eigen::Quaterniond hips_rot(Eigen::AngleAxisd(deg(90), Eigen::Vector3d::UnitX()));
+  EXPECT_LT(clip.local_rotations[1][hips].angularDistance(hips_rot), 1e-5);
+  const Eigen::Quaterniond chest_rot(Eigen::AngleAxisd(deg(30), Eigen::Vector3d::UnitZ()));
+  EXPECT_LT(clip.local_rotations[1][chest].angularDistance(chest_rot), 1e-5) << "channels in the file's order";
+  const std::vector<Eigen::Vector3d> at = gp::bvhForwardKinematics(clip, 1);
+  // The chest at its position channels (1, 12, 0) from the hips, turned with them about x: (1, 0, 12) from (1, 2, 3).
+  EXPECT_LT((at[chest] - Eigen::Vector3d(2, 2, 15)).norm(), 1e-4) << at[chest].transpose();
+  // The neck 5 along the chest's y, which the hips turned onto z and the chest's 30 degrees about z tilted.
+  const Eigen::Vector3d neck_want = at[chest] + hips_rot * chest_rot * Eigen::Vector3d(0, 5, 0);
+  EXPECT_LT((at[neck] - neck_want).norm(), 1e-4) << at[neck].transpose();
+  const std::vector<Eigen::Vector3d> first = gp::bvhForwardKinematics(clip, 0);
+  EXPECT_LT((first[chest] - Eigen::Vector3d(1, 12, 3)).norm(), 1e-4) << "frame 0: the offset as the positions";
+
+  // One frame.
+  const gp::BvhClip one = gp::loadBvh(bvhFile("one_frame.bvh", hierarchy, "0 0 0  0 10 0 0 0 0  0 0 0\n", 1));
+  EXPECT_EQ(one.numFrames(), 1);
+  // Positions without rotations on a joint: assimp's reader drops them; refused by name, not silently ignored.
+  const std::string positions_only =
+      "ROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      " JOINT Chest\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Xposition Yposition Zposition\n"
+      "  End Site\n  {\n   OFFSET 0 2 0\n  }\n }\n}\n";
+  try {
+    gp::loadBvh(bvhFile("positions_only.bvh", positions_only, "0 0 0 0 0 0 0 10 0\n0 0 0 0 0 0 0 11 0\n", 2));
+    FAIL() << "a joint's dropped positions accepted";
+  } catch (const gp::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("'Chest'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(JointMap, MissingOrUnknownJointsAreNamed) {
   const std::string path = gp_test::tmpPath("bad_map.yaml");
   std::ofstream(path) << "joints:\n  pelvis: Hips\n";

@@ -27,10 +27,18 @@ namespace {
 constexpr int kMaxBvhJoints = 1000;
 constexpr int kMaxBvhDepth = 200;
 
+/// What the hierarchy says of a joint's channels (assimp's animation channels do not say which the file had).
+struct JointChannels {
+  bool position = false, rotation = false;
+};
+
 /// assimp's BVH reader recurses once per nesting level and reserves every channel's values for the frame count the
 /// header claims before reading them. The hierarchy is scanned here first: keywords, nesting depth and joint count
 /// bounded, and the claimed frames x channels checked against the bytes left (each value takes at least "0 ").
-void checkBvhHeader(const std::string& path, size_t file_bytes) {
+/// Returns each ROOT's and JOINT's channels by name.
+std::map<std::string, JointChannels> checkBvhHeader(const std::string& path, size_t file_bytes) {
+  std::map<std::string, JointChannels> joint_channels;
+  std::string joint;
   std::ifstream in(path, std::ios::binary);
   std::string tok;
   if (!(in >> tok) || tok != "HIERARCHY") throw FileError(path + ": not a BVH file (it must start with HIERARCHY)");
@@ -43,10 +51,16 @@ void checkBvhHeader(const std::string& path, size_t file_bytes) {
       if (--depth < 0) throw FileError(path + ": unbalanced '}' in the hierarchy");
     } else if (tok == "ROOT" || tok == "JOINT") {
       if (++joints > kMaxBvhJoints) throw FileError(path + ": more than " + std::to_string(kMaxBvhJoints) + " joints");
+      if (!(in >> joint)) throw FileError(path + ": a " + tok + " without a name");
+      joint_channels[joint];
     } else if (tok == "CHANNELS") {
       long n = -1;
       if (!(in >> n) || n < 0 || n > 6) throw FileError(path + ": a joint must have 0 to 6 CHANNELS");
       channels += n;
+      for (long c = 0; c < n && in >> tok; ++c) {
+        if (tok.size() == 9 && tok.compare(1, 8, "position") == 0) joint_channels[joint].position = true;
+        if (tok.size() == 9 && tok.compare(1, 8, "rotation") == 0) joint_channels[joint].rotation = true;
+      }
     }
   }
   if (tok != "MOTION") throw FileError(path + ": no MOTION section (truncated?)");
@@ -70,12 +84,44 @@ void checkBvhHeader(const std::string& path, size_t file_bytes) {
     throw FileError(path + ": the header claims " + count + " frames of " + std::to_string(channels) +
                     " channels, more than the " + std::to_string(left) + " bytes after it can hold");
   }
+  return joint_channels;
+}
+
+/// The position channels of joint j (channel ch) into the clip: the root's into root_positions, another joint's into
+/// local_translations. assimp gives a joint without position channels one key, its offset.
+void readPositions(const std::string& path, BvhClip& clip, size_t j, const aiNodeAnim* ch,
+                   const std::map<std::string, JointChannels>& joint_channels) {
+  const auto found = joint_channels.find(clip.names[j]);
+  if (found == joint_channels.end() || !found->second.position) return;
+  if (!found->second.rotation && j > 0) {
+    throw FileError(path + ": joint '" + clip.names[j] + "' has position channels but no rotation channels, whose "
+                    "positions assimp's BVH reader drops (give it rotation channels too)");
+  }
+  const int n_frames = clip.numFrames();
+  if (static_cast<int>(ch->mNumPositionKeys) != n_frames) {
+    throw FileError(path + ": joint '" + clip.names[j] + "' has " + std::to_string(ch->mNumPositionKeys) +
+                    " position keys for " + std::to_string(n_frames) + " frames");
+  }
+  clip.translated[j] = true;
+  if (j > 0 && clip.local_translations.empty()) {
+    clip.local_translations.assign(n_frames, std::vector<Eigen::Vector3d>(clip.names.size(), Eigen::Vector3d::Zero()));
+  }
+  for (int f = 0; f < n_frames; ++f) {
+    const aiVector3D& p = ch->mPositionKeys[f].mValue;
+    const Eigen::Vector3d x(p.x, p.y, p.z);
+    if (!x.allFinite()) {
+      throw FileError(path + ": joint '" + clip.names[j] + "' has a position that is not finite at frame " +
+                      std::to_string(f));
+    }
+    (j == 0 ? clip.root_positions[f] : clip.local_translations[f][j]) = x;
+  }
 }
 
 }  // namespace
 
 BvhClip loadBvh(const std::string& path) {
-  checkBvhHeader(path, checkedFileSize(path, kMaxBvhBytes, "BVH file"));
+  const std::map<std::string, JointChannels> joint_channels =
+      checkBvhHeader(path, checkedFileSize(path, kMaxBvhBytes, "BVH file"));
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(path, 0);
   if (!scene) throw FileError(path + ": cannot read BVH: " + importer.GetErrorString());
@@ -104,6 +150,7 @@ BvhClip loadBvh(const std::string& path) {
 
   clip.local_rotations.assign(n_frames, std::vector<Eigen::Quaterniond>(clip.names.size(), Eigen::Quaterniond::Identity()));
   clip.root_positions.assign(n_frames, clip.offsets[0]);
+  clip.translated.assign(clip.names.size(), false);
   for (size_t j = 0; j < clip.names.size(); ++j) {
     const auto it = channels.find(clip.names[j]);
     if (it == channels.end()) continue;  // end sites carry no channels
@@ -120,19 +167,7 @@ BvhClip loadBvh(const std::string& path) {
       }
       clip.local_rotations[f][j] = e.normalized();
     }
-    if (j == 0) {
-      if (static_cast<int>(ch->mNumPositionKeys) != n_frames) {
-        throw FileError(path + ": the root has " + std::to_string(ch->mNumPositionKeys) + " position keys for " +
-                        std::to_string(n_frames) + " frames");
-      }
-      for (int f = 0; f < n_frames; ++f) {
-        const aiVector3D& p = ch->mPositionKeys[f].mValue;
-        clip.root_positions[f] = Eigen::Vector3d(p.x, p.y, p.z);
-        if (!clip.root_positions[f].allFinite()) {
-          throw FileError(path + ": root position is not finite at frame " + std::to_string(f));
-        }
-      }
-    }
+    readPositions(path, clip, j, ch, joint_channels);
   }
   return clip;
 }
@@ -149,7 +184,8 @@ std::vector<Eigen::Vector3d> bvhForwardKinematics(const BvhClip& clip, int frame
       pos[j] = frame < 0 ? Eigen::Vector3d::Zero() : clip.root_positions[frame];
       rot[j] = local;
     } else {
-      pos[j] = pos[p] + rot[p] * clip.offsets[j];
+      const bool moved = frame >= 0 && !clip.local_translations.empty() && clip.translated[j];
+      pos[j] = pos[p] + rot[p] * (moved ? clip.local_translations[frame][j] : clip.offsets[j]);
       rot[j] = rot[p] * local;
     }
   }
