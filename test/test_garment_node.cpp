@@ -2,6 +2,7 @@
 // from the CMU file (Pipeline.*), and a skeleton read from tf by tf_pose_source (TfPoseSource.*).
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <deque>
@@ -12,6 +13,7 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/Marker.h>
 
 #include "garment_prediction/SmplPose.h"
@@ -287,7 +289,14 @@ TEST(Pipeline, CmuMotionDrivesTheGarment) {
         std::lock_guard<std::mutex> lock(m);
         pose_stamps.insert(p->header.stamp);
       });
+  // The joint frames go out while someone listens to /tf (the publisher computes them only then).
+  std::atomic<int> pelvis_frames{0};
+  ros::Subscriber tf_sub = nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [&](const tf2_msgs::TFMessage::ConstPtr& t) {
+    for (const auto& x : t->transforms) pelvis_frames += x.child_frame_id == "smpl/pelvis" ? 1 : 0;
+  });
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= 60; }, 60.0)) << "fewer than 60 meshes arrived";
+  EXPECT_TRUE(waitFor([&] { return pelvis_frames > 10; }, 10.0)) << pelvis_frames << " pelvis frames on /tf";
+  tf_sub.shutdown();
   // garment.launch runs the GCN by default: the mesh is the shipped model's multi-precision trousers.
   const gp::TriangleMesh trousers = gp::loadGcnModel(source("models/trousers_gcn.h5")).garment_rest;
   auto last = inbox.last();

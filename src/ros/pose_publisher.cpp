@@ -1,5 +1,7 @@
 #include "garment_prediction/ros/pose_publisher.h"
 
+#include <tf2_msgs/TFMessage.h>
+
 #include "garment_prediction/SmplPose.h"
 #include "garment_prediction/core/util/error.h"
 #include "garment_prediction/ros/msg_conversion.h"
@@ -19,7 +21,7 @@ PosePublisher::PosePublisher(ros::NodeHandle& nh, const PosePublisherConfig& con
   }
   if (!(config_.speed > 0)) throw gp::InputError("speed must be positive");
   pose_pub_ = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 16);
-  if (config_.publish_tf) tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  if (config_.publish_tf) tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", 100);
   ROS_INFO("smpl_pose_publisher: %s, %zu frames at %.2f Hz, publishing at %.2f Hz%s", config_.motion.c_str(),
            motion_.frames.size(), motion_.fps, rate_hz_, config_.loop ? ", looping" : "");
   ros::WallDuration(config_.start_delay_s).sleep();
@@ -43,9 +45,11 @@ void PosePublisher::onTick(const ros::SteadyTimerEvent&) {
   header.frame_id = config_.frame_id;
   pose_pub_.publish(toMsg(pose, header, config_.body_id));
   ++published_;
-  if (tf_) {
+  if (tf_pub_ && tf_pub_.getNumSubscribers() > 0) {
     if (pose.betas != body_->betas()) body_->setShape(pose.betas);
-    tf_->sendTransform(jointTransforms(body_->skeleton(pose), header, config_.tf_prefix));
+    tf2_msgs::TFMessage joints;
+    joints.transforms = jointTransforms(body_->skeleton(pose), header, config_.tf_prefix);
+    tf_pub_.publish(joints);
   }
 }
 

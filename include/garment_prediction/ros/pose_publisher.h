@@ -1,14 +1,14 @@
 #pragma once
 // smpl_pose_publisher: plays a motion (BVH file or procedural) on /smpl_pose and the 24 joint frames on tf2.
 // By default at the motion's own frame rate (120 Hz for the CMU files), one message per frame; optionally
-// resampled to another rate (poses interpolated), looping or stopping at the end.
+// resampled to another rate (poses interpolated), looping or stopping at the end. The joint frames are computed and
+// sent only while /tf has a subscriber.
 
 #include <array>
 #include <memory>
 #include <string>
 
 #include <ros/ros.h>
-#include <tf2_ros/transform_broadcaster.h>
 
 #include "garment_prediction/core/motion/motion.h"
 #include "garment_prediction/core/motion/motion_source.h"
@@ -54,7 +54,9 @@ class PosePublisher {
   long frame_ = 0;
   long published_ = 0;
   ros::Publisher pose_pub_;
-  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
+  /// /tf, as tf2_ros::TransformBroadcaster advertises it, held here so the joints are computed only while someone
+  /// listens (the broadcaster does not say).
+  ros::Publisher tf_pub_;
   ros::SteadyTimer timer_;
 };
 
