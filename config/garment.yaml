@@ -32,6 +32,10 @@ body_id: ""
 #   garment/body_<id>/mesh (characters other than letters, digits and _ in the id become _), its markers on the
 #   marker topics in the namespace body_<id>/; a pose of a body past max_bodies is rejected and counted.
 max_bodies: 1
+# pose_queue: poses queued while one is computed, >= 1. Few for live input (the newest pose wins, older queued ones
+#   are dropped); a bag replayed faster than the node computes needs room for all of it (garment.launch
+#   pose_queue:=100000 with rosbag play -r 4: every pose, in order, docs/nodes.md).
+pose_queue: 16
 # frame_id: frame of the published meshes; empty copies the pose message's frame (REP-103, z up).
 frame_id: ""
 # publish_body: also publish the skinned body as /garment/body_marker (only computed while subscribed).

@@ -12,6 +12,8 @@
        body_clearance_m: if given, the GCN's garment pushed out of the body to this clearance [m] (< 0: off),
                 over config/garment.yaml's
        publish_poses: false leaves /smpl_pose to you (a pose estimator, a rosbag)
+       pose_queue: if given, garment_node's pose queue over config/garment.yaml's (many for a bag replayed faster
+                than the node computes: every pose, in order)
        pose_source: bvh (smpl_pose_publisher plays `motion`) or tf (tf_pose_source reads a live skeleton from tf:
                 the frames named by joint_map with tf_prefix, moving in tf_world_frame; config/tf_pose_source.yaml) -->
   <arg name="motion" default="/usr/share/assimp/models/BVH/01_01.bvh"/>
@@ -20,6 +22,7 @@
   <arg name="model" default="gcn"/>
   <arg name="rviz" default="true"/>
   <arg name="body_clearance_m" default=""/>
+  <arg name="pose_queue" default=""/>
   <arg name="gcn_model" default="$(find garment_prediction)/models/$(arg garment)_gcn.h5"/>
   <arg name="body_model" default="$(find garment_prediction)/models/mannequin.h5"/>
   <arg name="rate_hz" default="0"/>
@@ -61,6 +64,7 @@
     <param name="garment" value="$(arg garment_file)"/>
     <param name="gcn_model" value="$(arg gcn_model)"/>
     <param if="$(eval body_clearance_m != '')" name="body_clearance_m" value="$(arg body_clearance_m)"/>
+    <param if="$(eval pose_queue != '')" name="pose_queue" value="$(arg pose_queue)"/>
   </node>
 
   <node if="$(eval model == 'physics')" pkg="garment_prediction" type="cloth_sim_node" name="cloth_sim_node"

@@ -18,6 +18,7 @@ std::string bodyTopicName(const std::string& body_id) {
 
 GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) : config_(config), nh_(nh) {
   if (config_.max_bodies < 1) throw gp::InputError("max_bodies must be at least 1");
+  if (config_.pose_queue < 1) throw gp::InputError("pose_queue must be at least 1");
   body_model_ = std::make_shared<const gp::BodyModel>(gp::loadBodyModel(config_.body_model_path));
   garment_ = gp::loadMesh(config_.garment_path);
   if (config_.model == "gcn") model_ = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(config_.gcn_model_path));
@@ -37,7 +38,8 @@ GarmentNode::GarmentNode(ros::NodeHandle& nh, const GarmentNodeConfig& config) :
   if (config_.publish_body) {
     body_marker_pub_ = nh.advertise<visualization_msgs::Marker>("garment/body_marker", 2 * config_.max_bodies, true);
   }
-  pose_sub_ = nh.subscribe("smpl_pose", 16, &GarmentNode::onPose, this, ros::TransportHints().tcpNoDelay());
+  pose_sub_ = nh.subscribe("smpl_pose", config_.pose_queue, &GarmentNode::onPose, this,
+                           ros::TransportHints().tcpNoDelay());
 
   diagnostics_.setHardwareID("garment_node");
   // Named by the namespace too: the garment nodelets of one manager (crowd.launch) report apart.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -28,8 +29,24 @@ void MeshMonitor::onPose(const garment_prediction::SmplPose::ConstPtr& msg) {
   if (early_meshes_.erase(msg->header.stamp) == 0) pending_poses_.insert(msg->header.stamp);
 }
 
+namespace {
+/// FNV-1a over the vertices' bytes: equal meshes, equal sums; a changed coordinate changes it.
+uint64_t verticesChecksum(const garment_prediction::TriangleMesh& msg) {
+  uint64_t h = 1469598103934665603ull;
+  for (const auto& v : msg.vertices) {
+    for (const float x : {v.x, v.y, v.z}) {
+      unsigned char bytes[sizeof(float)];
+      std::memcpy(bytes, &x, sizeof(float));
+      for (const unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
+    }
+  }
+  return h;
+}
+}  // namespace
+
 void MeshMonitor::onMesh(const garment_prediction::TriangleMesh::ConstPtr& msg) {
   const ros::WallTime now = ros::WallTime::now();
+  if (!config_.checksum_file.empty()) checksums_.emplace_back(msg->header.stamp, verticesChecksum(*msg));
   if (!measuring(now)) {
     pending_poses_.erase(msg->header.stamp);  // a mesh of a window pose arriving just after the window
     return;
@@ -84,6 +101,14 @@ void MeshMonitor::finish() {
       out << s.str();
     }
     std::rename(partial.c_str(), config_.summary_file.c_str());
+  }
+  if (!config_.checksum_file.empty()) {
+    const std::string partial = config_.checksum_file + ".partial";
+    {
+      std::ofstream out(partial);
+      for (const auto& [stamp, sum] : checksums_) out << stamp.toNSec() << ' ' << sum << '\n';
+    }
+    std::rename(partial.c_str(), config_.checksum_file.c_str());
   }
   if (config_.shutdown_when_done) ros::shutdown();
 }

@@ -64,6 +64,8 @@ GarmentNodeConfig garmentNodeConfigFromParams(const ros::NodeHandle& pnh) {
   get(pnh, "frame_id", c.frame_id);
   get(pnh, "publish_body", c.publish_body);
   get(pnh, "max_bodies", c.max_bodies);
+  get(pnh, "pose_queue", c.pose_queue);
+  if (c.pose_queue < 1) throw gp::InputError("parameter " + pnh.resolveName("pose_queue") + " must be at least 1");
   if (c.max_bodies < 1) throw gp::InputError("parameter " + pnh.resolveName("max_bodies") + " must be at least 1");
   getPositive(pnh, "marker_max_rate_hz", c.marker_max_rate_hz, true);
   get(pnh, "garment_rgba", c.garment_rgba);
@@ -177,6 +179,7 @@ MeshMonitorConfig meshMonitorConfigFromParams(const ros::NodeHandle& pnh) {
   get(pnh, "summary_file", c.summary_file);
   get(pnh, "diagnostics_name", c.diagnostics_name);
   get(pnh, "shutdown_when_done", c.shutdown_when_done);
+  get(pnh, "checksum_file", c.checksum_file);
   return c;
 }
 

@@ -38,6 +38,9 @@ struct GarmentNodeConfig {
   std::string frame_id;               ///< output frame; empty = the input pose's frame
   bool publish_body = true;           ///< also publish the body as /garment/body_marker
   int max_bodies = 1;                 ///< body_ids served at once, each its own state (> 1: per-body mesh topics)
+  /// Poses queued while one is computed: few for live input (the newest wins, older ones are dropped), many for a
+  /// bag replayed faster than the node keeps up (every pose, in order). >= 1.
+  int pose_queue = 16;
   double marker_max_rate_hz = 30.0;   ///< markers are for eyes: throttled (0 = every pose)
   std::vector<double> garment_rgba = {0.85, 0.3, 0.25, 1.0};
   std::vector<double> body_rgba = {0.75, 0.75, 0.78, 1.0};

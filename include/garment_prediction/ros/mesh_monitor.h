@@ -26,6 +26,9 @@ struct MeshMonitorConfig {
   /// Shut ROS down once the summary is out (a standalone node); false leaves a nodelet manager and its other
   /// monitors running (crowd.launch).
   bool shutdown_when_done = true;
+  /// Also write every mesh received (in the window or not) as a line "stamp_ns fnv1a64_of_its_vertices" here, so two
+  /// runs of the same poses (live and a replayed bag) can be compared mesh by mesh. Empty: none.
+  std::string checksum_file;
 };
 
 class MeshMonitor {
@@ -54,6 +57,7 @@ class MeshMonitor {
   std::vector<double> latencies_ms_;  ///< every mesh in the window, for the 99th percentile
   ros::WallTime first_mesh_, last_mesh_;
   std::string frame_id_;
+  std::vector<std::pair<ros::Time, uint64_t>> checksums_;  ///< checksum_file's lines, every mesh received
 };
 
 }  // namespace gp_ros
