@@ -196,14 +196,31 @@ garment_prediction::SmplPose swing(double stamp_s, double t_s) {
   return p;
 }
 
-TEST(GarmentNodeGcn, PublishesWhatGpEvalPredictsForEveryPoseAndRestartsItsState) {
-  ros::NodeHandle nh, pnh("~");
+/// The GCN garment_node under `ns` (its model from the test's ~gcn_model): its meshes into `inbox`, its poses from
+/// the returned publisher, once the node is connected to both.
+struct GcnNodeLink {
   std::string model_path;
-  ASSERT_TRUE(pnh.getParam("gcn_model", model_path));
   MeshInbox inbox;
-  ros::Subscriber sub = nh.subscribe("garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
-  ros::Publisher pub = nh.advertise<garment_prediction::SmplPose>("smpl_pose", 1000);
-  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0));
+  ros::Subscriber sub;
+  ros::Publisher pub;
+  explicit GcnNodeLink(const std::string& ns) {
+    ros::NodeHandle nh, pnh("~");
+    pnh.getParam("gcn_model", model_path);
+    sub = nh.subscribe(ns + "garment/mesh", 1000, &MeshInbox::onMesh, &inbox);
+    pub = nh.advertise<garment_prediction::SmplPose>(ns + "smpl_pose", 1000);
+  }
+  bool connected() {
+    return !model_path.empty() &&
+           waitFor([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 30.0);
+  }
+};
+
+TEST(GarmentNodeGcn, PublishesWhatGpEvalPredictsForEveryPoseAndRestartsItsState) {
+  GcnNodeLink link("");
+  ASSERT_TRUE(link.connected());
+  const std::string& model_path = link.model_path;
+  MeshInbox& inbox = link.inbox;
+  ros::Publisher& pub = link.pub;
 
   // A broad body (the plan's second shape): the poses carry its betas.
   const gp::Betas betas = gp::datasetBodyShape(1);
@@ -276,6 +293,36 @@ TEST(GarmentNodeGcn, PublishesWhatGpEvalPredictsForEveryPoseAndRestartsItsState)
   ASSERT_TRUE(waitFor([&] { return inbox.size() >= still_start + 8; }, 10.0)) << inbox.size() - still_start;
   EXPECT_EQ(inbox.last()->header.stamp, ros::Time(t0 - 10.0 + 11 / 60.0));
   EXPECT_EQ(maxDifference(*inbox.last(), V), 0.0) << "a still body's garment differs from gp eval's";
+}
+
+// A bag replayed faster than the node computes (here 300 poses of 60 Hz stamps sent at about 1 kHz): with a queue
+// for all of them every pose gets its mesh, in order, gp eval's prediction to the bit. Fails with live input's queue
+// of 16 (poses dropped, and the meshes after a dropped pose differ).
+TEST(GarmentNodeGcn, AReplayFasterThanItComputesLosesNoPoseWithItsQueue) {
+  GcnNodeLink link("/replay/");
+  ASSERT_TRUE(link.connected());
+  MeshInbox& inbox = link.inbox;
+  const double t0 = ros::Time::now().toSec();
+  const int n = 300;
+  std::vector<gp::SmplPose> poses;
+  for (int k = 0; k < n; ++k) {
+    const garment_prediction::SmplPose msg = swing(t0 + k / 60.0, k / 60.0);
+    poses.push_back(gp_ros::fromMsg(msg));
+    link.pub.publish(msg);
+    ros::WallDuration(0.001).sleep();
+  }
+  auto model = std::make_shared<const gp::GcnModel>(gp::loadGcnModel(link.model_path));
+  gp::SmplBody body(std::make_shared<const gp::BodyModel>(gp::loadBodyModel(source("models/mannequin.h5"))));
+  gp::GcnPredictor offline(model, body);
+  std::vector<gp::MatrixX3fR> expected;
+  gp::predictSequence(offline, poses, expected);
+  ASSERT_TRUE(waitFor([&] { return inbox.size() >= static_cast<size_t>(n); }, 60.0)) << inbox.size() << " meshes";
+  double worst = 0;
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(inbox.meshes[k]->header.stamp, ros::Time(t0 + k / 60.0)) << "mesh " << k;
+    worst = std::max(worst, maxDifference(*inbox.meshes[k], expected[k]));
+  }
+  EXPECT_EQ(worst, 0.0) << "a replayed mesh differs from gp eval's prediction";
 }
 
 TEST(Pipeline, CmuMotionDrivesTheGarment) {
