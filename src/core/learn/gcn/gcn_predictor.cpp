@@ -17,6 +17,11 @@ GcnPredictor::GcnPredictor(std::shared_ptr<const GcnModel> model, const SmplBody
   X_garment_.resize(n, kGcnGarmentFeatures);
   X_joint_.resize(kNumJoints, kGcnJointFeatures);
   const std::vector<int>& lags = model_->config.history_lags;
+  // Reused only by a model blind to its state: it reads no state channel (their scale is 0, as training leaves a
+  // model without a state input) and predicts r itself, not its change. The step into t + 1 reads frames t - 1, t
+  // and t + 1 and the lags' joints: all the same pose once it came the last max(3, longest lag + 1) steps.
+  const bool stateless = !model_->config.delta_output && model_->garment_scale.head(6).isZero(0.0f);
+  still_after_ = config_.reuse_still && stateless ? std::max(3, lags.empty() ? 0 : lags.back() + 1) : -1;
   if (!lags.empty()) {
     past_joints_.resize(lags.back());
     X_history_.resize(gcnHistoryInputs(model_->config));
@@ -66,19 +71,13 @@ void GcnPredictor::refreshShape() {
 }
 
 bool GcnPredictor::stillAt(const SmplPose& raw_pose) {
+  if (still_after_ < 0) return false;
   const bool same = has_state_ && repeats_ > 0 && raw_pose.pose_rad == last_raw_.pose_rad &&
                     raw_pose.betas == last_raw_.betas && raw_pose.trans_m == last_raw_.trans_m;
   repeats_ = same ? repeats_ + 1 : 1;
   if (!same) last_raw_ = raw_pose;
-  // The step into t + 1 reads frames t - 1, t and t + 1 and the lags' joints: with the pose given the last k steps
-  // (this one included), all of them are the same pose once k >= 3 and k > the longest lag; the step after the
-  // first such one reads what it read.
-  const std::vector<int>& lags = model_->config.history_lags;
-  const int all_same = std::max(3, lags.empty() ? 0 : lags.back() + 1);
-  // Blind to its state: it reads no state channel (their scale is 0, as training leaves a model without a state
-  // input) and predicts r itself, not its change.
-  const bool stateless = !model_->config.delta_output && model_->garment_scale.head(6).isZero(0.0f);
-  return config_.reuse_still && stateless && repeats_ > all_same;
+  // The step after the first whose inputs were all this pose reads what that one read.
+  return repeats_ > still_after_;
 }
 
 bool GcnPredictor::step(const SmplPose& raw_pose, MatrixX3fR& V_out) {
@@ -88,8 +87,10 @@ bool GcnPredictor::step(const SmplPose& raw_pose, MatrixX3fR& V_out) {
     return last_ok_;
   }
   const bool ok = compute(raw_pose, V_out);
-  last_out_ = V_out;
-  last_ok_ = ok;
+  if (still_after_ >= 0) {
+    last_out_ = V_out;
+    last_ok_ = ok;
+  }
   return ok;
 }
 

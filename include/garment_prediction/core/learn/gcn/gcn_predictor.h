@@ -101,6 +101,7 @@ class GcnPredictor {
   MatrixX3fR last_out_;
   bool last_ok_ = true;
   long reused_ = 0;
+  int still_after_ = -1;  ///< repeats of a pose after which its step reads only that pose; -1: never reused
   /// Counts raw_pose among the poses given in a row; whether a step at it would read only what the last computed
   /// step read.
   bool stillAt(const SmplPose& raw_pose);
